@@ -1,0 +1,54 @@
+// hierarchy: level-by-level edge collapse into the base domain (paper §2.2).
+//
+//   while faces > target:                         # one level
+//       rank every removable edge once: quadric error at V* + shape term
+//       for edges in priority order:
+//           skip if an end is locked (it is in a related edge R_e of a collapse)
+//           try the collapse with its atomic mapping (surface_map); count refusals
+//           on success: lock the closed 1-ring of V* (R_e), Q(V*) = Q(a) + Q(b)
+//       stop when a level collapses nothing (the topology allows no smaller base)
+//
+// Collapse rules by vertex kind (features.h; §2.5 and DESIGN decision 7):
+//   interior - interior          full collapse, V* at the quadric's best ratio
+//   interior - chain/corner      half-edge collapse into the chain/corner end
+//   chain - chain, along chain   half-edge collapse into the better end
+//   corner - chain, along chain  half-edge collapse into the corner
+//   anything else                refused (feature_rule): corners never move and
+//                                chains only shorten along themselves
+#pragma once
+
+#include "ecmaps/quadric.h"
+#include "ecmaps/surface_map.h"
+
+namespace ecmaps {
+
+struct HierarchyOptions {
+  int64_t target_faces = 0;       // stop once the working mesh has at most this many faces
+  double shape_weight = 1.0;      // weight of the triangle-shape term against the quadric error
+  double min_normal_cos = 0.0;    // a collapsed triangle may turn its normal by at most acos() of this
+  bool debug_checks = false;      // check every invariant after every collapse (slow; for tests)
+  int max_levels = 1000;          // a safety bound; real meshes need a few dozen
+};
+
+struct LevelStats {
+  int64_t faces_before = 0, faces_after = 0;
+  int64_t candidates = 0;  // edges ranked
+  int64_t collapses = 0, half_collapses = 0;
+  std::array<int64_t, int(Refusal::Count)> refusals{};
+  double seconds = 0;
+};
+
+struct HierarchyResult {
+  std::vector<LevelStats> levels;
+  bool target_reached = false;
+};
+
+HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector<Quadric>& quadrics,
+                                const HierarchyOptions& options, double bbox_diagonal, const Progress& progress);
+
+// Throws std::logic_error naming the first broken invariant: a non-manifold
+// vertex, a changed Euler characteristic, or a point without a valid location.
+void check_invariants(const CollapseMesh& mesh, const SurfaceMap& map, int64_t euler_characteristic);
+int64_t euler_characteristic(const CollapseMesh& mesh);
+
+}  // namespace ecmaps

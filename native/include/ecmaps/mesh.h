@@ -1,0 +1,74 @@
+// mesh: the working triangle mesh of the hierarchy (paper §2.1 notation).
+// Flat position and face arrays plus per-vertex face lists give O(valence)
+// adjacency. A collapse (a, b) -> V* keeps the id of a, so faces that survive
+// keep their ids and points mapped into them stay valid.
+//
+//   can_collapse(a, b):  link condition, valence >= 3 (2 on the boundary) for
+//                        the opposite vertices, no pinched boundary, no loop < 3
+//   collapse(a, b, V*):  delete the faces on (a, b); b -> a in b's faces; a at V*
+#pragma once
+
+#include "ecmaps/common.h"
+
+namespace ecmaps {
+
+// The ordered 1-ring of a vertex v: face i is (v, verts[i], verts[i+1]),
+// counter-clockwise; a closed ring has verts.size() == faces.size().
+struct Ring {
+  std::vector<int32_t> verts;
+  std::vector<int32_t> faces;
+  bool closed = false;
+  int index_of(int32_t v) const;  // position of v in verts, or -1
+};
+
+class CollapseMesh {
+ public:
+  explicit CollapseMesh(const MeshView& input);
+
+  int64_t num_vertices() const { return int64_t(pos_.size()); }
+  int64_t num_alive_faces() const { return alive_faces_; }
+  int64_t num_face_slots() const { return int64_t(faces_.size()); }
+  bool vertex_alive(int32_t v) const { return !vfaces_[v].empty(); }
+  bool face_alive(int32_t f) const { return face_alive_[f] != 0; }
+  const Face& face(int32_t f) const { return faces_[f]; }
+  const Vec3& position(int32_t v) const { return pos_[v]; }
+  const std::vector<int32_t>& vertex_faces(int32_t v) const { return vfaces_[v]; }
+
+  // Fills the ordered ring of v; false when v's faces are not a single fan.
+  bool ring(int32_t v, Ring& out) const;
+  // Faces containing both a and b (1 on a boundary edge, 2 inside).
+  int shared_faces(int32_t a, int32_t b, int32_t out[2]) const;
+  bool is_boundary_vertex(int32_t v) const;
+
+  // Topological validity of (a, b) -> V*, independent of where V* goes.
+  bool can_collapse(int32_t a, int32_t b) const;
+  // What a collapse changed, so that a refused collapse can be taken back.
+  struct Undo {
+    Vec3 position;
+    int32_t a = -1;
+    std::vector<std::pair<int32_t, Face>> faces;  // every face of b, as it was
+    std::vector<std::pair<int32_t, std::vector<int32_t>>> vertex_faces;
+  };
+  // Collapses b into a, placing a at p. Appends the deleted face ids.
+  void collapse(int32_t a, int32_t b, const Vec3& p, std::vector<int32_t>& deleted, Undo* undo = nullptr);
+  void undo(const Undo& undo);
+
+  // The triangles around V* = p after (a, b) -> V*: false when one of them
+  // degenerates or turns its normal by more than acos(min_normal_cos). Gives the
+  // worst shape quality 4 sqrt(3) area / (sum of squared edges), in [0, 1].
+  bool collapsed_triangles_ok(int32_t a, int32_t b, const Vec3& p, double min_normal_cos, double& min_quality) const;
+
+ private:
+  std::vector<Vec3> pos_;
+  std::vector<Face> faces_;
+  std::vector<char> face_alive_;
+  std::vector<std::vector<int32_t>> vfaces_;
+  int64_t alive_faces_ = 0;
+};
+
+// Index of v in face f (0..2), or -1.
+inline int corner_of(const Face& f, int32_t v) {
+  return f[0] == v ? 0 : f[1] == v ? 1 : f[2] == v ? 2 : -1;
+}
+
+}  // namespace ecmaps

@@ -1,0 +1,55 @@
+// parameterize: the whole forward pipeline of the paper (§2), stage by stage:
+//
+//   validate -> features -> quadric -> hierarchy (with surface_map at every
+//   collapse) -> compact base mesh + per-original-vertex (base face, barycentric)
+//
+// The result keeps provenance: which original vertex each base vertex still is
+// (half-edge collapses keep original vertices), and the constraint edges of
+// the base (the images of the feature chains and boundary loops).
+#pragma once
+
+#include "ecmaps/features.h"
+#include "ecmaps/hierarchy.h"
+#include "ecmaps/metrics.h"
+#include "ecmaps/validate.h"
+
+namespace ecmaps {
+
+struct ParameterizeOptions {
+  int64_t target_faces = -1;  // base face count to reach; < 0: use ratio
+  double ratio = 0.01;        // target as a fraction of the input faces when target_faces < 0
+  FeatureOptions features;
+  double shape_weight = 1.0;        // weight of the triangle-shape term in the priority
+  double constraint_weight = 10.0;  // weight of feature and boundary planes in the quadrics
+  double max_normal_turn_degrees = 90.0;  // a collapsed triangle may turn its normal by at most this
+  bool debug_checks = false;        // check all invariants after every collapse (tests only)
+};
+
+struct ParameterizeStats {
+  int64_t input_vertices = 0, input_faces = 0, unreferenced_vertices = 0;
+  int64_t target_faces = 0, base_faces = 0, base_vertices = 0;
+  bool target_reached = false;
+  std::vector<std::string> warnings;
+  std::vector<LevelStats> levels;
+  int64_t feature_edges = 0, boundary_edges = 0, corners = 0;
+  int64_t orientation_checks = 0, orientation_unchecked = 0, snapped_points = 0;
+  Topology input_topology, base_topology;
+  TriangleQuality base_quality;
+  std::vector<std::pair<std::string, double>> seconds;  // per stage
+};
+
+struct Parameterization {
+  std::vector<double> base_vertices;       // #Vb by 3
+  std::vector<int32_t> base_faces;         // #Fb by 3
+  std::vector<int32_t> base_vertex_origin; // #Vb: the original vertex it is, or -1 (a new vertex V*)
+  std::vector<int32_t> base_constraint_edges;  // #E by 2: base edges that carry a feature or boundary
+  std::vector<int32_t> vertex_face;        // #V: base face of each original vertex, -1 if unreferenced
+  std::vector<double> vertex_bary;         // #V by 3: barycentrics in that face's corner order
+  std::vector<uint8_t> vertex_kind;        // #V: VertexKind of each original vertex
+  ParameterizeStats stats;
+};
+
+Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& options,
+                              const Progress& progress = Progress());
+
+}  // namespace ecmaps

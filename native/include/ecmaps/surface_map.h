@@ -1,0 +1,91 @@
+// surface_map: the map of the original surface onto the working mesh, carried
+// through every collapse (paper §2.3, steps 2-3 of the level in §2.2).
+//
+// Each original vertex is either still a vertex of the working mesh, or a point
+// (face, barycentric) in one of its faces. At a collapse (a, b) -> V*:
+//   flatten the 1-rings of a and b with z^a (other end on +X), V* on the edge
+//   for each point in the related faces R_f (and a, b themselves):
+//       pick the chart of its side of the split line V*-x of the shared faces
+//       locate it among the collapsed triangles of that chart, barycentric there
+//   refuse when a point cannot be located or a collapsed triangle inverts,
+//   and (after the collapse) when an original triangle with a remapped corner
+//   loses its orientation in the flattened star of V*.
+// Points on feature chains and boundaries are snapped onto the chain's edge, so
+// feature vertices end on base edges (§2.5).
+#pragma once
+
+#include "ecmaps/features.h"
+#include "ecmaps/mesh.h"
+
+namespace ecmaps {
+
+// Why a collapse was refused, for the per-level statistics.
+enum class Refusal : int {
+  None = 0,
+  Topology,     // link condition, valence, pinched boundary, short loop
+  FeatureRule,  // §2.5: both ends on chains but not along one, corner removal
+  Flip3D,       // a collapsed triangle flips or degenerates in space
+  Inverted2D,   // a collapsed triangle inverts in a z^a flattening
+  Unlocated,    // a mapped point falls outside every collapsed triangle
+  Orientation,  // an original triangle would fold in the star of V*
+  Count
+};
+const char* refusal_name(Refusal r);
+
+// A collapse to try: b disappears into a, and a moves to V* = a + t (b - a).
+struct CollapseMove {
+  int32_t a = -1, b = -1;
+  double t = 0;  // 0 for a half-edge collapse into a
+  Vec3 target = Vec3::Zero();
+};
+
+class SurfaceMap {
+ public:
+  // original_faces: the input, for the per-collapse orientation check.
+  SurfaceMap(const MeshView& original, const FeatureGraph& features);
+
+  // Tries the collapse on mesh; on success it is applied to mesh, the map and
+  // the constraint graph. On refusal nothing changes.
+  Refusal try_collapse(CollapseMesh& mesh, const CollapseMove& move);
+
+  // Original vertex -> working face and barycentric (corner order of the face),
+  // or face -1 when it is still the working vertex vertex_of(i).
+  int32_t point_face(int64_t i) const { return point_face_[i]; }
+  const Eigen::Vector3d& point_bary(int64_t i) const { return point_bary_[i]; }
+  int32_t vertex_of(int64_t i) const { return vertex_of_[i]; }
+  // Working vertex -> the original vertex it still coincides with, or -1.
+  int32_t origin(int32_t v) const { return origin_[v]; }
+  const std::vector<int32_t>& constraint_neighbours(int32_t v) const { return constraint_[v]; }
+  VertexKind kind(int32_t v) const { return kind_from_degree(constraint_[v].size()); }
+  bool is_constraint_edge(int32_t u, int32_t v) const;
+
+  int64_t orientation_checks = 0;    // original triangles checked after collapses
+  int64_t orientation_unchecked = 0; // with a corner outside the star of V*
+  int64_t snapped_points = 0;        // chain points snapped onto their chain edge
+
+ private:
+  struct Chart;
+  struct Placement {
+    int32_t point, face;
+    Eigen::Vector3d bary;
+  };
+  bool build_chart(const CollapseMesh& mesh, int32_t centre, int32_t other, Chart& chart) const;
+  Refusal locate_all(const CollapseMesh& mesh, const CollapseMove& m, Chart* side_a, Chart& side_b,
+                     std::vector<Placement>& out) const;
+  bool orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved);
+  void snap_to_chain(const CollapseMesh& mesh, Placement& p);
+
+  const MeshView original_;
+  std::vector<VertexKind> original_kind_;
+  std::vector<int64_t> vf_start_;  // original vertex -> faces, CSR
+  std::vector<int32_t> vf_faces_;
+  std::vector<int32_t> point_face_;
+  std::vector<Eigen::Vector3d> point_bary_;
+  std::vector<int32_t> vertex_of_, origin_;
+  std::vector<std::vector<int32_t>> face_points_;
+  std::vector<std::vector<int32_t>> constraint_;
+  std::vector<int32_t> stamp_, slot_;  // scratch marks for the orientation check
+  int32_t stamp_now_ = 0;
+};
+
+}  // namespace ecmaps

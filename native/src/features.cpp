@@ -1,0 +1,74 @@
+// features: feature edges, boundary edges and vertex kinds (paper §2.5).
+#include "ecmaps/features.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+namespace ecmaps {
+
+FeatureGraph build_features(const MeshView& m, const FeatureOptions& options) {
+  // Undirected edge -> its faces (at most two after validation).
+  std::map<std::pair<int32_t, int32_t>, std::array<int64_t, 2>> edge_faces;
+  for (int64_t f = 0; f < m.num_faces; ++f)
+    for (int k = 0; k < 3; ++k) {
+      int32_t u = m.faces[3 * f + k], v = m.faces[3 * f + (k + 1) % 3];
+      auto it = edge_faces.emplace(std::make_pair(std::min(u, v), std::max(u, v)), std::array<int64_t, 2>{-1, -1}).first;
+      (it->second[0] < 0 ? it->second[0] : it->second[1]) = f;
+    }
+  auto normal = [&](int64_t f) {
+    Face t = m.face(f);
+    return (m.vertex(t[1]) - m.vertex(t[0])).cross(m.vertex(t[2]) - m.vertex(t[0])).normalized().eval();
+  };
+
+  FeatureGraph g;
+  g.constraint_neighbours.resize(m.num_vertices);
+  std::vector<std::pair<int32_t, int32_t>> constraint;
+  for (const auto& [e, fs] : edge_faces) {
+    if (fs[1] < 0) {
+      constraint.push_back(e);
+      ++g.boundary_edges;
+    } else if (options.angle_degrees >= 0) {
+      double c = std::clamp(normal(fs[0]).dot(normal(fs[1])), -1.0, 1.0);
+      if (std::acos(c) > options.angle_degrees * M_PI / 180.0) {
+        constraint.push_back(e);
+        ++g.feature_edges;
+      }
+    }
+  }
+  std::vector<std::pair<int32_t, int32_t>> missing;
+  for (const auto& pair : options.edges) {
+    auto e = std::make_pair(std::min(pair[0], pair[1]), std::max(pair[0], pair[1]));
+    auto it = edge_faces.find(e);
+    if (it == edge_faces.end()) {
+      missing.push_back({pair[0], pair[1]});
+    } else if (it->second[1] >= 0) {  // a boundary edge is a constraint already
+      constraint.push_back(e);
+      ++g.feature_edges;
+    }
+  }
+  if (!missing.empty()) {
+    std::ostringstream s;
+    s << "invalid feature edge: " << missing.size() << " listed feature edges are not edges of the mesh (first: ";
+    for (size_t i = 0; i < std::min<size_t>(missing.size(), 5); ++i)
+      s << (i ? ", " : "") << "(" << missing[i].first << ", " << missing[i].second << ")";
+    s << (missing.size() > 5 ? ", ...)" : ")");
+    throw InvalidMeshError(s.str());
+  }
+  std::sort(constraint.begin(), constraint.end());
+  constraint.erase(std::unique(constraint.begin(), constraint.end()), constraint.end());
+  g.feature_edges = int64_t(constraint.size()) - g.boundary_edges;
+  for (const auto& [u, v] : constraint) {
+    g.constraint_neighbours[u].push_back(v);
+    g.constraint_neighbours[v].push_back(u);
+  }
+  g.kind.resize(m.num_vertices);
+  for (int64_t v = 0; v < m.num_vertices; ++v) {
+    g.kind[v] = kind_from_degree(g.constraint_neighbours[v].size());
+    g.corners += g.kind[v] == VertexKind::Corner;
+  }
+  return g;
+}
+
+}  // namespace ecmaps

@@ -1,0 +1,203 @@
+// mesh: the working mesh of the collapse hierarchy. See mesh.h.
+#include "ecmaps/mesh.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ecmaps {
+
+int Ring::index_of(int32_t v) const {
+  auto it = std::find(verts.begin(), verts.end(), v);
+  return it == verts.end() ? -1 : int(it - verts.begin());
+}
+
+CollapseMesh::CollapseMesh(const MeshView& in)
+    : pos_(in.num_vertices), faces_(in.num_faces), face_alive_(in.num_faces, 1), vfaces_(in.num_vertices) {
+  for (int64_t v = 0; v < in.num_vertices; ++v) pos_[v] = in.vertex(v);
+  for (int64_t f = 0; f < in.num_faces; ++f) {
+    faces_[f] = in.face(f);
+    for (int32_t v : faces_[f]) vfaces_[v].push_back(int32_t(f));
+  }
+  alive_faces_ = in.num_faces;
+}
+
+bool CollapseMesh::ring(int32_t v, Ring& out) const {
+  const auto& fs = vfaces_[v];
+  const size_t n = fs.size();
+  out.verts.clear();
+  out.faces.clear();
+  if (n == 0) return false;
+  // Each face (v, x, y) links x -> y. Start at an x that is nobody's y (an
+  // open fan) or, when the fan is closed, at the first face.
+  size_t start = 0;
+  bool open = false;
+  for (size_t i = 0; i < n && !open; ++i) {
+    const Face& f = faces_[fs[i]];
+    int32_t x = f[(corner_of(f, v) + 1) % 3];
+    bool is_target = false;
+    for (size_t j = 0; j < n && !is_target; ++j) {
+      const Face& g = faces_[fs[j]];
+      is_target = g[(corner_of(g, v) + 2) % 3] == x;
+    }
+    if (!is_target) start = i, open = true;
+  }
+  int32_t face = fs[start];
+  for (size_t step = 0; step < n; ++step) {
+    const Face& f = faces_[face];
+    int c = corner_of(f, v);
+    int32_t x = f[(c + 1) % 3], y = f[(c + 2) % 3];
+    if (step == 0) out.verts.push_back(x);
+    else if (out.verts.back() != x) return false;
+    out.faces.push_back(face);
+    out.verts.push_back(y);
+    if (step + 1 == n) break;
+    face = -1;
+    for (int32_t g : fs) {
+      const Face& gf = faces_[g];
+      if (gf[(corner_of(gf, v) + 1) % 3] == y) {
+        face = g;
+        break;
+      }
+    }
+    if (face < 0) return false;
+  }
+  out.closed = !open;
+  if (out.closed) {
+    if (out.verts.back() != out.verts.front()) return false;
+    out.verts.pop_back();
+  }
+  return true;
+}
+
+int CollapseMesh::shared_faces(int32_t a, int32_t b, int32_t out[2]) const {
+  int n = 0;
+  for (int32_t f : vfaces_[a])
+    if (corner_of(faces_[f], b) >= 0) {
+      if (n < 2) out[n] = f;
+      ++n;
+    }
+  return n;
+}
+
+bool CollapseMesh::is_boundary_vertex(int32_t v) const {
+  // A vertex is on the boundary when one of its edges has a single face.
+  for (int32_t f : vfaces_[v]) {
+    const Face& t = faces_[f];
+    int c = corner_of(t, v);
+    int32_t shared[2];
+    if (shared_faces(v, t[(c + 1) % 3], shared) == 1) return true;
+  }
+  return false;
+}
+
+bool CollapseMesh::can_collapse(int32_t a, int32_t b) const {
+  int32_t shared[2];
+  int ns = shared_faces(a, b, shared);
+  if (ns < 1 || ns > 2) return false;
+  const bool boundary_edge = ns == 1;
+  const bool a_boundary = is_boundary_vertex(a), b_boundary = is_boundary_vertex(b);
+  // An inner edge between two boundary vertices would pinch the surface.
+  if (!boundary_edge && a_boundary && b_boundary) return false;
+
+  // Link condition: the common neighbours of a and b are exactly the vertices
+  // opposite (a, b) in the shared faces.
+  int32_t opposite[2] = {-1, -1};
+  for (int i = 0; i < ns; ++i)
+    for (int32_t w : faces_[shared[i]])
+      if (w != a && w != b) opposite[i] = w;
+  std::vector<int32_t> na, nb;
+  for (int32_t f : vfaces_[a])
+    for (int32_t w : faces_[f]) na.push_back(w);
+  for (int32_t f : vfaces_[b])
+    for (int32_t w : faces_[f]) nb.push_back(w);
+  std::sort(na.begin(), na.end());
+  na.erase(std::unique(na.begin(), na.end()), na.end());
+  std::sort(nb.begin(), nb.end());
+  nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+  for (int32_t w : na) {
+    if (w == a || w == b) continue;
+    if (std::binary_search(nb.begin(), nb.end(), w) && w != opposite[0] && w != opposite[1]) return false;
+  }
+  // The opposite vertices lose an edge: they must keep a valid valence.
+  for (int i = 0; i < ns; ++i) {
+    int32_t x = opposite[i];
+    size_t valence_faces = vfaces_[x].size();
+    bool x_boundary = is_boundary_vertex(x);
+    if (!x_boundary && valence_faces <= 3) return false;
+    if (x_boundary && valence_faces <= 1) return false;
+  }
+  // A boundary loop of three edges cannot shrink further.
+  if (boundary_edge && is_boundary_vertex(opposite[0])) {
+    int32_t s[2];
+    if (shared_faces(a, opposite[0], s) == 1 && shared_faces(b, opposite[0], s) == 1) return false;
+  }
+  return true;
+}
+
+void CollapseMesh::collapse(int32_t a, int32_t b, const Vec3& p, std::vector<int32_t>& deleted, Undo* undo) {
+  if (undo) {
+    undo->a = a;
+    undo->position = pos_[a];
+    undo->faces.clear();
+    undo->vertex_faces.clear();
+    for (int32_t f : vfaces_[b]) {
+      undo->faces.push_back({f, faces_[f]});
+      for (int32_t w : faces_[f]) {
+        bool seen = false;
+        for (const auto& [v, l] : undo->vertex_faces) seen |= v == w;
+        if (!seen) undo->vertex_faces.push_back({w, vfaces_[w]});
+      }
+    }
+  }
+  auto drop = [&](int32_t v, int32_t f) {
+    auto& l = vfaces_[v];
+    l.erase(std::find(l.begin(), l.end(), f));
+  };
+  for (int32_t f : std::vector<int32_t>(vfaces_[b])) {
+    Face& t = faces_[f];
+    if (corner_of(t, a) >= 0) {
+      for (int32_t w : t) drop(w, f);
+      face_alive_[f] = 0;
+      --alive_faces_;
+      deleted.push_back(f);
+    } else {
+      t[corner_of(t, b)] = a;
+      vfaces_[a].push_back(f);
+    }
+  }
+  vfaces_[b].clear();
+  pos_[a] = p;
+}
+
+void CollapseMesh::undo(const Undo& u) {
+  pos_[u.a] = u.position;
+  for (const auto& [f, t] : u.faces) {
+    if (!face_alive_[f]) ++alive_faces_;
+    faces_[f] = t;
+    face_alive_[f] = 1;
+  }
+  for (const auto& [v, l] : u.vertex_faces) vfaces_[v] = l;
+}
+
+bool CollapseMesh::collapsed_triangles_ok(int32_t a, int32_t b, const Vec3& p, double min_normal_cos,
+                                          double& min_quality) const {
+  min_quality = 1.0;
+  for (int32_t end : {a, b})
+    for (int32_t f : vfaces_[end]) {
+      const Face& t = faces_[f];
+      if (corner_of(t, a) >= 0 && corner_of(t, b) >= 0) continue;  // disappears
+      int c = corner_of(t, end);
+      const Vec3& q1 = pos_[t[(c + 1) % 3]];
+      const Vec3& q2 = pos_[t[(c + 2) % 3]];
+      Vec3 before = (q1 - pos_[end]).cross(q2 - pos_[end]);
+      Vec3 after = (q1 - p).cross(q2 - p);
+      double edges2 = (q1 - p).squaredNorm() + (q2 - q1).squaredNorm() + (p - q2).squaredNorm();
+      double area2 = after.norm();
+      if (!(area2 > 1e-12 * edges2)) return false;
+      if (after.dot(before) < min_normal_cos * area2 * before.norm()) return false;
+      min_quality = std::min(min_quality, 2.0 * std::sqrt(3.0) * area2 / edges2);
+    }
+  return true;
+}
+
+}  // namespace ecmaps

@@ -1,0 +1,124 @@
+// parameterize: the forward pipeline of §2. See parameterize.h.
+#include "ecmaps/parameterize.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "ecmaps/quadric.h"
+
+namespace ecmaps {
+namespace {
+
+class StageClock {
+ public:
+  explicit StageClock(std::vector<std::pair<std::string, double>>& out) : out_(out) {}
+  void lap(const char* stage) {
+    auto now = std::chrono::steady_clock::now();
+    out_.push_back({stage, std::chrono::duration<double>(now - last_).count()});
+    last_ = now;
+  }
+
+ private:
+  std::vector<std::pair<std::string, double>>& out_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+// The smallest base face count the topology can allow: 4 for a closed sphere,
+// 1 for a disk; a loose estimate for the warning only (the collapse rules decide).
+int64_t smallest_base_estimate(const Topology& t) {
+  return std::max<int64_t>(t.components, 2 * (2 * t.genus - 2 + 2 * t.components) + t.boundary_loops);
+}
+
+}  // namespace
+
+Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& options, const Progress& progress) {
+  Parameterization out;
+  ParameterizeStats& st = out.stats;
+  StageClock clock(st.seconds);
+  progress.report("validate", 0.0);
+  ValidationReport report = validate(mesh);
+  st.input_vertices = mesh.num_vertices;
+  st.input_faces = mesh.num_faces;
+  st.unreferenced_vertices = report.unreferenced_vertices;
+  st.input_topology = topology(mesh);
+  clock.lap("validate");
+
+  FeatureGraph features = build_features(mesh, options.features);
+  st.feature_edges = features.feature_edges;
+  st.boundary_edges = features.boundary_edges;
+  st.corners = features.corners;
+  clock.lap("features");
+
+  std::vector<Quadric> quadrics = vertex_quadrics(mesh, features.constraint_neighbours, options.constraint_weight);
+  clock.lap("quadric");
+
+  st.target_faces = options.target_faces >= 0
+                        ? options.target_faces
+                        : int64_t(std::llround(std::max(0.0, options.ratio) * double(mesh.num_faces)));
+  CollapseMesh working(mesh);
+  SurfaceMap map(mesh, features);
+  HierarchyOptions ho;
+  ho.target_faces = st.target_faces;
+  ho.shape_weight = options.shape_weight;
+  ho.min_normal_cos = std::cos(std::clamp(options.max_normal_turn_degrees, 0.0, 180.0) * M_PI / 180.0);
+  ho.debug_checks = options.debug_checks;
+  HierarchyResult h = build_hierarchy(working, map, quadrics, ho, report.bbox_diagonal, progress);
+  st.levels = h.levels;
+  st.target_reached = h.target_reached;
+  st.orientation_checks = map.orientation_checks;
+  st.orientation_unchecked = map.orientation_unchecked;
+  st.snapped_points = map.snapped_points;
+  clock.lap("hierarchy");
+
+  // Compact the working mesh into the base domain.
+  std::vector<int32_t> base_id(working.num_vertices(), -1), face_id(working.num_face_slots(), -1);
+  for (int32_t v = 0; v < working.num_vertices(); ++v) {
+    if (!working.vertex_alive(v)) continue;
+    base_id[v] = int32_t(out.base_vertex_origin.size());
+    out.base_vertex_origin.push_back(map.origin(v));
+    const Vec3& p = working.position(v);
+    out.base_vertices.insert(out.base_vertices.end(), {p.x(), p.y(), p.z()});
+    for (int32_t w : map.constraint_neighbours(v))
+      if (w > v) out.base_constraint_edges.insert(out.base_constraint_edges.end(), {v, w});
+  }
+  for (auto& e : out.base_constraint_edges) e = base_id[e];
+  for (int32_t f = 0; f < working.num_face_slots(); ++f) {
+    if (!working.face_alive(f)) continue;
+    face_id[f] = int32_t(out.base_faces.size() / 3);
+    for (int32_t v : working.face(f)) out.base_faces.push_back(base_id[v]);
+  }
+  const int64_t n = mesh.num_vertices;
+  out.vertex_face.assign(n, -1);
+  out.vertex_bary.assign(3 * n, 0.0);
+  out.vertex_kind.resize(n);
+  for (int64_t i = 0; i < n; ++i) {
+    out.vertex_kind[i] = uint8_t(features.kind[i]);
+    int32_t f = map.point_face(i);
+    Eigen::Vector3d w = map.point_bary(i);
+    if (f < 0) {
+      int32_t v = map.vertex_of(i);
+      if (v < 0 || !working.vertex_alive(v)) continue;  // unreferenced
+      f = working.vertex_faces(v).front();
+      w = Eigen::Vector3d::Zero();
+      w[corner_of(working.face(f), v)] = 1.0;
+    }
+    out.vertex_face[i] = face_id[f];
+    for (int k = 0; k < 3; ++k) out.vertex_bary[3 * i + k] = w[k];
+  }
+  st.base_faces = int64_t(out.base_faces.size() / 3);
+  st.base_vertices = int64_t(out.base_vertex_origin.size());
+  MeshView base{out.base_vertices.data(), st.base_vertices, out.base_faces.data(), st.base_faces};
+  st.base_topology = topology(base);
+  st.base_quality = triangle_quality(base);
+  if (!st.target_reached) {
+    st.warnings.push_back("target of " + std::to_string(st.target_faces) + " faces not reached: the topology and " +
+                          "features allow no collapse below " + std::to_string(st.base_faces) +
+                          " faces (smallest valid base for this mesh; estimate " +
+                          std::to_string(smallest_base_estimate(st.input_topology)) + ")");
+  }
+  clock.lap("output");
+  progress.report("done", 1.0);
+  return out;
+}
+
+}  // namespace ecmaps

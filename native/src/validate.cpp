@@ -1,0 +1,172 @@
+// validate: the input checks that every later stage relies on (manifoldness,
+// orientation, no degenerate or duplicate faces). See validate.h.
+#include "ecmaps/validate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace ecmaps {
+namespace {
+
+constexpr size_t kShownIndices = 5;
+
+// Formats "defect: N <what> (first: a, b, c)" on one line.
+template <typename T, typename Fmt>
+[[noreturn]] void fail(const char* defect, const char* what, const std::vector<T>& items, Fmt fmt) {
+  std::ostringstream s;
+  s << defect << ": " << items.size() << " " << what << " (first: ";
+  for (size_t i = 0; i < std::min(items.size(), kShownIndices); ++i) {
+    if (i) s << ", ";
+    fmt(s, items[i]);
+  }
+  if (items.size() > kShownIndices) s << ", ...";
+  s << ")";
+  throw InvalidMeshError(s.str());
+}
+
+void fmt_index(std::ostream& s, int64_t i) { s << i; }
+void fmt_edge(std::ostream& s, const std::pair<int32_t, int32_t>& e) {
+  s << "(" << e.first << ", " << e.second << ")";
+}
+
+struct HalfEdge {
+  int32_t lo, hi;  // undirected key
+  int32_t face;
+  bool forward;  // true when the face traverses lo -> hi
+  bool operator<(const HalfEdge& o) const {
+    return lo != o.lo ? lo < o.lo : hi != o.hi ? hi < o.hi : face < o.face;
+  }
+};
+
+}  // namespace
+
+ValidationReport validate(const MeshView& m) {
+  ValidationReport report;
+  if (m.num_faces == 0 || m.num_vertices == 0)
+    throw InvalidMeshError("empty mesh: the mesh has " + std::to_string(m.num_vertices) +
+                           " vertices and " + std::to_string(m.num_faces) + " faces");
+  if (m.num_vertices > INT32_MAX || m.num_faces > INT32_MAX / 3)
+    throw InvalidMeshError("mesh too large: at most 2^31 vertices and 7e8 faces are supported");
+
+  std::vector<int64_t> bad;
+  for (int64_t f = 0; f < m.num_faces; ++f)
+    for (int k = 0; k < 3; ++k)
+      if (m.faces[3 * f + k] < 0 || m.faces[3 * f + k] >= m.num_vertices) {
+        bad.push_back(f);
+        break;
+      }
+  if (!bad.empty()) fail("out-of-range index", "faces refer to missing vertices, faces", bad, fmt_index);
+
+  std::vector<char> referenced(m.num_vertices, 0);
+  for (int64_t i = 0; i < 3 * m.num_faces; ++i) referenced[m.faces[i]] = 1;
+  Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+  for (int64_t v = 0; v < m.num_vertices; ++v) {
+    if (!referenced[v]) {
+      ++report.unreferenced_vertices;
+      continue;
+    }
+    Vec3 p = m.vertex(v);
+    if (!p.allFinite()) {
+      bad.push_back(v);
+      continue;
+    }
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  if (!bad.empty()) fail("NaN/Inf coordinate", "vertices have non-finite coordinates, vertices", bad, fmt_index);
+  report.bbox_diagonal = (hi - lo).norm();
+  if (!std::isfinite(report.bbox_diagonal))
+    throw InvalidMeshError("coordinate overflow: the bounding box diagonal is not finite");
+
+  // Degenerate: a repeated index, or an area at the rounding level of its edges
+  // (scale-invariant, so long thin slivers are still accepted).
+  for (int64_t f = 0; f < m.num_faces; ++f) {
+    Face t = m.face(f);
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+      bad.push_back(f);
+      continue;
+    }
+    Vec3 a = m.vertex(t[0]), b = m.vertex(t[1]), c = m.vertex(t[2]);
+    double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+    if (!((b - a).cross(c - a).norm() > 1e-14 * longest2)) bad.push_back(f);
+  }
+  if (!bad.empty()) fail("degenerate face", "faces have a repeated vertex or zero area, faces", bad, fmt_index);
+
+  std::vector<std::pair<Face, int64_t>> sorted_faces(m.num_faces);
+  for (int64_t f = 0; f < m.num_faces; ++f) {
+    Face t = m.face(f);
+    std::sort(t.begin(), t.end());
+    sorted_faces[f] = {t, f};
+  }
+  std::sort(sorted_faces.begin(), sorted_faces.end());
+  for (size_t i = 1; i < sorted_faces.size(); ++i)
+    if (sorted_faces[i].first == sorted_faces[i - 1].first) bad.push_back(sorted_faces[i].second);
+  if (!bad.empty()) {
+    std::sort(bad.begin(), bad.end());
+    fail("duplicate face", "faces repeat another face's vertices, faces", bad, fmt_index);
+  }
+
+  std::vector<HalfEdge> half(3 * m.num_faces);
+  for (int64_t f = 0; f < m.num_faces; ++f)
+    for (int k = 0; k < 3; ++k) {
+      int32_t u = m.faces[3 * f + k], v = m.faces[3 * f + (k + 1) % 3];
+      half[3 * f + k] = {std::min(u, v), std::max(u, v), int32_t(f), u < v};
+    }
+  std::sort(half.begin(), half.end());
+  std::vector<std::pair<int32_t, int32_t>> nonmanifold, misoriented;
+  for (size_t i = 0; i < half.size();) {
+    size_t j = i;
+    while (j < half.size() && half[j].lo == half[i].lo && half[j].hi == half[i].hi) ++j;
+    if (j - i > 2) nonmanifold.push_back({half[i].lo, half[i].hi});
+    else if (j - i == 2 && half[i].forward == half[i + 1].forward) misoriented.push_back({half[i].lo, half[i].hi});
+    else if (j - i == 1) ++report.boundary_edges;
+    i = j;
+  }
+  if (!nonmanifold.empty()) fail("non-manifold edge", "edges are shared by more than two faces, edges", nonmanifold, fmt_edge);
+  if (!misoriented.empty())
+    fail("inconsistent orientation", "edges are traversed in the same direction by both faces, edges", misoriented, fmt_edge);
+
+  // Non-manifold vertex: the faces around a vertex form more than one fan.
+  // Each face (v, x, y) links x -> y around v; a manifold vertex has one chain.
+  std::vector<int64_t> start(m.num_vertices + 1, 0);
+  for (int64_t i = 0; i < 3 * m.num_faces; ++i) ++start[m.faces[i] + 1];
+  for (int64_t v = 0; v < m.num_vertices; ++v) start[v + 1] += start[v];
+  std::vector<std::pair<int32_t, int32_t>> links(3 * m.num_faces);
+  std::vector<int64_t> fill(start.begin(), start.end() - 1);
+  for (int64_t f = 0; f < m.num_faces; ++f)
+    for (int k = 0; k < 3; ++k)
+      links[fill[m.faces[3 * f + k]]++] = {m.faces[3 * f + (k + 1) % 3], m.faces[3 * f + (k + 2) % 3]};
+  for (int64_t v = 0; v < m.num_vertices; ++v) {
+    auto first = links.begin() + start[v], last = links.begin() + start[v + 1];
+    int64_t n = last - first;
+    if (n == 0) continue;
+    std::sort(first, last);
+    // Walk from a chain start (an x that is no y), else from anywhere (closed
+    // fan); the vertex is manifold when one walk visits every face around it.
+    std::vector<int32_t> targets;
+    targets.reserve(n);
+    for (auto it = first; it != last; ++it) targets.push_back(it->second);
+    std::sort(targets.begin(), targets.end());
+    int32_t origin = first->first;
+    for (auto it = first; it != last; ++it)
+      if (!std::binary_search(targets.begin(), targets.end(), it->first)) {
+        origin = it->first;
+        break;
+      }
+    int32_t cur = origin;
+    int64_t walked = 0;
+    while (walked < n) {
+      auto it = std::lower_bound(first, last, std::make_pair(cur, INT32_MIN));
+      if (it == last || it->first != cur) break;
+      cur = it->second;
+      ++walked;
+      if (cur == origin) break;
+    }
+    if (walked != n) bad.push_back(v);
+  }
+  if (!bad.empty()) fail("non-manifold vertex", "vertices join separate fans of faces, vertices", bad, fmt_index);
+  return report;
+}
+
+}  // namespace ecmaps
