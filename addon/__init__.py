@@ -1,1 +1,56 @@
-"""placeholder"""
+"""EC-MAPS: mesh parameterization over an edge-collapse base domain, and
+semi-regular remeshing (Qian, Ye, Fang, Zhang 2009, a variant of MAPS).
+
+Importing this package never needs Blender. Inside Blender, register() adds
+the operators and the Sidebar panel (View3D > Sidebar > EC-MAPS).
+"""
+
+bl_info = {
+    "name": "EC-MAPS",
+    "author": "EC-MAPS developers",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "View3D > Sidebar > EC-MAPS",
+    "description": "Base domains and semi-regular remeshes by edge-collapse MAPS",
+    "category": "Mesh",
+}
+
+__version__ = "0.1.0"
+
+try:
+    from .api import (  # noqa: F401
+        CancelledError,
+        InvalidMeshError,
+        Parameterization,
+        load,
+        parameterize,
+    )
+
+    _import_error = None
+except ImportError as error:  # the compiled core is missing or built for another Python
+    _import_error = error
+
+
+def core_import_error():
+    """The reason the compiled core could not be loaded, or None."""
+    return _import_error
+
+
+def register():
+    if _import_error is not None:
+        from .api_guard import core_missing_message
+
+        raise RuntimeError(core_missing_message(_import_error))
+    try:
+        from . import blender
+    except ImportError:
+        return  # the Blender side arrives with the add-on issue
+    blender.register()
+
+
+def unregister():
+    try:
+        from . import blender
+    except ImportError:
+        return
+    blender.unregister()

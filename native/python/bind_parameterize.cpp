@@ -22,8 +22,10 @@ py::dict stats_dict(const ParameterizeStats& s) {
   d["warnings"] = s.warnings;
   d["feature_edges"] = s.feature_edges, d["boundary_edges"] = s.boundary_edges, d["corners"] = s.corners;
   d["orientation_checks"] = s.orientation_checks;
-  d["orientation_unchecked"] = s.orientation_unchecked;
+  d["orientation_unplaced"] = s.orientation_unplaced;
+  d["inverted_images"] = s.inverted_images, d["unplaced_images"] = s.unplaced_images;
   d["snapped_points"] = s.snapped_points;
+  d["two_chart_collapses"] = s.two_chart_collapses, d["joint_chart_collapses"] = s.joint_chart_collapses;
   d["input_topology"] = topology_dict(s.input_topology);
   d["base_topology"] = topology_dict(s.base_topology);
   py::dict q;

@@ -99,7 +99,7 @@ class LevelBuilder {
     for (size_t i = 0; i < ranked.size() && mesh_.num_alive_faces() > target; ++i) {
       const CollapseMove& m = ranked[i].move;
       if (locked_[m.a] == lock || locked_[m.b] == lock) continue;
-      Refusal r = map_.try_collapse(mesh_, m);
+      Refusal r = map_.try_collapse(mesh_, m, options_.min_normal_cos);
       if (r != Refusal::None) {
         ++stats.refusals[int(r)];
         continue;

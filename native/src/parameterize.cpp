@@ -66,9 +66,13 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.levels = h.levels;
   st.target_reached = h.target_reached;
   st.orientation_checks = map.orientation_checks;
-  st.orientation_unchecked = map.orientation_unchecked;
+  st.orientation_unplaced = map.orientation_unplaced;
   st.snapped_points = map.snapped_points;
+  st.two_chart_collapses = map.two_chart_collapses;
+  st.joint_chart_collapses = map.joint_chart_collapses;
   clock.lap("hierarchy");
+  st.inverted_images = map.count_inverted_images(working, st.unplaced_images);
+  clock.lap("verify");
 
   // Compact the working mesh into the base domain.
   std::vector<int32_t> base_id(working.num_vertices(), -1), face_id(working.num_face_slots(), -1);

@@ -32,7 +32,13 @@ struct ParameterizeStats {
   std::vector<std::string> warnings;
   std::vector<LevelStats> levels;
   int64_t feature_edges = 0, boundary_edges = 0, corners = 0;
-  int64_t orientation_checks = 0, orientation_unchecked = 0, snapped_points = 0;
+  int64_t orientation_checks = 0, orientation_unplaced = 0, snapped_points = 0;
+  // Over all original faces at the end: images that invert in their canonical
+  // chart, and images that no chart holds (both 0 for a bijective map).
+  int64_t inverted_images = 0, unplaced_images = 0;
+  // Collapses mapped through the paper's two z^a charts, and through the joint
+  // chart of the merged ring (the fallback of DESIGN decision 1).
+  int64_t two_chart_collapses = 0, joint_chart_collapses = 0;
   Topology input_topology, base_topology;
   TriangleQuality base_quality;
   std::vector<std::pair<std::string, double>> seconds;  // per stage

@@ -46,7 +46,9 @@ class SurfaceMap {
 
   // Tries the collapse on mesh; on success it is applied to mesh, the map and
   // the constraint graph. On refusal nothing changes.
-  Refusal try_collapse(CollapseMesh& mesh, const CollapseMove& move);
+  // min_normal_cos: the least cosine between a collapsed triangle's normal
+  // before and after.
+  Refusal try_collapse(CollapseMesh& mesh, const CollapseMove& move, double min_normal_cos);
 
   // Original vertex -> working face and barycentric (corner order of the face),
   // or face -1 when it is still the working vertex vertex_of(i).
@@ -59,9 +61,20 @@ class SurfaceMap {
   VertexKind kind(int32_t v) const { return kind_from_degree(constraint_[v].size()); }
   bool is_constraint_edge(int32_t u, int32_t v) const;
 
+  // The signed area of the image of original face f, relative to its longest
+  // edge squared, in the canonical chart of the working faces it touches (one
+  // face; two faces across their edge; else the z^a 1-ring of the smallest
+  // common vertex). NaN when no such chart holds all three corners.
+  double image_orientation(const CollapseMesh& mesh, int64_t f) const;
+
+  // Inverted images over all original faces (and the ones no chart holds).
+  int64_t count_inverted_images(const CollapseMesh& mesh, int64_t& unplaced) const;
+
   int64_t orientation_checks = 0;    // original triangles checked after collapses
-  int64_t orientation_unchecked = 0; // with a corner outside the star of V*
+  int64_t orientation_unplaced = 0;  // refusals because an image fitted no chart
   int64_t snapped_points = 0;        // chain points snapped onto their chain edge
+  int64_t two_chart_collapses = 0;   // mapped through the z^a charts of both ends (the paper)
+  int64_t joint_chart_collapses = 0; // mapped through one chart of the merged ring (fallback)
 
  private:
   struct Chart;
@@ -69,11 +82,55 @@ class SurfaceMap {
     int32_t point, face;
     Eigen::Vector3d bary;
   };
+  // One collapse in progress: what it changed, so that it can be taken back.
+  struct Collapse {
+    CollapseMove move;
+    Vec3 old_a;
+    std::vector<std::pair<int32_t, Face>> old_faces;  // R_f before the collapse
+    std::vector<int32_t> sources;                     // faces whose points move
+    std::vector<int32_t> deleted;
+    CollapseMesh::Undo undo;
+    std::vector<std::pair<int32_t, std::vector<int32_t>>> constraint_before;  // b's entry last
+  };
   bool build_chart(const CollapseMesh& mesh, int32_t centre, int32_t other, Chart& chart) const;
+  static bool fan_oriented(const Chart& chart, double max_turn);
+  static bool locate_in_fan(const CollapseMesh& mesh, const Chart& chart, int32_t point, const Vec2& p,
+                            std::vector<Placement>& out);
+  Refusal two_chart_placements(const CollapseMesh& mesh, const CollapseMove& m, std::vector<Placement>& moved,
+                               std::vector<int32_t>& sources) const;
   Refusal locate_all(const CollapseMesh& mesh, const CollapseMove& m, Chart* side_a, Chart& side_b,
                      std::vector<Placement>& out) const;
+  Refusal joint_chart_placements(const CollapseMesh& mesh, Collapse& c, std::vector<Placement>& moved);
+  void commit(CollapseMesh& mesh, Collapse& c);
+  void rollback(CollapseMesh& mesh, const Collapse& c);
+  bool apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved);
   bool orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved);
   void snap_to_chain(const CollapseMesh& mesh, Placement& p);
+  void refresh_spanning(const Collapse& c, const std::vector<Placement>& moved);
+  void compact_spanning(int32_t f);
+
+  // Reused buffers of image_orientation, so the hot check does not allocate.
+  struct Unfolded {
+    int32_t face;
+    Vec2 z[3];
+  };
+  struct Scratch {
+    std::vector<int32_t> cand[3], verts[3];
+    std::vector<Unfolded> unfolded;
+  };
+  mutable Scratch scratch_;
+
+  // z^a charts of working vertices for the orientation check, cached until the
+  // next collapse changes the mesh.
+  struct VertexChart {
+    Ring ring;
+    std::vector<Vec2> z;
+  };
+  const VertexChart* vertex_chart(const CollapseMesh& mesh, int32_t w) const;
+  void forget_vertex_charts() const;
+  mutable std::vector<VertexChart> chart_cache_;
+  mutable std::vector<int32_t> chart_stamp_, chart_slot_;
+  mutable int32_t chart_generation_ = 1;
 
   const MeshView original_;
   std::vector<VertexKind> original_kind_;
@@ -83,8 +140,10 @@ class SurfaceMap {
   std::vector<Eigen::Vector3d> point_bary_;
   std::vector<int32_t> vertex_of_, origin_;
   std::vector<std::vector<int32_t>> face_points_;
+  std::vector<std::vector<int32_t>> spanning_;  // see refresh_spanning()
+  std::vector<char> listed_;                    // point is in its face's spanning_ list
   std::vector<std::vector<int32_t>> constraint_;
-  std::vector<int32_t> stamp_, slot_;  // scratch marks for the orientation check
+  std::vector<int32_t> stamp_;  // scratch marks for the orientation check
   int32_t stamp_now_ = 0;
 };
 

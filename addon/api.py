@@ -1,0 +1,141 @@
+"""The numpy-level API of EC-MAPS; needs no Blender.
+
+    p = ecmaps.parameterize(V, F, target_faces=500)
+    p.base_vertices, p.base_faces        # the base domain
+    p.vertex_face, p.vertex_bary         # each original vertex on the base domain
+    p.save("map.npz"); q = ecmaps.load("map.npz")
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+
+InvalidMeshError = _core.InvalidMeshError
+CancelledError = _core.CancelledError
+
+# The arrays a Parameterization carries, with their dtypes; save()/load() use them.
+_ARRAYS = {
+    "vertices": np.float64,
+    "faces": np.int32,
+    "base_vertices": np.float64,
+    "base_faces": np.int32,
+    "base_vertex_origin": np.int32,
+    "base_constraint_edges": np.int32,
+    "vertex_face": np.int32,
+    "vertex_bary": np.float64,
+    "vertex_kind": np.uint8,
+}
+
+
+class Parameterization:
+    """The map of an original mesh onto its base domain (paper §2).
+
+    vertex_face[i], vertex_bary[i]: the base face of original vertex i and its
+    barycentric coordinates in that face's corner order (-1 for unreferenced
+    vertices). base_vertex_origin[j]: the original vertex that base vertex j is
+    (kept by a half-edge collapse), or -1 for a new vertex V*.
+    base_constraint_edges: base edges that carry feature chains or boundaries.
+    """
+
+    def __init__(self, arrays: dict, stats: dict):
+        for name, dtype in _ARRAYS.items():
+            setattr(self, name, np.asarray(arrays[name], dtype=dtype))
+        self.stats = stats
+
+    def __repr__(self) -> str:
+        return "<Parameterization: %d faces -> %d base faces, %d levels>" % (
+            len(self.faces), len(self.base_faces), self.stats.get("num_levels", 0))
+
+    def save(self, path) -> None:
+        """Writes every array under its API name, plus the stats as JSON text."""
+        import json
+
+        np.savez_compressed(path, stats=np.array(json.dumps(self.stats)),
+                            **{name: getattr(self, name) for name in _ARRAYS})
+
+
+def load(path) -> Parameterization:
+    """Reads a map written by Parameterization.save() or `--map-out`."""
+    import json
+
+    with np.load(path, allow_pickle=False) as z:
+        arrays = {name: z[name] for name in _ARRAYS}
+        stats = json.loads(str(z["stats"]))
+    return Parameterization(arrays, stats)
+
+
+def _as_mesh_arrays(V, F):
+    """Float64 (n,3) and int32 (m,3) C-contiguous views; copies only when the
+    caller's arrays have another dtype or layout."""
+    V = np.asarray(V)
+    F = np.asarray(F)
+    if V.ndim != 2 or V.shape[1] != 3:
+        raise InvalidMeshError("bad vertex array: expected shape (n, 3), got %s" % (V.shape,))
+    if F.ndim != 2 or F.shape[1] != 3:
+        raise InvalidMeshError("bad face array: expected shape (m, 3) triangles, got %s" % (F.shape,))
+    if not np.issubdtype(V.dtype, np.number) or np.issubdtype(V.dtype, np.complexfloating):
+        raise InvalidMeshError("bad vertex array: expected real numbers, got dtype %s" % V.dtype)
+    if F.size and not np.issubdtype(F.dtype, np.integer):
+        if np.issubdtype(F.dtype, np.floating) and np.all(np.isfinite(F)) and np.all(F == np.round(F)):
+            F = F.astype(np.int64)
+        else:
+            raise InvalidMeshError("bad face array: expected integer vertex indices, got dtype %s" % F.dtype)
+    if F.size and F.dtype != np.int32:
+        wide = F.astype(np.int64, copy=False)
+        out = np.flatnonzero(((wide < 0) | (wide >= len(V))).any(axis=1))
+        if len(out):
+            first = ", ".join(str(i) for i in out[:5]) + (", ..." if len(out) > 5 else "")
+            raise InvalidMeshError("out-of-range index: %d faces refer to missing vertices, faces (first: %s)"
+                                   % (len(out), first))
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int32).reshape(-1, 3)
+    return V, F
+
+
+def _feature_array(feature_edges):
+    if feature_edges is None:
+        return None
+    E = np.asarray(feature_edges)
+    if E.size == 0:
+        return np.zeros((0, 2), dtype=np.int32)
+    if E.ndim != 2 or E.shape[1] != 2 or not np.issubdtype(E.dtype, np.integer):
+        raise InvalidMeshError("bad feature edges: expected (k, 2) vertex index pairs, got %s %s"
+                               % (E.shape, E.dtype))
+    return np.ascontiguousarray(E, dtype=np.int32)
+
+
+def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None, ratio=None,
+                 scheme="edge_collapse", shape_weight=1.0, constraint_weight=10.0,
+                 max_normal_turn=90.0, progress=None, debug_checks=False) -> Parameterization:
+    """Builds the base domain of (V, F) by edge collapse and maps every original
+    vertex onto it.
+
+    V: (n, 3) coordinates; F: (m, 3) vertex indices of triangles.
+    feature_edges: (k, 2) vertex pairs kept as feature lines (Blender seams);
+    feature_angle: degrees; edges whose face normals differ by more are features.
+    target_faces or ratio (a fraction of len(F); default 0.01): the base size.
+    progress(stage, fraction) -> bool: called from time to time; False cancels.
+    The native work releases the GIL and does not copy float64/int32 inputs.
+    Raises InvalidMeshError (a ValueError) naming any defect of the input.
+    """
+    if scheme != "edge_collapse":
+        raise ValueError("unknown scheme %r: only 'edge_collapse' is available" % (scheme,))
+    if target_faces is not None and ratio is not None:
+        raise ValueError("give target_faces or ratio, not both")
+    if ratio is not None and not (0 <= float(ratio)):
+        raise ValueError("ratio must be non-negative, got %r" % (ratio,))
+    if target_faces is not None and int(target_faces) < 0:
+        raise ValueError("target_faces must be non-negative, got %r" % (target_faces,))
+    V, F = _as_mesh_arrays(V, F)
+    E = _feature_array(feature_edges)
+    out = _core.parameterize(
+        V, F, feature_edges=E,
+        feature_angle=-1.0 if feature_angle is None else float(feature_angle),
+        target_faces=-1 if target_faces is None else int(target_faces),
+        ratio=0.01 if ratio is None else float(ratio),
+        shape_weight=float(shape_weight), constraint_weight=float(constraint_weight),
+        max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=progress)
+    stats = out.pop("stats")
+    out["vertices"], out["faces"] = V, F
+    return Parameterization(out, stats)
