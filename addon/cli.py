@@ -1,0 +1,148 @@
+"""python3 -m ecmaps: build a base domain and its map from a mesh file.
+
+Exit codes: 0 success, 2 bad input (one line, no traceback), 1 internal error.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class BadInput(Exception):
+    """Anything wrong with what the user gave us: files, arguments, the mesh."""
+
+
+def _parser():
+    p = argparse.ArgumentParser(
+        prog="python3 -m ecmaps",
+        description="EC-MAPS: parameterize a triangle mesh over an edge-collapse base domain.")
+    p.add_argument("input", help="mesh file: .off, .obj or .ply (polygons are fan-triangulated)")
+    size = p.add_mutually_exclusive_group(required=True)
+    size.add_argument("--faces", type=int, metavar="N", help="base face count to reach")
+    size.add_argument("--ratio", type=float, metavar="R", help="base face count as R x the input's faces")
+    p.add_argument("--features", metavar="EDGES.txt",
+                   help="feature edges, one per line as two 0-based vertex indices")
+    p.add_argument("--feature-angle", type=float, metavar="DEG",
+                   help="edges whose face normals differ by more than DEG degrees are features")
+    p.add_argument("--shape-weight", type=float, default=1.0, help="weight of the triangle-shape term (default 1)")
+    p.add_argument("--base-out", metavar="F.obj", help="write the base domain (.obj, .ply or .off)")
+    p.add_argument("--map-out", metavar="F.npz", help="write the map (numpy .npz, the API's array names)")
+    p.add_argument("--report", metavar="F.json", help="write the statistics as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    return p
+
+
+def read_features(path):
+    try:
+        rows = []
+        with open(path) as f:
+            for lineno, line in enumerate(f, 1):
+                line = line.split("#", 1)[0].strip()
+                if not line:
+                    continue
+                parts = line.replace(",", " ").split()
+                if len(parts) != 2:
+                    raise BadInput("%s:%d: expected two vertex indices, got %r" % (path, lineno, line))
+                try:
+                    rows.append((int(parts[0]), int(parts[1])))
+                except ValueError:
+                    raise BadInput("%s:%d: vertex indices must be integers, got %r" % (path, lineno, line)) from None
+    except OSError as e:
+        raise BadInput("%s: cannot read feature edges (%s)" % (path, e.strerror)) from None
+    return np.asarray(rows, dtype=np.int64).reshape(-1, 2)
+
+
+class _Progress:
+    """Progress lines on stderr, at most a few per second."""
+
+    def __init__(self, quiet):
+        self.quiet, self.last, self.stage = quiet, 0.0, None
+
+    def __call__(self, stage, fraction):
+        now = time.monotonic()
+        if not self.quiet and (stage != self.stage or now - self.last > 0.5):
+            sys.stderr.write("ecmaps: %-10s %3.0f%%\n" % (stage, 100 * max(0.0, min(1.0, fraction))))
+            sys.stderr.flush()
+            self.last, self.stage = now, stage
+        return True
+
+
+def _check_writable(path):
+    d = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(d):
+        raise BadInput("%s: the folder %s does not exist" % (path, d))
+
+
+def run(args) -> int:
+    from . import api, meshio
+
+    for out in (args.base_out, args.map_out, args.report):
+        if out:
+            _check_writable(out)
+    if args.faces is not None and args.faces < 0:
+        raise BadInput("--faces must be non-negative, got %d" % args.faces)
+    if args.ratio is not None and not (args.ratio >= 0):
+        raise BadInput("--ratio must be non-negative, got %r" % args.ratio)
+    try:
+        V, F = meshio.read_mesh(args.input)
+    except meshio.MeshFileError as e:
+        raise BadInput(str(e)) from None
+    features = read_features(args.features) if args.features else None
+    progress = _Progress(args.quiet)
+    progress("read", 1.0)
+    p = api.parameterize(V, F, feature_edges=features, feature_angle=args.feature_angle,
+                         target_faces=args.faces, ratio=args.ratio, shape_weight=args.shape_weight,
+                         progress=progress)
+    s = p.stats
+    for w in s["warnings"]:
+        sys.stderr.write("ecmaps: warning: %s\n" % w)
+    if args.base_out:
+        meshio.write_mesh(args.base_out, p.base_vertices, p.base_faces)
+    if args.map_out:
+        tmp = args.map_out + ".tmp.npz"
+        p.save(tmp)
+        os.replace(tmp, args.map_out)
+    if args.report:
+        report = {"input": os.path.abspath(args.input), "stats": s}
+        meshio._atomic_write(args.report, lambda f: json.dump(report, f, indent=2))
+    if not args.quiet:
+        sys.stderr.write("ecmaps: %d faces -> %d base faces in %d levels (%.2f s)\n" % (
+            s["input_faces"], s["base_faces"], s["num_levels"], sum(s["seconds"].values())))
+    return EXIT_OK
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)  # usage errors exit with 2 themselves
+    try:
+        from . import api
+    except ImportError as e:
+        from .api_guard import core_missing_message
+
+        sys.stderr.write("ecmaps: error: %s\n" % core_missing_message(e))
+        return EXIT_INTERNAL
+    try:
+        return run(args)
+    except BadInput as e:
+        sys.stderr.write("ecmaps: error: %s\n" % e)
+        return EXIT_BAD_INPUT
+    except api.InvalidMeshError as e:
+        sys.stderr.write("ecmaps: error: invalid mesh: %s\n" % e)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        sys.stderr.write("ecmaps: interrupted\n")
+        return EXIT_INTERNAL
+    except Exception as e:  # a bug of ours: say so, in one line, and where to look
+        sys.stderr.write("ecmaps: internal error: %s: %s (please report it with the input mesh)\n"
+                         % (type(e).__name__, e))
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    sys.exit(main())
