@@ -1,0 +1,148 @@
+"""The numpy API: no copies, untouched inputs, save/load, progress and cancel,
+targets beyond what the topology allows, option checking."""
+import threading
+
+import numpy as np
+import pytest
+
+import ecmaps
+import invariants as inv
+from conftest import octahedron, torus
+
+
+def test_parameterize_torus_returns_documented_arrays():
+    V, F = torus()
+    p = ecmaps.parameterize(V, F, target_faces=60)
+    assert p.base_vertices.dtype == np.float64 and p.base_vertices.shape[1] == 3
+    assert p.base_faces.dtype == np.int32 and p.base_faces.shape == (len(p.base_faces), 3)
+    assert p.vertex_face.dtype == np.int32 and p.vertex_face.shape == (len(V),)
+    assert p.vertex_bary.shape == (len(V), 3)
+    assert 57 <= len(p.base_faces) <= 60
+    s = p.stats
+    assert s["num_levels"] == len(s["levels"]) >= 2
+    assert sum(l["collapses"] for l in s["levels"]) == s["collapses"] > 0
+    for key in ("validate", "features", "quadric", "hierarchy"):
+        assert key in s["seconds"]
+    assert 0 < s["base_quality"]["min_angle_mean"] <= 60
+    assert s["target_reached"] and s["base_faces"] == len(p.base_faces)
+    inv.check_valid_map(p)
+
+
+def test_inputs_are_not_copied_nor_modified():
+    V, F = torus()
+    V0, F0 = V.copy(), F.copy()
+    p = ecmaps.parameterize(V, F, target_faces=60)
+    assert np.shares_memory(p.vertices, V) and np.shares_memory(p.faces, F)
+    assert np.array_equal(V, V0) and np.array_equal(F, F0)
+
+
+def test_other_dtypes_are_accepted():
+    V, F = torus()
+    a = ecmaps.parameterize(V, F, target_faces=60)
+    b = ecmaps.parameterize(V, F.astype(np.int64), target_faces=60)
+    c = ecmaps.parameterize(V.tolist(), F.tolist(), target_faces=60)
+    d = ecmaps.parameterize(np.asfortranarray(V), F[::1], target_faces=60)
+    for other in (b, c, d):
+        assert np.array_equal(a.base_faces, other.base_faces)
+        assert np.array_equal(a.vertex_bary, other.vertex_bary)
+    e = ecmaps.parameterize(V.astype(np.float32), F, target_faces=60)  # converted, not refused
+    assert len(e.base_faces) <= 60
+
+
+def test_base_vertices_that_are_original_vertices_map_to_themselves():
+    V, F = torus()
+    p = ecmaps.parameterize(V, F, target_faces=60)
+    kept = np.flatnonzero(p.base_vertex_origin >= 0)
+    orig = p.base_vertex_origin[kept]
+    assert np.array_equal(p.base_vertices[kept], V[orig])
+    for j, i in zip(kept, orig):  # the original vertex sits on that base corner
+        f = p.vertex_face[i]
+        assert j in p.base_faces[f]
+        assert p.vertex_bary[i][list(p.base_faces[f]).index(j)] == 1.0
+
+
+def test_save_and_load_round_trip(tmp_path):
+    V, F = torus()
+    p = ecmaps.parameterize(V, F, target_faces=60)
+    path = tmp_path / "map.npz"
+    p.save(path)
+    q = ecmaps.load(path)
+    for name in ("base_vertices", "base_faces", "vertex_face", "vertex_bary", "base_vertex_origin"):
+        assert np.array_equal(getattr(p, name), getattr(q, name)), name
+    assert q.stats["base_faces"] == p.stats["base_faces"]
+    with np.load(path) as z:
+        assert {"base_vertices", "base_faces", "vertex_face", "vertex_bary"} <= set(z.files)
+
+
+def test_target_below_topology_gives_smallest_base_and_warning():
+    V, F = octahedron()
+    p = ecmaps.parameterize(V, F, target_faces=0)
+    assert len(p.base_faces) == 4  # a tetrahedron: the smallest closed genus-0 base
+    assert not p.stats["target_reached"]
+    assert any("not reached" in w for w in p.stats["warnings"])
+
+
+def test_target_above_mesh_returns_it_unchanged():
+    V, F = torus()
+    p = ecmaps.parameterize(V, F, target_faces=10 * len(F))
+    assert np.array_equal(p.base_faces, F) and np.array_equal(p.base_vertices, V)
+    assert p.stats["num_levels"] == 0
+
+
+def test_progress_is_called_and_can_cancel():
+    V, F = torus(48, 24)
+    seen = []
+    ecmaps.parameterize(V, F, target_faces=100, progress=lambda s, f: seen.append((s, f)) or True)
+    assert seen and seen[-1][0] == "done" and all(0 <= f <= 1 for _, f in seen)
+    with pytest.raises(ecmaps.CancelledError):
+        ecmaps.parameterize(V, F, target_faces=100, progress=lambda s, f: s != "hierarchy")
+
+
+def test_exception_in_progress_propagates():
+    V, F = torus()
+
+    def boom(stage, fraction):
+        raise ZeroDivisionError("from the callback")
+
+    with pytest.raises(ZeroDivisionError, match="from the callback"):
+        ecmaps.parameterize(V, F, target_faces=60, progress=boom)
+
+
+def test_gil_is_released_during_native_work():
+    V, F = torus(96, 48)
+    ticks = []
+    done = threading.Event()
+
+    def ticker():
+        while not done.is_set():
+            ticks.append(1)
+            done.wait(0.001)
+
+    t = threading.Thread(target=ticker)
+    t.start()
+    ecmaps.parameterize(V, F, target_faces=200)
+    done.set()
+    t.join()
+    assert len(ticks) > 5  # the other thread ran while the core worked
+
+
+def test_option_errors():
+    V, F = torus()
+    with pytest.raises(ValueError, match="not both"):
+        ecmaps.parameterize(V, F, target_faces=10, ratio=0.1)
+    with pytest.raises(ValueError, match="unknown scheme"):
+        ecmaps.parameterize(V, F, scheme="magic")
+    with pytest.raises(ValueError, match="non-negative"):
+        ecmaps.parameterize(V, F, ratio=-1)
+
+
+def test_feature_edges_as_pairs_become_base_edges():
+    V, F = torus()
+    ring = [(i * 12, ((i + 1) % 24) * 12) for i in range(24)]  # the outer equator
+    p = ecmaps.parameterize(V, F, target_faces=60, feature_edges=ring)
+    assert p.stats["feature_edges"] == 24
+    on = np.array(sorted({v for e in ring for v in e}))
+    assert inv.feature_vertices_off_base_edges(p, on) == 0
+    # The equator is a closed chain of base edges.
+    E = p.base_constraint_edges
+    assert len(E) >= 3 and np.all(np.bincount(E.ravel()) [np.unique(E)] == 2)

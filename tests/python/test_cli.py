@@ -1,0 +1,154 @@
+"""python3 -m ecmaps: exit codes 0 / 2 / 1, outputs, formats, bad inputs."""
+import json
+import os
+import struct
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import ecmaps
+from ecmaps import cli, meshio
+from conftest import MESHES, octahedron, torus
+
+ENV = dict(os.environ)
+
+
+def run(*args):
+    r = subprocess.run([sys.executable, "-m", "ecmaps", *map(str, args)], capture_output=True, text=True, env=ENV)
+    return r.returncode, r.stdout, r.stderr
+
+
+def write_off(path, V, F):
+    meshio.write_mesh(str(path), V, F)
+    return path
+
+
+def test_success_writes_base_map_and_report(tmp_path):
+    V, F = torus()
+    src = write_off(tmp_path / "t.off", V, F)
+    code, _, err = run(src, "--faces", 60, "--base-out", tmp_path / "b.obj", "--map-out", tmp_path / "m.npz",
+                       "--report", tmp_path / "r.json")
+    assert code == 0, err
+    assert "hierarchy" in err  # progress on stderr
+    BV, BF = meshio.read_mesh(str(tmp_path / "b.obj"))
+    assert 57 <= len(BF) <= 60
+    p = ecmaps.load(tmp_path / "m.npz")
+    assert np.array_equal(p.base_faces, BF) and np.allclose(p.base_vertices, BV)
+    report = json.load(open(tmp_path / "r.json"))
+    assert report["stats"]["base_faces"] == len(BF)
+
+
+def test_quiet_and_ratio(tmp_path):
+    V, F = torus()
+    code, out, err = run(write_off(tmp_path / "t.off", V, F), "--ratio", 0.1, "--quiet")
+    assert code == 0 and err == "" and out == ""
+
+
+def test_feature_file_and_feature_angle(tmp_path):
+    src = os.path.join(MESHES, "fandisk.off")
+    V, F = meshio.read_mesh(src)
+    far = int(np.argmax(np.linalg.norm(V - V[0], axis=1)))  # certainly not a neighbour of 0
+    (tmp_path / "e.txt").write_text("# two edges\n%d %d\n%d, %d\n" % (F[0][0], F[0][1], 0, far))
+    code, _, err = run(src, "--ratio", 0.05, "--feature-angle", 40, "--report", tmp_path / "r.json", "--quiet")
+    assert code == 0, err
+    assert json.load(open(tmp_path / "r.json"))["stats"]["feature_edges"] > 500
+    code, _, err = run(src, "--ratio", 0.05, "--features", tmp_path / "e.txt", "--quiet")
+    assert code == 2 and "invalid feature edge" in err and "(0, %d)" % far in err
+    edge = F[0][:2]
+    (tmp_path / "ok.txt").write_text("%d %d\n" % tuple(edge))
+    code, _, err = run(src, "--ratio", 0.05, "--features", tmp_path / "ok.txt", "--quiet",
+                       "--report", tmp_path / "r2.json")
+    assert code == 0, err
+    assert json.load(open(tmp_path / "r2.json"))["stats"]["feature_edges"] == 1
+
+
+@pytest.mark.parametrize("fmt", ["obj_quads", "ply_ascii", "ply_binary"])
+def test_formats(tmp_path, fmt):
+    V, F = torus()
+    if fmt == "obj_quads":  # quads made from pairs of the torus triangles: fan-triangulated back
+        path = tmp_path / "q.obj"
+        quads = np.stack([F[0::2, 0], F[0::2, 1], F[0::2, 2], F[1::2, 2]], axis=1)
+        with open(path, "w") as f:
+            for v in V:
+                f.write("v %r %r %r\n" % tuple(v))
+            for q in quads:
+                f.write("f %d/1 %d/1 %d/1 %d/1\n" % tuple(q + 1))
+    elif fmt == "ply_ascii":
+        path = tmp_path / "a.ply"
+        meshio.write_ply(str(path), V, F)
+    else:
+        path = tmp_path / "b.ply"
+        with open(path, "wb") as f:
+            f.write(b"ply\nformat binary_little_endian 1.0\nelement vertex %d\nproperty float x\n"
+                    b"property float y\nproperty float z\nelement face %d\n"
+                    b"property list uchar int vertex_indices\nend_header\n" % (len(V), len(F)))
+            f.write(V.astype("<f4").tobytes())
+            for t in F:
+                f.write(struct.pack("<B3i", 3, *t))
+    RV, RF = meshio.read_mesh(str(path))
+    assert len(RF) == len(F) and np.allclose(RV, V, atol=1e-6)
+    code, _, err = run(path, "--faces", 60, "--quiet")
+    assert code == 0, err
+
+
+@pytest.mark.parametrize("case", ["missing", "garbage", "truncated", "nonmanifold", "nan", "empty", "badext"])
+def test_bad_input_exits_2_with_one_line(tmp_path, case):
+    V, F = octahedron()
+    path = tmp_path / "m.off"
+    if case == "missing":
+        path = tmp_path / "nothing.off"
+    elif case == "garbage":
+        path.write_bytes(b"\x00\x01garbage")
+    elif case == "truncated":
+        path.write_text("OFF\n6 8 0\n1 0 0\n")
+    elif case == "nonmanifold":
+        write_off(path, np.vstack([V, [[0.3, 0.3, 3]]]), np.vstack([F, [[0, 2, 6]]]))
+    elif case == "nan":
+        V = V.copy()
+        V[2, 2] = np.nan
+        write_off(path, V, F)
+    elif case == "empty":
+        path.write_text("OFF\n0 0 0\n")
+    elif case == "badext":
+        path = tmp_path / "m.stl"
+        path.write_text("solid")
+    code, out, err = run(path, "--faces", 4)
+    assert code == 2, (code, err)
+    lines = [l for l in err.splitlines() if l.startswith("ecmaps: error")]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    expected = {"missing": "no such file", "garbage": "not an OFF", "truncated": "truncated",
+                "nonmanifold": "non-manifold edge", "nan": "NaN/Inf", "empty": "empty mesh",
+                "badext": "unknown mesh format"}[case]
+    assert expected in lines[0]
+
+
+def test_usage_errors_exit_2(tmp_path):
+    code, _, err = run(os.path.join(MESHES, "cow.off"))  # neither --faces nor --ratio
+    assert code == 2 and "required" in err
+    code, _, err = run(os.path.join(MESHES, "cow.off"), "--faces", -3)
+    assert code == 2 and "non-negative" in err
+    code, _, err = run(os.path.join(MESHES, "cow.off"), "--faces", 10, "--base-out", tmp_path / "no" / "b.obj")
+    assert code == 2 and "does not exist" in err
+
+
+def test_internal_error_exits_1(monkeypatch, capsys, tmp_path):
+    V, F = torus()
+    src = write_off(tmp_path / "t.off", V, F)
+
+    def broken(*a, **k):
+        raise RuntimeError("simulated bug")
+
+    monkeypatch.setattr(ecmaps.api, "parameterize", broken)
+    assert cli.main([str(src), "--faces", "60", "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "internal error" in err and "simulated bug" in err and "Traceback" not in err
+
+
+def test_failed_run_leaves_no_half_written_output(tmp_path):
+    V, F = octahedron()
+    src = write_off(tmp_path / "bad.off", np.vstack([V, [[0.3, 0.3, 3]]]), np.vstack([F, [[0, 2, 6]]]))
+    code, _, _ = run(src, "--faces", 4, "--base-out", tmp_path / "b.obj", "--map-out", tmp_path / "m.npz")
+    assert code == 2
+    assert sorted(os.listdir(tmp_path)) == ["bad.off"]
