@@ -56,7 +56,7 @@ ValidationReport validate(const MeshView& m) {
         bad.push_back(f);
         break;
       }
-  if (!bad.empty()) fail("out-of-range index", "faces refer to missing vertices, faces", bad, fmt_index);
+  if (!bad.empty()) fail("out-of-range index", "faces refer to missing vertices", bad, fmt_index);
 
   std::vector<char> referenced(m.num_vertices, 0);
   for (int64_t i = 0; i < 3 * m.num_faces; ++i) referenced[m.faces[i]] = 1;
@@ -74,7 +74,7 @@ ValidationReport validate(const MeshView& m) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  if (!bad.empty()) fail("NaN/Inf coordinate", "vertices have non-finite coordinates, vertices", bad, fmt_index);
+  if (!bad.empty()) fail("NaN/Inf coordinate", "vertices have non-finite coordinates", bad, fmt_index);
   report.bbox_diagonal = (hi - lo).norm();
   if (!std::isfinite(report.bbox_diagonal))
     throw InvalidMeshError("coordinate overflow: the bounding box diagonal is not finite");
@@ -91,7 +91,7 @@ ValidationReport validate(const MeshView& m) {
     double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
     if (!((b - a).cross(c - a).norm() > 1e-14 * longest2)) bad.push_back(f);
   }
-  if (!bad.empty()) fail("degenerate face", "faces have a repeated vertex or zero area, faces", bad, fmt_index);
+  if (!bad.empty()) fail("degenerate face", "faces have a repeated vertex or zero area", bad, fmt_index);
 
   std::vector<std::pair<Face, int64_t>> sorted_faces(m.num_faces);
   for (int64_t f = 0; f < m.num_faces; ++f) {
@@ -104,7 +104,7 @@ ValidationReport validate(const MeshView& m) {
     if (sorted_faces[i].first == sorted_faces[i - 1].first) bad.push_back(sorted_faces[i].second);
   if (!bad.empty()) {
     std::sort(bad.begin(), bad.end());
-    fail("duplicate face", "faces repeat another face's vertices, faces", bad, fmt_index);
+    fail("duplicate face", "faces repeat another face's vertices", bad, fmt_index);
   }
 
   std::vector<HalfEdge> half(3 * m.num_faces);
@@ -123,9 +123,9 @@ ValidationReport validate(const MeshView& m) {
     else if (j - i == 1) ++report.boundary_edges;
     i = j;
   }
-  if (!nonmanifold.empty()) fail("non-manifold edge", "edges are shared by more than two faces, edges", nonmanifold, fmt_edge);
+  if (!nonmanifold.empty()) fail("non-manifold edge", "edges are shared by more than two faces", nonmanifold, fmt_edge);
   if (!misoriented.empty())
-    fail("inconsistent orientation", "edges are traversed in the same direction by both faces, edges", misoriented, fmt_edge);
+    fail("inconsistent orientation", "edges are traversed in the same direction by both faces", misoriented, fmt_edge);
 
   // Non-manifold vertex: the faces around a vertex form more than one fan.
   // Each face (v, x, y) links x -> y around v; a manifold vertex has one chain.
@@ -165,7 +165,7 @@ ValidationReport validate(const MeshView& m) {
     }
     if (walked != n) bad.push_back(v);
   }
-  if (!bad.empty()) fail("non-manifold vertex", "vertices join separate fans of faces, vertices", bad, fmt_index);
+  if (!bad.empty()) fail("non-manifold vertex", "vertices join separate fans of faces", bad, fmt_index);
   return report;
 }
 

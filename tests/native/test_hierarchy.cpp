@@ -10,18 +10,18 @@ using namespace ecmaps::test;
 
 namespace {
 
-Parameterization run(const OwnedMesh& m, int64_t target) {
+Parameterization run(const OwnedMesh& m, int64_t target, double angle = -1) {
   ParameterizeOptions o;
   o.target_faces = target;
   o.debug_checks = true;
+  o.features.angle_degrees = angle;
   return parameterize(m.view(), o);
 }
 
 }  // namespace
 
 TEST(Hierarchy, TorusReachesTargetAndKeepsGenus) {
-  OwnedMesh m = torus();
-  Parameterization p = run(m, 60);
+  Parameterization p = run(torus(), 60);
   EXPECT_TRUE(p.stats.target_reached);
   EXPECT_LE(p.stats.base_faces, 60);
   EXPECT_GE(p.stats.base_faces, 57);
@@ -30,18 +30,52 @@ TEST(Hierarchy, TorusReachesTargetAndKeepsGenus) {
   EXPECT_GE(p.stats.levels.size(), 2u);
 }
 
+TEST(Hierarchy, LevelsAreIndependentSetsOfCollapses) {
+  // R_e locks the closed 1-ring of every V*, so one level removes at most
+  // about a third of the vertices (two faces per collapse).
+  Parameterization p = run(torus(48, 24), 100);
+  const LevelStats& first = p.stats.levels.front();
+  EXPECT_GT(first.collapses, 0);
+  EXPECT_LT(first.collapses, 48 * 24 / 3);
+  EXPECT_EQ(first.faces_before - first.faces_after, 2 * first.collapses);
+}
+
 TEST(Hierarchy, OctahedronStopsAtTheSmallestBase) {
-  OwnedMesh m = octahedron();
-  Parameterization p = run(m, 1);
+  Parameterization p = run(octahedron(), 1);
   EXPECT_FALSE(p.stats.target_reached);
   EXPECT_EQ(p.stats.base_faces, 4);  // a tetrahedron
   EXPECT_EQ(p.stats.warnings.size(), 1u);
 }
 
+TEST(Hierarchy, TetrahedronIsAlreadyMinimal) {
+  Parameterization p = run(tetrahedron(), 1);
+  EXPECT_EQ(p.stats.base_faces, 4);
+  EXPECT_EQ(p.stats.levels.size(), 1u);
+  EXPECT_EQ(p.stats.levels[0].collapses, 0);
+}
+
 TEST(Hierarchy, CylinderKeepsBothBoundaryLoops) {
-  OwnedMesh m = cylinder();
-  Parameterization p = run(m, 20);
+  Parameterization p = run(cylinder(), 20);
   EXPECT_EQ(p.stats.base_topology.boundary_loops, 2);
   EXPECT_EQ(p.stats.base_topology.components, 1);
   EXPECT_EQ(p.stats.base_topology.euler, 0);
+  // Boundary vertices keep to the boundary: every one maps onto a base boundary edge.
+  for (int v = 0; v < 12; ++v) {
+    int zeros = 0;
+    for (int k = 0; k < 3; ++k) zeros += p.vertex_bary[3 * v + k] == 0.0;
+    EXPECT_GE(zeros, 1) << "boundary vertex " << v;
+  }
+}
+
+TEST(Hierarchy, FlatFanBecomesASmallDisk) {
+  Parameterization p = run(flat_fan(8, 3), 1);
+  EXPECT_EQ(p.stats.base_topology.boundary_loops, 1);
+  EXPECT_EQ(p.stats.base_topology.euler, 1);
+  EXPECT_LE(p.stats.base_faces, 8);
+}
+
+TEST(Hierarchy, OctahedronFeaturesKeepAllCorners) {
+  // Every vertex is a feature corner at 60 degrees: nothing may move.
+  Parameterization p = run(octahedron(), 4, 60.0);
+  EXPECT_EQ(p.stats.base_faces, 8);
 }
