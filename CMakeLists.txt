@@ -16,6 +16,9 @@ option(ECMAPS_BENCH "Build the Google Benchmark programs" ON)
 option(ECMAPS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# OpenSubdiv (Debian libosd-dev) ships no CMake config: find its CPU library.
+find_path(OSD_INCLUDE opensubdiv/far/topologyRefiner.h REQUIRED)
+find_library(OSD_CPU_LIB osdCPU REQUIRED)
 # The module is built for CPython 3.11, the interpreter of Blender 3.4 and 4.5.
 set(Python_FIND_VIRTUALENV FIRST)
 find_package(Python 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Module)
@@ -41,9 +44,10 @@ add_library(ecmaps_core STATIC
   native/src/surface_map.cpp
   native/src/hierarchy.cpp
   native/src/metrics.cpp
-  native/src/parameterize.cpp)
+  native/src/parameterize.cpp
+  native/src/loop_smooth.cpp)
 target_include_directories(ecmaps_core PUBLIC native/include)
-target_link_libraries(ecmaps_core PUBLIC Eigen3::Eigen)
+target_link_libraries(ecmaps_core PUBLIC Eigen3::Eigen ${OSD_CPU_LIB})
 target_compile_options(ecmaps_core PRIVATE ${ECMAPS_WARNINGS})
 
 # The Python package: addon/ + _core + the extension manifest.
@@ -51,7 +55,8 @@ set(PKG_DIR "${CMAKE_BINARY_DIR}/ecmaps")
 pybind11_add_module(_core
   native/python/module.cpp
   native/python/bind_validate.cpp
-  native/python/bind_parameterize.cpp)
+  native/python/bind_parameterize.cpp
+  native/python/bind_loop_smooth.cpp)
 target_link_libraries(_core PRIVATE ecmaps_core)
 target_compile_options(_core PRIVATE ${ECMAPS_WARNINGS})
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${PKG_DIR}")

@@ -9,6 +9,7 @@ PYBIND11_MODULE(_core, m) {
   py::register_exception<CancelledError>(m, "CancelledError", PyExc_RuntimeError);
   bind_validate(m);
   bind_parameterize(m);
+  bind_loop_smooth(m);
 }
 
 }  // namespace ecmaps::py_bind

@@ -22,6 +22,8 @@ constexpr double kSupportEpsilon = 1e-12;
 // The breadth-first unfolding of the orientation check gives up after this
 // many faces: an image spanning more is refused as unplaceable.
 constexpr size_t kMaxUnfoldedFaces = 64;
+// Which chart an image was last measured in (else: the z^a ring of a vertex).
+constexpr int32_t kFaceChart = -1, kUnfoldedChart = -2;
 
 }  // namespace
 
@@ -63,10 +65,14 @@ SurfaceMap::SurfaceMap(const MeshView& original, const FeatureGraph& features)
       vertex_of_(original.num_vertices),
       origin_(original.num_vertices),
       face_points_(original.num_faces),
-      constraint_(features.constraint_neighbours),
       spanning_(original.num_faces),
       listed_(original.num_vertices, 0),
-      stamp_(original.num_faces, 0) {
+      constraint_(features.constraint_neighbours),
+      stamp_(original.num_faces, 0),
+      chart_of_(original.num_faces, kFaceChart),
+      changed_stamp_(original.num_vertices, 0),
+      moved_stamp_(original.num_vertices, 0),
+      moved_slot_(original.num_vertices, 0) {
   for (int64_t v = 0; v < original.num_vertices; ++v) vertex_of_[v] = origin_[v] = int32_t(v);
   vf_start_.assign(original.num_vertices + 1, 0);
   for (int64_t i = 0; i < 3 * original.num_faces; ++i) ++vf_start_[original.faces[i] + 1];
@@ -206,8 +212,9 @@ bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, 
   };
   std::vector<Before> before(moved.size());
   for (size_t i = 0; i < moved.size(); ++i) {
-    snap_to_chain(mesh, moved[i]);
     const int32_t q = moved[i].point;
+    // A snapped point moved off its affine image: its triangles are checked.
+    moved[i].from_face = snap_to_chain(mesh, moved[i]) ? -1 : point_face_[q];
     before[i] = {vertex_of_[q], point_face_[q], point_bary_[q]};
     point_face_[q] = moved[i].face;
     point_bary_[q] = moved[i].bary;
@@ -316,7 +323,7 @@ bool SurfaceMap::locate_in_fan(const CollapseMesh& mesh, const Chart& chart, int
                                std::vector<Placement>& out) {
   const int n = int(chart.ring.verts.size());
   double best = -INFINITY;
-  Placement placed{point, -1, Eigen::Vector3d::Zero()};
+  Placement placed{point, -1, Eigen::Vector3d::Zero(), -1, chart.centre};
   for (int i : chart.kept) {
     Eigen::Vector3d w;
     if (!barycentric(p, chart.vstar, chart.z[i], chart.z[(i + 1) % n], w)) continue;
@@ -368,16 +375,17 @@ Refusal SurfaceMap::locate_all(const CollapseMesh& mesh, const CollapseMove& m, 
   return Refusal::None;
 }
 
-void SurfaceMap::snap_to_chain(const CollapseMesh& mesh, Placement& p) {
-  if (original_kind_[p.point] == VertexKind::Interior) return;
+bool SurfaceMap::snap_to_chain(const CollapseMesh& mesh, Placement& p) {
+  if (original_kind_[p.point] == VertexKind::Interior) return false;
   const Face& t = mesh.face(p.face);
   int best = -1;
   for (int k = 0; k < 3; ++k)
     if (is_constraint_edge(t[(k + 1) % 3], t[(k + 2) % 3]) && (best < 0 || p.bary[k] < p.bary[best])) best = k;
-  if (best < 0 || p.bary[best] == 0.0) return;
+  if (best < 0 || p.bary[best] == 0.0) return false;
   p.bary[best] = 0.0;
   p.bary /= p.bary.sum();
   ++snapped_points;
+  return true;
 }
 
 bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved) {
@@ -388,23 +396,55 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const
     stamp_[f] = stamp_now_;
     ++orientation_checks;
     double area = image_orientation(mesh, f);
+    chart_of_[f] = last_chart_;
     if (std::isnan(area)) ++orientation_unplaced;
     return area >= -kOrientationTolerance;
   };
+  // Only a triangle measured in a chart that this collapse changed (the z^a
+  // ring of V* or of a ring vertex, or an unfolding) can have changed sign
+  // without a moved corner.
+  auto chart_changed = [&](int32_t f) {
+    const int32_t c = chart_of_[f];
+    return c == kUnfoldedChart || (c >= 0 && changed_stamp_[c] == stamp_now_);
+  };
+  for (size_t i = 0; i < moved.size(); ++i) {
+    moved_stamp_[moved[i].point] = stamp_now_;
+    moved_slot_[moved[i].point] = int32_t(i);
+  }
+  // A triangle whose corners were all in one face, went through one chart and
+  // landed in one face was mapped by a composition of orientation-preserving
+  // affine maps: it keeps its orientation without being checked.
+  auto affinely_mapped = [&](const Face& t) {
+    const Placement* p[3];
+    for (int c = 0; c < 3; ++c) {
+      if (moved_stamp_[t[c]] != stamp_now_) return false;
+      p[c] = &moved[moved_slot_[t[c]]];
+    }
+    for (int c = 1; c < 3; ++c)
+      if (p[c]->from_face != p[0]->from_face || p[c]->chart != p[0]->chart || p[c]->face != p[0]->face) return false;
+    return p[0]->from_face >= 0;
+  };
   for (const auto& p : moved)
-    for (int64_t k = vf_start_[p.point]; k < vf_start_[p.point + 1]; ++k)
+    for (int64_t k = vf_start_[p.point]; k < vf_start_[p.point + 1]; ++k) {
+      if (stamp_[vf_faces_[k]] == stamp_now_) continue;
+      if (affinely_mapped(original_.face(vf_faces_[k]))) {
+        stamp_[vf_faces_[k]] = stamp_now_;
+        continue;
+      }
       if (!oriented(vf_faces_[k])) return false;
+    }
   // A triangle spanning several faces takes its chart from a vertex 1-ring or
   // an unfolding, which this collapse changes around every ring vertex of V*
   // even where no corner moved: check those too.
   Ring ring;
   if (!mesh.ring(vstar, ring)) return false;
   ring.verts.push_back(vstar);
+  for (int32_t r : ring.verts) changed_stamp_[r] = stamp_now_;
   std::vector<int32_t> faces;
   for (int32_t r : ring.verts) {
     if (origin_[r] >= 0)
       for (int64_t k = vf_start_[origin_[r]]; k < vf_start_[origin_[r] + 1]; ++k)
-        if (!oriented(vf_faces_[k])) return false;
+        if (chart_changed(vf_faces_[k]) && !oriented(vf_faces_[k])) return false;
     for (int32_t f : mesh.vertex_faces(r)) faces.push_back(f);
   }
   std::sort(faces.begin(), faces.end());
@@ -416,7 +456,7 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const
         const Face t = original_.face(vf_faces_[k]);
         const int32_t g = point_face_[t[0]];
         if (g >= 0 && point_face_[t[1]] == g && point_face_[t[2]] == g) continue;  // inside one face
-        if (!oriented(vf_faces_[k])) return false;
+        if (chart_changed(vf_faces_[k]) && !oriented(vf_faces_[k])) return false;
       }
     }
   return true;
@@ -456,16 +496,29 @@ void face_frame(const CollapseMesh& mesh, const Face& t, Vec2 out[3]) {
 
 double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const {
   const Face tri = original_.face(of);
-  // The common case first: all three corners inside one working face.
-  const int32_t g = point_face_[tri[0]];
-  if (g >= 0 && point_face_[tri[1]] == g && point_face_[tri[2]] == g) {
-    Vec2 frame[3], z[3];
-    face_frame(mesh, mesh.face(g), frame);
-    for (int c = 0; c < 3; ++c) {
-      const auto& w = point_bary_[tri[c]];
-      z[c] = w[0] * frame[0] + w[1] * frame[1] + w[2] * frame[2];
+  last_chart_ = kFaceChart;
+  // The common cases first: one working face holds all three corners, each
+  // either a point in that face or one of its vertices.
+  int32_t g = -1;
+  for (int c = 0; c < 3 && g < 0; ++c) g = point_face_[tri[c]];
+  if (g >= 0) {
+    const Face& t = mesh.face(g);
+    bool one_face = true;
+    for (int c = 0; c < 3 && one_face; ++c)
+      one_face = point_face_[tri[c]] == g || (point_face_[tri[c]] < 0 && corner_of(t, vertex_of_[tri[c]]) >= 0);
+    if (one_face) {
+      Vec2 frame[3], z[3];
+      face_frame(mesh, t, frame);
+      for (int c = 0; c < 3; ++c) {
+        if (point_face_[tri[c]] == g) {
+          const auto& w = point_bary_[tri[c]];
+          z[c] = w[0] * frame[0] + w[1] * frame[1] + w[2] * frame[2];
+        } else {
+          z[c] = frame[corner_of(t, vertex_of_[tri[c]])];
+        }
+      }
+      return relative_area(z);
     }
-    return relative_area(z);
   }
   // Three working vertices that still form a face: the face itself.
   const int32_t v0 = vertex_of_[tri[0]], v1 = vertex_of_[tri[1]], v2 = vertex_of_[tri[2]];
@@ -533,6 +586,7 @@ double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const
     if (!has(verts[1], w) || !has(verts[2], w)) continue;
     const VertexChart* chart = vertex_chart(mesh, w);
     if (!chart) break;
+    last_chart_ = w;
     return place([&](int32_t v, Vec2& p) {
       if (v == w) return p = Vec2::Zero(), true;
       int i = chart->ring.index_of(v);
@@ -543,6 +597,7 @@ double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const
   }
   // 3. Unfold faces breadth-first across edges from corner 0's first face until
   //    every corner's face is reached (each corner in its first face reached).
+  last_chart_ = kUnfoldedChart;
   auto& unfolded = scratch_.unfolded;
   unfolded.clear();
   unfolded.push_back({cand[0].front(), {}});

@@ -81,6 +81,8 @@ class SurfaceMap {
   struct Placement {
     int32_t point, face;
     Eigen::Vector3d bary;
+    int32_t from_face = -1;  // the working face it was in (-1: it was a vertex)
+    int32_t chart = -1;      // the chart it went through (its centre vertex)
   };
   // One collapse in progress: what it changed, so that it can be taken back.
   struct Collapse {
@@ -105,7 +107,7 @@ class SurfaceMap {
   void rollback(CollapseMesh& mesh, const Collapse& c);
   bool apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved);
   bool orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved);
-  void snap_to_chain(const CollapseMesh& mesh, Placement& p);
+  bool snap_to_chain(const CollapseMesh& mesh, Placement& p);  // true when it moved the point
   void refresh_spanning(const Collapse& c, const std::vector<Placement>& moved);
   void compact_spanning(int32_t f);
 
@@ -144,6 +146,12 @@ class SurfaceMap {
   std::vector<char> listed_;                    // point is in its face's spanning_ list
   std::vector<std::vector<int32_t>> constraint_;
   std::vector<int32_t> stamp_;  // scratch marks for the orientation check
+  // The chart each original triangle was last checked in: its working vertex
+  // (z^a ring), kFaceChart or kUnfoldedChart; see orientation_kept().
+  std::vector<int32_t> chart_of_;
+  mutable int32_t last_chart_ = -1;
+  std::vector<int32_t> changed_stamp_;  // working vertices whose ring this collapse changed
+  std::vector<int32_t> moved_stamp_, moved_slot_;  // original vertex -> its placement in this collapse
   int32_t stamp_now_ = 0;
 };
 

@@ -1,0 +1,32 @@
+// Python binding of the loop_smooth stage (OpenSubdiv Loop refinement and limit).
+#include "bindings.h"
+#include "ecmaps/loop_smooth.h"
+#include "ecmaps/validate.h"
+
+namespace ecmaps::py_bind {
+
+void bind_loop_smooth(py::module_& m) {
+  m.def(
+      "loop_subdivide",
+      [](VerticesRef V, FacesRef F, int levels, bool limit,
+         std::optional<Eigen::Ref<const Eigen::Matrix<int32_t, Eigen::Dynamic, 2, Eigen::RowMajor>>> creases) {
+        if (levels < 0 || levels > 8) throw py::value_error("levels must be in 0..8");
+        LoopOptions o;
+        o.levels = levels;
+        o.limit = limit;
+        if (creases)
+          for (Eigen::Index i = 0; i < creases->rows(); ++i) o.creases.push_back({(*creases)(i, 0), (*creases)(i, 1)});
+        LoopResult r;
+        {
+          py::gil_scoped_release release;
+          validate(view_of(V, F));
+          r = loop_subdivide(view_of(V, F), o);
+        }
+        return py::make_tuple(to_numpy(r.vertices, 3), to_numpy(r.faces, 3));
+      },
+      py::arg("V").noconvert(), py::arg("F").noconvert(), py::arg("levels") = 1, py::arg("limit") = false,
+      py::arg("creases") = py::none(),
+      "Loop subdivision (OpenSubdiv): (V, F) refined `levels` times; creases are infinitely sharp.");
+}
+
+}  // namespace ecmaps::py_bind

@@ -1,0 +1,176 @@
+"""Benchmark: EC-MAPS parameterize vs Blender's Decimate (COLLAPSE) vs
+meshoptimizer's meshopt_simplify, on fandisk refined by 3 Loop levels
+(828,544 faces) down to 1000 faces, in one run. Each tool runs in its own
+process so that its peak resident memory can be read (wait4).
+
+    PYTHONPATH=build .venv/bin/python scripts/bench_compare.py [--update-docs]
+
+Writes a table to stdout and, with --update-docs, into docs/BENCHMARKS.md.
+"""
+import argparse
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+TARGET = 1000
+
+BLENDER_SCRIPT = r'''
+import sys, time, json
+import numpy as np
+import bpy
+V = np.load(sys.argv[-3]); F = np.load(sys.argv[-2]); target = int(sys.argv[-1])
+bpy.ops.wm.read_factory_settings(use_empty=True)
+me = bpy.data.meshes.new("bench")
+me.vertices.add(len(V)); me.vertices.foreach_set("co", V.astype(np.float32).ravel())
+me.loops.add(3 * len(F)); me.loops.foreach_set("vertex_index", F.astype(np.int32).ravel())
+me.polygons.add(len(F))
+me.polygons.foreach_set("loop_start", np.arange(0, 3 * len(F), 3, dtype=np.int32))
+me.polygons.foreach_set("loop_total", np.full(len(F), 3, dtype=np.int32))
+me.update(); me.validate()
+ob = bpy.data.objects.new("bench", me)
+bpy.context.scene.collection.objects.link(ob)
+bpy.context.view_layer.objects.active = ob
+mod = ob.modifiers.new("dec", "DECIMATE")
+mod.decimate_type = "COLLAPSE"
+mod.ratio = target / len(F)
+t = time.perf_counter()
+bpy.ops.object.modifier_apply(modifier=mod.name)
+seconds = time.perf_counter() - t
+print("BENCH " + json.dumps({"seconds": seconds, "faces": len(ob.data.polygons)}))
+'''
+
+ECMAPS_SCRIPT = r'''
+import sys, time, json
+import numpy as np
+import ecmaps
+V = np.load(sys.argv[1]); F = np.load(sys.argv[2])
+t = time.perf_counter()
+p = ecmaps.parameterize(V, F, target_faces=int(sys.argv[3]))
+seconds = time.perf_counter() - t
+print("BENCH " + json.dumps({"seconds": seconds, "faces": int(len(p.base_faces)),
+                             "levels": p.stats["num_levels"], "stage_seconds": p.stats["seconds"],
+                             "inverted_images": p.stats["inverted_images"]}))
+'''
+
+
+def measured(cmd, env=None):
+    """Runs cmd; returns (its stdout, its own peak RSS in MB) read with wait4."""
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        proc = subprocess.Popen(cmd, stdout=out, stderr=err, env=env, text=True)
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        out.seek(0)
+        err.seek(0)
+        stdout, stderr = out.read(), err.read()
+    if proc.returncode != 0:
+        raise RuntimeError("%s failed (%d):\n%s\n%s" % (cmd[0], proc.returncode, stdout[-2000:], stderr[-2000:]))
+    return stdout, usage.ru_maxrss / 1024.0
+
+
+def bench_line(out):
+    for line in out.splitlines():
+        if line.startswith("BENCH "):
+            return json.loads(line[6:])
+    raise RuntimeError("no BENCH line in output:\n" + out[-2000:])
+
+
+def machine():
+    model = "unknown CPU"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    mem = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**30
+    return "%s, %d cores, %.0f GB, %s" % (model, os.cpu_count(), mem, platform.platform())
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--update-docs", action="store_true")
+    ap.add_argument("--blender", default="blender")
+    args = ap.parse_args()
+    sys.path.insert(0, os.path.join(ROOT, "build"))
+    from ecmaps import _core, meshio
+
+    V, F = meshio.read_mesh(os.path.join(ROOT, "data", "fandisk.off"))
+    RV, RF = _core.loop_subdivide(V, F.astype(np.int32), 3)
+    tmp = tempfile.mkdtemp(prefix="ecmaps-bench-")
+    vpath, fpath = os.path.join(tmp, "V.npy"), os.path.join(tmp, "F.npy")
+    np.save(vpath, RV)
+    np.save(fpath, RF)
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "build"))
+    rows = {}
+
+    out, rss = measured([sys.executable, "-c", ECMAPS_SCRIPT, vpath, fpath, str(TARGET)], env)
+    rows["EC-MAPS parameterize"] = dict(bench_line(out), rss=rss)
+
+    bench = os.path.join(ROOT, "build", "ecmaps_bench")
+    out, rss = measured([bench, "--benchmark_filter=BM_MeshoptSimplify", "--benchmark_format=json"],
+                        dict(env, ECMAPS_BENCH_OFF=os.path.join(ROOT, "data", "fandisk.off")))
+    b = json.loads(out)["benchmarks"][0]
+    rows["meshoptimizer meshopt_simplify"] = {"seconds": b["real_time"] / 1000.0, "faces": int(b["base_faces"]),
+                                              "rss": rss}
+
+    script = os.path.join(tmp, "decimate.py")
+    open(script, "w").write(BLENDER_SCRIPT)
+    out, rss = measured([args.blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", script,
+                         "--", vpath, fpath, str(TARGET)])
+    rows["Blender %s Decimate (COLLAPSE)" % blender_version(args.blender)] = dict(bench_line(out), rss=rss)
+
+    decimate = [v for k, v in rows.items() if k.startswith("Blender")][0]["seconds"]
+    lines = [
+        "| tool | faces out | time (s) | x Blender Decimate | peak RSS (MB) |",
+        "|---|---|---|---|---|",
+    ]
+    for name, r in rows.items():
+        lines.append("| %s | %d | %.2f | %.2f | %.0f |" % (name, r["faces"], r["seconds"], r["seconds"] / decimate,
+                                                           r["rss"]))
+    ec = rows["EC-MAPS parameterize"]
+    text = "\n".join(lines)
+    stages = ", ".join("%s %.2f s" % kv for kv in ec["stage_seconds"].items())
+    report = (
+        "Input: fandisk refined by 3 Loop levels (OpenSubdiv), %d faces, target %d faces.\n"
+        "Machine: %s. Date: %s.\n"
+        "Command: `PYTHONPATH=build .venv/bin/python scripts/bench_compare.py --update-docs`\n\n%s\n\n"
+        "EC-MAPS stages: %s; %d levels; %d inverted images. Peak RSS includes the Python\n"
+        "interpreter and numpy for EC-MAPS, and all of Blender for Decimate.\n"
+        % (len(RF), TARGET, machine(), datetime.date.today().isoformat(), text, stages, ec["levels"],
+           ec["inverted_images"]))
+    print(report)
+    if args.update_docs:
+        update_docs("bench_compare", report)
+
+
+def blender_version(blender):
+    try:
+        out = subprocess.run([blender, "--version"], capture_output=True, text=True).stdout
+        return out.split()[1]
+    except (OSError, IndexError):
+        return "?"
+
+
+def update_docs(key, report):
+    path = os.path.join(ROOT, "docs", "BENCHMARKS.md")
+    begin, end = "<!-- %s:begin -->" % key, "<!-- %s:end -->" % key
+    text = open(path).read() if os.path.exists(path) else "# Benchmarks\n"
+    block = "%s\n%s\n%s" % (begin, report.strip(), end)
+    if begin in text:
+        text = text[:text.index(begin)] + block + text[text.index(end) + len(end):]
+    else:
+        text = text.rstrip() + "\n\n" + block + "\n"
+    open(path, "w").write(text)
+
+
+if __name__ == "__main__":
+    main()
