@@ -1,0 +1,67 @@
+"""Renders the README pictures into docs/ with matplotlib (no Blender needed):
+an original mesh beside its EC-MAPS base domain.
+
+    PYTHONPATH=build .venv/bin/python scripts/render_docs.py
+"""
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+
+
+def shade(V, F, light=(0.4, -0.5, 0.75)):
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    n /= np.linalg.norm(n, axis=1)[:, None] + 1e-300
+    light = np.asarray(light) / np.linalg.norm(light)
+    return 0.35 + 0.6 * np.clip(n @ light, 0, 1)
+
+
+def draw(ax, V, F, color, edges=None, title="", view=(25, -60)):
+    tri = V[F]
+    k = shade(V, F)[:, None]
+    rgb = np.clip(np.asarray(color)[None, :] * k, 0, 1)
+    ax.add_collection3d(Poly3DCollection(tri, facecolors=rgb, edgecolors=edges or "none",
+                                         linewidths=0.4 if edges else 0))
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    c, r = (lo + hi) / 2, (hi - lo).max() / 2
+    ax.set_xlim(c[0] - r, c[0] + r), ax.set_ylim(c[1] - r, c[1] + r), ax.set_zlim(c[2] - r, c[2] + r)
+    ax.view_init(*view)
+    ax.set_axis_off()
+    ax.set_title(title, fontsize=10)
+
+
+def base_domain_figure(name, mesh, out, view, **options):
+    import ecmaps
+    from ecmaps import meshio
+
+    V, F = meshio.read_mesh(mesh)
+    p = ecmaps.parameterize(V, F, **options)
+    fig = plt.figure(figsize=(10, 5), dpi=110)
+    draw(fig.add_subplot(1, 2, 1, projection="3d"), V, F, (0.8, 0.8, 0.85),
+         title="%s: %d faces" % (name, len(F)), view=view)
+    draw(fig.add_subplot(1, 2, 2, projection="3d"), p.base_vertices, p.base_faces, (0.95, 0.75, 0.45),
+         edges="k", title="EC-MAPS base domain: %d faces, %d levels, mean min angle %.0f°" % (
+             len(p.base_faces), p.stats["num_levels"], p.stats["base_quality"]["min_angle_mean"]), view=view)
+    fig.subplots_adjust(0, 0, 1, 0.93, 0.0, 0.0)
+    fig.savefig(out)
+    plt.close(fig)
+    print("wrote", out)
+
+
+def main():
+    sys.path.insert(0, os.path.join(ROOT, "build"))
+    docs = os.path.join(ROOT, "docs")
+    os.makedirs(docs, exist_ok=True)
+    base_domain_figure("fandisk", os.path.join(ROOT, "data", "fandisk.off"),
+                       os.path.join(docs, "base_domain_fandisk.png"), (30, -50), ratio=0.02, feature_angle=40)
+
+
+if __name__ == "__main__":
+    main()
