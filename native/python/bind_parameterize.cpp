@@ -26,6 +26,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
   d["inverted_images"] = s.inverted_images, d["unplaced_images"] = s.unplaced_images;
   d["snapped_points"] = s.snapped_points;
   d["two_chart_collapses"] = s.two_chart_collapses, d["joint_chart_collapses"] = s.joint_chart_collapses;
+  d["projected_chart_collapses"] = s.projected_chart_collapses;
   d["input_topology"] = topology_dict(s.input_topology);
   d["base_topology"] = topology_dict(s.base_topology);
   py::dict q;
@@ -40,6 +41,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
     py::dict ld;
     ld["faces_before"] = l.faces_before, ld["faces_after"] = l.faces_after;
     ld["candidates"] = l.candidates, ld["collapses"] = l.collapses, ld["half_collapses"] = l.half_collapses;
+    ld["half_collapse_retries"] = l.half_collapse_retries;
     ld["seconds"] = l.seconds;
     py::dict rd;
     for (int r = 1; r < int(Refusal::Count); ++r) {

@@ -100,16 +100,30 @@ class LevelBuilder {
       const CollapseMove& m = ranked[i].move;
       if (locked_[m.a] == lock || locked_[m.b] == lock) continue;
       Refusal r = map_.try_collapse(mesh_, m, options_.min_normal_cos);
+      // A full collapse whose V* folds the map may still go through with V* at
+      // either end (a half-edge collapse of the same edge).
+      CollapseMove done = m;
+      for (int end = 0; r != Refusal::None && r != Refusal::Topology && m.t > 0 && end < 2; ++end) {
+        CollapseMove half = end == 0 ? CollapseMove{m.a, m.b, 0.0, mesh_.position(m.a)}
+                                     : CollapseMove{m.b, m.a, 0.0, mesh_.position(m.b)};
+        double quality;
+        if (!mesh_.collapsed_triangles_ok(half.a, half.b, half.target, options_.min_normal_cos, quality)) continue;
+        if (map_.try_collapse(mesh_, half, options_.min_normal_cos) == Refusal::None) {
+          r = Refusal::None;
+          done = half;
+          ++stats.half_collapse_retries;
+        }
+      }
       if (r != Refusal::None) {
         ++stats.refusals[int(r)];
         continue;
       }
       ++stats.collapses;
-      stats.half_collapses += m.t == 0.0;
-      quadrics_[m.a] += quadrics_[m.b];
+      stats.half_collapses += done.t == 0.0;
+      quadrics_[done.a] += quadrics_[done.b];
       // R_e: every edge with an end in the closed 1-ring of V* waits for the next level.
-      locked_[m.a] = lock;
-      for (int32_t f : mesh_.vertex_faces(m.a))
+      locked_[done.a] = lock;
+      for (int32_t f : mesh_.vertex_faces(done.a))
         for (int32_t w : mesh_.face(f)) locked_[w] = lock;
       if (options_.debug_checks) check_invariants(mesh_, map_, euler);
       if (stats.collapses % 4096 == 0)

@@ -70,6 +70,7 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.snapped_points = map.snapped_points;
   st.two_chart_collapses = map.two_chart_collapses;
   st.joint_chart_collapses = map.joint_chart_collapses;
+  st.projected_chart_collapses = map.projected_chart_collapses;
   clock.lap("hierarchy");
   st.inverted_images = map.count_inverted_images(working, st.unplaced_images);
   clock.lap("verify");

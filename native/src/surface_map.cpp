@@ -16,14 +16,9 @@ constexpr double kLocateTolerance = 1e-9;
 // original triangle counts as inverted; exactly collinear images (a triangle
 // with two edges on one feature chain) are degenerate, not inverted.
 constexpr double kOrientationTolerance = 1e-10;
-// Barycentric weights at or below this are treated as zero when deciding which
-// working faces hold a parameter point (tests/python/invariants.py agrees).
-constexpr double kSupportEpsilon = 1e-12;
-// The breadth-first unfolding of the orientation check gives up after this
-// many faces: an image spanning more is refused as unplaceable.
-constexpr size_t kMaxUnfoldedFaces = 64;
-// Which chart an image was last measured in (else: the z^a ring of a vertex).
-constexpr int32_t kFaceChart = -1, kUnfoldedChart = -2;
+// Below this length the sum of the unit normals under an image (faces on the
+// two sides of a knife-thin fold) gives no reliable "outside": unverifiable.
+constexpr double kMinReferenceNormal = 1e-3;
 
 }  // namespace
 
@@ -65,12 +60,8 @@ SurfaceMap::SurfaceMap(const MeshView& original, const FeatureGraph& features)
       vertex_of_(original.num_vertices),
       origin_(original.num_vertices),
       face_points_(original.num_faces),
-      spanning_(original.num_faces),
-      listed_(original.num_vertices, 0),
       constraint_(features.constraint_neighbours),
       stamp_(original.num_faces, 0),
-      chart_of_(original.num_faces, kFaceChart),
-      changed_stamp_(original.num_vertices, 0),
       moved_stamp_(original.num_vertices, 0),
       moved_slot_(original.num_vertices, 0) {
   for (int64_t v = 0; v < original.num_vertices; ++v) vertex_of_[v] = origin_[v] = int32_t(v);
@@ -139,13 +130,18 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
     ++two_chart_collapses;
     return Refusal::None;
   }
-  // Path 2 (DESIGN decision 1): one chart of the merged ring around V*.
-  moved.clear();
-  c.sources.clear();
-  Refusal second = joint_chart_placements(mesh, c, moved);
-  if (second == Refusal::None && apply_if_oriented(mesh, c, moved)) {
-    ++joint_chart_collapses;
-    return Refusal::None;
+  // Paths 2 and 3 (DESIGN decision 1): one chart of the merged ring around V*,
+  // by z^a, then projected along the star's normal.
+  for (bool projected : {false, true}) {
+    // Chains stay straight only in z^a: a chain vertex b (its list before the
+    // collapse, kept in constraint_before) never takes the projected path.
+    if (projected && !c.constraint_before.back().second.empty()) break;
+    moved.clear();
+    c.sources.clear();
+    if (joint_chart_placements(mesh, c, moved, projected) == Refusal::None && apply_if_oriented(mesh, c, moved)) {
+      ++(projected ? projected_chart_collapses : joint_chart_collapses);
+      return Refusal::None;
+    }
   }
   rollback(mesh, c);
   return first != Refusal::None ? first : Refusal::Orientation;
@@ -211,10 +207,14 @@ bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, 
     Eigen::Vector3d bary;
   };
   std::vector<Before> before(moved.size());
+  for (auto& p : moved) {
+    Snap snap = snap_to_chain(mesh, p);
+    if (snap == Snap::Lost) return false;  // a feature vertex would leave its chain
+    // A snapped point moved off its affine image: its triangles are checked.
+    p.from_face = snap == Snap::Snapped ? -1 : point_face_[p.point];
+  }
   for (size_t i = 0; i < moved.size(); ++i) {
     const int32_t q = moved[i].point;
-    // A snapped point moved off its affine image: its triangles are checked.
-    moved[i].from_face = snap_to_chain(mesh, moved[i]) ? -1 : point_face_[q];
     before[i] = {vertex_of_[q], point_face_[q], point_bary_[q]};
     point_face_[q] = moved[i].face;
     point_bary_[q] = moved[i].bary;
@@ -231,43 +231,37 @@ bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, 
   for (int32_t f : c.sources) face_points_[f].clear();
   for (int32_t f : c.deleted) face_points_[f].clear();
   for (const auto& p : moved) face_points_[p.face].push_back(p.point);
-  refresh_spanning(c, moved);
   if (origin_[c.move.b] >= 0) origin_[c.move.b] = -1;
   if (c.move.t > 0 && origin_[c.move.a] >= 0) origin_[c.move.a] = -1;
   return true;
 }
 
-// spanning_[f] lists the points of f that are corners of an original triangle
-// not inside f alone: the only points whose triangles can change orientation
-// when a neighbouring collapse changes the charts around f. A moved point, and
-// every corner of a triangle at a moved point, may have changed status.
-void SurfaceMap::refresh_spanning(const Collapse& c, const std::vector<Placement>& moved) {
-  for (int32_t f : c.sources) compact_spanning(f);
-  for (const auto& p : moved) listed_[p.point] = 0;
-  for (const auto& p : moved)
-    for (int64_t k = vf_start_[p.point]; k < vf_start_[p.point + 1]; ++k) {
-      const Face t = original_.face(vf_faces_[k]);
-      const int32_t g = point_face_[t[0]];
-      if (g >= 0 && point_face_[t[1]] == g && point_face_[t[2]] == g) continue;
-      for (int32_t q : t)
-        if (point_face_[q] >= 0 && !listed_[q]) {
-          listed_[q] = 1;
-          spanning_[point_face_[q]].push_back(q);
-        }
-    }
-}
-
-void SurfaceMap::compact_spanning(int32_t f) {
-  auto& l = spanning_[f];
-  l.erase(std::remove_if(l.begin(), l.end(), [&](int32_t q) { return point_face_[q] != f; }), l.end());
-}
-
-Refusal SurfaceMap::joint_chart_placements(const CollapseMesh& mesh, Collapse& c, std::vector<Placement>& moved) {
+Refusal SurfaceMap::joint_chart_placements(const CollapseMesh& mesh, Collapse& c, std::vector<Placement>& moved,
+                                           bool projected) {
   const int32_t a = c.move.a, b = c.move.b;
   const double t = c.move.t;
   Chart star;  // the merged ring around V*, after the collapse
   if (!build_chart(mesh, a, -1, star)) return Refusal::Inverted2D;
   star.vstar = Vec2::Zero();
+  // The projected variant: the star seen along its normal, a and b where they
+  // really are. It follows the surface where z^a distorts most (cones, saddles).
+  Vec3 e1 = Vec3::Zero(), e2 = Vec3::Zero();
+  auto project = [&](const Vec3& x) {
+    const Vec3 d = x - mesh.position(a);
+    return Vec2(d.dot(e1), d.dot(e2));
+  };
+  if (projected) {
+    Vec3 n = Vec3::Zero();
+    for (int32_t f : star.ring.faces) {
+      const Face& t3 = mesh.face(f);
+      n += (mesh.position(t3[1]) - mesh.position(t3[0])).cross(mesh.position(t3[2]) - mesh.position(t3[0]));
+    }
+    if (!(n.norm() > 0)) return Refusal::Inverted2D;
+    n.normalize();
+    e1 = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+    e2 = n.cross(e1);
+    for (size_t i = 0; i < star.ring.verts.size(); ++i) star.z[i] = project(mesh.position(star.ring.verts[i]));
+  }
   if (!fan_oriented(star, 2 * M_PI + 1e-6)) return Refusal::Inverted2D;
   auto ring_z = [&](int32_t v) -> const Vec2* {
     int i = star.ring.index_of(v);
@@ -288,7 +282,10 @@ Refusal SurfaceMap::joint_chart_placements(const CollapseMesh& mesh, Collapse& c
     }
   Vec2 pa, pb;
   const auto& cb = c.constraint_before.back().second;  // b's constraint neighbours before
-  if (t == 0 && cb.size() == 2) {
+  if (projected) {
+    pa = project(c.old_a);
+    pb = project(mesh.position(b));  // collapse() leaves b's position as it was
+  } else if (t == 0 && cb.size() == 2) {
     // b on a chain a-b-n: keep it on the straight chain, at its arc length.
     int32_t n = cb[0] == a ? cb[1] : cb[0];
     const Vec2* zn = ring_z(n);
@@ -375,37 +372,29 @@ Refusal SurfaceMap::locate_all(const CollapseMesh& mesh, const CollapseMove& m, 
   return Refusal::None;
 }
 
-bool SurfaceMap::snap_to_chain(const CollapseMesh& mesh, Placement& p) {
-  if (original_kind_[p.point] == VertexKind::Interior) return false;
+SurfaceMap::Snap SurfaceMap::snap_to_chain(const CollapseMesh& mesh, Placement& p) {
+  if (original_kind_[p.point] == VertexKind::Interior) return Snap::NotOnChain;
   const Face& t = mesh.face(p.face);
   int best = -1;
   for (int k = 0; k < 3; ++k)
     if (is_constraint_edge(t[(k + 1) % 3], t[(k + 2) % 3]) && (best < 0 || p.bary[k] < p.bary[best])) best = k;
-  if (best < 0 || p.bary[best] == 0.0) return false;
+  if (best < 0) return Snap::Lost;  // landed in a face that no chain edge bounds
+  if (p.bary[best] == 0.0) return Snap::OnChain;
   p.bary[best] = 0.0;
   p.bary /= p.bary.sum();
   ++snapped_points;
-  return true;
+  return Snap::Snapped;
 }
 
 bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved) {
-  forget_vertex_charts();  // the collapse changed the rings around V*
-  ++stamp_now_;            // each original triangle is checked once per collapse
+  ++stamp_now_;  // each original triangle is checked once per collapse
   auto oriented = [&](int32_t f) {
     if (stamp_[f] == stamp_now_) return true;
     stamp_[f] = stamp_now_;
     ++orientation_checks;
     double area = image_orientation(mesh, f);
-    chart_of_[f] = last_chart_;
     if (std::isnan(area)) ++orientation_unplaced;
     return area >= -kOrientationTolerance;
-  };
-  // Only a triangle measured in a chart that this collapse changed (the z^a
-  // ring of V* or of a ring vertex, or an unfolding) can have changed sign
-  // without a moved corner.
-  auto chart_changed = [&](int32_t f) {
-    const int32_t c = chart_of_[f];
-    return c == kUnfoldedChart || (c >= 0 && changed_stamp_[c] == stamp_now_);
   };
   for (size_t i = 0; i < moved.size(); ++i) {
     moved_stamp_[moved[i].point] = stamp_now_;
@@ -426,251 +415,71 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const
   };
   for (const auto& p : moved)
     for (int64_t k = vf_start_[p.point]; k < vf_start_[p.point + 1]; ++k) {
-      if (stamp_[vf_faces_[k]] == stamp_now_) continue;
-      if (affinely_mapped(original_.face(vf_faces_[k]))) {
-        stamp_[vf_faces_[k]] = stamp_now_;
+      const int32_t f = vf_faces_[k];
+      if (stamp_[f] == stamp_now_) continue;
+      if (affinely_mapped(original_.face(f))) {
+        stamp_[f] = stamp_now_;
         continue;
       }
-      if (!oriented(vf_faces_[k])) return false;
+      if (!oriented(f)) return false;
     }
-  // A triangle spanning several faces takes its chart from a vertex 1-ring or
-  // an unfolding, which this collapse changes around every ring vertex of V*
-  // even where no corner moved: check those too.
+  // An image with no moved corner keeps its 3D corners and faces; only one with
+  // a corner at V* or at a ring vertex sees its reference normal change.
   Ring ring;
   if (!mesh.ring(vstar, ring)) return false;
   ring.verts.push_back(vstar);
-  for (int32_t r : ring.verts) changed_stamp_[r] = stamp_now_;
-  std::vector<int32_t> faces;
-  for (int32_t r : ring.verts) {
+  for (int32_t r : ring.verts)
     if (origin_[r] >= 0)
       for (int64_t k = vf_start_[origin_[r]]; k < vf_start_[origin_[r] + 1]; ++k)
-        if (chart_changed(vf_faces_[k]) && !oriented(vf_faces_[k])) return false;
-    for (int32_t f : mesh.vertex_faces(r)) faces.push_back(f);
-  }
-  std::sort(faces.begin(), faces.end());
-  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-  for (int32_t f : faces)
-    for (int32_t q : spanning_[f]) {
-      if (point_face_[q] != f) continue;  // moved away since; dropped by refresh_spanning
-      for (int64_t k = vf_start_[q]; k < vf_start_[q + 1]; ++k) {
-        const Face t = original_.face(vf_faces_[k]);
-        const int32_t g = point_face_[t[0]];
-        if (g >= 0 && point_face_[t[1]] == g && point_face_[t[2]] == g) continue;  // inside one face
-        if (chart_changed(vf_faces_[k]) && !oriented(vf_faces_[k])) return false;
-      }
-    }
+        if (!oriented(vf_faces_[k])) return false;
   return true;
 }
 
 namespace {
 
-// A parameter point as the working vertices that carry weight (the support).
-struct Support {
-  int n = 0;
-  int32_t v[3];
-  double w[3];
-  bool contains(int32_t x) const { return v[0] == x || (n > 1 && v[1] == x) || (n > 2 && v[2] == x); }
-};
-
-bool face_holds(const Face& t, const Support& s) {
-  for (int i = 0; i < s.n; ++i)
-    if (corner_of(t, s.v[i]) < 0) return false;
-  return true;
+Vec3 face_normal(const CollapseMesh& mesh, int32_t f) {
+  const Face& t = mesh.face(f);
+  return (mesh.position(t[1]) - mesh.position(t[0])).cross(mesh.position(t[2]) - mesh.position(t[0]));
 }
 
-double relative_area(const Vec2 z[3]) {
-  double longest = std::max({(z[1] - z[0]).squaredNorm(), (z[2] - z[1]).squaredNorm(), (z[0] - z[2]).squaredNorm()});
-  return longest > 0 ? orient2d(z[0], z[1], z[2]) / longest : 0.0;
-}
-
-// The face in its own plane: corner 0 at the origin, corner 1 on +X.
-void face_frame(const CollapseMesh& mesh, const Face& t, Vec2 out[3]) {
-  const Vec3 &a = mesh.position(t[0]), &b = mesh.position(t[1]), &c = mesh.position(t[2]);
-  Vec3 e1 = b - a, e2 = c - a;
-  Vec3 x = e1.normalized();
-  Vec3 y = e1.cross(e2).cross(e1).normalized();
-  out[0] = Vec2::Zero(), out[1] = Vec2(e1.dot(x), 0.0), out[2] = Vec2(e2.dot(x), e2.dot(y));
+Vec3 unit(const Vec3& v) {
+  const double n = v.norm();
+  return n > 0 ? Vec3(v / n) : Vec3::Zero();
 }
 
 }  // namespace
 
 double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const {
+  // The image's corners as points of the working mesh in space, and the
+  // outside there: the sum of the unit normals of the faces holding the
+  // corners (for a corner that is a working vertex, of all its faces, area
+  // weighted). tests/python/invariants.py computes the same from the arrays.
   const Face tri = original_.face(of);
-  last_chart_ = kFaceChart;
-  // The common cases first: one working face holds all three corners, each
-  // either a point in that face or one of its vertices.
-  int32_t g = -1;
-  for (int c = 0; c < 3 && g < 0; ++c) g = point_face_[tri[c]];
-  if (g >= 0) {
-    const Face& t = mesh.face(g);
-    bool one_face = true;
-    for (int c = 0; c < 3 && one_face; ++c)
-      one_face = point_face_[tri[c]] == g || (point_face_[tri[c]] < 0 && corner_of(t, vertex_of_[tri[c]]) >= 0);
-    if (one_face) {
-      Vec2 frame[3], z[3];
-      face_frame(mesh, t, frame);
-      for (int c = 0; c < 3; ++c) {
-        if (point_face_[tri[c]] == g) {
-          const auto& w = point_bary_[tri[c]];
-          z[c] = w[0] * frame[0] + w[1] * frame[1] + w[2] * frame[2];
-        } else {
-          z[c] = frame[corner_of(t, vertex_of_[tri[c]])];
-        }
-      }
-      return relative_area(z);
-    }
-  }
-  // Three working vertices that still form a face: the face itself.
-  const int32_t v0 = vertex_of_[tri[0]], v1 = vertex_of_[tri[1]], v2 = vertex_of_[tri[2]];
-  if (v0 >= 0 && v1 >= 0 && v2 >= 0)
-    for (int32_t f : mesh.vertex_faces(v0)) {
+  Vec3 p[3], reference = Vec3::Zero();
+  for (int c = 0; c < 3; ++c) {
+    const int32_t q = tri[c], f = point_face_[q];
+    if (f >= 0) {
       const Face& t = mesh.face(f);
-      int c = corner_of(t, v0);
-      if (t[(c + 1) % 3] == v1 && t[(c + 2) % 3] == v2) {
-        Vec2 z[3];
-        face_frame(mesh, t, z);
-        const Vec2 ordered[3] = {z[c], z[(c + 1) % 3], z[(c + 2) % 3]};
-        return relative_area(ordered);
-      }
-    }
-  Support s[3];
-  for (int c = 0; c < 3; ++c) {
-    const int32_t q = tri[c];
-    if (vertex_of_[q] >= 0) {
-      s[c].n = 1, s[c].v[0] = vertex_of_[q], s[c].w[0] = 1.0;
-      continue;
-    }
-    const Face& t = mesh.face(point_face_[q]);
-    for (int k = 0; k < 3; ++k)
-      if (point_bary_[q][k] > kSupportEpsilon) s[c].v[s[c].n] = t[k], s[c].w[s[c].n++] = point_bary_[q][k];
-  }
-  // Candidate faces of each corner: the working faces containing its support.
-  auto& cand = scratch_.cand;
-  for (int c = 0; c < 3; ++c) {
-    cand[c].clear();
-    for (int32_t f : mesh.vertex_faces(s[c].v[0]))
-      if (face_holds(mesh.face(f), s[c])) cand[c].push_back(f);
-    std::sort(cand[c].begin(), cand[c].end());
-  }
-  auto has = [](const std::vector<int32_t>& l, int32_t f) { return std::binary_search(l.begin(), l.end(), f); };
-  auto place = [&](auto&& position) {
-    Vec2 z[3];
-    for (int c = 0; c < 3; ++c) {
-      z[c] = Vec2::Zero();
-      for (int i = 0; i < s[c].n; ++i) {
-        Vec2 p;
-        if (!position(s[c].v[i], p)) return double(NAN);
-        z[c] += s[c].w[i] * p;
-      }
-    }
-    return relative_area(z);
-  };
-  // 1. One face holds every corner: the face's own plane.
-  for (int32_t f : cand[0])
-    if (has(cand[1], f) && has(cand[2], f)) {
-      const Face& t = mesh.face(f);
-      Vec2 z[3];
-      face_frame(mesh, t, z);
-      return place([&](int32_t v, Vec2& p) { return p = z[corner_of(t, v)], true; });
-    }
-  // 2. The z^a 1-ring of the smallest vertex that every corner's faces share.
-  auto& verts = scratch_.verts;
-  for (int c = 0; c < 3; ++c) {
-    verts[c].clear();
-    for (int32_t f : cand[c])
-      for (int32_t w : mesh.face(f)) verts[c].push_back(w);
-    std::sort(verts[c].begin(), verts[c].end());
-    verts[c].erase(std::unique(verts[c].begin(), verts[c].end()), verts[c].end());
-  }
-  for (int32_t w : verts[0]) {
-    if (!has(verts[1], w) || !has(verts[2], w)) continue;
-    const VertexChart* chart = vertex_chart(mesh, w);
-    if (!chart) break;
-    last_chart_ = w;
-    return place([&](int32_t v, Vec2& p) {
-      if (v == w) return p = Vec2::Zero(), true;
-      int i = chart->ring.index_of(v);
-      if (i < 0) return false;
-      p = chart->z[i];
-      return true;
-    });
-  }
-  // 3. Unfold faces breadth-first across edges from corner 0's first face until
-  //    every corner's face is reached (each corner in its first face reached).
-  last_chart_ = kUnfoldedChart;
-  auto& unfolded = scratch_.unfolded;
-  unfolded.clear();
-  unfolded.push_back({cand[0].front(), {}});
-  face_frame(mesh, mesh.face(cand[0].front()), unfolded[0].z);
-  int reached[3] = {-1, -1, -1};
-  for (size_t head = 0; head < unfolded.size() && unfolded.size() <= kMaxUnfoldedFaces; ++head) {
-    const Unfolded cur = unfolded[head];
-    const Face& t = mesh.face(cur.face);
-    bool all = true;
-    for (int c = 0; c < 3; ++c) {
-      if (reached[c] < 0 && has(cand[c], cur.face)) reached[c] = int(head);
-      all &= reached[c] >= 0;
-    }
-    if (all) break;
-    for (int k = 0; k < 3; ++k) {
-      const int32_t u = t[k], v = t[(k + 1) % 3];
-      int32_t g = -1;
-      for (int32_t h : mesh.vertex_faces(u))
-        if (h != cur.face && corner_of(mesh.face(h), v) >= 0) g = h;
-      if (g < 0) continue;
-      bool seen = false;
-      for (const auto& x : unfolded) seen |= x.face == g;
-      if (seen) continue;
-      // g traverses the edge as (v, u): its far vertex lands on the far side.
-      const Face& tg = mesh.face(g);
-      const int far = 3 - corner_of(tg, u) - corner_of(tg, v);
-      const Vec2 pu = cur.z[k], pv = cur.z[(k + 1) % 3];
-      const double d = (pv - pu).norm();
-      const double lu = (mesh.position(tg[far]) - mesh.position(u)).norm();
-      const double lv = (mesh.position(tg[far]) - mesh.position(v)).norm();
-      const double along = (lu * lu - lv * lv + d * d) / (2 * d);
-      const double height = std::sqrt(std::max(lu * lu - along * along, 0.0));
-      const Vec2 ex = (pv - pu) / d, ey(-ex.y(), ex.x());
-      Unfolded next{g, {}};
-      next.z[corner_of(tg, u)] = pu, next.z[corner_of(tg, v)] = pv;
-      next.z[far] = pu + along * ex - height * ey;
-      unfolded.push_back(next);
+      const auto& w = point_bary_[q];
+      p[c] = w[0] * mesh.position(t[0]) + w[1] * mesh.position(t[1]) + w[2] * mesh.position(t[2]);
+      reference += unit(face_normal(mesh, f));
+    } else {
+      const int32_t v = vertex_of_[q];
+      p[c] = mesh.position(v);
+      Vec3 n = Vec3::Zero();
+      for (int32_t g : mesh.vertex_faces(v)) n += face_normal(mesh, g);
+      reference += unit(n);
     }
   }
-  if (reached[0] < 0 || reached[1] < 0 || reached[2] < 0) return NAN;
-  Vec2 z[3];
-  for (int c = 0; c < 3; ++c) {
-    const Unfolded& u = unfolded[reached[c]];
-    z[c] = Vec2::Zero();
-    for (int i = 0; i < s[c].n; ++i) z[c] += s[c].w[i] * u.z[corner_of(mesh.face(u.face), s[c].v[i])];
-  }
-  return relative_area(z);
-}
-
-const SurfaceMap::VertexChart* SurfaceMap::vertex_chart(const CollapseMesh& mesh, int32_t w) const {
-  if (chart_stamp_.size() < size_t(mesh.num_vertices())) {
-    chart_stamp_.assign(mesh.num_vertices(), 0);
-    chart_slot_.assign(mesh.num_vertices(), 0);
-  }
-  if (chart_stamp_[w] == chart_generation_) return &chart_cache_[chart_slot_[w]];
-  VertexChart chart;
-  if (!mesh.ring(w, chart.ring)) return nullptr;
-  std::vector<Vec3> ring_pos;
-  for (int32_t r : chart.ring.verts) ring_pos.push_back(mesh.position(r));
-  if (!za_flatten(mesh.position(w), ring_pos, chart.ring.closed, {-1, -1}, chart.z)) return nullptr;
-  chart_stamp_[w] = chart_generation_;
-  chart_slot_[w] = int32_t(chart_cache_.size());
-  chart_cache_.push_back(std::move(chart));
-  return &chart_cache_.back();
-}
-
-void SurfaceMap::forget_vertex_charts() const {
-  ++chart_generation_;
-  chart_cache_.clear();
+  const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
+  const double longest = std::max({e1.squaredNorm(), e2.squaredNorm(), (p[2] - p[1]).squaredNorm()});
+  if (!(longest > 0)) return 0.0;  // all corners at one point: degenerate, not inverted
+  const double rlen = reference.norm();
+  if (!(rlen > kMinReferenceNormal)) return NAN;
+  return e1.cross(e2).dot(reference / rlen) / longest;
 }
 
 int64_t SurfaceMap::count_inverted_images(const CollapseMesh& mesh, int64_t& unplaced) const {
-  forget_vertex_charts();
   int64_t inverted = 0;
   unplaced = 0;
   for (int64_t f = 0; f < original_.num_faces; ++f) {

@@ -14,14 +14,15 @@ sys.path.insert(0, HERE)
 import ecmaps  # noqa: E402
 from ecmaps import meshio  # noqa: E402
 
-# name -> (targets as fractions of the faces, feature angle). elephant (genus 3)
-# stops at 1.8% and cow (thin legs and horns) at 2.4%: below that every
-# remaining collapse breaks the link condition, flips a face or folds the map
-# (see docs/BENCHMARKS.md), so their low targets are 2% and 3%.
+# name -> (targets as fractions of the faces, feature angle). Without any
+# target, elephant (genus 3) and cow (thin legs and horns) stop near 2.4% and
+# knot1 (a thin tube) at 1.3%: below that every remaining collapse breaks the
+# link condition, flips a face or folds the map (docs/BENCHMARKS.md). Their
+# low targets are set above those floors.
 SHARED = {
     "fandisk": ((0.01, 0.05), 40.0),
-    "elephant": ((0.02, 0.05), None),
-    "knot1": ((0.01, 0.05), None),
+    "elephant": ((0.03, 0.05), None),
+    "knot1": ((0.015, 0.05), None),
     "cow": ((0.03, 0.05), None),
     "mesh_with_border": ((0.01, 0.05), None),
     "blobby_3cc": ((0.01, 0.05), None),

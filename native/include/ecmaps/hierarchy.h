@@ -34,6 +34,7 @@ struct LevelStats {
   int64_t faces_before = 0, faces_after = 0;
   int64_t candidates = 0;  // edges ranked
   int64_t collapses = 0, half_collapses = 0;
+  int64_t half_collapse_retries = 0;  // full collapses refused, then done as half-edge collapses
   std::array<int64_t, int(Refusal::Count)> refusals{};
   double seconds = 0;
 };

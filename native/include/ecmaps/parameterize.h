@@ -38,7 +38,7 @@ struct ParameterizeStats {
   int64_t inverted_images = 0, unplaced_images = 0;
   // Collapses mapped through the paper's two z^a charts, and through the joint
   // chart of the merged ring (the fallback of DESIGN decision 1).
-  int64_t two_chart_collapses = 0, joint_chart_collapses = 0;
+  int64_t two_chart_collapses = 0, joint_chart_collapses = 0, projected_chart_collapses = 0;
   Topology input_topology, base_topology;
   TriangleQuality base_quality;
   std::vector<std::pair<std::string, double>> seconds;  // per stage

@@ -61,20 +61,21 @@ class SurfaceMap {
   VertexKind kind(int32_t v) const { return kind_from_degree(constraint_[v].size()); }
   bool is_constraint_edge(int32_t u, int32_t v) const;
 
-  // The signed area of the image of original face f, relative to its longest
-  // edge squared, in the canonical chart of the working faces it touches (one
-  // face; two faces across their edge; else the z^a 1-ring of the smallest
-  // common vertex). NaN when no such chart holds all three corners.
+  // The signed area of the image of original face f: the triangle through its
+  // corners' points on the working mesh, against the outside there (the summed
+  // unit normals of the faces holding the corners), relative to its longest
+  // edge squared. NaN where those normals cancel (a knife-thin fold).
   double image_orientation(const CollapseMesh& mesh, int64_t f) const;
 
   // Inverted images over all original faces (and the ones no chart holds).
   int64_t count_inverted_images(const CollapseMesh& mesh, int64_t& unplaced) const;
 
   int64_t orientation_checks = 0;    // original triangles checked after collapses
-  int64_t orientation_unplaced = 0;  // refusals because an image fitted no chart
+  int64_t orientation_unplaced = 0;  // refusals because an image had no reliable outside
   int64_t snapped_points = 0;        // chain points snapped onto their chain edge
   int64_t two_chart_collapses = 0;   // mapped through the z^a charts of both ends (the paper)
-  int64_t joint_chart_collapses = 0; // mapped through one chart of the merged ring (fallback)
+  int64_t joint_chart_collapses = 0; // mapped through one z^a chart of the merged ring (fallback)
+  int64_t projected_chart_collapses = 0;  // ... or that ring projected along its normal (last resort)
 
  private:
   struct Chart;
@@ -102,37 +103,15 @@ class SurfaceMap {
                                std::vector<int32_t>& sources) const;
   Refusal locate_all(const CollapseMesh& mesh, const CollapseMove& m, Chart* side_a, Chart& side_b,
                      std::vector<Placement>& out) const;
-  Refusal joint_chart_placements(const CollapseMesh& mesh, Collapse& c, std::vector<Placement>& moved);
+  Refusal joint_chart_placements(const CollapseMesh& mesh, Collapse& c, std::vector<Placement>& moved,
+                                 bool projected);
   void commit(CollapseMesh& mesh, Collapse& c);
   void rollback(CollapseMesh& mesh, const Collapse& c);
   bool apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved);
   bool orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved);
-  bool snap_to_chain(const CollapseMesh& mesh, Placement& p);  // true when it moved the point
-  void refresh_spanning(const Collapse& c, const std::vector<Placement>& moved);
-  void compact_spanning(int32_t f);
-
-  // Reused buffers of image_orientation, so the hot check does not allocate.
-  struct Unfolded {
-    int32_t face;
-    Vec2 z[3];
-  };
-  struct Scratch {
-    std::vector<int32_t> cand[3], verts[3];
-    std::vector<Unfolded> unfolded;
-  };
-  mutable Scratch scratch_;
-
-  // z^a charts of working vertices for the orientation check, cached until the
-  // next collapse changes the mesh.
-  struct VertexChart {
-    Ring ring;
-    std::vector<Vec2> z;
-  };
-  const VertexChart* vertex_chart(const CollapseMesh& mesh, int32_t w) const;
-  void forget_vertex_charts() const;
-  mutable std::vector<VertexChart> chart_cache_;
-  mutable std::vector<int32_t> chart_stamp_, chart_slot_;
-  mutable int32_t chart_generation_ = 1;
+  enum class Snap { NotOnChain, OnChain, Snapped, Lost };
+  // Puts a point of a feature chain or boundary exactly onto the chain's edge.
+  Snap snap_to_chain(const CollapseMesh& mesh, Placement& p);
 
   const MeshView original_;
   std::vector<VertexKind> original_kind_;
@@ -142,15 +121,8 @@ class SurfaceMap {
   std::vector<Eigen::Vector3d> point_bary_;
   std::vector<int32_t> vertex_of_, origin_;
   std::vector<std::vector<int32_t>> face_points_;
-  std::vector<std::vector<int32_t>> spanning_;  // see refresh_spanning()
-  std::vector<char> listed_;                    // point is in its face's spanning_ list
   std::vector<std::vector<int32_t>> constraint_;
   std::vector<int32_t> stamp_;  // scratch marks for the orientation check
-  // The chart each original triangle was last checked in: its working vertex
-  // (z^a ring), kFaceChart or kUnfoldedChart; see orientation_kept().
-  std::vector<int32_t> chart_of_;
-  mutable int32_t last_chart_ = -1;
-  std::vector<int32_t> changed_stamp_;  // working vertices whose ring this collapse changed
   std::vector<int32_t> moved_stamp_, moved_slot_;  // original vertex -> its placement in this collapse
   int32_t stamp_now_ = 0;
 };
