@@ -16,6 +16,7 @@ option(ECMAPS_BENCH "Build the Google Benchmark programs" ON)
 option(ECMAPS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
 # OpenSubdiv (Debian libosd-dev) ships no CMake config: find its CPU library.
 find_path(OSD_INCLUDE opensubdiv/far/topologyRefiner.h REQUIRED)
 find_library(OSD_CPU_LIB osdCPU REQUIRED)
@@ -47,7 +48,7 @@ add_library(ecmaps_core STATIC
   native/src/parameterize.cpp
   native/src/loop_smooth.cpp)
 target_include_directories(ecmaps_core PUBLIC native/include)
-target_link_libraries(ecmaps_core PUBLIC Eigen3::Eigen ${OSD_CPU_LIB})
+target_link_libraries(ecmaps_core PUBLIC Eigen3::Eigen Threads::Threads ${OSD_CPU_LIB})
 target_compile_options(ecmaps_core PRIVATE ${ECMAPS_WARNINGS})
 
 # The Python package: addon/ + _core + the extension manifest.

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <thread>
 
 namespace ecmaps {
 namespace {
@@ -67,25 +68,46 @@ class LevelBuilder {
     LevelStats stats;
     auto start = std::chrono::steady_clock::now();
     stats.faces_before = mesh_.num_alive_faces();
-    std::vector<std::pair<int32_t, int32_t>> edges;
-    edges.reserve(3 * size_t(mesh_.num_alive_faces()) / 2 + 16);
+    // Every edge once: its sorted pair packed in 64 bits, sorted, deduplicated.
+    std::vector<uint64_t> edges;
+    edges.reserve(3 * size_t(mesh_.num_alive_faces()));
     for (int32_t f = 0; f < mesh_.num_face_slots(); ++f) {
       if (!mesh_.face_alive(f)) continue;
       const Face& t = mesh_.face(f);
       for (int k = 0; k < 3; ++k) {
-        int32_t u = t[k], v = t[(k + 1) % 3];
-        int32_t shared[2];
-        // Each inner edge once (from its u < v side), each boundary edge once.
-        if (u < v || mesh_.shared_faces(u, v, shared) == 1) edges.push_back({std::min(u, v), std::max(u, v)});
+        const uint32_t u = uint32_t(std::min(t[k], t[(k + 1) % 3])), v = uint32_t(std::max(t[k], t[(k + 1) % 3]));
+        edges.push_back(uint64_t(u) << 32 | v);
       }
+    }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    // Rank on every core: plan() only reads, and each part keeps its order, so
+    // the result does not depend on the thread count.
+    const size_t parts = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 8);
+    std::vector<std::vector<Candidate>> part_ranked(parts);
+    std::vector<LevelStats> part_stats(parts);
+    auto rank_part = [&](size_t p) {
+      const size_t begin = edges.size() * p / parts, end = edges.size() * (p + 1) / parts;
+      for (size_t i = begin; i < end; ++i) {
+        Candidate c;
+        Refusal why = Refusal::None;
+        if (plan(int32_t(edges[i] >> 32), int32_t(edges[i] & 0xffffffffu), c, why)) part_ranked[p].push_back(c);
+        else ++part_stats[p].refusals[int(why)];
+      }
+    };
+    if (parts == 1 || edges.size() < 4096) {
+      for (size_t p = 0; p < parts; ++p) rank_part(p);
+    } else {
+      std::vector<std::thread> workers;
+      for (size_t p = 1; p < parts; ++p) workers.emplace_back(rank_part, p);
+      rank_part(0);
+      for (auto& w : workers) w.join();
     }
     std::vector<Candidate> ranked;
     ranked.reserve(edges.size());
-    for (const auto& [u, v] : edges) {
-      Candidate c;
-      Refusal why = Refusal::None;
-      if (plan(u, v, c, why)) ranked.push_back(c);
-      else ++stats.refusals[int(why)];
+    for (size_t p = 0; p < parts; ++p) {
+      ranked.insert(ranked.end(), part_ranked[p].begin(), part_ranked[p].end());
+      for (int r = 0; r < int(Refusal::Count); ++r) stats.refusals[r] += part_stats[p].refusals[r];
     }
     stats.candidates = int64_t(edges.size());
     // Deterministic order: priority, then the edge's vertex ids.

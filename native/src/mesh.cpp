@@ -19,6 +19,18 @@ CollapseMesh::CollapseMesh(const MeshView& in)
     for (int32_t v : faces_[f]) vfaces_[v].push_back(int32_t(f));
   }
   alive_faces_ = in.num_faces;
+  // Boundary status is fixed from here on: the hierarchy only collapses
+  // boundary vertices along the boundary and into boundary vertices.
+  boundary_.assign(in.num_vertices, 0);
+  for (int32_t v = 0; v < int32_t(in.num_vertices); ++v)
+    for (int32_t f : vfaces_[v]) {
+      const Face& t = faces_[f];
+      int32_t shared[2];
+      if (shared_faces(v, t[(corner_of(t, v) + 1) % 3], shared) == 1) {
+        boundary_[v] = 1;
+        break;
+      }
+    }
 }
 
 bool CollapseMesh::ring(int32_t v, Ring& out) const {
@@ -79,16 +91,7 @@ int CollapseMesh::shared_faces(int32_t a, int32_t b, int32_t out[2]) const {
   return n;
 }
 
-bool CollapseMesh::is_boundary_vertex(int32_t v) const {
-  // A vertex is on the boundary when one of its edges has a single face.
-  for (int32_t f : vfaces_[v]) {
-    const Face& t = faces_[f];
-    int c = corner_of(t, v);
-    int32_t shared[2];
-    if (shared_faces(v, t[(c + 1) % 3], shared) == 1) return true;
-  }
-  return false;
-}
+bool CollapseMesh::is_boundary_vertex(int32_t v) const { return boundary_[v] != 0; }
 
 bool CollapseMesh::can_collapse(int32_t a, int32_t b) const {
   int32_t shared[2];
@@ -105,7 +108,10 @@ bool CollapseMesh::can_collapse(int32_t a, int32_t b) const {
   for (int i = 0; i < ns; ++i)
     for (int32_t w : faces_[shared[i]])
       if (w != a && w != b) opposite[i] = w;
-  std::vector<int32_t> na, nb;
+  std::vector<int32_t>& na = scratch_a_;
+  std::vector<int32_t>& nb = scratch_b_;
+  na.clear();
+  nb.clear();
   for (int32_t f : vfaces_[a])
     for (int32_t w : faces_[f]) na.push_back(w);
   for (int32_t f : vfaces_[b])

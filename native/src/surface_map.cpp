@@ -63,7 +63,9 @@ SurfaceMap::SurfaceMap(const MeshView& original, const FeatureGraph& features)
       constraint_(features.constraint_neighbours),
       stamp_(original.num_faces, 0),
       moved_stamp_(original.num_vertices, 0),
-      moved_slot_(original.num_vertices, 0) {
+      moved_slot_(original.num_vertices, 0),
+      normal_cache_(original.num_vertices),
+      normal_stamp_(original.num_vertices, 0) {
   for (int64_t v = 0; v < original.num_vertices; ++v) vertex_of_[v] = origin_[v] = int32_t(v);
   vf_start_.assign(original.num_vertices + 1, 0);
   for (int64_t i = 0; i < 3 * original.num_faces; ++i) ++vf_start_[original.faces[i] + 1];
@@ -388,6 +390,7 @@ SurfaceMap::Snap SurfaceMap::snap_to_chain(const CollapseMesh& mesh, Placement& 
 
 bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved) {
   ++stamp_now_;  // each original triangle is checked once per collapse
+  ++normal_generation_;
   auto oriented = [&](int32_t f) {
     if (stamp_[f] == stamp_now_) return true;
     stamp_[f] = stamp_now_;
@@ -449,6 +452,18 @@ Vec3 unit(const Vec3& v) {
 
 }  // namespace
 
+// The unit area-weighted normal of a working vertex, cached until the mesh
+// changes (normal_generation_ moves on with every check of a collapse).
+const Vec3& SurfaceMap::vertex_normal(const CollapseMesh& mesh, int32_t v) const {
+  if (normal_stamp_[v] != normal_generation_) {
+    Vec3 n = Vec3::Zero();
+    for (int32_t g : mesh.vertex_faces(v)) n += face_normal(mesh, g);
+    normal_cache_[v] = unit(n);
+    normal_stamp_[v] = normal_generation_;
+  }
+  return normal_cache_[v];
+}
+
 double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const {
   // The image's corners as points of the working mesh in space, and the
   // outside there: the sum of the unit normals of the faces holding the
@@ -466,9 +481,7 @@ double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const
     } else {
       const int32_t v = vertex_of_[q];
       p[c] = mesh.position(v);
-      Vec3 n = Vec3::Zero();
-      for (int32_t g : mesh.vertex_faces(v)) n += face_normal(mesh, g);
-      reference += unit(n);
+      reference += vertex_normal(mesh, v);
     }
   }
   const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
@@ -480,6 +493,7 @@ double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const
 }
 
 int64_t SurfaceMap::count_inverted_images(const CollapseMesh& mesh, int64_t& unplaced) const {
+  ++normal_generation_;
   int64_t inverted = 0;
   unplaced = 0;
   for (int64_t f = 0; f < original_.num_faces; ++f) {

@@ -38,7 +38,7 @@ class CollapseMesh {
   bool ring(int32_t v, Ring& out) const;
   // Faces containing both a and b (1 on a boundary edge, 2 inside).
   int shared_faces(int32_t a, int32_t b, int32_t out[2]) const;
-  bool is_boundary_vertex(int32_t v) const;
+  bool is_boundary_vertex(int32_t v) const;  // as in the input: collapses keep it
 
   // Topological validity of (a, b) -> V*, independent of where V* goes.
   bool can_collapse(int32_t a, int32_t b) const;
@@ -63,7 +63,9 @@ class CollapseMesh {
   std::vector<Face> faces_;
   std::vector<char> face_alive_;
   std::vector<std::vector<int32_t>> vfaces_;
+  std::vector<char> boundary_;  // fixed at construction (see the constructor)
   int64_t alive_faces_ = 0;
+  mutable std::vector<int32_t> scratch_a_, scratch_b_;  // can_collapse's neighbour lists
 };
 
 // Index of v in face f (0..2), or -1.

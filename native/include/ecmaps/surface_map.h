@@ -125,6 +125,10 @@ class SurfaceMap {
   std::vector<int32_t> stamp_;  // scratch marks for the orientation check
   std::vector<int32_t> moved_stamp_, moved_slot_;  // original vertex -> its placement in this collapse
   int32_t stamp_now_ = 0;
+  const Vec3& vertex_normal(const CollapseMesh& mesh, int32_t v) const;
+  mutable std::vector<Vec3> normal_cache_;
+  mutable std::vector<int32_t> normal_stamp_;
+  mutable int32_t normal_generation_ = 1;
 };
 
 }  // namespace ecmaps
