@@ -46,7 +46,9 @@ add_library(ecmaps_core STATIC
   native/src/hierarchy.cpp
   native/src/metrics.cpp
   native/src/parameterize.cpp
-  native/src/loop_smooth.cpp)
+  native/src/loop_smooth.cpp
+  native/src/backmap.cpp
+  native/src/inverse_map.cpp)
 target_include_directories(ecmaps_core PUBLIC native/include)
 target_link_libraries(ecmaps_core PUBLIC Eigen3::Eigen Threads::Threads ${OSD_CPU_LIB})
 target_compile_options(ecmaps_core PRIVATE ${ECMAPS_WARNINGS})
@@ -57,7 +59,8 @@ pybind11_add_module(_core
   native/python/module.cpp
   native/python/bind_validate.cpp
   native/python/bind_parameterize.cpp
-  native/python/bind_loop_smooth.cpp)
+  native/python/bind_loop_smooth.cpp
+  native/python/bind_inverse_map.cpp)
 target_link_libraries(_core PRIVATE ecmaps_core)
 target_compile_options(_core PRIVATE ${ECMAPS_WARNINGS})
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${PKG_DIR}")

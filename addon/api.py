@@ -27,6 +27,9 @@ _ARRAYS = {
     "vertex_kind": np.uint8,
 }
 
+# Arrays of the inverse direction, computed on demand and written by save().
+_DERIVED = ("base_vertex_face", "base_vertex_bary", "patch_of_face")
+
 
 class Parameterization:
     """The map of an original mesh onto its base domain (paper §2).
@@ -43,16 +46,61 @@ class Parameterization:
             setattr(self, name, np.asarray(arrays[name], dtype=dtype))
         self.stats = stats
 
+    # The inverse direction (paper §3), built on first use.
+    def _inverse_map(self):
+        if getattr(self, "_inverse", None) is None:
+            self._inverse = _core.InverseMap(self.vertices, self.faces, self.base_vertices, self.base_faces,
+                                             self.vertex_face, self.vertex_bary, self.base_vertex_origin)
+        return self._inverse
+
+    def locate_on_surface(self, face, bary):
+        """Parameter points (base face (k,), barycentric (k,3)) -> (original face, barycentric)."""
+        face = np.ascontiguousarray(face, dtype=np.int32).reshape(-1)
+        bary = np.ascontiguousarray(bary, dtype=np.float64).reshape(-1, 3)
+        return self._inverse_map().locate(face, bary)
+
+    def to_surface(self, face, bary):
+        """Parameter points (base face (k,), barycentric (k,3)) -> (k,3) points on the original surface.
+        A point on a base edge or base vertex gives the same point whichever face holds it."""
+        of, ob = self.locate_on_surface(face, bary)
+        corners = self.vertices[self.faces[of]]  # (k, 3 corners, 3)
+        return np.einsum("ki,kij->kj", ob, corners)
+
+    @property
+    def base_vertex_face(self):
+        """(nb,) the original face each base vertex lies in (exact point location)."""
+        return self._base_vertex_points()[0]
+
+    @property
+    def base_vertex_bary(self):
+        """(nb,3) its barycentrics there; a base vertex that is an original vertex maps to itself."""
+        return self._base_vertex_points()[1]
+
+    def _base_vertex_points(self):
+        if getattr(self, "_base_points", None) is None:
+            self._base_points = self._inverse_map().base_vertex_points()
+        return self._base_points
+
+    @property
+    def patch_of_face(self):
+        """(m,) the base face each original face belongs to, by its centroid."""
+        if getattr(self, "_patch", None) is None:
+            self._patch = self._inverse_map().patch_of_face()
+        return self._patch
+
     def __repr__(self) -> str:
         return "<Parameterization: %d faces -> %d base faces, %d levels>" % (
             len(self.faces), len(self.base_faces), self.stats.get("num_levels", 0))
 
     def save(self, path) -> None:
-        """Writes every array under its API name, plus the stats as JSON text."""
+        """Writes every array under its API name (the inverse direction too),
+        plus the stats as JSON text."""
         import json
 
-        np.savez_compressed(path, stats=np.array(json.dumps(self.stats)),
-                            **{name: getattr(self, name) for name in _ARRAYS})
+        arrays = {name: getattr(self, name) for name in _ARRAYS}
+        for name in _DERIVED:
+            arrays[name] = getattr(self, name)
+        np.savez_compressed(path, stats=np.array(json.dumps(self.stats)), **arrays)
 
 
 def load(path) -> Parameterization:

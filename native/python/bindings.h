@@ -61,5 +61,6 @@ struct PythonProgress {
 void bind_validate(py::module_& m);
 void bind_parameterize(py::module_& m);
 void bind_loop_smooth(py::module_& m);
+void bind_inverse_map(py::module_& m);
 
 }  // namespace ecmaps::py_bind

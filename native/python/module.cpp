@@ -10,6 +10,7 @@ PYBIND11_MODULE(_core, m) {
   bind_validate(m);
   bind_parameterize(m);
   bind_loop_smooth(m);
+  bind_inverse_map(m);
 }
 
 }  // namespace ecmaps::py_bind

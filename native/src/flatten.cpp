@@ -6,7 +6,7 @@
 namespace ecmaps {
 
 bool za_flatten(const Vec3& centre, const std::vector<Vec3>& ring, bool closed, std::array<int, 2> chain_split,
-                std::vector<Vec2>& z) {
+                std::vector<Vec2>& z, bool open_as_is) {
   const int n = int(ring.size());
   const int nfaces = closed ? n : n - 1;
   z.assign(n, Vec2::Zero());
@@ -27,7 +27,8 @@ bool za_flatten(const Vec3& centre, const std::vector<Vec3>& ring, bool closed, 
   if (!(total > 0)) return false;
 
   // Per-face angular scale: one for the whole ring, or one per chain sector.
-  std::vector<double> scale(nfaces, (closed ? 2 * M_PI : M_PI) / total);
+  const double open_total = open_as_is ? std::min(total, 1.9 * M_PI) : M_PI;
+  std::vector<double> scale(nfaces, (closed ? 2 * M_PI : open_total) / total);
   const bool split = closed && chain_split[0] >= 0 && chain_split[1] >= 0 && chain_split[0] != chain_split[1];
   if (split) {
     for (int s = 0; s < 2; ++s) {
@@ -37,7 +38,7 @@ bool za_flatten(const Vec3& centre, const std::vector<Vec3>& ring, bool closed, 
       for (int i = chain_split[s]; i != chain_split[1 - s]; i = (i + 1) % n) scale[i] = M_PI / sector;
     }
   }
-  const double a_radial = (closed ? 2 * M_PI : M_PI) / total;
+  const double a_radial = (closed ? 2 * M_PI : open_total) / total;
   const int first = split ? chain_split[0] : 0;
   double phi = 0;
   for (int k = 0; k < n; ++k) {

@@ -12,10 +12,11 @@ namespace {
 // A point may sit this far outside a collapsed triangle (in barycentric terms,
 // rounding only) and still be located in it.
 constexpr double kLocateTolerance = 1e-9;
-// Signed image area, relative to the longest image edge squared, below which an
-// original triangle counts as inverted; exactly collinear images (a triangle
-// with two edges on one feature chain) are degenerate, not inverted.
-constexpr double kOrientationTolerance = 1e-10;
+// Signed image area, relative to the longest image edge squared, that an image
+// must exceed. Zero is refused too: a triangle with two edges on one chain (an
+// ear on a boundary) whose corners all land on one straight base edge has a
+// degenerate image, and the map would no longer be injective there.
+constexpr double kOrientationTolerance = 1e-12;
 // Below this length the sum of the unit normals under an image (faces on the
 // two sides of a knife-thin fold) gives no reliable "outside": unverifiable.
 constexpr double kMinReferenceNormal = 1e-3;
@@ -397,7 +398,7 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const
     ++orientation_checks;
     double area = image_orientation(mesh, f);
     if (std::isnan(area)) ++orientation_unplaced;
-    return area >= -kOrientationTolerance;
+    return area > kOrientationTolerance;
   };
   for (size_t i = 0; i < moved.size(); ++i) {
     moved_stamp_[moved[i].point] = stamp_now_;
@@ -499,7 +500,7 @@ int64_t SurfaceMap::count_inverted_images(const CollapseMesh& mesh, int64_t& unp
   for (int64_t f = 0; f < original_.num_faces; ++f) {
     double area = image_orientation(mesh, f);
     if (std::isnan(area)) ++unplaced;
-    else if (area < -kOrientationTolerance) ++inverted;
+    else if (!(area > kOrientationTolerance)) ++inverted;  // inverted or degenerate
   }
   return inverted;
 }

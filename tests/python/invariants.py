@@ -46,7 +46,7 @@ def topology(V, F):
     return components, loops, euler, genus
 
 
-def orientation_report(p, tolerance=1e-9, min_reference=1e-3):
+def orientation_report(p, tolerance=1e-9, min_reference=1e-3, degenerate_below=1e-12):
     """Counts of original triangles whose image is inverted, degenerate, or has
     no reliable outside, and the worst relative signed area.
 
@@ -55,7 +55,8 @@ def orientation_report(p, tolerance=1e-9, min_reference=1e-3):
     way as the base there: its normal against the sum of the unit normals of
     the base faces holding its corners (for a corner that is itself a base
     vertex, the area-weighted normal of that vertex's faces). Relative to the longest edge
-    squared, an area below -tolerance is inverted."""
+    squared, an area below -tolerance is inverted, one up to degenerate_below
+    degenerate (a triangle squashed flat: the map is not injective there)."""
     BV = np.asarray(p.base_vertices, dtype=np.float64)
     BF = np.asarray(p.base_faces, dtype=np.int64)
     F = np.asarray(p.faces, dtype=np.int64)
@@ -87,7 +88,8 @@ def orientation_report(p, tolerance=1e-9, min_reference=1e-3):
     rel = np.divide(area, longest, out=np.zeros_like(area), where=longest > 0)
     unplaced = (rlen <= min_reference) & (longest > 0)
     rel = np.where(unplaced, 0.0, rel)
-    return {"inverted": int((rel < -tolerance).sum()), "degenerate": int((np.abs(rel) <= tolerance).sum()),
+    return {"inverted": int((rel < -tolerance).sum()),
+            "degenerate": int(((rel >= -tolerance) & (rel <= degenerate_below)).sum()),
             "unplaced": int(unplaced.sum()), "worst": float(rel.min()) if len(rel) else 0.0}
 
 

@@ -67,6 +67,7 @@ def test_images_keep_orientation(results, name, ratio):
     report = inv.orientation_report(results[name, ratio])
     print(name, ratio, report)
     assert report["inverted"] == 0, report
+    assert report["degenerate"] == 0, report
     assert report["unplaced"] == 0, report
 
 

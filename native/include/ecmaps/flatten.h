@@ -16,8 +16,11 @@ namespace ecmaps {
 // ring: positions of the ring vertices in order; closed: interior vertex.
 // chain_split: for a closed ring on a feature chain, the indices of the two
 // chain neighbours (else {-1, -1}). Returns false on a degenerate ring.
+// open_as_is: an open ring keeps its true angles (scaled down only past 1.9 pi)
+// instead of opening onto a half-disk: a chart without the half-disk's
+// degenerate single-face case, for looking points up rather than mapping them.
 bool za_flatten(const Vec3& centre, const std::vector<Vec3>& ring, bool closed, std::array<int, 2> chain_split,
-                std::vector<Vec2>& z);
+                std::vector<Vec2>& z, bool open_as_is = false);
 
 // Twice the signed area of (p, q, r) in the plane.
 inline double orient2d(const Vec2& p, const Vec2& q, const Vec2& r) {

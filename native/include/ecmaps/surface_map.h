@@ -67,7 +67,8 @@ class SurfaceMap {
   // edge squared. NaN where those normals cancel (a knife-thin fold).
   double image_orientation(const CollapseMesh& mesh, int64_t f) const;
 
-  // Inverted images over all original faces (and the ones no chart holds).
+  // Images over all original faces that are inverted or degenerate (and, in
+  // unplaced, the ones without a reliable outside).
   int64_t count_inverted_images(const CollapseMesh& mesh, int64_t& unplaced) const;
 
   int64_t orientation_checks = 0;    // original triangles checked after collapses

@@ -1,0 +1,108 @@
+// Python binding of the inverse map and the base-vertex back-mapping (§3).
+#include "bindings.h"
+#include "ecmaps/backmap.h"
+#include "ecmaps/inverse_map.h"
+
+namespace ecmaps::py_bind {
+namespace {
+
+using IndexArray = py::array_t<int32_t, py::array::c_style | py::array::forcecast>;
+using RealArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// Owns references to the numpy arrays the native map reads, so they outlive it.
+struct PyInverseMap {
+  py::object keep[7];
+  std::unique_ptr<InverseMap> map;
+  int64_t base_faces = 0;
+};
+
+}  // namespace
+
+void bind_inverse_map(py::module_& m) {
+  py::class_<PyInverseMap>(m, "InverseMap")
+      .def(py::init([](RealArray V, IndexArray F, RealArray BV, IndexArray BF, IndexArray vertex_face,
+                       RealArray vertex_bary, IndexArray base_vertex_origin) {
+             auto shape_ok = [](const py::array& a, py::ssize_t cols) {
+               return (cols == 0 && a.ndim() == 1) || (a.ndim() == 2 && a.shape(1) == cols);
+             };
+             if (!shape_ok(V, 3) || !shape_ok(F, 3) || !shape_ok(BV, 3) || !shape_ok(BF, 3) ||
+                 !shape_ok(vertex_face, 0) || !shape_ok(vertex_bary, 3) || !shape_ok(base_vertex_origin, 0) ||
+                 vertex_face.shape(0) != V.shape(0) || vertex_bary.shape(0) != V.shape(0) ||
+                 base_vertex_origin.shape(0) != BV.shape(0))
+               throw py::value_error("inverse map: inconsistent array shapes");
+             const int32_t* vf = vertex_face.data();
+             for (py::ssize_t i = 0; i < vertex_face.shape(0); ++i)
+               if (vf[i] < -1 || vf[i] >= BF.shape(0)) throw py::value_error("inverse map: vertex_face out of range");
+             for (py::ssize_t i = 0; i < 3 * BF.shape(0); ++i)
+               if (BF.data()[i] < 0 || BF.data()[i] >= BV.shape(0)) throw py::value_error("inverse map: bad base faces");
+             for (py::ssize_t i = 0; i < 3 * F.shape(0); ++i)
+               if (F.data()[i] < 0 || F.data()[i] >= V.shape(0)) throw py::value_error("inverse map: bad faces");
+             auto self = std::make_unique<PyInverseMap>();
+             self->keep[0] = V, self->keep[1] = F, self->keep[2] = BV, self->keep[3] = BF;
+             self->keep[4] = vertex_face, self->keep[5] = vertex_bary, self->keep[6] = base_vertex_origin;
+             ForwardMap fm{{V.data(), V.shape(0), F.data(), F.shape(0)},
+                           {BV.data(), BV.shape(0), BF.data(), BF.shape(0)},
+                           vertex_face.data(),
+                           vertex_bary.data(),
+                           base_vertex_origin.data()};
+             self->base_faces = BF.shape(0);
+             {
+               py::gil_scoped_release release;
+               self->map = std::make_unique<InverseMap>(fm);
+             }
+             return self;
+           }),
+           py::arg("V"), py::arg("F"), py::arg("BV"), py::arg("BF"), py::arg("vertex_face"), py::arg("vertex_bary"),
+           py::arg("base_vertex_origin"))
+      .def(
+          "locate",
+          [](const PyInverseMap& self, IndexArray face, RealArray bary) {
+            if (face.ndim() != 1 || bary.ndim() != 2 || bary.shape(1) != 3 || bary.shape(0) != face.shape(0))
+              throw py::value_error("to_surface: expected faces (k,) and barycentrics (k, 3)");
+            const py::ssize_t k = face.shape(0);
+            for (py::ssize_t i = 0; i < k; ++i)
+              if (face.data()[i] < 0 || face.data()[i] >= self.base_faces)
+                throw py::value_error("to_surface: base face index out of range at " + std::to_string(i));
+            py::array_t<int32_t> out_face(k);
+            py::array_t<double> out_bary({k, py::ssize_t(3)});
+            const int32_t* f = face.data();
+            const double* w = bary.data();
+            int32_t* of = out_face.mutable_data();
+            double* ob = out_bary.mutable_data();
+            {
+              py::gil_scoped_release release;
+              for (py::ssize_t i = 0; i < k; ++i) {
+                SurfacePoint s = self.map->locate(f[i], Eigen::Vector3d(w[3 * i], w[3 * i + 1], w[3 * i + 2]));
+                of[i] = s.face;
+                for (int c = 0; c < 3; ++c) ob[3 * i + c] = s.bary[c];
+              }
+            }
+            return py::make_tuple(out_face, out_bary);
+          },
+          py::arg("face"), py::arg("bary"), "(base face, barycentric) -> (original face, barycentric), batched")
+      .def("base_vertex_points",
+           [](const PyInverseMap& self) {
+             const py::ssize_t nb = py::ssize_t(py::array(self.keep[2]).shape(0));
+             py::array_t<int32_t> face(nb);
+             py::array_t<double> bary({nb, py::ssize_t(3)});
+             for (py::ssize_t j = 0; j < nb; ++j) {
+               const SurfacePoint& s = self.map->base_vertex_point(int32_t(j));
+               face.mutable_data()[j] = s.face;
+               for (int c = 0; c < 3; ++c) bary.mutable_data()[3 * j + c] = s.bary[c];
+             }
+             return py::make_tuple(face, bary);
+           })
+      .def("patch_of_face",
+           [](const PyInverseMap& self) {
+             std::vector<int32_t> p;
+             {
+               py::gil_scoped_release release;
+               p = self.map->patch_of_face();
+             }
+             return to_numpy(p, 0);
+           })
+      .def_property_readonly("fallbacks", [](const PyInverseMap& self) { return self.map->fallbacks(); })
+      .def_property_readonly("images", [](const PyInverseMap& self) { return self.map->images(); });
+}
+
+}  // namespace ecmaps::py_bind
