@@ -13,6 +13,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <random>
+
+#include "ecmaps/inverse_map.h"
 #include "ecmaps/loop_smooth.h"
 #include "ecmaps/parameterize.h"
 
@@ -86,8 +89,39 @@ void BM_MeshoptSimplify(benchmark::State& state) {
   state.counters["base_faces"] = double(count / 3);
 }
 
+// to_surface throughput: random parameter points over a 1000-face base of the
+// refined fandisk, one core.
+void BM_ToSurface(benchmark::State& state) {
+  const Mesh& m = refined_fandisk();
+  static Parameterization p = [&] {
+    ParameterizeOptions o;
+    o.target_faces = kTargetFaces;
+    return parameterize(m.view(), o);
+  }();
+  const int64_t nb = int64_t(p.base_vertex_origin.size()), fb = int64_t(p.base_faces.size() / 3);
+  ForwardMap fm{m.view(), {p.base_vertices.data(), nb, p.base_faces.data(), fb}, p.vertex_face.data(),
+                p.vertex_bary.data(), p.base_vertex_origin.data()};
+  static InverseMap inverse(fm);
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<int32_t> face(0, int32_t(fb - 1));
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const int kPoints = 1 << 16;
+  std::vector<int32_t> faces(kPoints);
+  std::vector<Eigen::Vector3d> bary(kPoints);
+  for (int i = 0; i < kPoints; ++i) {
+    double a = unit(rng), b = unit(rng);
+    if (a + b > 1) a = 1 - a, b = 1 - b;
+    faces[i] = face(rng), bary[i] = Eigen::Vector3d(a, b, 1 - a - b);
+  }
+  for (auto _ : state)
+    for (int i = 0; i < kPoints; ++i) benchmark::DoNotOptimize(inverse.to_surface(faces[i], bary[i]));
+  state.SetItemsProcessed(state.iterations() * kPoints);
+  state.counters["fallbacks"] = double(inverse.fallbacks());
+}
+
 }  // namespace
 
+BENCHMARK(BM_ToSurface)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Parameterize)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_MeshoptSimplify)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_MAIN();

@@ -15,9 +15,17 @@ namespace {
 
 constexpr double kInside = -1e-9;  // barycentric slack for "inside an image"
 
+// An original triangle's image in a chart, kept as the affine map that takes a
+// chart point to its barycentrics (b1, b2) = inverse * (p - origin).
 struct Image {
   int32_t triangle;
-  Vec2 z[3];
+  Vec2 origin;
+  Eigen::Matrix2d inverse;
+  Vec2 lo, hi;  // its box
+  Eigen::Vector3d barycentric(const Vec2& p) const {
+    const Vec2 b = inverse * (p - origin);
+    return Eigen::Vector3d(1.0 - b.x() - b.y(), b.x(), b.y());
+  }
 };
 
 // The z^a map of a base vertex's 1-ring (closed exactly: no seam), the images
@@ -47,19 +55,17 @@ struct VertexChart {
             std::clamp(int(std::floor((p.y() - lo.y()) / step.y())), 0, grid - 1)};
   }
   void index() {
-    grid = std::max(1, int(std::sqrt(double(images.size()) / 2.0)));
+    grid = std::max(1, int(std::sqrt(double(images.size()))));
     Vec2 hi = Vec2::Constant(-INFINITY);
     lo = Vec2::Constant(INFINITY);
-    for (const Image& im : images)
-      for (const Vec2& q : im.z) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+    for (const Image& im : images) lo = lo.cwiseMin(im.lo), hi = hi.cwiseMax(im.hi);
     if (images.empty()) lo = hi = Vec2::Zero();
     step = ((hi - lo) / double(grid)).cwiseMax(Vec2::Constant(1e-300));
     std::vector<int32_t> count(size_t(grid) * grid + 1, 0);
     for (int pass = 0; pass < 2; ++pass) {
       for (size_t i = 0; i < images.size(); ++i) {
         const Image& im = images[i];
-        auto a = cell(im.z[0].cwiseMin(im.z[1]).cwiseMin(im.z[2]));
-        auto b = cell(im.z[0].cwiseMax(im.z[1]).cwiseMax(im.z[2]));
+        auto a = cell(im.lo), b = cell(im.hi);
         for (int y = a[1]; y <= b[1]; ++y)
           for (int x = a[0]; x <= b[0]; ++x) {
             if (pass == 0) ++count[size_t(y) * grid + x + 1];
@@ -84,6 +90,8 @@ struct InverseMap::Impl {
   CollapseMesh base;
   std::vector<SurfacePoint> base_points;
   std::vector<VertexChart> charts;  // one per base vertex
+  // For base face f and its corner k: f's three corners in corner k's chart.
+  std::vector<std::array<std::array<Vec2, 3>, 3>> face_in_chart;
   mutable std::atomic<int64_t> fallbacks{0};
 
   explicit Impl(const ForwardMap& m) : map(m), base(m.base) {
@@ -113,44 +121,61 @@ struct InverseMap::Impl {
           for (int32_t t : faces_of[q]) {
             if (seen[t] == u) continue;
             seen[t] = u;
-            Image im{t, {}};
+            Vec2 z[3];
             bool placed = true;
             for (int k = 0; k < 3 && placed; ++k) {
               const int32_t v = map.original.faces[3 * t + k];
-              placed = chart.position(map.base, u, map.vertex_face[v], map.vertex_bary + 3 * v, im.z[k]);
+              placed = chart.position(map.base, u, map.vertex_face[v], map.vertex_bary + 3 * v, z[k]);
             }
             // An image turned over by this chart's angle scaling (it faces the
             // right way in space) would cover other points: it is left out.
-            if (placed && orient2d(im.z[0], im.z[1], im.z[2]) > 0) chart.images.push_back(im);
+            if (!placed || !(orient2d(z[0], z[1], z[2]) > 0)) continue;
+            Eigen::Matrix2d edges;
+            edges << z[1] - z[0], z[2] - z[0];
+            chart.images.push_back({t, z[0], edges.inverse(), z[0].cwiseMin(z[1]).cwiseMin(z[2]),
+                                    z[0].cwiseMax(z[1]).cwiseMax(z[2])});
           }
       chart.index();
     }
+    face_in_chart.resize(map.base.num_faces);
+    for (int32_t f = 0; f < map.base.num_faces; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int32_t u = map.base.faces[3 * f + k];
+        for (int c = 0; c < 3; ++c) {
+          double w[3] = {0, 0, 0};
+          w[c] = 1.0;
+          if (!charts[u].position(map.base, u, f, w, face_in_chart[f][k][c])) face_in_chart[f][k][c] = Vec2::Zero();
+        }
+      }
   }
 
   // The chart of the face's corner with the largest weight (ties: the smaller
   // vertex id), so that a point on a shared edge uses one chart from both sides.
-  int32_t chart_vertex(int32_t f, const Eigen::Vector3d& w) const {
+  int chart_corner(int32_t f, const Eigen::Vector3d& w) const {
     int best = 0;
     for (int k = 1; k < 3; ++k) {
       const int32_t vk = map.base.faces[3 * f + k], vb = map.base.faces[3 * f + best];
       if (w[k] > w[best] || (w[k] == w[best] && vk < vb)) best = k;
     }
-    return map.base.faces[3 * f + best];
+    return best;
   }
+  int32_t chart_vertex(int32_t f, const Eigen::Vector3d& w) const { return map.base.faces[3 * f + chart_corner(f, w)]; }
 
   SurfacePoint locate(int32_t f, Eigen::Vector3d w) const {
     w = w.cwiseMax(0.0);
     w /= w.sum();
-    const int32_t u = chart_vertex(f, w);
+    const int k = chart_corner(f, w);
+    const int32_t u = map.base.faces[3 * f + k];
     if (w.maxCoeff() >= 1.0 - 1e-12) return base_points[u];  // on a base vertex
     const VertexChart& chart = charts[u];
-    Vec2 p;
     SurfacePoint best;
-    if (!chart.position(map.base, u, f, w.data(), p) || chart.images.empty()) return best;
+    if (chart.images.empty()) return best;
+    const auto& z = face_in_chart[f][k];
+    const Vec2 p = w[0] * z[0] + w[1] * z[1] + w[2] * z[2];
     double score = -INFINITY;
     auto consider = [&](const Image& im) {
-      Eigen::Vector3d b;
-      if (barycentric(p, im.z[0], im.z[1], im.z[2], b) && b.minCoeff() > score) score = b.minCoeff(), best = {im.triangle, b};
+      const Eigen::Vector3d b = im.barycentric(p);
+      if (b.minCoeff() > score) score = b.minCoeff(), best = {im.triangle, b};
     };
     const auto c = chart.cell(p);
     const size_t i = size_t(c[1]) * chart.grid + c[0];
