@@ -14,6 +14,10 @@ namespace ecmaps {
 namespace {
 
 constexpr double kInside = -1e-9;  // barycentric slack for "inside an image"
+// Chord triangles across a fold of the base leave thin gaps in space; a point
+// in one takes the nearest image of its cell when that is this close.
+constexpr double kNearMiss = -0.05;
+constexpr double kInPlane = 1e-9;  // relative distance of an image lying in its base face
 
 // An original triangle's image in a chart, kept as the affine map that takes a
 // chart point to its barycentrics (b1, b2) = inverse * (p - origin).
@@ -55,7 +59,7 @@ struct VertexChart {
             std::clamp(int(std::floor((p.y() - lo.y()) / step.y())), 0, grid - 1)};
   }
   void index() {
-    grid = std::max(1, int(std::sqrt(double(images.size()))));
+    grid = std::clamp(int(3 * std::sqrt(double(images.size()))), 1, 1024);  // measured best: BM_ToSurface
     Vec2 hi = Vec2::Constant(-INFINITY);
     lo = Vec2::Constant(INFINITY);
     for (const Image& im : images) lo = lo.cwiseMin(im.lo), hi = hi.cwiseMax(im.hi);
@@ -83,6 +87,38 @@ struct VertexChart {
   }
 };
 
+// The images lying inside one base face, in that face's barycentric
+// coordinates (w1, w2), where a point's test is exact and cheap.
+struct FlatImages {
+  std::vector<Image> images;
+  int grid = 1;
+  std::vector<int32_t> cell_start, cell_items;
+  std::array<int, 2> cell(const Vec2& q) const {
+    return {std::clamp(int(q.x() * grid), 0, grid - 1), std::clamp(int(q.y() * grid), 0, grid - 1)};
+  }
+  void index() {
+    grid = std::max(1, int(std::sqrt(double(images.size()))));
+    std::vector<int32_t> count(size_t(grid) * grid + 1, 0);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (size_t i = 0; i < images.size(); ++i) {
+        auto a = cell(images[i].lo), b = cell(images[i].hi);
+        for (int y = a[1]; y <= b[1]; ++y)
+          for (int x = a[0]; x <= b[0]; ++x) {
+            if (pass == 0) ++count[size_t(y) * grid + x + 1];
+            else cell_items[count[size_t(y) * grid + x]++] = int32_t(i);
+          }
+      }
+      if (pass == 0) {
+        for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
+        cell_start = count;
+        cell_items.resize(count.back());
+      } else {
+        count = cell_start;
+      }
+    }
+  }
+};
+
 }  // namespace
 
 struct InverseMap::Impl {
@@ -90,6 +126,8 @@ struct InverseMap::Impl {
   CollapseMesh base;
   std::vector<SurfacePoint> base_points;
   std::vector<VertexChart> charts;  // one per base vertex
+  std::vector<Vec3> base_point;  // each original vertex's point on the base, in space
+  std::vector<FlatImages> flat;  // per base face
   // For base face f and its corner k: f's three corners in corner k's chart.
   std::vector<std::array<std::array<Vec2, 3>, 3>> face_in_chart;
   mutable std::atomic<int64_t> fallbacks{0};
@@ -102,6 +140,13 @@ struct InverseMap::Impl {
 
   void build() {
     const int64_t nb = map.base.num_vertices;
+    base_point.assign(map.original.num_vertices, Vec3::Constant(NAN));
+    for (int64_t i = 0; i < map.original.num_vertices; ++i) {
+      const int32_t g = map.vertex_face[i];
+      if (g < 0) continue;
+      base_point[i] = Vec3::Zero();
+      for (int c = 0; c < 3; ++c) base_point[i] += map.vertex_bary[3 * i + c] * map.base.vertex(map.base.faces[3 * g + c]);
+    }
     std::vector<std::vector<int32_t>> faces_of(map.original.num_vertices), points_in(map.base.num_faces);
     for (int64_t t = 0; t < map.original.num_faces; ++t)
       for (int k = 0; k < 3; ++k) faces_of[map.original.faces[3 * t + k]].push_back(int32_t(t));
@@ -137,6 +182,21 @@ struct InverseMap::Impl {
           }
       chart.index();
     }
+    // Triangles whose three corners lie in one base face: that face's flat images.
+    flat.resize(map.base.num_faces);
+    for (int64_t t = 0; t < map.original.num_faces; ++t) {
+      const int32_t* tv = map.original.faces + 3 * t;
+      const int32_t g = map.vertex_face[tv[0]];
+      if (g < 0 || map.vertex_face[tv[1]] != g || map.vertex_face[tv[2]] != g) continue;
+      Vec2 q[3];
+      for (int k = 0; k < 3; ++k) q[k] = Vec2(map.vertex_bary[3 * tv[k] + 1], map.vertex_bary[3 * tv[k] + 2]);
+      if (!(orient2d(q[0], q[1], q[2]) > 0)) continue;
+      Eigen::Matrix2d edges;
+      edges << q[1] - q[0], q[2] - q[0];
+      flat[g].images.push_back({int32_t(t), q[0], edges.inverse(), q[0].cwiseMin(q[1]).cwiseMin(q[2]),
+                                q[0].cwiseMax(q[1]).cwiseMax(q[2])});
+    }
+    for (auto& fi : flat) fi.index();
     face_in_chart.resize(map.base.num_faces);
     for (int32_t f = 0; f < map.base.num_faces; ++f)
       for (int k = 0; k < 3; ++k) {
@@ -161,32 +221,103 @@ struct InverseMap::Impl {
   }
   int32_t chart_vertex(int32_t f, const Eigen::Vector3d& w) const { return map.base.faces[3 * f + chart_corner(f, w)]; }
 
+  // The image of original triangle t in space (the triangle through its
+  // corners' base points): P's barycentrics in its plane and P's distance to it.
+  bool in_space(int32_t t, const Vec3& P, Eigen::Vector3d& b, double& distance) const {
+    const Vec3& a = base_point[map.original.faces[3 * t]];
+    const Vec3 v0 = base_point[map.original.faces[3 * t + 1]] - a, v1 = base_point[map.original.faces[3 * t + 2]] - a;
+    const Vec3 v2 = P - a;
+    const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
+    const double denom = d00 * d11 - d01 * d01;
+    if (!(denom > 0)) return false;
+    b[1] = (d11 * d20 - d01 * d21) / denom;
+    b[2] = (d00 * d21 - d01 * d20) / denom;
+    b[0] = 1.0 - b[1] - b[2];
+    distance = (v2 - b[1] * v0 - b[2] * v1).norm();
+    return true;
+  }
+
+  // Among the images of chart u near chart point p: the one whose plane holds
+  // P's foot inside it and lies nearest to P. The chart only finds candidates;
+  // space decides, so a chart's distortion at a sharp cone cannot.
+  bool search(int32_t u, const Vec2& p, const Vec3& P, bool whole_chart, SurfacePoint& best, double& best_distance,
+              double& best_score) const {
+    const VertexChart& chart = charts[u];
+    if (chart.images.empty()) return false;
+    bool done = false;
+    auto consider = [&](const Image& im) {
+      Eigen::Vector3d b;
+      double d;
+      if (!in_space(im.triangle, P, b, d)) return;
+      const double score = b.minCoeff();
+      const double scale = (P - base_point[map.original.faces[3 * im.triangle]]).norm();
+      const bool inside = score >= kInside, best_inside = best_score >= kInside;
+      // Inside beats outside; among the inside, nearer beats farther, and at the
+      // same distance (P on a corner or an edge) the one holding P more firmly.
+      const bool tie = std::abs(d - best_distance) <= kInPlane * scale;
+      if ((inside && (!best_inside || (!tie && d < best_distance) || (tie && score > best_score))) ||
+          (!inside && !best_inside && score > best_score))
+        best = {im.triangle, b}, best_distance = d, best_score = score;
+      // Strictly inside an image that lies in its base face's plane: final.
+      if (score > -kInside && d <= kInPlane * scale) done = true;
+    };
+    if (whole_chart) {
+      for (size_t k = 0; k < chart.images.size() && !done; ++k) consider(chart.images[k]);
+    } else {
+      const auto c = chart.cell(p);
+      const size_t i = size_t(c[1]) * chart.grid + c[0];
+      for (int32_t k = chart.cell_start[i]; k < chart.cell_start[i + 1] && !done; ++k)
+        consider(chart.images[chart.cell_items[k]]);
+    }
+    return best_score >= kInside;
+  }
+
   SurfacePoint locate(int32_t f, Eigen::Vector3d w) const {
     w = w.cwiseMax(0.0);
     w /= w.sum();
-    const int k = chart_corner(f, w);
-    const int32_t u = map.base.faces[3 * f + k];
-    if (w.maxCoeff() >= 1.0 - 1e-12) return base_points[u];  // on a base vertex
-    const VertexChart& chart = charts[u];
-    SurfacePoint best;
-    if (chart.images.empty()) return best;
-    const auto& z = face_in_chart[f][k];
-    const Vec2 p = w[0] * z[0] + w[1] * z[1] + w[2] * z[2];
-    double score = -INFINITY;
-    auto consider = [&](const Image& im) {
-      const Eigen::Vector3d b = im.barycentric(p);
-      if (b.minCoeff() > score) score = b.minCoeff(), best = {im.triangle, b};
-    };
-    const auto c = chart.cell(p);
-    const size_t i = size_t(c[1]) * chart.grid + c[0];
-    for (int32_t k = chart.cell_start[i]; k < chart.cell_start[i + 1] && score < kInside; ++k)
-      consider(chart.images[chart.cell_items[k]]);
-    if (score < kInside) {  // outside every image of its cell: the nearest one
-      ++fallbacks;
-      for (const Image& im : chart.images) consider(im);
+    if (w.maxCoeff() >= 1.0 - 1e-12) return base_points[chart_vertex(f, w)];  // on a base vertex
+    {  // The common case: inside an image that lies in f itself.
+      const FlatImages& fi = flat[f];
+      if (!fi.images.empty()) {
+        const Vec2 q(w[1], w[2]);
+        const auto c = fi.cell(q);
+        const size_t i = size_t(c[1]) * fi.grid + c[0];
+        for (int32_t k = fi.cell_start[i]; k < fi.cell_start[i + 1]; ++k) {
+          const Image& im = fi.images[fi.cell_items[k]];
+          const Eigen::Vector3d b = im.barycentric(q);
+          if (b.minCoeff() >= kInside) return {im.triangle, b.cwiseMax(0.0) / b.cwiseMax(0.0).sum()};
+        }
+      }
     }
-    best.bary = best.bary.cwiseMax(0.0);
-    best.bary /= best.bary.sum();
+    Vec3 P = Vec3::Zero();
+    for (int c = 0; c < 3; ++c) P += w[c] * map.base.vertex(map.base.faces[3 * f + c]);
+    SurfacePoint best;
+    double distance = INFINITY, score = -INFINITY;
+    auto chart_point = [&](int corner) {
+      const auto& z = face_in_chart[f][corner];
+      return Vec2(w[0] * z[0] + w[1] * z[1] + w[2] * z[2]);
+    };
+    // The charts of the corners that carry weight, heaviest first (ties: the
+    // smaller id): a point on an edge only ever uses the charts of its ends.
+    int order[3] = {0, 1, 2};
+    const int32_t* t = map.base.faces + 3 * f;
+    std::sort(order, order + 3, [&](int a, int b) { return w[a] != w[b] ? w[a] > w[b] : t[a] < t[b]; });
+    // The heaviest corner's cell first; an answer that lies flat in its base
+    // face is final. Otherwise the image nearest to P over all weighted
+    // corners' cells (a point's triangles may reach past one corner's ring).
+    bool flat = search(t[order[0]], chart_point(order[0]), P, false, best, distance, score) &&
+                distance <= kInPlane * (base.position(t[0]) - base.position(t[1])).norm();
+    for (int i = 1; i < 3 && !flat; ++i)
+      if (w[order[i]] > 0) search(t[order[i]], chart_point(order[i]), P, false, best, distance, score);
+    if (score < kNearMiss) {  // near nothing in those cells: whole charts
+      ++fallbacks;
+      for (int i = 0; i < 3; ++i)
+        if (w[order[i]] > 0) search(t[order[i]], chart_point(order[i]), P, true, best, distance, score);
+    }
+    if (best.face >= 0) {
+      best.bary = best.bary.cwiseMax(0.0);
+      best.bary /= best.bary.sum();
+    }
     return best;
   }
 };

@@ -1,19 +1,12 @@
 """The inverse direction of the map (paper §3): round trips through
 to_surface, base corners from every face, shared edges from both sides, and
-patch_of_face. The figures are computed here from the arrays.
-
-Known and reported on issue 3: on elephant and cow a few interior vertices
-(up to 0.15%) at strongly curved base vertices round-trip to the wrong
-triangle, so the exact round trip is asserted on the other four meshes and
-only measured (printed) on those two."""
+patch_of_face. The figures are computed here from the arrays."""
 import numpy as np
 import pytest
 
 import ecmaps
 from conftest import SHARED
 
-EXACT = ["fandisk", "knot1", "mesh_with_border", "blobby_3cc"]
-MEASURED = ["elephant", "cow"]
 
 
 @pytest.fixture(scope="module")
@@ -32,20 +25,11 @@ def round_trip_error(p):
     return np.linalg.norm(X - p.vertices[used], axis=1) / diag(p.vertices[used])
 
 
-@pytest.mark.parametrize("name", EXACT)
+@pytest.mark.parametrize("name", list(SHARED))
 def test_original_vertices_round_trip(maps, name):
     for ratio in SHARED[name][0]:
         err = round_trip_error(maps[name, ratio])
         assert err.max() < 1e-9, (name, ratio, err.max(), int((err > 1e-9).sum()))
-
-
-@pytest.mark.parametrize("name", MEASURED)
-def test_round_trip_measured(maps, name):
-    for ratio in SHARED[name][0]:
-        err = round_trip_error(maps[name, ratio])
-        print("%s %.3f: %d of %d vertices round-trip off by more than 1e-9 x diagonal (worst %.2e)"
-              % (name, ratio, int((err > 1e-9).sum()), len(err), err.max()))
-        assert np.isfinite(err).all()
 
 
 @pytest.mark.parametrize("name", list(SHARED))
