@@ -81,6 +81,28 @@ class Parameterization:
             self._base_points = self._inverse_map().base_vertex_points()
         return self._base_points
 
+    def base_edge_curves(self):
+        """One (k,3) polyline per base edge, drawn on the original surface through
+        the cross points (paper §3), from one back-mapped base vertex to the other."""
+        return self._curves()[0]
+
+    @property
+    def base_edge_curve_ends(self):
+        """(E,2) the base vertices each curve of base_edge_curves() joins."""
+        return self._curves()[1]
+
+    def _curves(self):
+        if getattr(self, "_curve_cache", None) is None:
+            self._curve_cache = self._inverse_map().base_edge_curves()
+        return self._curve_cache
+
+    @property
+    def classification(self):
+        """Edge classification (§2.4) and area-test (§3) figures: the count of
+        each case, the deviation of equal-division cross points, and how often
+        the area test agrees with exact location."""
+        return self._inverse_map().classification()
+
     @property
     def patch_of_face(self):
         """(m,) the base face each original face belongs to, by its centroid."""

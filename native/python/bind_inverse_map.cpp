@@ -1,6 +1,7 @@
 // Python binding of the inverse map and the base-vertex back-mapping (§3).
 #include "bindings.h"
 #include "ecmaps/backmap.h"
+#include "ecmaps/edge_classification.h"
 #include "ecmaps/inverse_map.h"
 
 namespace ecmaps::py_bind {
@@ -12,8 +13,22 @@ using RealArray = py::array_t<double, py::array::c_style | py::array::forcecast>
 // Owns references to the numpy arrays the native map reads, so they outlive it.
 struct PyInverseMap {
   py::object keep[7];
+  ForwardMap forward;
   std::unique_ptr<InverseMap> map;
+  std::unique_ptr<EdgeClassification> classification;  // built on first use
   int64_t base_faces = 0;
+  const EdgeClassification& classified() {
+    if (!classification) {
+      py::gil_scoped_release release;
+      classification = std::make_unique<EdgeClassification>(classify_edges(forward));
+    }
+    return *classification;
+  }
+  std::vector<SurfacePoint> base_points() const {
+    std::vector<SurfacePoint> out;
+    for (int64_t j = 0; j < forward.base.num_vertices; ++j) out.push_back(map->base_vertex_point(int32_t(j)));
+    return out;
+  }
 };
 
 }  // namespace
@@ -46,6 +61,7 @@ void bind_inverse_map(py::module_& m) {
                            vertex_bary.data(),
                            base_vertex_origin.data()};
              self->base_faces = BF.shape(0);
+             self->forward = fm;
              {
                py::gil_scoped_release release;
                self->map = std::make_unique<InverseMap>(fm);
@@ -100,6 +116,60 @@ void bind_inverse_map(py::module_& m) {
                p = self.map->patch_of_face();
              }
              return to_numpy(p, 0);
+           })
+      .def("classification",
+           [](PyInverseMap& self) {
+             const EdgeClassification& ec = self.classified();
+             AreaTestStats at;
+             {
+               py::gil_scoped_release release;
+               at = area_test_backmap(self.forward, ec, self.base_points());
+             }
+             py::dict d, cases;
+             const char* names[] = {"", "same_face", "shared_edge", "shared_vertex", "four_faces", "traced", "failed"};
+             for (int c = 1; c <= 6; ++c) cases[names[c]] = ec.case_count[c];
+             d["edges"] = py::int_(ec.edges.size());
+             d["cases"] = cases;
+             d["cross_points"] = py::int_(ec.cross_points.size());
+             d["divided_points"] = ec.divided_points;
+             d["division_deviation_mean"] = ec.division_deviation_mean;
+             d["division_deviation_max"] = ec.division_deviation_max;
+             py::dict a;
+             a["new_base_vertices"] = at.new_vertices, a["found"] = at.found, a["agree"] = at.agree;
+             a["disagree"] = at.disagree, a["claims"] = at.claims;
+             d["area_test"] = a;
+             return d;
+           })
+      .def("sequences",
+           [](PyInverseMap& self) {
+             const EdgeClassification& ec = self.classified();
+             std::vector<int32_t> edges, cases;
+             for (size_t e = 0; e < ec.edges.size(); ++e) {
+               edges.insert(edges.end(), {ec.edges[e][0], ec.edges[e][1]});
+               cases.push_back(int32_t(ec.cases[e]));
+             }
+             std::vector<int64_t> start(ec.sequence_start.begin(), ec.sequence_start.end());
+             return py::make_tuple(to_numpy(edges, 2), to_numpy(cases, 0), to_numpy(start, 0),
+                                   to_numpy(ec.sequence_faces, 0));
+           },
+           "(edges (E,2), cases (E,), CSR start (E+1,), faces): the cross sequence of every original edge")
+      .def("base_edge_curves",
+           [](PyInverseMap& self) {
+             const EdgeClassification& ec = self.classified();
+             std::vector<BaseEdgeCurve> curves;
+             {
+               py::gil_scoped_release release;
+               curves = base_edge_curves(self.forward, ec, self.base_points());
+             }
+             py::list lines;
+             std::vector<int32_t> ends;
+             for (const auto& c : curves) {
+               std::vector<double> flat;
+               for (const Vec3& p : c.points) flat.insert(flat.end(), {p.x(), p.y(), p.z()});
+               lines.append(to_numpy(flat, 3));
+               ends.insert(ends.end(), {c.u, c.v});
+             }
+             return py::make_tuple(lines, to_numpy(ends, 2));
            })
       .def_property_readonly("fallbacks", [](const PyInverseMap& self) { return self.map->fallbacks(); })
       .def_property_readonly("images", [](const PyInverseMap& self) { return self.map->images(); });

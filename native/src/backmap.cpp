@@ -75,4 +75,93 @@ std::vector<SurfacePoint> backmap(const ForwardMap& m, BackmapStats& stats) {
   return out;
 }
 
+AreaTestStats area_test_backmap(const ForwardMap& m, const EdgeClassification& ec,
+                                const std::vector<SurfacePoint>& exact) {
+  AreaTestStats st;
+  // Cross points of each original edge, and the faces each edge's sequence passes.
+  std::vector<std::vector<size_t>> crossings(ec.edges.size());
+  for (size_t c = 0; c < ec.cross_points.size(); ++c) crossings[ec.cross_points[c].edge].push_back(c);
+  auto edge_index = [&](int32_t a, int32_t b) {
+    const std::array<int32_t, 2> key = {std::min(a, b), std::max(a, b)};
+    return size_t(std::lower_bound(ec.edges.begin(), ec.edges.end(), key) - ec.edges.begin());
+  };
+  std::vector<int32_t> claimed_face(m.base.num_vertices, -1);
+  for (int64_t f = 0; f < m.original.num_faces; ++f) {
+    const int32_t* t = m.original.faces + 3 * f;
+    // F's boundary in F's barycentric coordinates: corners and cross points,
+    // each with the base faces whose closure holds it.
+    struct Item {
+      Vec2 q;
+      int32_t corner = -1;            // original vertex, or -1 for a cross point
+      int32_t base_u = -1, base_v = -1;  // the base edge of a cross point
+    };
+    std::vector<Item> walk;
+    std::vector<int32_t> faces;
+    const Vec2 corner[3] = {Vec2(0, 0), Vec2(1, 0), Vec2(0, 1)};
+    for (int k = 0; k < 3; ++k) {
+      const int32_t a = t[k], b = t[(k + 1) % 3];
+      const size_t e = edge_index(a, b);
+      walk.push_back({corner[k], a});
+      std::vector<std::pair<double, size_t>> along;
+      for (size_t c : crossings[e]) along.push_back({a < b ? ec.cross_points[c].t : 1.0 - ec.cross_points[c].t, c});
+      std::sort(along.begin(), along.end());
+      for (const auto& [s_along, c] : along)
+        walk.push_back({corner[k] + s_along * (corner[(k + 1) % 3] - corner[k]), -1, ec.cross_points[c].base_u,
+                        ec.cross_points[c].base_v});
+      for (int64_t i = ec.sequence_start[e]; i < ec.sequence_start[e + 1]; ++i) faces.push_back(ec.sequence_faces[i]);
+    }
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    if (faces.size() < 3) continue;
+    auto in_closure = [&](const Item& it, int32_t g) {
+      const int32_t* gv = m.base.faces + 3 * g;
+      auto has = [&](int32_t v) { return gv[0] == v || gv[1] == v || gv[2] == v; };
+      if (it.corner < 0) return has(it.base_u) && has(it.base_v);
+      const int32_t f0 = m.vertex_face[it.corner];
+      for (int c = 0; c < 3; ++c)  // every base vertex carrying weight must be g's
+        if (m.vertex_bary[3 * it.corner + c] > 0 && !has(m.base.faces[3 * f0 + c])) return false;
+      return true;
+    };
+    // The intersection set of each base face crossed: the boundary points in
+    // it, in boundary order; their areas sum to Area(F) unless a base vertex
+    // inside F was cut off.
+    double total = 0;
+    for (int32_t g : faces) {
+      std::vector<Vec2> poly;
+      for (const Item& it : walk)
+        if (in_closure(it, g)) poly.push_back(it.q);
+      double area = 0;
+      for (size_t i = 0; i < poly.size(); ++i) {
+        const Vec2 &p = poly[i], &q = poly[(i + 1) % poly.size()];
+        area += p.x() * q.y() - p.y() * q.x();
+      }
+      total += 0.5 * area;
+    }
+    if (!(total < 0.5 * (1 - 1e-9))) continue;  // the sets fill F: no base vertex inside
+    // The common vertex of the faces crossed, placed at the cross points' barycenter.
+    int32_t common = -1;
+    for (int k = 0; k < 3 && common < 0; ++k) {
+      const int32_t v = m.base.faces[3 * faces[0] + k];
+      bool in_all = true;
+      for (int32_t g : faces) {
+        bool has = false;
+        for (int c = 0; c < 3; ++c) has |= m.base.faces[3 * g + c] == v;
+        in_all &= has;
+      }
+      if (in_all) common = v;
+    }
+    if (common < 0 || m.base_vertex_origin[common] >= 0) continue;
+    ++st.claims;
+    claimed_face[common] = int32_t(f);
+  }
+  for (int64_t j = 0; j < m.base.num_vertices; ++j) {
+    if (m.base_vertex_origin[j] >= 0) continue;
+    ++st.new_vertices;
+    if (claimed_face[j] < 0) continue;
+    ++st.found;
+    (claimed_face[j] == exact[j].face ? st.agree : st.disagree)++;
+  }
+  return st;
+}
+
 }  // namespace ecmaps

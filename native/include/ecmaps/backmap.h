@@ -6,10 +6,15 @@
 //       every original triangle with a corner in the ring's faces, and locate
 //       the origin among them: that triangle and barycentrics
 //
-// This is the exact point location that the paper's intersection-area test
-// approximates; the area test itself is not implemented yet.
+// area_test_backmap is the paper's own way (§3 steps 2-3): for each original
+// face F, the cross points on its edges cut F's boundary into runs, one per
+// base face; each run closed by the chord between its end cross points is an
+// intersection set. When their areas sum to less than Area(F), the common base
+// vertex of those faces lies in F, at the barycenter of the cross points. It is
+// compared with the exact location, which is what the map uses.
 #pragma once
 
+#include "ecmaps/edge_classification.h"
 #include "ecmaps/inverse_map.h"
 
 namespace ecmaps {
@@ -21,5 +26,15 @@ struct BackmapStats {
 };
 
 std::vector<SurfacePoint> backmap(const ForwardMap& map, BackmapStats& stats);
+
+struct AreaTestStats {
+  int64_t new_vertices = 0;  // base vertices that are not original vertices
+  int64_t found = 0;         // ... that the area test placed in some original face
+  int64_t agree = 0;         // ... in the same original face as the exact location
+  int64_t disagree = 0;      // ... elsewhere (the exact result is kept)
+  int64_t claims = 0;        // original faces that claimed a base vertex
+};
+AreaTestStats area_test_backmap(const ForwardMap& map, const EdgeClassification& ec,
+                                const std::vector<SurfacePoint>& exact);
 
 }  // namespace ecmaps

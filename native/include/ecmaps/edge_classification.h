@@ -1,0 +1,55 @@
+// edge_classification: the cross sequence of every original edge over the base
+// faces (paper §2.4), and its cross points (§3, step 1).
+//
+//   for each original edge E = (Vi, Vj), Vi in base face Fi and Vj in Fj:
+//     1. Fi == Fj                         -> (Fi)
+//     2. Fi, Fj share an edge             -> (Fi, Fj)
+//     3. Fi, Fj share only a vertex V     -> the way around V with the smaller
+//                                            sum of angles theta(F, V)
+//     4. no common vertex                 -> (Fi, F1, F2, Fj), F1 ~ Fi, F2 ~ Fj,
+//                                            F1 and F2 adjacent
+//     none of these                       -> traced through the unfolded faces
+//   cross points: where E meets the base edge between consecutive faces;
+//     n = 2: from the hinge map of the two faces; n > 2: E divided equally
+//     (how far that lies from the exact crossing is measured)
+#pragma once
+
+#include "ecmaps/inverse_map.h"
+
+namespace ecmaps {
+
+enum class CrossCase : uint8_t { SameFace = 1, SharedEdge = 2, SharedVertex = 3, FourFaces = 4, Traced = 5, Failed = 6 };
+
+// One crossing of an original edge with a base edge.
+struct CrossPoint {
+  int32_t edge;      // index into EdgeClassification::edges
+  double t;          // position on the original edge, from its first vertex (paper's rule)
+  int32_t base_u, base_v;  // the base edge crossed, base_u < base_v
+  double s;          // position on the base edge from base_u (exact crossing in the unfolding)
+};
+
+struct EdgeClassification {
+  std::vector<std::array<int32_t, 2>> edges;  // original edges (i < j)
+  std::vector<CrossCase> cases;
+  std::vector<int64_t> sequence_start;  // CSR into sequence_faces, one run per edge
+  std::vector<int32_t> sequence_faces;
+  std::vector<CrossPoint> cross_points;
+  int64_t case_count[7] = {0, 0, 0, 0, 0, 0, 0};
+  // Equal division vs the exact crossing, in units of the bounding-box diagonal.
+  double division_deviation_mean = 0, division_deviation_max = 0;
+  int64_t divided_points = 0;
+};
+
+EdgeClassification classify_edges(const ForwardMap& map);
+
+// One polyline per base edge drawn on the original surface: from the base
+// vertex's back-mapped point, through the cross points on that edge in order,
+// to the other end. base_points: backmap() of the same map.
+struct BaseEdgeCurve {
+  int32_t u, v;
+  std::vector<Vec3> points;
+};
+std::vector<BaseEdgeCurve> base_edge_curves(const ForwardMap& map, const EdgeClassification& ec,
+                                            const std::vector<SurfacePoint>& base_points);
+
+}  // namespace ecmaps

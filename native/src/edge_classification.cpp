@@ -1,0 +1,342 @@
+// edge_classification: cross sequences and cross points (paper §2.4, §3 step 1).
+// See edge_classification.h.
+#include "ecmaps/edge_classification.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ecmaps/flatten.h"
+#include "ecmaps/mesh.h"
+
+namespace ecmaps {
+namespace {
+
+constexpr int kMaxTraceSteps = 256;
+constexpr double kOnEdge = 1e-9;  // slack for a crossing to count as within a base edge
+
+// The base mesh with the few adjacency queries classification needs.
+struct Base {
+  const MeshView& view;
+  CollapseMesh mesh;
+  explicit Base(const MeshView& v) : view(v), mesh(v) {}
+  const Face& face(int32_t f) const { return mesh.face(f); }
+  int32_t across(int32_t f, int32_t u, int32_t v) const {
+    for (int32_t g : mesh.vertex_faces(u))
+      if (g != f && corner_of(mesh.face(g), v) >= 0) return g;
+    return -1;
+  }
+  int shared(int32_t f, int32_t g, int32_t out[3]) const {
+    int n = 0;
+    for (int32_t v : mesh.face(f))
+      if (corner_of(mesh.face(g), v) >= 0) out[n++] = v;
+    return n;
+  }
+  double angle(int32_t f, int32_t v) const {
+    const Face& t = mesh.face(f);
+    const int c = corner_of(t, v);
+    const Vec3 a = mesh.position(t[(c + 1) % 3]) - mesh.position(v), b = mesh.position(t[(c + 2) % 3]) - mesh.position(v);
+    return std::atan2(a.cross(b).norm(), a.dot(b));
+  }
+};
+
+// Faces laid out in one plane: the first in its own frame, each next one
+// unfolded across the edge it shares with the previous (the hinge map).
+struct Unfolding {
+  std::vector<int32_t> faces;
+  std::vector<std::array<Vec2, 3>> z;
+
+  void start(const Base& b, int32_t f) {
+    const Face& t = b.face(f);
+    const Vec3 &p0 = b.mesh.position(t[0]), &p1 = b.mesh.position(t[1]), &p2 = b.mesh.position(t[2]);
+    const Vec3 e1 = p1 - p0, e2 = p2 - p0;
+    const Vec3 x = e1.normalized(), y = e1.cross(e2).cross(e1).normalized();
+    faces = {f};
+    z = {{Vec2::Zero(), Vec2(e1.dot(x), 0.0), Vec2(e2.dot(x), e2.dot(y))}};
+  }
+  bool extend(const Base& b, int32_t g) {
+    const int32_t f = faces.back();
+    int32_t s[3];
+    if (b.shared(f, g, s) != 2) return false;
+    const Face &tf = b.face(f), &tg = b.face(g);
+    const Vec2 pu = z.back()[corner_of(tf, s[0])], pv = z.back()[corner_of(tf, s[1])];
+    const int far = 3 - corner_of(tg, s[0]) - corner_of(tg, s[1]);
+    const double d = (pv - pu).norm();
+    const double lu = (b.mesh.position(tg[far]) - b.mesh.position(s[0])).norm();
+    const double lv = (b.mesh.position(tg[far]) - b.mesh.position(s[1])).norm();
+    const double along = (lu * lu - lv * lv + d * d) / (2 * d);
+    const double height = std::sqrt(std::max(lu * lu - along * along, 0.0));
+    const Vec2 ex = (pv - pu) / d, ey(-ex.y(), ex.x());
+    // The far vertex goes to the side of the edge opposite f's third vertex.
+    const Vec2 third = z.back()[3 - corner_of(tf, s[0]) - corner_of(tf, s[1])];
+    const double side = orient2d(pu, pv, third) > 0 ? -1.0 : 1.0;
+    std::array<Vec2, 3> zg;
+    zg[corner_of(tg, s[0])] = pu, zg[corner_of(tg, s[1])] = pv, zg[far] = pu + along * ex + side * height * ey;
+    faces.push_back(g);
+    z.push_back(zg);
+    return true;
+  }
+  Vec2 point(const Base& b, size_t i, const double* w) const {
+    (void)b;
+    return w[0] * z[i][0] + w[1] * z[i][1] + w[2] * z[i][2];
+  }
+};
+
+// Where segment p->q meets segment a->c: parameters along both, false if parallel.
+bool intersect(const Vec2& p, const Vec2& q, const Vec2& a, const Vec2& c, double& t, double& s) {
+  const Vec2 r = q - p, e = c - a;
+  const double den = r.x() * e.y() - r.y() * e.x();
+  if (!(std::abs(den) > 0)) return false;
+  const Vec2 d = a - p;
+  t = (d.x() * e.y() - d.y() * e.x()) / den;
+  s = (d.x() * r.y() - d.y() * r.x()) / den;
+  return true;
+}
+
+class Classifier {
+ public:
+  Classifier(const ForwardMap& m, const Base& b) : m_(m), b_(b) {}
+
+  // The base face an original vertex is taken in: its own, unless it sits on a
+  // base vertex, where the face around that vertex closest to `toward` is used.
+  int32_t face_of(int32_t i, int32_t toward_face) const {
+    const int32_t f = m_.vertex_face[i];
+    const double* w = m_.vertex_bary + 3 * i;
+    int corner = -1;
+    for (int k = 0; k < 3; ++k)
+      if (w[k] == 1.0) corner = k;
+    if (corner < 0 || toward_face < 0) return f;
+    const int32_t v = b_.face(f)[corner];
+    int32_t best = f, best_case = 9;
+    for (int32_t g : b_.mesh.vertex_faces(v)) {
+      int c = relation(g, toward_face);
+      if (c < best_case) best = g, best_case = c;
+    }
+    return best;
+  }
+  int relation(int32_t f, int32_t g) const {
+    if (f == g) return 1;
+    int32_t s[3];
+    const int n = b_.shared(f, g, s);
+    return n == 2 ? 2 : n == 1 ? 3 : 4;
+  }
+
+  // Cases 1-4 of §2.4; false when none fits.
+  bool sequence(int32_t fi, int32_t fj, std::vector<int32_t>& seq, CrossCase& c) const {
+    seq.clear();
+    int32_t s[3];
+    const int n = fi == fj ? 3 : b_.shared(fi, fj, s);
+    if (fi == fj) {
+      seq = {fi}, c = CrossCase::SameFace;
+      return true;
+    }
+    if (n == 2) {
+      seq = {fi, fj}, c = CrossCase::SharedEdge;
+      return true;
+    }
+    if (n == 1) {  // around the common vertex, the way with the smaller sum of angles
+      Ring ring;
+      if (!b_.mesh.ring(s[0], ring)) return false;
+      const int nf = int(ring.faces.size());
+      const int a = int(std::find(ring.faces.begin(), ring.faces.end(), fi) - ring.faces.begin());
+      const int e = int(std::find(ring.faces.begin(), ring.faces.end(), fj) - ring.faces.begin());
+      std::vector<int32_t> way[2];
+      double sum[2] = {0, 0};
+      for (int dir = 0; dir < 2; ++dir) {
+        int i = a;
+        for (int step = 0; step <= nf; ++step) {
+          way[dir].push_back(ring.faces[i]);
+          sum[dir] += b_.angle(ring.faces[i], s[0]);
+          if (i == e) break;
+          int next = dir == 0 ? i + 1 : i - 1;
+          if (!ring.closed && (next < 0 || next >= nf)) {
+            sum[dir] = INFINITY;  // an open ring cannot be walked past its ends
+            break;
+          }
+          i = (next + nf) % nf;
+        }
+      }
+      const int pick = sum[0] <= sum[1] ? 0 : 1;
+      if (!std::isfinite(sum[pick])) return false;
+      seq = way[pick], c = CrossCase::SharedVertex;
+      return true;
+    }
+    // No common vertex: F1 next to Fi, F2 next to Fj, F1 and F2 adjacent.
+    const Face& ti = b_.face(fi);
+    const Face& tj = b_.face(fj);
+    for (int k = 0; k < 3; ++k) {
+      const int32_t f1 = b_.across(fi, ti[k], ti[(k + 1) % 3]);
+      if (f1 < 0) continue;
+      for (int l = 0; l < 3; ++l) {
+        const int32_t f2 = b_.across(fj, tj[l], tj[(l + 1) % 3]);
+        if (f2 < 0 || f2 == f1) continue;
+        if (b_.shared(f1, f2, s) == 2) {
+          seq = {fi, f1, f2, fj}, c = CrossCase::FourFaces;
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+  // The straight line from i to j traced through faces unfolded one by one,
+  // each time leaving the current face across the edge it crosses.
+  bool trace(int32_t i, int32_t fi, int32_t fj, std::vector<int32_t>& seq) const {
+    Unfolding u;
+    u.start(b_, fi);
+    const Vec2 p = u.point(b_, 0, m_.vertex_bary + 3 * i);
+    // Aim at j's point in space, projected into each new face's plane.
+    for (int step = 0; step < kMaxTraceSteps; ++step) {
+      const int32_t g = u.faces.back();
+      if (g == fj) {
+        seq = u.faces;
+        return true;
+      }
+      const Face& t = b_.face(g);
+      // Direction: towards j's point in space, through g's plane.
+      const Vec3 o = b_.mesh.position(t[0]);
+      const Vec3 e1 = b_.mesh.position(t[1]) - o, e2 = b_.mesh.position(t[2]) - o;
+      const Vec3 x = e1.normalized(), y = e1.cross(e2).cross(e1).normalized();
+      Vec3 target = Vec3::Zero();
+      const int32_t jf = m_.vertex_face[j_];
+      for (int c = 0; c < 3; ++c) target += m_.vertex_bary[3 * j_ + c] * b_.mesh.position(b_.face(jf)[c]);
+      // g's frame in the unfolding: map its local frame onto the unfolded corners.
+      const std::array<Vec2, 3>& zg = u.z.back();
+      const Vec2 local(target.dot(x) - o.dot(x), target.dot(y) - o.dot(y));
+      const Vec2 l1((e1).dot(x), 0.0), l2(e2.dot(x), e2.dot(y));
+      Eigen::Matrix2d L, Z;
+      L << l1, l2;
+      Z << zg[1] - zg[0], zg[2] - zg[0];
+      const Vec2 q = zg[0] + Z * L.inverse() * local;
+      int exit_edge = -1;
+      double best_t = INFINITY;
+      for (int k = 0; k < 3; ++k) {
+        double tt, ss;
+        if (!intersect(p, q, zg[k], zg[(k + 1) % 3], tt, ss)) continue;
+        if (ss < -kOnEdge || ss > 1 + kOnEdge || tt <= 1e-12) continue;
+        const int32_t h = b_.across(g, t[k], t[(k + 1) % 3]);
+        if (h < 0 || std::find(u.faces.begin(), u.faces.end(), h) != u.faces.end()) continue;
+        if (tt < best_t) best_t = tt, exit_edge = k;
+      }
+      if (exit_edge < 0) return false;
+      if (!u.extend(b_, b_.across(g, t[exit_edge], t[(exit_edge + 1) % 3]))) return false;
+    }
+    return false;
+  }
+  void set_target(int32_t j) { j_ = j; }
+
+  // Cross points along a sequence (§3 step 1): exact crossings of the unfolded
+  // segment, and the paper's positions on E (hinge for n = 2, equal division).
+  void cross_points(int32_t edge, int32_t i, int32_t j, const std::vector<int32_t>& seq, EdgeClassification& out,
+                    double diag, double edge_length) const {
+    if (seq.size() < 2) return;
+    Unfolding u;
+    u.start(b_, seq[0]);
+    for (size_t k = 1; k < seq.size(); ++k)
+      if (!u.extend(b_, seq[k])) return;
+    const Vec2 p = u.point(b_, 0, m_.vertex_bary + 3 * i);
+    const Vec2 q = u.point(b_, seq.size() - 1, m_.vertex_bary + 3 * j);
+    const size_t n = seq.size();
+    for (size_t k = 0; k + 1 < n; ++k) {
+      int32_t s[3];
+      b_.shared(seq[k], seq[k + 1], s);
+      const int32_t bu = std::min(s[0], s[1]), bv = std::max(s[0], s[1]);
+      const Vec2 a = u.z[k][corner_of(b_.face(seq[k]), bu)], c = u.z[k][corner_of(b_.face(seq[k]), bv)];
+      double t_exact = double(k + 1) / double(n), s_exact = 0.5;
+      intersect(p, q, a, c, t_exact, s_exact);
+      t_exact = std::clamp(t_exact, 0.0, 1.0);
+      s_exact = std::clamp(s_exact, 0.0, 1.0);
+      double t = t_exact;
+      if (n > 2) {
+        t = double(k + 1) / double(n);
+        const double dev = std::abs(t - t_exact) * edge_length / diag;
+        out.division_deviation_mean += dev;
+        out.division_deviation_max = std::max(out.division_deviation_max, dev);
+        ++out.divided_points;
+      }
+      out.cross_points.push_back({edge, t, bu, bv, s_exact});
+    }
+  }
+
+ private:
+  const ForwardMap& m_;
+  const Base& b_;
+  int32_t j_ = -1;
+};
+
+}  // namespace
+
+EdgeClassification classify_edges(const ForwardMap& m) {
+  EdgeClassification out;
+  Base base(m.base);
+  Classifier classifier(m, base);
+  for (int64_t f = 0; f < m.original.num_faces; ++f)
+    for (int k = 0; k < 3; ++k) {
+      int32_t a = m.original.faces[3 * f + k], b = m.original.faces[3 * f + (k + 1) % 3];
+      out.edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+  std::sort(out.edges.begin(), out.edges.end());
+  out.edges.erase(std::unique(out.edges.begin(), out.edges.end()), out.edges.end());
+  Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+  for (int64_t v = 0; v < m.original.num_vertices; ++v)
+    if (m.vertex_face[v] >= 0) lo = lo.cwiseMin(m.original.vertex(v)), hi = hi.cwiseMax(m.original.vertex(v));
+  const double diag = std::max((hi - lo).norm(), 1e-300);
+
+  std::vector<int32_t> seq;
+  out.sequence_start.push_back(0);
+  for (size_t e = 0; e < out.edges.size(); ++e) {
+    const int32_t i = out.edges[e][0], j = out.edges[e][1];
+    const int32_t fi = classifier.face_of(i, m.vertex_face[j]);
+    const int32_t fj = classifier.face_of(j, fi);
+    CrossCase c = CrossCase::Failed;
+    classifier.set_target(j);
+    if (!classifier.sequence(fi, fj, seq, c)) c = classifier.trace(i, fi, fj, seq) ? CrossCase::Traced : CrossCase::Failed;
+    if (c == CrossCase::Failed) seq.clear();
+    out.cases.push_back(c);
+    ++out.case_count[int(c)];
+    out.sequence_faces.insert(out.sequence_faces.end(), seq.begin(), seq.end());
+    out.sequence_start.push_back(int64_t(out.sequence_faces.size()));
+    classifier.cross_points(int32_t(e), i, j, seq, out, diag, (m.original.vertex(i) - m.original.vertex(j)).norm());
+  }
+  if (out.divided_points) out.division_deviation_mean /= double(out.divided_points);
+  return out;
+}
+
+std::vector<BaseEdgeCurve> base_edge_curves(const ForwardMap& m, const EdgeClassification& ec,
+                                            const std::vector<SurfacePoint>& base_points) {
+  auto surface = [&](const SurfacePoint& s) {
+    Vec3 p = Vec3::Zero();
+    for (int k = 0; k < 3; ++k) p += s.bary[k] * m.original.vertex(m.original.faces[3 * s.face + k]);
+    return p;
+  };
+  std::vector<BaseEdgeCurve> curves;
+  std::vector<std::pair<std::pair<int32_t, int32_t>, size_t>> keyed;  // base edge -> cross point
+  for (size_t c = 0; c < ec.cross_points.size(); ++c)
+    keyed.push_back({{ec.cross_points[c].base_u, ec.cross_points[c].base_v}, c});
+  std::sort(keyed.begin(), keyed.end(), [&](const auto& x, const auto& y) {
+    if (x.first != y.first) return x.first < y.first;
+    return ec.cross_points[x.second].s < ec.cross_points[y.second].s;
+  });
+  std::vector<std::pair<int32_t, int32_t>> edges;
+  for (int64_t f = 0; f < m.base.num_faces; ++f)
+    for (int k = 0; k < 3; ++k) {
+      int32_t a = m.base.faces[3 * f + k], b = m.base.faces[3 * f + (k + 1) % 3];
+      edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  size_t cursor = 0;
+  for (const auto& [u, v] : edges) {
+    BaseEdgeCurve curve{u, v, {surface(base_points[u])}};
+    while (cursor < keyed.size() && keyed[cursor].first < std::make_pair(u, v)) ++cursor;
+    for (; cursor < keyed.size() && keyed[cursor].first == std::make_pair(u, v); ++cursor) {
+      const CrossPoint& c = ec.cross_points[keyed[cursor].second];
+      const Vec3 a = m.original.vertex(ec.edges[c.edge][0]), b = m.original.vertex(ec.edges[c.edge][1]);
+      curve.points.push_back(a + c.t * (b - a));
+    }
+    curve.points.push_back(surface(base_points[v]));
+    curves.push_back(std::move(curve));
+  }
+  return curves;
+}
+
+}  // namespace ecmaps
