@@ -28,7 +28,8 @@ _ARRAYS = {
 }
 
 # Arrays of the inverse direction, computed on demand and written by save().
-_DERIVED = ("base_vertex_face", "base_vertex_bary", "patch_of_face")
+_DERIVED = ("base_vertex_face", "base_vertex_bary", "patch_of_face", "base_edge_curve_points",
+            "base_edge_curve_offsets", "base_edge_curve_ends")
 
 
 class Parameterization:
@@ -90,6 +91,17 @@ class Parameterization:
     def base_edge_curve_ends(self):
         """(E,2) the base vertices each curve of base_edge_curves() joins."""
         return self._curves()[1]
+
+    @property
+    def base_edge_curve_points(self):
+        """All curve points, concatenated (the npz form of base_edge_curves())."""
+        lines = self.base_edge_curves()
+        return np.concatenate(lines) if lines else np.zeros((0, 3))
+
+    @property
+    def base_edge_curve_offsets(self):
+        """(E+1,) where each curve starts in base_edge_curve_points."""
+        return np.cumsum([0] + [len(l) for l in self.base_edge_curves()]).astype(np.int64)
 
     def _curves(self):
         if getattr(self, "_curve_cache", None) is None:

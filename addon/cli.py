@@ -34,6 +34,8 @@ def _parser():
     p.add_argument("--shape-weight", type=float, default=1.0, help="weight of the triangle-shape term (default 1)")
     p.add_argument("--base-out", metavar="F.obj", help="write the base domain (.obj, .ply or .off)")
     p.add_argument("--map-out", metavar="F.npz", help="write the map (numpy .npz, the API's array names)")
+    p.add_argument("--curves-out", metavar="F.obj",
+                   help="write the base edges drawn on the original surface, as OBJ lines")
     p.add_argument("--report", metavar="F.json", help="write the statistics as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return p
@@ -83,7 +85,7 @@ def _check_writable(path):
 def run(args) -> int:
     from . import api, meshio
 
-    for out in (args.base_out, args.map_out, args.report):
+    for out in (args.base_out, args.map_out, args.report, args.curves_out):
         if out:
             _check_writable(out)
     if args.faces is not None and args.faces < 0:
@@ -109,8 +111,11 @@ def run(args) -> int:
         tmp = args.map_out + ".tmp.npz"
         p.save(tmp)
         os.replace(tmp, args.map_out)
+    if args.curves_out:
+        meshio.write_obj(args.curves_out, np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64),
+                         lines=p.base_edge_curves())
     if args.report:
-        report = {"input": os.path.abspath(args.input), "stats": s}
+        report = {"input": os.path.abspath(args.input), "stats": s, "inverse": p.classification}
         meshio._atomic_write(args.report, lambda f: json.dump(report, f, indent=2))
     if not args.quiet:
         sys.stderr.write("ecmaps: %d faces -> %d base faces in %d levels (%.2f s)\n" % (

@@ -161,15 +161,19 @@ void bind_inverse_map(py::module_& m) {
                py::gil_scoped_release release;
                curves = base_edge_curves(self.forward, ec, self.base_points());
              }
-             py::list lines;
+             py::list lines, via;
              std::vector<int32_t> ends;
              for (const auto& c : curves) {
                std::vector<double> flat;
                for (const Vec3& p : c.points) flat.insert(flat.end(), {p.x(), p.y(), p.z()});
                lines.append(to_numpy(flat, 3));
+               via.append(py::make_tuple(to_numpy(c.via_edge, 0), to_numpy(c.via_t, 0)));
                ends.insert(ends.end(), {c.u, c.v});
              }
-             return py::make_tuple(lines, to_numpy(ends, 2));
+             const EdgeClassification& e = self.classified();
+             std::vector<int32_t> edges;
+             for (const auto& x : e.edges) edges.insert(edges.end(), {x[0], x[1]});
+             return py::make_tuple(lines, to_numpy(ends, 2), via, to_numpy(edges, 2));
            })
       .def_property_readonly("fallbacks", [](const PyInverseMap& self) { return self.map->fallbacks(); })
       .def_property_readonly("images", [](const PyInverseMap& self) { return self.map->images(); });

@@ -326,14 +326,18 @@ std::vector<BaseEdgeCurve> base_edge_curves(const ForwardMap& m, const EdgeClass
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   size_t cursor = 0;
   for (const auto& [u, v] : edges) {
-    BaseEdgeCurve curve{u, v, {surface(base_points[u])}};
+    BaseEdgeCurve curve{u, v, {surface(base_points[u])}, {-1}, {0.0}};
     while (cursor < keyed.size() && keyed[cursor].first < std::make_pair(u, v)) ++cursor;
     for (; cursor < keyed.size() && keyed[cursor].first == std::make_pair(u, v); ++cursor) {
       const CrossPoint& c = ec.cross_points[keyed[cursor].second];
       const Vec3 a = m.original.vertex(ec.edges[c.edge][0]), b = m.original.vertex(ec.edges[c.edge][1]);
       curve.points.push_back(a + c.t * (b - a));
+      curve.via_edge.push_back(c.edge);
+      curve.via_t.push_back(c.t);
     }
     curve.points.push_back(surface(base_points[v]));
+    curve.via_edge.push_back(-1);
+    curve.via_t.push_back(0.0);
     curves.push_back(std::move(curve));
   }
   return curves;

@@ -38,6 +38,24 @@ def test_success_writes_base_map_and_report(tmp_path):
     assert np.array_equal(p.base_faces, BF) and np.allclose(p.base_vertices, BV)
     report = json.load(open(tmp_path / "r.json"))
     assert report["stats"]["base_faces"] == len(BF)
+    assert sum(report["inverse"]["cases"].values()) == report["inverse"]["edges"]
+    with np.load(tmp_path / "m.npz") as z:  # the inverse direction is in the map file too
+        for name in ("base_vertex_face", "base_vertex_bary", "patch_of_face", "base_edge_curve_points"):
+            assert name in z.files
+
+
+def test_curves_out_writes_one_polyline_per_base_edge(tmp_path):
+    V, F = torus()
+    src = write_off(tmp_path / "t.off", V, F)
+    code, _, err = run(src, "--faces", 60, "--curves-out", tmp_path / "c.obj", "--base-out", tmp_path / "b.obj",
+                       "--quiet")
+    assert code == 0, err
+    text = (tmp_path / "c.obj").read_text().splitlines()
+    lines = [l for l in text if l.startswith("l ")]
+    BV, BF = meshio.read_mesh(str(tmp_path / "b.obj"))
+    edges = {tuple(sorted((int(t[k]), int(t[(k + 1) % 3])))) for t in BF for k in range(3)}
+    assert len(lines) == len(edges)
+    assert all(len(l.split()) >= 3 for l in lines)  # each joins at least its two ends
 
 
 def test_quiet_and_ratio(tmp_path):

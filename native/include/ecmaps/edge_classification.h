@@ -48,6 +48,8 @@ EdgeClassification classify_edges(const ForwardMap& map);
 struct BaseEdgeCurve {
   int32_t u, v;
   std::vector<Vec3> points;
+  std::vector<int32_t> via_edge;  // per point: the original edge it lies on (-1 at the two ends)
+  std::vector<double> via_t;      // ... and where on it, from the edge's first vertex
 };
 std::vector<BaseEdgeCurve> base_edge_curves(const ForwardMap& map, const EdgeClassification& ec,
                                             const std::vector<SurfacePoint>& base_points);
