@@ -55,12 +55,44 @@ def base_domain_figure(name, mesh, out, view, **options):
     print("wrote", out)
 
 
+def patch_figure(name, mesh, out, view, **options):
+    """The original coloured by patch_of_face, with the base edges drawn on it (paper Fig. 9)."""
+    import ecmaps
+    from ecmaps import meshio
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    V, F = meshio.read_mesh(mesh)
+    p = ecmaps.parameterize(V, F, **options)
+    patch = p.patch_of_face
+    rng = np.random.default_rng(3)
+    palette = rng.uniform(0.35, 0.95, size=(len(p.base_faces), 3))
+    fig = plt.figure(figsize=(6, 5), dpi=110)
+    ax = fig.add_subplot(1, 1, 1, projection="3d")
+    k = shade(V, F)[:, None]
+    ax.add_collection3d(Poly3DCollection(V[F], facecolors=np.clip(palette[patch] * k, 0, 1), edgecolors="none"))
+    segments = [np.stack([l[:-1], l[1:]], axis=1) for l in p.base_edge_curves()]
+    ax.add_collection3d(Line3DCollection(np.concatenate(segments), colors="k", linewidths=0.8))
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    c, r = (lo + hi) / 2, (hi - lo).max() / 2
+    ax.set_xlim(c[0] - r, c[0] + r), ax.set_ylim(c[1] - r, c[1] + r), ax.set_zlim(c[2] - r, c[2] + r)
+    ax.view_init(*view)
+    ax.set_axis_off()
+    ax.set_title("%s: %d patches (patch_of_face) and the base edges on the surface" % (name, len(p.base_faces)),
+                 fontsize=9)
+    fig.subplots_adjust(0, 0, 1, 0.95)
+    fig.savefig(out)
+    plt.close(fig)
+    print("wrote", out)
+
+
 def main():
     sys.path.insert(0, os.path.join(ROOT, "build"))
     docs = os.path.join(ROOT, "docs")
     os.makedirs(docs, exist_ok=True)
     base_domain_figure("fandisk", os.path.join(ROOT, "data", "fandisk.off"),
                        os.path.join(docs, "base_domain_fandisk.png"), (30, -50), ratio=0.02, feature_angle=40)
+    patch_figure("fandisk", os.path.join(ROOT, "data", "fandisk.off"), os.path.join(docs, "patches_fandisk.png"),
+                 (30, -50), ratio=0.02, feature_angle=40)
 
 
 if __name__ == "__main__":
