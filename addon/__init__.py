@@ -22,8 +22,11 @@ try:
         CancelledError,
         InvalidMeshError,
         Parameterization,
+        Remesh,
         load,
         parameterize,
+        remesh,
+        transfer,
     )
 
     _import_error = None

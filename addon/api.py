@@ -221,3 +221,64 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
     stats = out.pop("stats")
     out["vertices"], out["faces"] = V, F
     return Parameterization(out, stats)
+
+
+class Remesh:
+    """A remesh with subdivision connectivity (paper §4).
+
+    vertices, faces: the mesh. vertex_face, vertex_bary: the parameter point
+    (base face, barycentric) each vertex came from (-1 for the vertices that
+    Loop refinement adds). crease_edges, corner_vertices: what loop smoothing
+    kept sharp. levels, smooth, smooth_levels: how it was made."""
+
+    def __init__(self, vertices, faces, vertex_face, vertex_bary, crease_edges, corner_vertices, levels, smooth,
+                 smooth_levels):
+        self.vertices, self.faces = vertices, faces
+        self.vertex_face, self.vertex_bary = vertex_face, vertex_bary
+        self.crease_edges, self.corner_vertices = crease_edges, corner_vertices
+        self.levels, self.smooth, self.smooth_levels = levels, smooth, smooth_levels
+
+    def __repr__(self) -> str:
+        return "<Remesh: %d vertices, %d faces, %d levels, smooth=%s>" % (
+            len(self.vertices), len(self.faces), self.levels, self.smooth)
+
+
+def remesh(p: Parameterization, levels=3, smooth="none", smooth_levels=1) -> Remesh:
+    """k levels of 1:4 splitting of the base domain, every vertex on the original
+    surface (smooth="none"); or moved to its Loop limit position (smooth="limit",
+    same connectivity); or refined smooth_levels more Loop levels and taken to
+    the limit (smooth="refine"). Base edges that carry features or boundaries
+    stay sharp (OpenSubdiv creases of sharpness 10, boundaries EDGE_ONLY)."""
+    if smooth not in ("none", "limit", "refine"):
+        raise ValueError("smooth must be 'none', 'limit' or 'refine', got %r" % (smooth,))
+    levels = int(levels)
+    if not 0 <= levels <= 8:
+        raise ValueError("levels must be in 0..8, got %d" % levels)
+    smooth_levels = int(smooth_levels)
+    if smooth == "refine" and not 1 <= smooth_levels <= 4:
+        raise ValueError("smooth_levels must be in 1..4, got %d" % smooth_levels)
+    d = p._inverse_map().remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2))
+    V, F = d["vertices"], d["faces"]
+    vf, vb = d["vertex_face"], d["vertex_bary"]
+    creases, corners = d["crease_edges"], d["corner_vertices"]
+    if smooth != "none":
+        extra = smooth_levels if smooth == "refine" else 0
+        V, F = _core.loop_subdivide(V, F, extra, True, creases, corners.tolist())
+        if extra:  # new vertices have no parameter point of their own
+            vf, vb = np.full(len(V), -1, np.int32), np.zeros((len(V), 3))
+    return Remesh(V, F, vf, vb, creases, corners, levels, smooth, smooth_levels if smooth == "refine" else 0)
+
+
+def transfer(p: Parameterization, r: Remesh, values):
+    """Carries any per-original-vertex array (UVs, colours, weights; shape (n, ...))
+    onto the remesh vertices, by barycentric interpolation at each vertex's
+    parameter point on the original surface."""
+    values = np.asarray(values)
+    if len(values) != len(p.vertices):
+        raise ValueError("transfer: expected one value per original vertex (%d), got %d"
+                         % (len(p.vertices), len(values)))
+    if (np.asarray(r.vertex_face) < 0).any():
+        raise ValueError("transfer: this remesh has vertices without parameter points (smooth='refine')")
+    of, ob = p.locate_on_surface(r.vertex_face, r.vertex_bary)
+    corners = values[p.faces[of]]  # (k, 3, ...)
+    return np.einsum("ki,ki...->k...", ob, corners.astype(np.float64))

@@ -34,6 +34,11 @@ def _parser():
     p.add_argument("--shape-weight", type=float, default=1.0, help="weight of the triangle-shape term (default 1)")
     p.add_argument("--base-out", metavar="F.obj", help="write the base domain (.obj, .ply or .off)")
     p.add_argument("--map-out", metavar="F.npz", help="write the map (numpy .npz, the API's array names)")
+    p.add_argument("--levels", type=int, default=3, metavar="K", help="remesh: K levels of 1:4 splitting (default 3)")
+    p.add_argument("--smooth", choices=("none", "limit", "refine"), default="none",
+                   help="remesh: plain (on the surface), Loop limit positions, or R more Loop levels")
+    p.add_argument("--smooth-levels", type=int, default=1, metavar="R", help="remesh: Loop levels for --smooth refine")
+    p.add_argument("--remesh-out", metavar="F.obj", help="write the remesh (.obj, .ply or .off)")
     p.add_argument("--curves-out", metavar="F.obj",
                    help="write the base edges drawn on the original surface, as OBJ lines")
     p.add_argument("--report", metavar="F.json", help="write the statistics as JSON")
@@ -85,9 +90,13 @@ def _check_writable(path):
 def run(args) -> int:
     from . import api, meshio
 
-    for out in (args.base_out, args.map_out, args.report, args.curves_out):
+    for out in (args.base_out, args.map_out, args.report, args.curves_out, args.remesh_out):
         if out:
             _check_writable(out)
+    if not 0 <= args.levels <= 8:
+        raise BadInput("--levels must be in 0..8, got %d" % args.levels)
+    if not 1 <= args.smooth_levels <= 4:
+        raise BadInput("--smooth-levels must be in 1..4, got %d" % args.smooth_levels)
     if args.faces is not None and args.faces < 0:
         raise BadInput("--faces must be non-negative, got %d" % args.faces)
     if args.ratio is not None and not (args.ratio >= 0):
@@ -111,6 +120,11 @@ def run(args) -> int:
         tmp = args.map_out + ".tmp.npz"
         p.save(tmp)
         os.replace(tmp, args.map_out)
+    if args.remesh_out:
+        progress("remesh", 0.0)
+        r = api.remesh(p, levels=args.levels, smooth=args.smooth, smooth_levels=args.smooth_levels)
+        meshio.write_mesh(args.remesh_out, r.vertices, r.faces)
+        progress("remesh", 1.0)
     if args.curves_out:
         meshio.write_obj(args.curves_out, np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64),
                          lines=p.base_edge_curves())

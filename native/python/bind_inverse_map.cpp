@@ -2,6 +2,7 @@
 #include "bindings.h"
 #include "ecmaps/backmap.h"
 #include "ecmaps/edge_classification.h"
+#include "ecmaps/remesh.h"
 #include "ecmaps/inverse_map.h"
 
 namespace ecmaps::py_bind {
@@ -175,6 +176,27 @@ void bind_inverse_map(py::module_& m) {
              for (const auto& x : e.edges) edges.insert(edges.end(), {x[0], x[1]});
              return py::make_tuple(lines, to_numpy(ends, 2), via, to_numpy(edges, 2));
            })
+      .def(
+          "remesh",
+          [](PyInverseMap& self, int levels, IndexArray constraint_edges) {
+            if (levels < 0 || levels > 8) throw py::value_error("remesh: levels must be in 0..8");
+            if (constraint_edges.ndim() != 2 || constraint_edges.shape(1) != 2)
+              throw py::value_error("remesh: constraint edges must be (k, 2)");
+            Remesh r;
+            {
+              py::gil_scoped_release release;
+              r = remesh(self.forward, *self.map, levels, constraint_edges.data(), constraint_edges.shape(0));
+            }
+            py::dict d;
+            d["vertices"] = to_numpy(r.vertices, 3);
+            d["faces"] = to_numpy(r.faces, 3);
+            d["vertex_face"] = to_numpy(r.vertex_face, 0);
+            d["vertex_bary"] = to_numpy(r.vertex_bary, 3);
+            d["crease_edges"] = to_numpy(r.crease_edges, 2);
+            d["corner_vertices"] = to_numpy(r.corner_vertices, 0);
+            return d;
+          },
+          py::arg("levels"), py::arg("constraint_edges"))
       .def_property_readonly("fallbacks", [](const PyInverseMap& self) { return self.map->fallbacks(); })
       .def_property_readonly("images", [](const PyInverseMap& self) { return self.map->images(); });
 }

@@ -50,7 +50,9 @@ LoopResult loop_subdivide(const MeshView& m, const LoopOptions& o) {
   using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
   std::unique_ptr<Far::TopologyRefiner> refiner(Factory::Create(desc, Factory::Options(Sdc::SCHEME_LOOP, sdc)));
   if (!refiner) throw InvalidMeshError("OpenSubdiv refused the mesh topology");
-  refiner->RefineUniform(Far::TopologyRefiner::UniformOptions(o.levels));
+  Far::TopologyRefiner::UniformOptions uniform(o.levels);
+  uniform.fullTopologyInLastLevel = true;  // Limit() needs the last level's full topology
+  refiner->RefineUniform(uniform);
 
   std::vector<Point> buffer(refiner->GetNumVerticesTotal());
   for (int64_t v = 0; v < m.num_vertices; ++v)

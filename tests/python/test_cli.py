@@ -170,3 +170,18 @@ def test_failed_run_leaves_no_half_written_output(tmp_path):
     code, _, _ = run(src, "--faces", 4, "--base-out", tmp_path / "b.obj", "--map-out", tmp_path / "m.npz")
     assert code == 2
     assert sorted(os.listdir(tmp_path)) == ["bad.off"]
+
+
+@pytest.mark.parametrize("smooth", ["none", "limit", "refine"])
+def test_remesh_out(tmp_path, smooth):
+    V, F = torus()
+    src = write_off(tmp_path / "t.off", V, F)
+    out = tmp_path / ("r.ply" if smooth == "limit" else "r.obj")
+    code, _, err = run(src, "--faces", 60, "--levels", 2, "--smooth", smooth, "--smooth-levels", 1,
+                       "--remesh-out", out, "--base-out", tmp_path / "b.obj", "--quiet")
+    assert code == 0, err
+    RV, RF = meshio.read_mesh(str(out))
+    BV, BF = meshio.read_mesh(str(tmp_path / "b.obj"))
+    assert len(RF) == 4 ** (2 + (smooth == "refine")) * len(BF)
+    code, _, err = run(src, "--faces", 60, "--levels", 12, "--remesh-out", out)
+    assert code == 2 and "--levels" in err

@@ -1,0 +1,30 @@
+// remesh: subdivision connectivity over the base domain (paper §4, Fig. 11).
+//
+//   n = 2^levels; every base face becomes the lattice of barycentric points
+//   (i/n, j/n) and its n^2 small triangles; base vertices and the n-1 points
+//   of every base edge are shared, so the result is watertight where the base
+//   is, with 4^levels times the base faces and the base's topology
+//   each vertex: its parameter point (base face, barycentric) through the
+//   inverse map onto the original surface
+//   crease edges: the lattice edges along base edges that carry a feature
+//   chain or a boundary, for loop_smooth
+#pragma once
+
+#include "ecmaps/inverse_map.h"
+
+namespace ecmaps {
+
+struct Remesh {
+  std::vector<double> vertices;        // #V by 3, on the original surface
+  std::vector<int32_t> faces;          // #F by 3
+  std::vector<int32_t> vertex_face;    // #V: the parameter point of each vertex: base face ...
+  std::vector<double> vertex_bary;     // #V by 3: ... and barycentrics in it
+  std::vector<int32_t> crease_edges;   // #C by 2: edges along base feature / boundary edges
+  std::vector<int32_t> corner_vertices;  // base vertices that end feature chains
+};
+
+// base_constraint_edges: #E by 2 base vertex pairs (features and boundaries).
+Remesh remesh(const ForwardMap& map, const InverseMap& inverse, int levels, const int32_t* base_constraint_edges,
+              int64_t num_constraint_edges);
+
+}  // namespace ecmaps

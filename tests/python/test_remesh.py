@@ -1,0 +1,168 @@
+"""Remeshing with subdivision connectivity (paper §4): counts, watertightness,
+topology, vertices on the original surface, features, Loop's limit rule, and
+attribute transfer, all checked from the arrays."""
+import math
+
+import numpy as np
+import pytest
+
+import ecmaps
+import invariants as inv
+from conftest import SHARED, torus
+from test_meshes import dihedral_features
+
+
+@pytest.fixture(scope="module")
+def maps(shared_meshes):
+    return {n: ecmaps.parameterize(*shared_meshes[n], ratio=SHARED[n][0][-1], feature_angle=SHARED[n][1])
+            for n in SHARED}
+
+
+def edge_counts(F):
+    e = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    return np.unique(e, axis=0, return_counts=True)
+
+
+@pytest.mark.parametrize("name", list(SHARED))
+@pytest.mark.parametrize("levels", [1, 2, 3, 4])
+def test_counts_watertight_and_topology(maps, name, levels):
+    p = maps[name]
+    r = ecmaps.remesh(p, levels=levels)
+    assert len(r.faces) == 4 ** levels * len(p.base_faces)
+    assert inv.topology(r.vertices, r.faces) == inv.topology(p.vertices, p.faces)
+    edges, counts = edge_counts(r.faces)
+    base_edges, base_counts = edge_counts(p.base_faces)
+    assert (counts <= 2).all()
+    # Boundary edges only where the base has them: 2^levels per base boundary edge.
+    assert (counts == 1).sum() == 2 ** levels * (base_counts == 1).sum()
+    used = np.unique(r.faces)
+    assert len(used) == len(r.vertices)  # no stray vertices
+
+
+def point_triangle_distance(P, A, B, C):
+    """Distances from points P (k,3) to triangles (A, B, C) (m,3 each): (k, m)."""
+    # Project onto the plane, clamp with the standard region tests via edge distances.
+    def seg(P, a, b):
+        ab = b - a
+        t = np.clip(np.einsum("kmj,mj->km", P[:, None, :] - a[None], ab) / np.einsum("mj,mj->m", ab, ab), 0, 1)
+        return np.linalg.norm(P[:, None, :] - (a[None] + t[..., None] * ab[None]), axis=2)
+
+    n = np.cross(B - A, C - A)
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    d = np.einsum("kmj,mj->km", P[:, None, :] - A[None], n)
+    foot = P[:, None, :] - d[..., None] * n[None]
+
+    def side(a, b):
+        return np.einsum("kmj,mj->km", np.cross(b[None] - a[None], foot - a[None]), n)
+
+    inside = (side(A, B) >= 0) & (side(B, C) >= 0) & (side(C, A) >= 0)
+    edge = np.minimum(np.minimum(seg(P, A, B), seg(P, B, C)), seg(P, C, A))
+    return np.where(inside, np.abs(d), edge)
+
+
+@pytest.mark.parametrize("name", ["blobby_3cc", "mesh_with_border", "cow"])
+def test_plain_remesh_vertices_lie_on_the_original_surface(maps, name):
+    p = maps[name]
+    r = ecmaps.remesh(p, levels=2)
+    V, F = p.vertices, p.faces
+    diag = np.linalg.norm(V.max(0) - V.min(0))
+    worst = 0.0
+    for chunk in np.array_split(np.arange(len(r.vertices)), max(1, len(r.vertices) // 200)):
+        d = point_triangle_distance(r.vertices[chunk], V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]).min(axis=1)
+        worst = max(worst, d.max())
+    assert worst < 1e-9 * diag, worst / diag
+
+
+def test_fandisk_feature_curves_are_reproduced_by_remesh_edges(maps):
+    p = maps["fandisk"]
+    r = ecmaps.remesh(p, levels=3)
+    V = p.vertices
+    diag = np.linalg.norm(V.max(0) - V.min(0))
+    feats = np.array(dihedral_features(V, p.faces, 40.0))
+    A, B = V[feats[:, 0]], V[feats[:, 1]]
+    on = np.unique(r.crease_edges)
+    assert len(on) > 100
+    P = r.vertices[on]
+    ab = B - A
+    t = np.clip(np.einsum("kmj,mj->km", P[:, None] - A[None], ab) / np.einsum("mj,mj->m", ab, ab), 0, 1)
+    d = np.linalg.norm(P[:, None] - (A[None] + t[..., None] * ab[None]), axis=2).min(axis=1)
+    assert d.max() < 1e-3 * diag, d.max() / diag
+
+
+def loop_limit(V, F, v):
+    """Loop's limit position of an interior vertex, from its 1-ring (independent of OpenSubdiv)."""
+    ring = np.unique(F[(F == v).any(axis=1)])
+    ring = ring[ring != v]
+    n = len(ring)
+    beta = (5 / 8 - (3 / 8 + math.cos(2 * math.pi / n) / 4) ** 2) / n
+    chi = 1 / (n + 3 / (8 * beta))
+    return (1 - n * chi) * V[v] + chi * V[ring].sum(axis=0)
+
+
+def test_limit_matches_loops_limit_rule_on_a_closed_regular_patch():
+    V, F = torus(48, 24)
+    p = ecmaps.parameterize(V, F, target_faces=200)
+    plain = ecmaps.remesh(p, levels=2)
+    limit = ecmaps.remesh(p, levels=2, smooth="limit")
+    assert np.array_equal(plain.faces, limit.faces)  # same connectivity
+    for v in range(0, len(plain.vertices), 7):
+        expected = loop_limit(plain.vertices, plain.faces, v)
+        assert np.abs(limit.vertices[v] - expected).max() < 1e-6, v
+
+
+def dihedral_angles(V, F):
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    faces_of = {}
+    for f, t in enumerate(F):
+        for k in range(3):
+            faces_of.setdefault(tuple(sorted((int(t[k]), int(t[(k + 1) % 3])))), []).append(f)
+    out = {}
+    for e, fs in faces_of.items():
+        if len(fs) == 2:
+            out[e] = math.degrees(math.acos(np.clip(n[fs[0]] @ n[fs[1]], -1, 1)))
+    return out
+
+
+def test_loop_smoothing_is_smoother_and_keeps_features_sharp(maps):
+    p = maps["fandisk"]
+    plain = ecmaps.remesh(p, levels=2)
+    limit = ecmaps.remesh(p, levels=2, smooth="limit")
+    creases = {tuple(sorted(e)) for e in plain.crease_edges.tolist()}
+    a, b = dihedral_angles(plain.vertices, plain.faces), dihedral_angles(limit.vertices, limit.faces)
+    smooth_a = np.median([d for e, d in a.items() if e not in creases])
+    smooth_b = np.median([d for e, d in b.items() if e not in creases])
+    print("median dihedral away from features: plain %.2f, limit %.2f degrees" % (smooth_a, smooth_b))
+    assert smooth_b < smooth_a
+    sharp = [b[e] for e in creases if e in b]
+    assert np.median(sharp) > 30.0
+
+
+def test_refine_adds_loop_levels():
+    V, F = torus()
+    p = ecmaps.parameterize(V, F, target_faces=60)
+    r = ecmaps.remesh(p, levels=1, smooth="refine", smooth_levels=2)
+    assert len(r.faces) == 4 ** 3 * len(p.base_faces)
+    assert inv.topology(r.vertices, r.faces) == inv.topology(V, F)
+    with pytest.raises(ValueError, match="parameter points"):
+        ecmaps.transfer(p, r, V)
+
+
+def test_transfer_of_positions_reproduces_the_remesh(maps):
+    for name in ("fandisk", "blobby_3cc"):
+        p = maps[name]
+        r = ecmaps.remesh(p, levels=3)
+        X = ecmaps.transfer(p, r, p.vertices)
+        assert np.abs(X - r.vertices).max() <= 1e-12 * np.abs(p.vertices).max()
+        uv = np.stack([p.vertices[:, 0], p.vertices[:, 1] ** 2], axis=1)  # any (n, 2) attribute
+        assert ecmaps.transfer(p, r, uv).shape == (len(r.vertices), 2)
+
+
+def test_remesh_option_errors(maps):
+    p = maps["knot1"]
+    with pytest.raises(ValueError):
+        ecmaps.remesh(p, levels=9)
+    with pytest.raises(ValueError):
+        ecmaps.remesh(p, smooth="bicubic")
+    with pytest.raises(ValueError):
+        ecmaps.transfer(p, ecmaps.remesh(p, 1), np.zeros(3))
