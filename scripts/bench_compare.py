@@ -22,21 +22,27 @@ import numpy as np
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 TARGET = 1000
 
-BLENDER_SCRIPT = r'''
+# Inside Blender: a mesh object from numpy arrays, in bulk (foreach_set).
+BLENDER_MAKE_MESH = r'''
 import sys, time, json
 import numpy as np
 import bpy
-V = np.load(sys.argv[-3]); F = np.load(sys.argv[-2]); target = int(sys.argv[-1])
 bpy.ops.wm.read_factory_settings(use_empty=True)
-me = bpy.data.meshes.new("bench")
-me.vertices.add(len(V)); me.vertices.foreach_set("co", V.astype(np.float32).ravel())
-me.loops.add(3 * len(F)); me.loops.foreach_set("vertex_index", F.astype(np.int32).ravel())
-me.polygons.add(len(F))
-me.polygons.foreach_set("loop_start", np.arange(0, 3 * len(F), 3, dtype=np.int32))
-me.polygons.foreach_set("loop_total", np.full(len(F), 3, dtype=np.int32))
-me.update(); me.validate()
-ob = bpy.data.objects.new("bench", me)
-bpy.context.scene.collection.objects.link(ob)
+def make(name, V, F):
+    me = bpy.data.meshes.new(name)
+    me.vertices.add(len(V)); me.vertices.foreach_set("co", V.astype(np.float32).ravel())
+    me.loops.add(3 * len(F)); me.loops.foreach_set("vertex_index", F.astype(np.int32).ravel())
+    me.polygons.add(len(F))
+    me.polygons.foreach_set("loop_start", np.arange(0, 3 * len(F), 3, dtype=np.int32))
+    me.polygons.foreach_set("loop_total", np.full(len(F), 3, dtype=np.int32))
+    me.update(); me.validate()
+    ob = bpy.data.objects.new(name, me); bpy.context.scene.collection.objects.link(ob)
+    return ob
+'''
+
+BLENDER_SCRIPT = BLENDER_MAKE_MESH + r'''
+V = np.load(sys.argv[-3]); F = np.load(sys.argv[-2]); target = int(sys.argv[-1])
+ob = make("bench", V, F)
 bpy.context.view_layer.objects.active = ob
 mod = ob.modifiers.new("dec", "DECIMATE")
 mod.decimate_type = "COLLAPSE"

@@ -1,7 +1,6 @@
 // Python binding of the loop_smooth stage (OpenSubdiv Loop refinement and limit).
 #include "bindings.h"
 #include "ecmaps/loop_smooth.h"
-#include "ecmaps/validate.h"
 
 namespace ecmaps::py_bind {
 
@@ -26,7 +25,10 @@ void bind_loop_smooth(py::module_& m) {
         LoopResult r;
         {
           py::gil_scoped_release release;
-          validate(view_of(V, F));
+          // Topology only: OpenSubdiv needs a manifold, but zero-area faces are
+          // its business (a remesh may carry a few, and they are reported).
+          for (Eigen::Index i = 0; i < F.size(); ++i)
+            if (F.data()[i] < 0 || F.data()[i] >= V.rows()) throw InvalidMeshError("loop_subdivide: face index out of range");
           r = loop_subdivide(view_of(V, F), o);
         }
         return py::make_tuple(to_numpy(r.vertices, 3), to_numpy(r.faces, 3));

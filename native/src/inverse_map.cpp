@@ -32,6 +32,31 @@ struct Image {
   }
 };
 
+// A uniform grid x grid index of images by their boxes, as CSR: the images
+// of cell c are items[start[c]] .. items[start[c + 1] - 1].
+template <typename CellOf>
+void bucket_images(const std::vector<Image>& images, int grid, CellOf cell, std::vector<int32_t>& start,
+                   std::vector<int32_t>& items) {
+  std::vector<int32_t> count(size_t(grid) * grid + 1, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t i = 0; i < images.size(); ++i) {
+      const auto a = cell(images[i].lo), b = cell(images[i].hi);
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int x = a[0]; x <= b[0]; ++x) {
+          if (pass == 0) ++count[size_t(y) * grid + x + 1];
+          else items[count[size_t(y) * grid + x]++] = int32_t(i);
+        }
+    }
+    if (pass == 0) {
+      for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
+      start = count;
+      items.resize(count.back());
+    } else {
+      count = start;
+    }
+  }
+}
+
 // The z^a map of a base vertex's 1-ring (closed exactly: no seam), the images
 // of the original triangles whose corners all lie in the ring's faces, and a
 // uniform grid over the images' box.
@@ -65,25 +90,7 @@ struct VertexChart {
     for (const Image& im : images) lo = lo.cwiseMin(im.lo), hi = hi.cwiseMax(im.hi);
     if (images.empty()) lo = hi = Vec2::Zero();
     step = ((hi - lo) / double(grid)).cwiseMax(Vec2::Constant(1e-300));
-    std::vector<int32_t> count(size_t(grid) * grid + 1, 0);
-    for (int pass = 0; pass < 2; ++pass) {
-      for (size_t i = 0; i < images.size(); ++i) {
-        const Image& im = images[i];
-        auto a = cell(im.lo), b = cell(im.hi);
-        for (int y = a[1]; y <= b[1]; ++y)
-          for (int x = a[0]; x <= b[0]; ++x) {
-            if (pass == 0) ++count[size_t(y) * grid + x + 1];
-            else cell_items[count[size_t(y) * grid + x]++] = int32_t(i);
-          }
-      }
-      if (pass == 0) {
-        for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
-        cell_start = count;
-        cell_items.resize(count.back());
-      } else {
-        count = cell_start;
-      }
-    }
+    bucket_images(images, grid, [&](const Vec2& q) { return cell(q); }, cell_start, cell_items);
   }
 };
 
@@ -98,24 +105,7 @@ struct FlatImages {
   }
   void index() {
     grid = std::max(1, int(std::sqrt(double(images.size()))));
-    std::vector<int32_t> count(size_t(grid) * grid + 1, 0);
-    for (int pass = 0; pass < 2; ++pass) {
-      for (size_t i = 0; i < images.size(); ++i) {
-        auto a = cell(images[i].lo), b = cell(images[i].hi);
-        for (int y = a[1]; y <= b[1]; ++y)
-          for (int x = a[0]; x <= b[0]; ++x) {
-            if (pass == 0) ++count[size_t(y) * grid + x + 1];
-            else cell_items[count[size_t(y) * grid + x]++] = int32_t(i);
-          }
-      }
-      if (pass == 0) {
-        for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
-        cell_start = count;
-        cell_items.resize(count.back());
-      } else {
-        count = cell_start;
-      }
-    }
+    bucket_images(images, grid, [&](const Vec2& q) { return cell(q); }, cell_start, cell_items);
   }
 };
 
@@ -240,12 +230,21 @@ struct InverseMap::Impl {
   // Among the images of chart u near chart point p: the one whose plane holds
   // P's foot inside it and lies nearest to P. The chart only finds candidates;
   // space decides, so a chart's distortion at a sharp cone cannot.
+  // The image holding chart point p best, with its chart barycentrics: the
+  // answer where no chord triangle holds P in space (a thin gap across a fold).
+  struct InChart {
+    SurfacePoint point;
+    double score = -INFINITY;
+  };
+
   bool search(int32_t u, const Vec2& p, const Vec3& P, bool whole_chart, SurfacePoint& best, double& best_distance,
-              double& best_score) const {
+              double& best_score, InChart& in_chart) const {
     const VertexChart& chart = charts[u];
     if (chart.images.empty()) return false;
     bool done = false;
     auto consider = [&](const Image& im) {
+      const Eigen::Vector3d b2 = im.barycentric(p);
+      if (b2.minCoeff() > in_chart.score) in_chart = {{im.triangle, b2}, b2.minCoeff()};
       Eigen::Vector3d b;
       double d;
       if (!in_space(im.triangle, P, b, d)) return;
@@ -293,6 +292,7 @@ struct InverseMap::Impl {
     for (int c = 0; c < 3; ++c) P += w[c] * map.base.vertex(map.base.faces[3 * f + c]);
     SurfacePoint best;
     double distance = INFINITY, score = -INFINITY;
+    InChart in_chart;
     auto chart_point = [&](int corner) {
       const auto& z = face_in_chart[f][corner];
       return Vec2(w[0] * z[0] + w[1] * z[1] + w[2] * z[2]);
@@ -305,14 +305,20 @@ struct InverseMap::Impl {
     // The heaviest corner's cell first; an answer that lies flat in its base
     // face is final. Otherwise the image nearest to P over all weighted
     // corners' cells (a point's triangles may reach past one corner's ring).
-    bool flat = search(t[order[0]], chart_point(order[0]), P, false, best, distance, score) &&
+    bool flat = search(t[order[0]], chart_point(order[0]), P, false, best, distance, score, in_chart) &&
                 distance <= kInPlane * (base.position(t[0]) - base.position(t[1])).norm();
     for (int i = 1; i < 3 && !flat; ++i)
-      if (w[order[i]] > 0) search(t[order[i]], chart_point(order[i]), P, false, best, distance, score);
+      if (w[order[i]] > 0) search(t[order[i]], chart_point(order[i]), P, false, best, distance, score, in_chart);
+    if (score < kInside && in_chart.score >= kInside) {
+      // In a gap between chord triangles: the chart, where images tile, decides
+      // (clamping onto the nearest chord would send many points to one edge).
+      best = in_chart.point;
+      score = in_chart.score;
+    }
     if (score < kNearMiss) {  // near nothing in those cells: whole charts
       ++fallbacks;
       for (int i = 0; i < 3; ++i)
-        if (w[order[i]] > 0) search(t[order[i]], chart_point(order[i]), P, true, best, distance, score);
+        if (w[order[i]] > 0) search(t[order[i]], chart_point(order[i]), P, true, best, distance, score, in_chart);
     }
     if (best.face >= 0) {
       best.bary = best.bary.cwiseMax(0.0);

@@ -12,13 +12,8 @@ import numpy as np
 EPS = 1e-12  # barycentric weights at or below this count as zero
 
 
-def topology(V, F):
-    """(components, boundary loops, euler, genus) of the referenced part of (V, F)."""
-    F = np.asarray(F, dtype=np.int64)
-    used = np.unique(F)
-    edges = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
-    uniq, counts = np.unique(edges, axis=0, return_counts=True)
-    parent = {int(v): int(v) for v in used}
+def _union_find(items):
+    parent = {int(v): int(v) for v in items}
 
     def find(x):
         while parent[x] != x:
@@ -26,21 +21,27 @@ def topology(V, F):
             x = parent[x]
         return x
 
-    for a, b in uniq:
+    def union(a, b):
         parent[find(int(a))] = find(int(b))
+
+    return find, union
+
+
+def topology(V, F):
+    """(components, boundary loops, euler, genus) of the referenced part of (V, F)."""
+    F = np.asarray(F, dtype=np.int64)
+    used = np.unique(F)
+    edges = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    uniq, counts = np.unique(edges, axis=0, return_counts=True)
+    find, union = _union_find(used)
+    for a, b in uniq:
+        union(a, b)
     components = len({find(int(v)) for v in used})
     boundary = uniq[counts == 1]
-    bparent = {int(v): int(v) for v in np.unique(boundary)}
-
-    def bfind(x):
-        while bparent[x] != x:
-            bparent[x] = bparent[bparent[x]]
-            x = bparent[x]
-        return x
-
+    bfind, bunion = _union_find(np.unique(boundary))
     for a, b in boundary:
-        bparent[bfind(int(a))] = bfind(int(b))
-    loops = len({bfind(v) for v in bparent})
+        bunion(a, b)
+    loops = len({bfind(int(v)) for v in np.unique(boundary)})
     euler = len(used) - len(uniq) + len(F)
     genus = (2 * components - euler - loops) // 2
     return components, loops, euler, genus
