@@ -10,10 +10,9 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <stdexcept>
-
-#include <random>
 
 #include "ecmaps/inverse_map.h"
 #include "ecmaps/loop_smooth.h"
@@ -99,8 +98,11 @@ void BM_ToSurface(benchmark::State& state) {
     return parameterize(m.view(), o);
   }();
   const int64_t nb = int64_t(p.base_vertex_origin.size()), fb = int64_t(p.base_faces.size() / 3);
-  ForwardMap fm{m.view(), {p.base_vertices.data(), nb, p.base_faces.data(), fb}, p.vertex_face.data(),
-                p.vertex_bary.data(), p.base_vertex_origin.data()};
+  ForwardMap fm{m.view(),
+                {p.base_vertices.data(), nb, p.base_faces.data(), fb},
+                p.vertex_face.data(),
+                p.vertex_bary.data(),
+                p.base_vertex_origin.data()};
   static InverseMap inverse(fm);
   std::mt19937 rng(12345);
   std::uniform_int_distribution<int32_t> face(0, int32_t(fb - 1));

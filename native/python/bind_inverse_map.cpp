@@ -2,8 +2,8 @@
 #include "bindings.h"
 #include "ecmaps/backmap.h"
 #include "ecmaps/edge_classification.h"
-#include "ecmaps/remesh.h"
 #include "ecmaps/inverse_map.h"
+#include "ecmaps/remesh.h"
 
 namespace ecmaps::py_bind {
 namespace {
@@ -50,7 +50,8 @@ void bind_inverse_map(py::module_& m) {
              for (py::ssize_t i = 0; i < vertex_face.shape(0); ++i)
                if (vf[i] < -1 || vf[i] >= BF.shape(0)) throw py::value_error("inverse map: vertex_face out of range");
              for (py::ssize_t i = 0; i < 3 * BF.shape(0); ++i)
-               if (BF.data()[i] < 0 || BF.data()[i] >= BV.shape(0)) throw py::value_error("inverse map: bad base faces");
+               if (BF.data()[i] < 0 || BF.data()[i] >= BV.shape(0))
+                 throw py::value_error("inverse map: bad base faces");
              for (py::ssize_t i = 0; i < 3 * F.shape(0); ++i)
                if (F.data()[i] < 0 || F.data()[i] >= V.shape(0)) throw py::value_error("inverse map: bad faces");
              auto self = std::make_unique<PyInverseMap>();
@@ -141,19 +142,20 @@ void bind_inverse_map(py::module_& m) {
              d["area_test"] = a;
              return d;
            })
-      .def("sequences",
-           [](PyInverseMap& self) {
-             const EdgeClassification& ec = self.classified();
-             std::vector<int32_t> edges, cases;
-             for (size_t e = 0; e < ec.edges.size(); ++e) {
-               edges.insert(edges.end(), {ec.edges[e][0], ec.edges[e][1]});
-               cases.push_back(int32_t(ec.cases[e]));
-             }
-             std::vector<int64_t> start(ec.sequence_start.begin(), ec.sequence_start.end());
-             return py::make_tuple(to_numpy(edges, 2), to_numpy(cases, 0), to_numpy(start, 0),
-                                   to_numpy(ec.sequence_faces, 0));
-           },
-           "(edges (E,2), cases (E,), CSR start (E+1,), faces): the cross sequence of every original edge")
+      .def(
+          "sequences",
+          [](PyInverseMap& self) {
+            const EdgeClassification& ec = self.classified();
+            std::vector<int32_t> edges, cases;
+            for (size_t e = 0; e < ec.edges.size(); ++e) {
+              edges.insert(edges.end(), {ec.edges[e][0], ec.edges[e][1]});
+              cases.push_back(int32_t(ec.cases[e]));
+            }
+            std::vector<int64_t> start(ec.sequence_start.begin(), ec.sequence_start.end());
+            return py::make_tuple(to_numpy(edges, 2), to_numpy(cases, 0), to_numpy(start, 0),
+                                  to_numpy(ec.sequence_faces, 0));
+          },
+          "(edges (E,2), cases (E,), CSR start (E+1,), faces): the cross sequence of every original edge")
       .def("base_edge_curves",
            [](PyInverseMap& self) {
              const EdgeClassification& ec = self.classified();

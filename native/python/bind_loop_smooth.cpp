@@ -28,7 +28,8 @@ void bind_loop_smooth(py::module_& m) {
           // Topology only: OpenSubdiv needs a manifold, but zero-area faces are
           // its business (a remesh may carry a few, and they are reported).
           for (Eigen::Index i = 0; i < F.size(); ++i)
-            if (F.data()[i] < 0 || F.data()[i] >= V.rows()) throw InvalidMeshError("loop_subdivide: face index out of range");
+            if (F.data()[i] < 0 || F.data()[i] >= V.rows())
+              throw InvalidMeshError("loop_subdivide: face index out of range");
           r = loop_subdivide(view_of(V, F), o);
         }
         return py::make_tuple(to_numpy(r.vertices, 3), to_numpy(r.faces, 3));

@@ -46,7 +46,8 @@ py::dict stats_dict(const ParameterizeStats& s) {
     py::dict rd;
     for (int r = 1; r < int(Refusal::Count); ++r) {
       rd[refusal_name(Refusal(r))] = l.refusals[r];
-      refusals_total[refusal_name(Refusal(r))] = refusals_total[refusal_name(Refusal(r))].cast<int64_t>() + l.refusals[r];
+      refusals_total[refusal_name(Refusal(r))] =
+          refusals_total[refusal_name(Refusal(r))].cast<int64_t>() + l.refusals[r];
     }
     ld["refusals"] = rd;
     levels.append(ld);
@@ -67,7 +68,8 @@ py::dict stats_dict(const ParameterizeStats& s) {
 void bind_parameterize(py::module_& m) {
   m.def(
       "parameterize",
-      [](VerticesRef V, FacesRef F, std::optional<Eigen::Ref<const Eigen::Matrix<int32_t, Eigen::Dynamic, 2, Eigen::RowMajor>>> feature_edges,
+      [](VerticesRef V, FacesRef F,
+         std::optional<Eigen::Ref<const Eigen::Matrix<int32_t, Eigen::Dynamic, 2, Eigen::RowMajor>>> feature_edges,
          double feature_angle, int64_t target_faces, double ratio, double shape_weight, double constraint_weight,
          double max_normal_turn, bool debug_checks, py::object progress) {
         ParameterizeOptions o;

@@ -92,7 +92,7 @@ AreaTestStats area_test_backmap(const ForwardMap& m, const EdgeClassification& e
     // each with the base faces whose closure holds it.
     struct Item {
       Vec2 q;
-      int32_t corner = -1;            // original vertex, or -1 for a cross point
+      int32_t corner = -1;               // original vertex, or -1 for a cross point
       int32_t base_u = -1, base_v = -1;  // the base edge of a cross point
     };
     std::vector<Item> walk;

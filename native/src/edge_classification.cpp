@@ -34,7 +34,8 @@ struct Base {
   double angle(int32_t f, int32_t v) const {
     const Face& t = mesh.face(f);
     const int c = corner_of(t, v);
-    const Vec3 a = mesh.position(t[(c + 1) % 3]) - mesh.position(v), b = mesh.position(t[(c + 2) % 3]) - mesh.position(v);
+    const Vec3 a = mesh.position(t[(c + 1) % 3]) - mesh.position(v),
+               b = mesh.position(t[(c + 2) % 3]) - mesh.position(v);
     return std::atan2(a.cross(b).norm(), a.dot(b));
   }
 };
@@ -289,7 +290,8 @@ EdgeClassification classify_edges(const ForwardMap& m) {
     const int32_t fj = classifier.face_of(j, fi);
     CrossCase c = CrossCase::Failed;
     classifier.set_target(j);
-    if (!classifier.sequence(fi, fj, seq, c)) c = classifier.trace(i, fi, fj, seq) ? CrossCase::Traced : CrossCase::Failed;
+    if (!classifier.sequence(fi, fj, seq, c))
+      c = classifier.trace(i, fi, fj, seq) ? CrossCase::Traced : CrossCase::Failed;
     if (c == CrossCase::Failed) seq.clear();
     out.cases.push_back(c);
     ++out.case_count[int(c)];

@@ -14,7 +14,8 @@ FeatureGraph build_features(const MeshView& m, const FeatureOptions& options) {
   for (int64_t f = 0; f < m.num_faces; ++f)
     for (int k = 0; k < 3; ++k) {
       int32_t u = m.faces[3 * f + k], v = m.faces[3 * f + (k + 1) % 3];
-      auto it = edge_faces.emplace(std::make_pair(std::min(u, v), std::max(u, v)), std::array<int64_t, 2>{-1, -1}).first;
+      auto it =
+          edge_faces.emplace(std::make_pair(std::min(u, v), std::max(u, v)), std::array<int64_t, 2>{-1, -1}).first;
       (it->second[0] < 0 ? it->second[0] : it->second[1]) = f;
     }
   auto normal = [&](int64_t f) {

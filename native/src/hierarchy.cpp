@@ -91,8 +91,10 @@ class LevelBuilder {
       for (size_t i = begin; i < end; ++i) {
         Candidate c;
         Refusal why = Refusal::None;
-        if (plan(int32_t(edges[i] >> 32), int32_t(edges[i] & 0xffffffffu), c, why)) part_ranked[p].push_back(c);
-        else ++part_stats[p].refusals[int(why)];
+        if (plan(int32_t(edges[i] >> 32), int32_t(edges[i] & 0xffffffffu), c, why))
+          part_ranked[p].push_back(c);
+        else
+          ++part_stats[p].refusals[int(why)];
       }
     };
     if (parts == 1 || edges.size() < 4096) {
@@ -149,7 +151,8 @@ class LevelBuilder {
         for (int32_t w : mesh_.face(f)) locked_[w] = lock;
       if (options_.debug_checks) check_invariants(mesh_, map_, euler);
       if (stats.collapses % 4096 == 0)
-        progress.report("hierarchy", double(mesh_.num_alive_faces()) / double(std::max<int64_t>(stats.faces_before, 1)));
+        progress.report("hierarchy",
+                        double(mesh_.num_alive_faces()) / double(std::max<int64_t>(stats.faces_before, 1)));
     }
     stats.faces_after = mesh_.num_alive_faces();
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -185,8 +188,8 @@ void check_invariants(const CollapseMesh& mesh, const SurfaceMap& map, int64_t e
       throw std::logic_error("invariant broken: working vertex " + std::to_string(v) + " is not manifold");
   int64_t chi = euler_characteristic(mesh);
   if (chi != euler)
-    throw std::logic_error("invariant broken: Euler characteristic " + std::to_string(chi) + " != " +
-                           std::to_string(euler));
+    throw std::logic_error("invariant broken: Euler characteristic " + std::to_string(chi) +
+                           " != " + std::to_string(euler));
   for (int64_t i = 0; i < int64_t(mesh.num_vertices()); ++i) {
     int32_t f = map.point_face(i);
     if (f < 0) {

@@ -43,8 +43,10 @@ void bucket_images(const std::vector<Image>& images, int grid, CellOf cell, std:
       const auto a = cell(images[i].lo), b = cell(images[i].hi);
       for (int y = a[1]; y <= b[1]; ++y)
         for (int x = a[0]; x <= b[0]; ++x) {
-          if (pass == 0) ++count[size_t(y) * grid + x + 1];
-          else items[count[size_t(y) * grid + x]++] = int32_t(i);
+          if (pass == 0)
+            ++count[size_t(y) * grid + x + 1];
+          else
+            items[count[size_t(y) * grid + x]++] = int32_t(i);
         }
     }
     if (pass == 0) {
@@ -90,7 +92,8 @@ struct VertexChart {
     for (const Image& im : images) lo = lo.cwiseMin(im.lo), hi = hi.cwiseMax(im.hi);
     if (images.empty()) lo = hi = Vec2::Zero();
     step = ((hi - lo) / double(grid)).cwiseMax(Vec2::Constant(1e-300));
-    bucket_images(images, grid, [&](const Vec2& q) { return cell(q); }, cell_start, cell_items);
+    bucket_images(
+        images, grid, [&](const Vec2& q) { return cell(q); }, cell_start, cell_items);
   }
 };
 
@@ -105,7 +108,8 @@ struct FlatImages {
   }
   void index() {
     grid = std::max(1, int(std::sqrt(double(images.size()))));
-    bucket_images(images, grid, [&](const Vec2& q) { return cell(q); }, cell_start, cell_items);
+    bucket_images(
+        images, grid, [&](const Vec2& q) { return cell(q); }, cell_start, cell_items);
   }
 };
 
@@ -116,8 +120,8 @@ struct InverseMap::Impl {
   CollapseMesh base;
   std::vector<SurfacePoint> base_points;
   std::vector<VertexChart> charts;  // one per base vertex
-  std::vector<Vec3> base_point;  // each original vertex's point on the base, in space
-  std::vector<FlatImages> flat;  // per base face
+  std::vector<Vec3> base_point;     // each original vertex's point on the base, in space
+  std::vector<FlatImages> flat;     // per base face
   // For base face f and its corner k: f's three corners in corner k's chart.
   std::vector<std::array<std::array<Vec2, 3>, 3>> face_in_chart;
   mutable std::atomic<int64_t> fallbacks{0};
@@ -135,7 +139,8 @@ struct InverseMap::Impl {
       const int32_t g = map.vertex_face[i];
       if (g < 0) continue;
       base_point[i] = Vec3::Zero();
-      for (int c = 0; c < 3; ++c) base_point[i] += map.vertex_bary[3 * i + c] * map.base.vertex(map.base.faces[3 * g + c]);
+      for (int c = 0; c < 3; ++c)
+        base_point[i] += map.vertex_bary[3 * i + c] * map.base.vertex(map.base.faces[3 * g + c]);
     }
     std::vector<std::vector<int32_t>> faces_of(map.original.num_vertices), points_in(map.base.num_faces);
     for (int64_t t = 0; t < map.original.num_faces; ++t)
@@ -167,8 +172,8 @@ struct InverseMap::Impl {
             if (!placed || !(orient2d(z[0], z[1], z[2]) > 0)) continue;
             Eigen::Matrix2d edges;
             edges << z[1] - z[0], z[2] - z[0];
-            chart.images.push_back({t, z[0], edges.inverse(), z[0].cwiseMin(z[1]).cwiseMin(z[2]),
-                                    z[0].cwiseMax(z[1]).cwiseMax(z[2])});
+            chart.images.push_back(
+                {t, z[0], edges.inverse(), z[0].cwiseMin(z[1]).cwiseMin(z[2]), z[0].cwiseMax(z[1]).cwiseMax(z[2])});
           }
       chart.index();
     }
@@ -183,8 +188,8 @@ struct InverseMap::Impl {
       if (!(orient2d(q[0], q[1], q[2]) > 0)) continue;
       Eigen::Matrix2d edges;
       edges << q[1] - q[0], q[2] - q[0];
-      flat[g].images.push_back({int32_t(t), q[0], edges.inverse(), q[0].cwiseMin(q[1]).cwiseMin(q[2]),
-                                q[0].cwiseMax(q[1]).cwiseMax(q[2])});
+      flat[g].images.push_back(
+          {int32_t(t), q[0], edges.inverse(), q[0].cwiseMin(q[1]).cwiseMin(q[2]), q[0].cwiseMax(q[1]).cwiseMax(q[2])});
     }
     for (auto& fi : flat) fi.index();
     face_in_chart.resize(map.base.num_faces);
@@ -332,7 +337,9 @@ InverseMap::InverseMap(const ForwardMap& map) : impl_(std::make_unique<Impl>(map
 InverseMap::~InverseMap() = default;
 InverseMap::InverseMap(InverseMap&&) noexcept = default;
 
-SurfacePoint InverseMap::locate(int32_t f, const Eigen::Vector3d& w) const { return impl_->locate(f, w); }
+SurfacePoint InverseMap::locate(int32_t f, const Eigen::Vector3d& w) const {
+  return impl_->locate(f, w);
+}
 
 Vec3 InverseMap::to_surface(int32_t f, const Eigen::Vector3d& w) const {
   SurfacePoint s = impl_->locate(f, w);
@@ -343,7 +350,9 @@ Vec3 InverseMap::to_surface(int32_t f, const Eigen::Vector3d& w) const {
   return p;
 }
 
-const SurfacePoint& InverseMap::base_vertex_point(int32_t j) const { return impl_->base_points[j]; }
+const SurfacePoint& InverseMap::base_vertex_point(int32_t j) const {
+  return impl_->base_points[j];
+}
 
 std::vector<int32_t> InverseMap::patch_of_face() const {
   // The centroid of the face's image, in the chart of its first corner's base
@@ -376,7 +385,9 @@ std::vector<int32_t> InverseMap::patch_of_face() const {
   return patch;
 }
 
-int64_t InverseMap::fallbacks() const { return impl_->fallbacks.load(); }
+int64_t InverseMap::fallbacks() const {
+  return impl_->fallbacks.load();
+}
 
 int64_t InverseMap::images() const {
   int64_t n = 0;

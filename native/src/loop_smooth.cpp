@@ -15,9 +15,7 @@ using namespace OpenSubdiv;
 struct Point {
   double p[3];
   void Clear(void* = nullptr) { p[0] = p[1] = p[2] = 0; }
-  void AddWithWeight(const Point& s, float w) {
-    p[0] += w * s.p[0], p[1] += w * s.p[1], p[2] += w * s.p[2];
-  }
+  void AddWithWeight(const Point& s, float w) { p[0] += w * s.p[0], p[1] += w * s.p[1], p[2] += w * s.p[2]; }
 };
 
 constexpr float kInfinitelySharp = 10.0f;  // Sdc::Crease::SHARPNESS_INFINITE

@@ -58,8 +58,10 @@ bool CollapseMesh::ring(int32_t v, Ring& out) const {
     const Face& f = faces_[face];
     int c = corner_of(f, v);
     int32_t x = f[(c + 1) % 3], y = f[(c + 2) % 3];
-    if (step == 0) out.verts.push_back(x);
-    else if (out.verts.back() != x) return false;
+    if (step == 0)
+      out.verts.push_back(x);
+    else if (out.verts.back() != x)
+      return false;
     out.faces.push_back(face);
     out.verts.push_back(y);
     if (step + 1 == n) break;
@@ -91,7 +93,9 @@ int CollapseMesh::shared_faces(int32_t a, int32_t b, int32_t out[2]) const {
   return n;
 }
 
-bool CollapseMesh::is_boundary_vertex(int32_t v) const { return boundary_[v] != 0; }
+bool CollapseMesh::is_boundary_vertex(int32_t v) const {
+  return boundary_[v] != 0;
+}
 
 bool CollapseMesh::can_collapse(int32_t a, int32_t b) const {
   int32_t shared[2];

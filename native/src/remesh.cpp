@@ -42,13 +42,20 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
     for (int j = 0; j <= n; ++j)
       for (int i = 0; i + j <= n; ++i) {
         int64_t id;
-        if (i == 0 && j == 0) id = c[0];
-        else if (i == n) id = c[1];
-        else if (j == n) id = c[2];
-        else if (j == 0) id = along(c[0], c[1], i);
-        else if (i + j == n) id = along(c[1], c[2], j);
-        else if (i == 0) id = along(c[2], c[0], n - j);
-        else id = inner++;
+        if (i == 0 && j == 0)
+          id = c[0];
+        else if (i == n)
+          id = c[1];
+        else if (j == n)
+          id = c[2];
+        else if (j == 0)
+          id = along(c[0], c[1], i);
+        else if (i + j == n)
+          id = along(c[1], c[2], j);
+        else if (i == 0)
+          id = along(c[2], c[0], n - j);
+        else
+          id = inner++;
         local[j * (n + 1) + i] = int32_t(id);
         if (out.vertex_face[id] < 0) {  // its parameter point, from the first face that has it
           out.vertex_face[id] = f;

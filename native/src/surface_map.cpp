@@ -25,14 +25,22 @@ constexpr double kMinReferenceNormal = 1e-3;
 
 const char* refusal_name(Refusal r) {
   switch (r) {
-    case Refusal::None: return "none";
-    case Refusal::Topology: return "topology";
-    case Refusal::FeatureRule: return "feature_rule";
-    case Refusal::Flip3D: return "flip_3d";
-    case Refusal::Inverted2D: return "inverted_2d";
-    case Refusal::Unlocated: return "unlocated";
-    case Refusal::Orientation: return "orientation";
-    default: return "unknown";
+    case Refusal::None:
+      return "none";
+    case Refusal::Topology:
+      return "topology";
+    case Refusal::FeatureRule:
+      return "feature_rule";
+    case Refusal::Flip3D:
+      return "flip_3d";
+    case Refusal::Inverted2D:
+      return "inverted_2d";
+    case Refusal::Unlocated:
+      return "unlocated";
+    case Refusal::Orientation:
+      return "orientation";
+    default:
+      return "unknown";
   }
 }
 
@@ -150,8 +158,8 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
   return first != Refusal::None ? first : Refusal::Orientation;
 }
 
-Refusal SurfaceMap::two_chart_placements(const CollapseMesh& mesh, const CollapseMove& m,
-                                         std::vector<Placement>& moved, std::vector<int32_t>& sources) const {
+Refusal SurfaceMap::two_chart_placements(const CollapseMesh& mesh, const CollapseMove& m, std::vector<Placement>& moved,
+                                         std::vector<int32_t>& sources) const {
   const int32_t a = m.a, b = m.b;
   const bool full = m.t > 0;
   Chart chart_a, chart_b;
@@ -499,8 +507,10 @@ int64_t SurfaceMap::count_inverted_images(const CollapseMesh& mesh, int64_t& unp
   unplaced = 0;
   for (int64_t f = 0; f < original_.num_faces; ++f) {
     double area = image_orientation(mesh, f);
-    if (std::isnan(area)) ++unplaced;
-    else if (!(area > kOrientationTolerance)) ++inverted;  // inverted or degenerate
+    if (std::isnan(area))
+      ++unplaced;
+    else if (!(area > kOrientationTolerance))
+      ++inverted;  // inverted or degenerate
   }
   return inverted;
 }

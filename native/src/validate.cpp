@@ -25,7 +25,9 @@ template <typename T, typename Fmt>
   throw InvalidMeshError(s.str());
 }
 
-void fmt_index(std::ostream& s, int64_t i) { s << i; }
+void fmt_index(std::ostream& s, int64_t i) {
+  s << i;
+}
 void fmt_edge(std::ostream& s, const std::pair<int32_t, int32_t>& e) {
   s << "(" << e.first << ", " << e.second << ")";
 }
@@ -34,9 +36,7 @@ struct HalfEdge {
   int32_t lo, hi;  // undirected key
   int32_t face;
   bool forward;  // true when the face traverses lo -> hi
-  bool operator<(const HalfEdge& o) const {
-    return lo != o.lo ? lo < o.lo : hi != o.hi ? hi < o.hi : face < o.face;
-  }
+  bool operator<(const HalfEdge& o) const { return lo != o.lo ? lo < o.lo : hi != o.hi ? hi < o.hi : face < o.face; }
 };
 
 }  // namespace
@@ -44,8 +44,8 @@ struct HalfEdge {
 ValidationReport validate(const MeshView& m) {
   ValidationReport report;
   if (m.num_faces == 0 || m.num_vertices == 0)
-    throw InvalidMeshError("empty mesh: the mesh has " + std::to_string(m.num_vertices) +
-                           " vertices and " + std::to_string(m.num_faces) + " faces");
+    throw InvalidMeshError("empty mesh: the mesh has " + std::to_string(m.num_vertices) + " vertices and " +
+                           std::to_string(m.num_faces) + " faces");
   if (m.num_vertices > INT32_MAX || m.num_faces > INT32_MAX / 3)
     throw InvalidMeshError("mesh too large: at most 2^31 vertices and 7e8 faces are supported");
 
@@ -118,9 +118,12 @@ ValidationReport validate(const MeshView& m) {
   for (size_t i = 0; i < half.size();) {
     size_t j = i;
     while (j < half.size() && half[j].lo == half[i].lo && half[j].hi == half[i].hi) ++j;
-    if (j - i > 2) nonmanifold.push_back({half[i].lo, half[i].hi});
-    else if (j - i == 2 && half[i].forward == half[i + 1].forward) misoriented.push_back({half[i].lo, half[i].hi});
-    else if (j - i == 1) ++report.boundary_edges;
+    if (j - i > 2)
+      nonmanifold.push_back({half[i].lo, half[i].hi});
+    else if (j - i == 2 && half[i].forward == half[i + 1].forward)
+      misoriented.push_back({half[i].lo, half[i].hi});
+    else if (j - i == 1)
+      ++report.boundary_edges;
     i = j;
   }
   if (!nonmanifold.empty()) fail("non-manifold edge", "edges are shared by more than two faces", nonmanifold, fmt_edge);

@@ -69,7 +69,8 @@ inline OwnedMesh torus(int around = 24, int tube = 12, double R = 2.0, double r 
   for (int i = 0; i < around; ++i)
     for (int j = 0; j < tube; ++j) {
       double u = 2 * M_PI * i / around, v = 2 * M_PI * j / tube;
-      m.V.insert(m.V.end(), {(R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)});
+      m.V.insert(m.V.end(),
+                 {(R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)});
     }
   auto id = [&](int i, int j) { return (i % around) * tube + (j % tube); };
   for (int i = 0; i < around; ++i)

@@ -105,7 +105,8 @@ TEST(EdgeClassification, TheFourCasesOfThePaper) {
   // Equal division for n > 2: the three-face sequence gets cross points at 1/3 and 2/3.
   int thirds = 0;
   for (const CrossPoint& c : ec.cross_points)
-    if (ec.edges[c.edge] == std::array<int32_t, 2>{2, 3}) thirds += std::abs(c.t - 1.0 / 3) < 1e-12 || std::abs(c.t - 2.0 / 3) < 1e-12;
+    if (ec.edges[c.edge] == std::array<int32_t, 2>{2, 3})
+      thirds += std::abs(c.t - 1.0 / 3) < 1e-12 || std::abs(c.t - 2.0 / 3) < 1e-12;
   EXPECT_EQ(thirds, 2);
   EXPECT_GT(ec.divided_points, 0);
 }

@@ -14,7 +14,9 @@ std::vector<Vec3> cone_ring(int n, double height) {
   return r;
 }
 
-double angle(const Vec2& z) { return std::atan2(z.y(), z.x()); }
+double angle(const Vec2& z) {
+  return std::atan2(z.y(), z.x());
+}
 
 }  // namespace
 
@@ -39,8 +41,8 @@ TEST(Flatten, BoundaryRingOpensOntoAHalfDisk) {
 
 TEST(Flatten, ChainSplitPutsTheChainOnAStraightLine) {
   // An uneven ring where ring vertices 1 and 4 are the chain neighbours.
-  std::vector<Vec3> r = {Vec3(1, 0.2, 0), Vec3(0.7, 0.9, 0.3), Vec3(-0.2, 1, 0), Vec3(-1, 0.3, -0.2),
-                         Vec3(-0.6, -0.8, 0), Vec3(0.5, -0.9, 0.1)};
+  std::vector<Vec3> r = {Vec3(1, 0.2, 0),     Vec3(0.7, 0.9, 0.3), Vec3(-0.2, 1, 0),
+                         Vec3(-1, 0.3, -0.2), Vec3(-0.6, -0.8, 0), Vec3(0.5, -0.9, 0.1)};
   std::vector<Vec2> z;
   ASSERT_TRUE(za_flatten(Vec3::Zero(), r, true, {1, 4}, z));
   EXPECT_NEAR(angle(z[1]), 0.0, 1e-12);

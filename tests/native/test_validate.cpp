@@ -21,12 +21,13 @@ std::string error_of(const OwnedMesh& m) {
 }  // namespace
 
 TEST(Validate, AcceptsTheTinyMeshes) {
-  for (const OwnedMesh& m : {tetrahedron(), octahedron(), flat_fan(), cylinder(), torus()})
-    EXPECT_EQ(error_of(m), "");
+  for (const OwnedMesh& m : {tetrahedron(), octahedron(), flat_fan(), cylinder(), torus()}) EXPECT_EQ(error_of(m), "");
   EXPECT_EQ(validate(cylinder().view()).boundary_edges, 24);
 }
 
-TEST(Validate, Empty) { EXPECT_NE(error_of(OwnedMesh{}).find("empty mesh"), std::string::npos); }
+TEST(Validate, Empty) {
+  EXPECT_NE(error_of(OwnedMesh{}).find("empty mesh"), std::string::npos);
+}
 
 TEST(Validate, OutOfRange) {
   OwnedMesh m = octahedron();
@@ -71,5 +72,7 @@ TEST(Validate, NonManifoldVertexOfTwoTetrahedraSharingAVertex) {
   OwnedMesh m = a;
   for (size_t i = 0; i < b.V.size(); ++i) m.V.push_back(b.V[i] + (i % 3 == 0 ? 4.0 : 0.0));
   for (int32_t v : b.F) m.F.push_back(v == 0 ? 0 : v + 4);  // vertex 0 is shared
-  EXPECT_NE(error_of(m).find("non-manifold vertex: 1 vertices join separate fans of faces (first: 0)"), std::string::npos) << error_of(m);
+  EXPECT_NE(error_of(m).find("non-manifold vertex: 1 vertices join separate fans of faces (first: 0)"),
+            std::string::npos)
+      << error_of(m);
 }

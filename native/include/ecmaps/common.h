@@ -26,9 +26,7 @@ struct MeshView {
   const int32_t* faces = nullptr;
   int64_t num_faces = 0;
 
-  Vec3 vertex(int64_t i) const {
-    return Vec3(vertices[3 * i], vertices[3 * i + 1], vertices[3 * i + 2]);
-  }
+  Vec3 vertex(int64_t i) const { return Vec3(vertices[3 * i], vertices[3 * i + 1], vertices[3 * i + 2]); }
   Face face(int64_t f) const { return {faces[3 * f], faces[3 * f + 1], faces[3 * f + 2]}; }
 };
 

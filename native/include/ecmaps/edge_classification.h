@@ -18,14 +18,21 @@
 
 namespace ecmaps {
 
-enum class CrossCase : uint8_t { SameFace = 1, SharedEdge = 2, SharedVertex = 3, FourFaces = 4, Traced = 5, Failed = 6 };
+enum class CrossCase : uint8_t {
+  SameFace = 1,
+  SharedEdge = 2,
+  SharedVertex = 3,
+  FourFaces = 4,
+  Traced = 5,
+  Failed = 6
+};
 
 // One crossing of an original edge with a base edge.
 struct CrossPoint {
-  int32_t edge;      // index into EdgeClassification::edges
-  double t;          // position on the original edge, from its first vertex (paper's rule)
+  int32_t edge;            // index into EdgeClassification::edges
+  double t;                // position on the original edge, from its first vertex (paper's rule)
   int32_t base_u, base_v;  // the base edge crossed, base_u < base_v
-  double s;          // position on the base edge from base_u (exact crossing in the unfolding)
+  double s;                // position on the base edge from base_u (exact crossing in the unfolding)
 };
 
 struct EdgeClassification {

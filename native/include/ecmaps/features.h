@@ -36,7 +36,7 @@ struct FeatureGraph {
 FeatureGraph build_features(const MeshView& mesh, const FeatureOptions& options);
 
 inline VertexKind kind_from_degree(size_t constraint_degree) {
-  return constraint_degree == 0 ? VertexKind::Interior
+  return constraint_degree == 0   ? VertexKind::Interior
          : constraint_degree == 2 ? VertexKind::Chain
                                   : VertexKind::Corner;
 }

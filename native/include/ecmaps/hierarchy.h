@@ -23,11 +23,11 @@
 namespace ecmaps {
 
 struct HierarchyOptions {
-  int64_t target_faces = 0;       // stop once the working mesh has at most this many faces
-  double shape_weight = 1.0;      // weight of the triangle-shape term against the quadric error
-  double min_normal_cos = 0.0;    // a collapsed triangle may turn its normal by at most acos() of this
-  bool debug_checks = false;      // check every invariant after every collapse (slow; for tests)
-  int max_levels = 1000;          // a safety bound; real meshes need a few dozen
+  int64_t target_faces = 0;     // stop once the working mesh has at most this many faces
+  double shape_weight = 1.0;    // weight of the triangle-shape term against the quadric error
+  double min_normal_cos = 0.0;  // a collapsed triangle may turn its normal by at most acos() of this
+  bool debug_checks = false;    // check every invariant after every collapse (slow; for tests)
+  int max_levels = 1000;        // a safety bound; real meshes need a few dozen
 };
 
 struct LevelStats {

@@ -22,10 +22,10 @@
 namespace ecmaps {
 
 struct ForwardMap {
-  MeshView original;                // #V by 3, #F by 3
-  MeshView base;                    // #Vb by 3, #Fb by 3
-  const int32_t* vertex_face;       // #V: base face of each original vertex (-1: unused)
-  const double* vertex_bary;        // #V by 3
+  MeshView original;                  // #V by 3, #F by 3
+  MeshView base;                      // #Vb by 3, #Fb by 3
+  const int32_t* vertex_face;         // #V: base face of each original vertex (-1: unused)
+  const double* vertex_bary;          // #V by 3
   const int32_t* base_vertex_origin;  // #Vb: the original vertex a base vertex is, or -1
 };
 

@@ -12,10 +12,10 @@
 namespace ecmaps {
 
 struct LoopOptions {
-  int levels = 1;                                // uniform refinement levels (0: none)
-  bool limit = false;                            // replace positions by Loop limit positions
+  int levels = 1;                               // uniform refinement levels (0: none)
+  bool limit = false;                           // replace positions by Loop limit positions
   std::vector<std::array<int32_t, 2>> creases;  // infinitely sharp edges (features)
-  std::vector<int32_t> corners;                  // infinitely sharp vertices
+  std::vector<int32_t> corners;                 // infinitely sharp vertices
 };
 
 struct LoopResult {

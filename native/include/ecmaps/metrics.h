@@ -17,7 +17,7 @@ Topology topology(const MeshView& mesh);
 
 struct TriangleQuality {
   double min_angle_mean = 0, min_angle_min = 0, min_angle_p01 = 0;  // degrees
-  double radius_ratio_mean = 0;  // 2 r_in / r_out, 1 for an equilateral triangle
+  double radius_ratio_mean = 0;                                     // 2 r_in / r_out, 1 for an equilateral triangle
 };
 TriangleQuality triangle_quality(const MeshView& mesh);
 

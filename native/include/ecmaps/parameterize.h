@@ -19,10 +19,10 @@ struct ParameterizeOptions {
   int64_t target_faces = -1;  // base face count to reach; < 0: use ratio
   double ratio = 0.01;        // target as a fraction of the input faces when target_faces < 0
   FeatureOptions features;
-  double shape_weight = 1.0;        // weight of the triangle-shape term in the priority
-  double constraint_weight = 10.0;  // weight of feature and boundary planes in the quadrics
+  double shape_weight = 1.0;              // weight of the triangle-shape term in the priority
+  double constraint_weight = 10.0;        // weight of feature and boundary planes in the quadrics
   double max_normal_turn_degrees = 90.0;  // a collapsed triangle may turn its normal by at most this
-  bool debug_checks = false;        // check all invariants after every collapse (tests only)
+  bool debug_checks = false;              // check all invariants after every collapse (tests only)
 };
 
 struct ParameterizeStats {
@@ -45,13 +45,13 @@ struct ParameterizeStats {
 };
 
 struct Parameterization {
-  std::vector<double> base_vertices;       // #Vb by 3
-  std::vector<int32_t> base_faces;         // #Fb by 3
-  std::vector<int32_t> base_vertex_origin; // #Vb: the original vertex it is, or -1 (a new vertex V*)
+  std::vector<double> base_vertices;           // #Vb by 3
+  std::vector<int32_t> base_faces;             // #Fb by 3
+  std::vector<int32_t> base_vertex_origin;     // #Vb: the original vertex it is, or -1 (a new vertex V*)
   std::vector<int32_t> base_constraint_edges;  // #E by 2: base edges that carry a feature or boundary
-  std::vector<int32_t> vertex_face;        // #V: base face of each original vertex, -1 if unreferenced
-  std::vector<double> vertex_bary;         // #V by 3: barycentrics in that face's corner order
-  std::vector<uint8_t> vertex_kind;        // #V: VertexKind of each original vertex
+  std::vector<int32_t> vertex_face;            // #V: base face of each original vertex, -1 if unreferenced
+  std::vector<double> vertex_bary;             // #V by 3: barycentrics in that face's corner order
+  std::vector<uint8_t> vertex_kind;            // #V: VertexKind of each original vertex
   ParameterizeStats stats;
 };
 

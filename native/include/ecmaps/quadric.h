@@ -23,10 +23,10 @@ struct Quadric {
   double best_ratio(const Vec3& p0, const Vec3& p1) const;
 };
 
-
 // One quadric per vertex of the input, with constraint planes weighted by
 // constraint_weight (relative to the squared edge length).
-std::vector<Quadric> vertex_quadrics(const MeshView& mesh, const std::vector<std::vector<int32_t>>& constraint_neighbours,
+std::vector<Quadric> vertex_quadrics(const MeshView& mesh,
+                                     const std::vector<std::vector<int32_t>>& constraint_neighbours,
                                      double constraint_weight);
 
 }  // namespace ecmaps

@@ -15,11 +15,11 @@
 namespace ecmaps {
 
 struct Remesh {
-  std::vector<double> vertices;        // #V by 3, on the original surface
-  std::vector<int32_t> faces;          // #F by 3
-  std::vector<int32_t> vertex_face;    // #V: the parameter point of each vertex: base face ...
-  std::vector<double> vertex_bary;     // #V by 3: ... and barycentrics in it
-  std::vector<int32_t> crease_edges;   // #C by 2: edges along base feature / boundary edges
+  std::vector<double> vertices;          // #V by 3, on the original surface
+  std::vector<int32_t> faces;            // #F by 3
+  std::vector<int32_t> vertex_face;      // #V: the parameter point of each vertex: base face ...
+  std::vector<double> vertex_bary;       // #V by 3: ... and barycentrics in it
+  std::vector<int32_t> crease_edges;     // #C by 2: edges along base feature / boundary edges
   std::vector<int32_t> corner_vertices;  // base vertices that end feature chains
 };
 

@@ -71,11 +71,11 @@ class SurfaceMap {
   // unplaced, the ones without a reliable outside).
   int64_t count_inverted_images(const CollapseMesh& mesh, int64_t& unplaced) const;
 
-  int64_t orientation_checks = 0;    // original triangles checked after collapses
-  int64_t orientation_unplaced = 0;  // refusals because an image had no reliable outside
-  int64_t snapped_points = 0;        // chain points snapped onto their chain edge
-  int64_t two_chart_collapses = 0;   // mapped through the z^a charts of both ends (the paper)
-  int64_t joint_chart_collapses = 0; // mapped through one z^a chart of the merged ring (fallback)
+  int64_t orientation_checks = 0;         // original triangles checked after collapses
+  int64_t orientation_unplaced = 0;       // refusals because an image had no reliable outside
+  int64_t snapped_points = 0;             // chain points snapped onto their chain edge
+  int64_t two_chart_collapses = 0;        // mapped through the z^a charts of both ends (the paper)
+  int64_t joint_chart_collapses = 0;      // mapped through one z^a chart of the merged ring (fallback)
   int64_t projected_chart_collapses = 0;  // ... or that ring projected along its normal (last resort)
 
  private:
@@ -104,8 +104,7 @@ class SurfaceMap {
                                std::vector<int32_t>& sources) const;
   Refusal locate_all(const CollapseMesh& mesh, const CollapseMove& m, Chart* side_a, Chart& side_b,
                      std::vector<Placement>& out) const;
-  Refusal joint_chart_placements(const CollapseMesh& mesh, Collapse& c, std::vector<Placement>& moved,
-                                 bool projected);
+  Refusal joint_chart_placements(const CollapseMesh& mesh, Collapse& c, std::vector<Placement>& moved, bool projected);
   void commit(CollapseMesh& mesh, Collapse& c);
   void rollback(CollapseMesh& mesh, const Collapse& c);
   bool apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved);
@@ -123,7 +122,7 @@ class SurfaceMap {
   std::vector<int32_t> vertex_of_, origin_;
   std::vector<std::vector<int32_t>> face_points_;
   std::vector<std::vector<int32_t>> constraint_;
-  std::vector<int32_t> stamp_;  // scratch marks for the orientation check
+  std::vector<int32_t> stamp_;                     // scratch marks for the orientation check
   std::vector<int32_t> moved_stamp_, moved_slot_;  // original vertex -> its placement in this collapse
   int32_t stamp_now_ = 0;
   const Vec3& vertex_normal(const CollapseMesh& mesh, int32_t v) const;
