@@ -1,0 +1,61 @@
+"""Per-mesh figures of the parameterization: time, levels, base size and
+quality, the smallest base each mesh reaches, and refusals, on the shared
+meshes; plus the to_surface throughput from native/bench.
+
+    PYTHONPATH=build .venv/bin/python scripts/bench_meshes.py [--update-docs]
+"""
+import argparse
+import datetime
+import json
+import os
+import subprocess
+import sys
+import time
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.join(ROOT, "build"))
+sys.path.insert(0, os.path.dirname(__file__))
+
+import ecmaps  # noqa: E402
+from ecmaps import meshio  # noqa: E402
+from bench_compare import machine, update_docs  # noqa: E402
+
+MESHES = os.path.abspath(os.path.join(ROOT, "..", "shared", "meshes"))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--update-docs", action="store_true")
+    args = ap.parse_args()
+    lines = ["| mesh | faces | target | base faces | levels | time (s) | mean / 1st pct min angle | "
+             "refused (topology, flip, orientation) | smallest base |", "|---|---|---|---|---|---|---|---|---|"]
+    for name, angle in (("fandisk", 40.0), ("elephant", None), ("knot1", None), ("cow", None),
+                        ("mesh_with_border", None), ("blobby_3cc", None)):
+        V, F = meshio.read_mesh(os.path.join(MESHES, name + ".off"))
+        t = time.perf_counter()
+        p = ecmaps.parameterize(V, F, ratio=0.03, feature_angle=angle)
+        seconds = time.perf_counter() - t
+        s, q, r = p.stats, p.stats["base_quality"], p.stats["refusals"]
+        smallest = ecmaps.parameterize(V, F, target_faces=0, feature_angle=angle).stats["base_faces"]
+        lines.append("| %s%s | %d | %d | %d | %d | %.2f | %.1f / %.1f | %d, %d, %d | %d (%.1f%%) |" % (
+            name, " (40 deg features)" if angle else "", len(F), s["target_faces"], s["base_faces"],
+            s["num_levels"], seconds, q["min_angle_mean"], q["min_angle_p01"], r["topology"], r["flip_3d"],
+            r["orientation"], smallest, 100.0 * smallest / len(F)))
+    out = subprocess.run([os.path.join(ROOT, "build", "ecmaps_bench"), "--benchmark_filter=BM_ToSurface",
+                          "--benchmark_repetitions=3", "--benchmark_format=json"], capture_output=True, text=True,
+                         env=dict(os.environ, ECMAPS_BENCH_OFF=os.path.join(ROOT, "data", "fandisk.off")))
+    runs = [b for b in json.loads(out.stdout)["benchmarks"] if b.get("run_type") == "iteration"]
+    rates = sorted(b["items_per_second"] for b in runs)
+    report = ("Machine: %s. Date: %s.\nCommand: `PYTHONPATH=build .venv/bin/python scripts/bench_meshes.py "
+              "--update-docs`\n\nParameterization at 3%% of the faces:\n\n%s\n\n`to_surface` throughput "
+              "(`build/ecmaps_bench --benchmark_filter=BM_ToSurface`, random parameter points on a 1000-face base "
+              "of fandisk refined by 3 Loop levels, one core, 3 runs): %.2f / %.2f / %.2f million points per "
+              "second (goal: 1).\n" % (machine(), datetime.date.today().isoformat(), "\n".join(lines),
+                                       rates[0] / 1e6, rates[len(rates) // 2] / 1e6, rates[-1] / 1e6))
+    print(report)
+    if args.update_docs:
+        update_docs("bench_meshes", report)
+
+
+if __name__ == "__main__":
+    main()
