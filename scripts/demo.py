@@ -2,7 +2,9 @@
 
 A generated torus (the paper's Fig. 11), the bundled fandisk with its features
 found by a 40 degree dihedral angle (Fig. 10), and an open mesh with a border,
-each through the CLI: base domain (OBJ), map (npz) and report (JSON).
+each through the CLI: base domain (OBJ), map (npz), report (JSON), the base
+edges drawn on the surface (OBJ lines), and a 3-level remesh (plain, and
+Loop-smoothed for the torus and fandisk).
 """
 import math
 import os
@@ -29,11 +31,14 @@ def torus(around=48, tube=24, R=2.0, r=0.7):
     return V, F
 
 
-def run(out, name, mesh, *options):
+def run(out, name, mesh, *options, smooth="none"):
+    tag = name if smooth == "none" else "%s_%s" % (name, smooth)
     cmd = [sys.executable, "-m", "ecmaps", mesh, *options,
            "--base-out", os.path.join(out, name + "_base.obj"),
            "--map-out", os.path.join(out, name + "_map.npz"),
-           "--report", os.path.join(out, name + "_report.json")]
+           "--report", os.path.join(out, name + "_report.json"),
+           "--curves-out", os.path.join(out, name + "_curves.obj"),
+           "--levels", "3", "--smooth", smooth, "--remesh-out", os.path.join(out, tag + "_remesh.obj")]
     print("$ " + " ".join(cmd[1:]), flush=True)
     subprocess.run(cmd, check=True)
 
@@ -44,8 +49,10 @@ def main(out):
     os.makedirs(out, exist_ok=True)
     V, F = torus()
     meshio.write_mesh(os.path.join(out, "torus.off"), V, F)
-    run(out, "torus", os.path.join(out, "torus.off"), "--faces", "64")
-    run(out, "fandisk", os.path.join(DATA, "fandisk.off"), "--ratio", "0.02", "--feature-angle", "40")
+    for smooth in ("none", "limit"):
+        run(out, "torus", os.path.join(out, "torus.off"), "--faces", "64", smooth=smooth)
+        run(out, "fandisk", os.path.join(DATA, "fandisk.off"), "--ratio", "0.02", "--feature-angle", "40",
+            smooth=smooth)
     run(out, "mesh_with_border", os.path.join(DATA, "mesh_with_border.off"), "--ratio", "0.05")
     print("demo: results written to %s/" % out)
 
