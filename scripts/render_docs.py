@@ -23,12 +23,12 @@ def shade(V, F, light=(0.4, -0.5, 0.75)):
     return 0.35 + 0.6 * np.clip(n @ light, 0, 1)
 
 
-def draw(ax, V, F, color, edges=None, title="", view=(25, -60)):
+def draw(ax, V, F, color, edges=None, title="", view=(25, -60), width=0.4):
     tri = V[F]
     k = shade(V, F)[:, None]
     rgb = np.clip(np.asarray(color)[None, :] * k, 0, 1)
     ax.add_collection3d(Poly3DCollection(tri, facecolors=rgb, edgecolors=edges or "none",
-                                         linewidths=0.4 if edges else 0))
+                                         linewidths=width if edges else 0))
     lo, hi = V.min(axis=0), V.max(axis=0)
     c, r = (lo + hi) / 2, (hi - lo).max() / 2
     ax.set_xlim(c[0] - r, c[0] + r), ax.set_ylim(c[1] - r, c[1] + r), ax.set_zlim(c[2] - r, c[2] + r)
@@ -85,12 +85,35 @@ def patch_figure(name, mesh, out, view, **options):
     print("wrote", out)
 
 
+def remesh_figure(out):
+    """The paper's Fig. 11: a torus, 3 and 4 levels of 1:4, plain and Loop-smoothed."""
+    import ecmaps
+
+    sys.path.insert(0, os.path.dirname(__file__))
+    from demo import torus
+
+    V, F = torus(48, 24)
+    p = ecmaps.parameterize(V, F, target_faces=64)
+    fig = plt.figure(figsize=(10, 8), dpi=100)
+    panels = [(2, "none"), (3, "none"), (2, "limit"), (3, "limit")]
+    for i, (levels, smooth) in enumerate(panels):
+        r = ecmaps.remesh(p, levels=levels, smooth=smooth)
+        draw(fig.add_subplot(2, 2, i + 1, projection="3d"), r.vertices, r.faces, (0.75, 0.8, 0.95), edges="k",
+             title="%d x 1:4%s (%d faces)" % (levels, ", Loop limit" if smooth == "limit" else "", len(r.faces)),
+             view=(45, -60), width=0.15)
+    fig.subplots_adjust(0, 0, 1, 0.95, 0.0, 0.05)
+    fig.savefig(out)
+    plt.close(fig)
+    print("wrote", out)
+
+
 def main():
     sys.path.insert(0, os.path.join(ROOT, "build"))
     docs = os.path.join(ROOT, "docs")
     os.makedirs(docs, exist_ok=True)
     base_domain_figure("fandisk", os.path.join(ROOT, "data", "fandisk.off"),
                        os.path.join(docs, "base_domain_fandisk.png"), (30, -50), ratio=0.02, feature_angle=40)
+    remesh_figure(os.path.join(docs, "remesh_torus.png"))
     patch_figure("fandisk", os.path.join(ROOT, "data", "fandisk.off"), os.path.join(docs, "patches_fandisk.png"),
                  (30, -50), ratio=0.02, feature_angle=40)
 
