@@ -181,7 +181,7 @@ class Classifier {
 
   // The straight line from i to j traced through faces unfolded one by one,
   // each time leaving the current face across the edge it crosses.
-  bool trace(int32_t i, int32_t fi, int32_t fj, std::vector<int32_t>& seq) const {
+  bool trace(int32_t i, int32_t j, int32_t fi, int32_t fj, std::vector<int32_t>& seq) const {
     Unfolding u;
     u.start(b_, fi);
     const Vec2 p = u.point(b_, 0, m_.vertex_bary + 3 * i);
@@ -198,8 +198,8 @@ class Classifier {
       const Vec3 e1 = b_.mesh.position(t[1]) - o, e2 = b_.mesh.position(t[2]) - o;
       const Vec3 x = e1.normalized(), y = e1.cross(e2).cross(e1).normalized();
       Vec3 target = Vec3::Zero();
-      const int32_t jf = m_.vertex_face[j_];
-      for (int c = 0; c < 3; ++c) target += m_.vertex_bary[3 * j_ + c] * b_.mesh.position(b_.face(jf)[c]);
+      const int32_t jf = m_.vertex_face[j];
+      for (int c = 0; c < 3; ++c) target += m_.vertex_bary[3 * j + c] * b_.mesh.position(b_.face(jf)[c]);
       // g's frame in the unfolding: map its local frame onto the unfolded corners.
       const std::array<Vec2, 3>& zg = u.z.back();
       const Vec2 local(target.dot(x) - o.dot(x), target.dot(y) - o.dot(y));
@@ -223,7 +223,6 @@ class Classifier {
     }
     return false;
   }
-  void set_target(int32_t j) { j_ = j; }
 
   // Cross points along a sequence (§3 step 1): exact crossings of the unfolded
   // segment, and the paper's positions on E (hinge for n = 2, equal division).
@@ -261,7 +260,6 @@ class Classifier {
  private:
   const ForwardMap& m_;
   const Base& b_;
-  int32_t j_ = -1;
 };
 
 }  // namespace
@@ -289,9 +287,8 @@ EdgeClassification classify_edges(const ForwardMap& m) {
     const int32_t fi = classifier.face_of(i, m.vertex_face[j]);
     const int32_t fj = classifier.face_of(j, fi);
     CrossCase c = CrossCase::Failed;
-    classifier.set_target(j);
     if (!classifier.sequence(fi, fj, seq, c))
-      c = classifier.trace(i, fi, fj, seq) ? CrossCase::Traced : CrossCase::Failed;
+      c = classifier.trace(i, j, fi, fj, seq) ? CrossCase::Traced : CrossCase::Failed;
     if (c == CrossCase::Failed) seq.clear();
     out.cases.push_back(c);
     ++out.case_count[int(c)];

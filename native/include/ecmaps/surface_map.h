@@ -7,9 +7,12 @@
 //   for each point in the related faces R_f (and a, b themselves):
 //       pick the chart of its side of the split line V*-x of the shared faces
 //       locate it among the collapsed triangles of that chart, barycentric there
-//   refuse when a point cannot be located or a collapsed triangle inverts,
-//   and (after the collapse) when an original triangle with a remapped corner
-//   loses its orientation in the flattened star of V*.
+//   refuse when a point cannot be located or a collapsed triangle inverts;
+//   otherwise collapse tentatively, and take it back when the image of an
+//   original triangle with a moved corner (or a corner at V* or on its ring)
+//   no longer faces the way the working mesh faces there (image_orientation)
+//   if the paper's two charts fail, retry with one chart of the merged ring
+//   around V* (z^a, then projected along its normal): DESIGN decision 1
 // Points on feature chains and boundaries are snapped onto the chain's edge, so
 // feature vertices end on base edges (§2.5).
 #pragma once
