@@ -7,7 +7,7 @@ VENV_PY := $(CURDIR)/.venv/bin/python
 BUILD   := build
 JOBS    ?= 2
 
-.PHONY: all deps build test test-native test-python demo bench clean
+.PHONY: all deps build test test-native test-python test-sanitize demo bench clean
 
 all: build
 
@@ -27,7 +27,21 @@ test-python: build
 	PYTHONPATH=$(BUILD) $(VENV_PY) -m pytest tests/python -q
 	PYTHONPATH=$(BUILD) /usr/bin/python3 -m pytest tests/python -q -p no:cacheprovider
 
-test: test-native test-python
+# The GoogleTest suite and a pytest subset again, built with AddressSanitizer
+# and UndefinedBehaviorSanitizer in build-asan/; any report fails the run.
+SAN_ENV := ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+test-sanitize: deps
+	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DECMAPS_SANITIZE=ON -DECMAPS_BENCH=OFF \
+	      -DPython_EXECUTABLE=$(VENV_PY)
+	cmake --build build-asan -j$(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	      build-asan/ecmaps_tests
+	LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libubsan.so)" $(SAN_ENV) \
+	      PYTHONPATH=build-asan $(VENV_PY) -m pytest -q -p no:cacheprovider tests/python/test_api.py \
+	      tests/python/test_validate.py tests/python/test_inverse_map.py tests/python/test_edge_classification.py \
+	      tests/python/test_cli.py "tests/python/test_remesh.py::test_counts_watertight_and_topology"
+
+test: test-native test-python test-sanitize
 
 demo: build
 	PYTHONPATH=$(BUILD) $(VENV_PY) scripts/demo.py out
@@ -36,4 +50,4 @@ bench: build
 	PYTHONPATH=$(BUILD) $(VENV_PY) scripts/bench_compare.py
 
 clean:
-	rm -rf $(BUILD) out
+	rm -rf $(BUILD) build-asan out
