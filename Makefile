@@ -7,7 +7,7 @@ VENV_PY := $(CURDIR)/.venv/bin/python
 BUILD   := build
 JOBS    ?= 2
 
-.PHONY: all deps build test test-native test-python test-sanitize demo bench clean
+.PHONY: all deps build test test-native test-python test-sanitize test-blender demo bench clean
 
 all: build
 
@@ -41,7 +41,15 @@ test-sanitize: deps
 	      tests/python/test_validate.py tests/python/test_inverse_map.py tests/python/test_edge_classification.py \
 	      tests/python/test_cli.py "tests/python/test_remesh.py::test_counts_watertight_and_topology"
 
-test: test-native test-python test-sanitize
+# The add-on in Debian's real Blender 3.4: the zip installed into a fresh
+# temporary user profile, as a user would, then every operator driven.
+VERSION := $(shell cat VERSION)
+test-blender: build
+	rm -rf $(BUILD)/blender-profile && mkdir -p $(BUILD)/blender-profile
+	BLENDER_USER_SCRIPTS=$(CURDIR)/$(BUILD)/blender-profile blender -b --factory-startup --python-exit-code 1 \
+	      --python tests/blender/test_addon.py -- $(CURDIR)/$(BUILD)/ecmaps-$(VERSION).zip
+
+test: test-native test-python test-sanitize test-blender
 
 demo: build
 	PYTHONPATH=$(BUILD) $(VENV_PY) scripts/demo.py out

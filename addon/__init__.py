@@ -44,16 +44,14 @@ def register():
         from .api_guard import core_missing_message
 
         raise RuntimeError(core_missing_message(_import_error))
-    try:
-        from . import blender
-    except ImportError:
-        return  # the Blender side arrives with the add-on issue
+    from . import blender
+
     blender.register()
 
 
 def unregister():
-    try:
-        from . import blender
-    except ImportError:
+    if _import_error is not None:
         return
+    from . import blender
+
     blender.unregister()

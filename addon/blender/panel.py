@@ -1,0 +1,66 @@
+"""View3D > Sidebar > EC-MAPS: the settings, the four actions, the last run."""
+import json
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+
+
+class ECMAPS_Settings(bpy.types.PropertyGroup):
+    target_faces: IntProperty(name="Target faces", default=500, min=1, description="base face count to reach")
+    ratio: FloatProperty(name="Ratio", default=0.02, min=0.0, max=1.0, description="base faces / mesh faces")
+    use_ratio: BoolProperty(name="Use ratio", default=False)
+    use_seams: BoolProperty(name="Seams as features", default=True, description="keep seams as base edges")
+    shape_weight: FloatProperty(name="Shape weight", default=1.0, min=0.0, description="prefer well-shaped triangles")
+    feature_angle: FloatProperty(name="Feature angle", default=0.6981317, min=0.0, max=3.14159, subtype="ANGLE")
+    levels: IntProperty(name="Levels", default=3, min=0, max=6, description="1:4 splits of the remesh")
+    smooth: EnumProperty(name="Smooth", items=[("NONE", "None", ""), ("LIMIT", "Loop limit", ""),
+                                                ("REFINE", "Loop refine", "")], default="NONE")
+    smooth_levels: IntProperty(name="Loop levels", default=1, min=1, max=3)
+    transfer_uv: BoolProperty(name="Carry UVs over", default=True)
+    last_stats: StringProperty(default="")
+
+
+class VIEW3D_PT_ecmaps(bpy.types.Panel):
+    bl_label = "EC-MAPS"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "EC-MAPS"
+
+    def draw(self, context):
+        s = context.scene.ecmaps
+        layout = self.layout
+        col = layout.column(align=True)
+        col.label(text="Features")
+        row = col.row(align=True)
+        row.prop(s, "feature_angle")
+        op = row.operator("ecmaps.mark_features", text="Mark")
+        op.angle = s.feature_angle
+        col.prop(s, "use_seams")
+        col = layout.column(align=True)
+        col.label(text="Base domain")
+        col.prop(s, "use_ratio")
+        col.prop(s, "ratio" if s.use_ratio else "target_faces")
+        col.prop(s, "shape_weight")
+        col.operator("ecmaps.build_base_domain")
+        col.operator("ecmaps.show_patches")
+        col = layout.column(align=True)
+        col.label(text="Remesh")
+        col.prop(s, "levels")
+        col.prop(s, "smooth")
+        if s.smooth == "REFINE":
+            col.prop(s, "smooth_levels")
+        col.prop(s, "transfer_uv")
+        col.operator("ecmaps.remesh")
+        layout.label(text="Modifiers are not applied: the mesh data is used.", icon="INFO")
+        if s.last_stats:
+            st = json.loads(s.last_stats)
+            box = layout.box()
+            box.label(text="Last run: %d -> %d faces, %d levels" % (st["input_faces"], st["base_faces"],
+                                                                     st["levels"]))
+            box.label(text="%.2f s, %d refused collapses, min angle %.1f" % (st["seconds"], st["refused"],
+                                                                             st["min_angle_mean"]))
+            for w in st.get("warnings", []):
+                box.label(text=w[:80], icon="ERROR")
+
+
+classes = (ECMAPS_Settings, VIEW3D_PT_ecmaps)

@@ -1,0 +1,194 @@
+"""Runs inside real Blender (make test):
+
+    BLENDER_USER_SCRIPTS=<tmp> blender -b --factory-startup --python-exit-code 1 \\
+        --python tests/blender/test_addon.py -- build/ecmaps-<version>.zip
+
+Installs the zip as a user would, enables it, and drives every operator. Each
+test asserts names, face counts and transforms of what is created, that the
+source mesh is byte-identical afterwards, and that bad meshes create nothing.
+"""
+import math
+import sys
+import traceback
+
+import bpy
+import numpy as np
+
+ZIP = sys.argv[sys.argv.index("--") + 1]
+
+
+def install():
+    bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
+    bpy.ops.preferences.addon_enable(module="ecmaps")
+    assert "ecmaps" in bpy.context.preferences.addons, "the add-on did not enable"
+    assert hasattr(bpy.types.Scene, "ecmaps")
+
+
+def fresh_scene():
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    bpy.ops.preferences.addon_enable(module="ecmaps")
+
+
+def snapshot(ob):
+    me = ob.data
+    co = np.empty(3 * len(me.vertices))
+    me.vertices.foreach_get("co", co)
+    loops = np.empty(len(me.loops), dtype=np.int32)
+    me.loops.foreach_get("vertex_index", loops)
+    seams = np.zeros(len(me.edges), dtype=bool)
+    me.edges.foreach_get("use_seam", seams)
+    return co.tobytes(), loops.tobytes(), seams.tobytes()
+
+
+def refused(op, words):
+    """Runs op and checks it was refused with an error naming `words` (a script
+    sees an operator's ERROR report as RuntimeError)."""
+    try:
+        result = op()
+    except RuntimeError as e:
+        assert words in str(e), str(e)
+        return
+    raise AssertionError("expected a refusal naming %r, got %r" % (words, result))
+
+
+def activate(ob):
+    bpy.context.view_layer.objects.active = ob
+    ob.select_set(True)
+
+
+def add_torus():
+    bpy.ops.mesh.primitive_torus_add(major_segments=48, minor_segments=16)
+    ob = bpy.context.active_object
+    ob.location = (1.0, 2.0, 3.0)
+    ob.rotation_euler = (0.3, 0.0, 0.7)
+    bpy.context.view_layer.update()
+    return ob
+
+
+def test_torus_base_domain_remesh_and_patches():
+    fresh_scene()
+    ob = add_torus()
+    before = snapshot(ob)
+    s = bpy.context.scene.ecmaps
+    s.target_faces, s.use_ratio = 100, False
+    assert bpy.ops.ecmaps.build_base_domain() == {"FINISHED"}
+    base = bpy.data.objects[ob.name + ".base"]
+    assert 95 <= len(base.data.polygons) <= 100, len(base.data.polygons)
+    assert np.allclose(np.array(base.matrix_world), np.array(ob.matrix_world))
+    s.levels = 2
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    remesh = bpy.data.objects[ob.name + ".remesh"]
+    assert len(remesh.data.polygons) == 16 * len(base.data.polygons)
+    assert np.allclose(np.array(remesh.matrix_world), np.array(ob.matrix_world))
+    assert remesh.data.uv_layers.active is not None, "the torus's UV map was not carried over"
+    s.smooth = "LIMIT"
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}  # replaces the earlier remesh
+    assert len([o for o in bpy.data.objects if o.name.startswith(ob.name + ".remesh")]) == 1
+    assert bpy.ops.ecmaps.show_patches() == {"FINISHED"}
+    patches = bpy.data.objects[ob.name + ".patches"]
+    assert "ecmaps_patch" in patches.data.attributes
+    curves = bpy.data.objects[ob.name + ".curves"]
+    assert len(curves.data.splines) > len(base.data.polygons)
+    assert snapshot(ob) == before, "the source mesh changed"
+    assert '"base_faces"' in bpy.context.scene.ecmaps.last_stats
+
+
+def test_suzanne_subdivided_open_with_several_parts():
+    fresh_scene()
+    bpy.ops.mesh.primitive_monkey_add()
+    ob = bpy.context.active_object
+    mod = ob.modifiers.new("sub", "SUBSURF")
+    mod.levels = 2
+    bpy.ops.object.modifier_apply(modifier=mod.name)
+    before = snapshot(ob)
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.ratio = True, 0.05
+    assert bpy.ops.ecmaps.build_base_domain() == {"FINISHED"}
+    base = bpy.data.objects[ob.name + ".base"]
+    assert len(base.data.polygons) > 0
+    s.levels, s.smooth = 1, "NONE"
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    assert len(bpy.data.objects[ob.name + ".remesh"].data.polygons) == 4 * len(base.data.polygons)
+    assert snapshot(ob) == before
+
+
+def test_quad_cube_with_seams_from_mark_features():
+    fresh_scene()
+    bpy.ops.mesh.primitive_cube_add()
+    ob = bpy.context.active_object
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.subdivide(number_cuts=5)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    assert all(len(p.vertices) == 4 for p in ob.data.polygons)
+    assert bpy.ops.ecmaps.mark_features(angle=math.radians(40)) == {"FINISHED"}
+    assert sum(e.use_seam for e in ob.data.edges) == 12 * 6  # the cube's 12 edges, 6 segments each
+    before = snapshot(ob)
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces, s.use_seams = False, 40, True
+    assert bpy.ops.ecmaps.build_base_domain() == {"FINISHED"}
+    assert snapshot(ob) == before
+    assert bpy.ops.ecmaps.mark_features(clear=True, angle=math.pi) == {"FINISHED"}
+    assert sum(e.use_seam for e in ob.data.edges) == 0  # cleared
+
+
+def test_non_manifold_mesh_is_refused_and_nothing_created():
+    fresh_scene()
+    me = bpy.data.meshes.new("fin")
+    me.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1)], [],
+                   [(0, 1, 2), (1, 0, 3), (0, 1, 4)])  # three faces on edge (0, 1)
+    ob = bpy.data.objects.new("fin", me)
+    bpy.context.scene.collection.objects.link(ob)
+    activate(ob)
+    count, before = len(bpy.data.objects), snapshot(ob)
+    refused(bpy.ops.ecmaps.build_base_domain, "non-manifold edge")
+    refused(bpy.ops.ecmaps.remesh, "non-manifold edge")
+    refused(bpy.ops.ecmaps.show_patches, "non-manifold edge")
+    assert len(bpy.data.objects) == count and snapshot(ob) == before
+
+
+def test_empty_mesh_is_refused():
+    fresh_scene()
+    ob = bpy.data.objects.new("empty", bpy.data.meshes.new("empty"))
+    bpy.context.scene.collection.objects.link(ob)
+    activate(ob)
+    count = len(bpy.data.objects)
+    refused(bpy.ops.ecmaps.build_base_domain, "empty mesh")
+    refused(bpy.ops.ecmaps.remesh, "empty mesh")
+    assert len(bpy.data.objects) == count
+
+
+def test_panel_draws():
+    fresh_scene()
+    add_torus()
+    panel = bpy.types.VIEW3D_PT_ecmaps
+
+    class Layout:  # records what draw() asks for; a headless Blender has no UI regions
+        def __getattr__(self, name):
+            return lambda *a, **k: self
+
+    class Fake:
+        layout = Layout()
+
+    panel.draw(Fake(), bpy.context)
+    bpy.context.scene.ecmaps.last_stats = '{"input_faces": 1, "base_faces": 1, "levels": 1, "seconds": 0, ' \
+                                          '"refused": 0, "min_angle_mean": 1, "warnings": ["w"]}'
+    panel.draw(Fake(), bpy.context)
+
+
+def main():
+    install()
+    tests = [v for k, v in sorted(globals().items()) if k.startswith("test_")]
+    failed = 0
+    for t in tests:
+        try:
+            t()
+            print("ecmaps blender test: PASS %s" % t.__name__)
+        except Exception:  # noqa: BLE001
+            failed += 1
+            print("ecmaps blender test: FAIL %s\n%s" % (t.__name__, traceback.format_exc()))
+    print("%d passed, %d failed" % (len(tests) - failed, failed))
+    if failed:
+        sys.exit(1)
+
+
+main()
