@@ -41,13 +41,17 @@ test-sanitize: deps
 	      tests/python/test_validate.py tests/python/test_inverse_map.py tests/python/test_edge_classification.py \
 	      tests/python/test_cli.py "tests/python/test_remesh.py::test_counts_watertight_and_topology"
 
-# The add-on in Debian's real Blender 3.4: the zip installed into a fresh
-# temporary user profile, as a user would, then every operator driven.
+# The add-on in real Blender: Debian's Blender 3.4 and the bpy 4.5 module,
+# the zip installed into a fresh temporary user profile as a user would (on
+# 4.5 also as an extension, which exercises the manifest), every operator
+# driven; then a GUI smoke test of Blender 3.4 under Xvfb.
 VERSION := $(shell cat VERSION)
+ZIP := $(CURDIR)/$(BUILD)/ecmaps-$(VERSION).zip
+PROFILE = rm -rf $(BUILD)/profile-$(1) && mkdir -p $(BUILD)/profile-$(1) && BLENDER_USER_SCRIPTS=$(CURDIR)/$(BUILD)/profile-$(1)
 test-blender: build
-	rm -rf $(BUILD)/blender-profile && mkdir -p $(BUILD)/blender-profile
-	BLENDER_USER_SCRIPTS=$(CURDIR)/$(BUILD)/blender-profile blender -b --factory-startup --python-exit-code 1 \
-	      --python tests/blender/test_addon.py -- $(CURDIR)/$(BUILD)/ecmaps-$(VERSION).zip
+	$(call PROFILE,34) blender -b --factory-startup --python-exit-code 1 --python tests/blender/test_addon.py -- $(ZIP)
+	$(call PROFILE,45) $(VENV_PY) tests/blender/test_addon.py -- $(ZIP)
+	$(call PROFILE,45ext) $(VENV_PY) tests/blender/test_addon.py -- $(ZIP) --extension
 
 test: test-native test-python test-sanitize test-blender
 

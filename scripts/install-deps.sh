@@ -10,7 +10,7 @@ APT_PACKAGES=(
   python3-numpy python3-pytest             # numpy 1.24, as inside Blender 3.4
   libeigen3-dev libosd-dev libgtest-dev libbenchmark-dev libmeshoptimizer-dev
   clang libclang-rt-14-dev                 # libFuzzer and the sanitizers
-  blender xvfb xauth                       # Blender 3.4.1 for the add-on and the benchmark
+  blender xvfb xauth xdotool               # Blender 3.4.1 for the add-on and the benchmark
 )
 missing=()
 for p in "${APT_PACKAGES[@]}"; do

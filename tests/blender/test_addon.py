@@ -14,19 +14,25 @@ import traceback
 import bpy
 import numpy as np
 
-ZIP = sys.argv[sys.argv.index("--") + 1]
+ARGS = sys.argv[sys.argv.index("--") + 1:]
+ZIP = ARGS[0]
+AS_EXTENSION = "--extension" in ARGS  # Blender 4.2+: install the zip as an extension
+MODULE = "bl_ext.user_default.ecmaps" if AS_EXTENSION else "ecmaps"
 
 
 def install():
-    bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
-    bpy.ops.preferences.addon_enable(module="ecmaps")
-    assert "ecmaps" in bpy.context.preferences.addons, "the add-on did not enable"
+    if AS_EXTENSION:
+        bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default", enable_on_install=True)
+    else:
+        bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
+        bpy.ops.preferences.addon_enable(module=MODULE)
+    assert MODULE in bpy.context.preferences.addons, "the add-on did not enable as %s" % MODULE
     assert hasattr(bpy.types.Scene, "ecmaps")
 
 
 def fresh_scene():
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    bpy.ops.preferences.addon_enable(module="ecmaps")
+    bpy.ops.preferences.addon_enable(module=MODULE)
 
 
 def snapshot(ob):
