@@ -52,6 +52,7 @@ test-blender: build
 	$(call PROFILE,34) blender -b --factory-startup --python-exit-code 1 --python tests/blender/test_addon.py -- $(ZIP)
 	$(call PROFILE,45) $(VENV_PY) tests/blender/test_addon.py -- $(ZIP)
 	$(call PROFILE,45ext) $(VENV_PY) tests/blender/test_addon.py -- $(ZIP) --extension
+	bash tests/blender/gui_smoke.sh $(ZIP) $(CURDIR)/$(BUILD)/gui-smoke.png
 
 test: test-native test-python test-sanitize test-blender
 

@@ -31,9 +31,8 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         layout = self.layout
         col = layout.column(align=True)
         col.label(text="Features")
-        row = col.row(align=True)
-        row.prop(s, "feature_angle")
-        op = row.operator("ecmaps.mark_features", text="Mark")
+        col.prop(s, "feature_angle", text="Angle")
+        op = col.operator("ecmaps.mark_features", text="Mark Features as Seams")
         op.angle = s.feature_angle
         col.prop(s, "use_seams")
         col = layout.column(align=True)
@@ -51,14 +50,17 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
             col.prop(s, "smooth_levels")
         col.prop(s, "transfer_uv")
         col.operator("ecmaps.remesh")
-        layout.label(text="Modifiers are not applied: the mesh data is used.", icon="INFO")
+        info = layout.column(align=True)
+        info.label(text="Modifiers are not applied:", icon="INFO")
+        info.label(text="the mesh data is used as is.")
         if s.last_stats:
             st = json.loads(s.last_stats)
             box = layout.box()
-            box.label(text="Last run: %d -> %d faces, %d levels" % (st["input_faces"], st["base_faces"],
-                                                                     st["levels"]))
-            box.label(text="%.2f s, %d refused collapses, min angle %.1f" % (st["seconds"], st["refused"],
-                                                                             st["min_angle_mean"]))
+            box.label(text="Last run")
+            box.label(text="%d -> %d faces" % (st["input_faces"], st["base_faces"]))
+            box.label(text="%d levels, %.2f s" % (st["levels"], st["seconds"]))
+            box.label(text="%d refused collapses" % st["refused"])
+            box.label(text="mean min angle %.1f" % st["min_angle_mean"])
             for w in st.get("warnings", []):
                 box.label(text=w[:80], icon="ERROR")
 

@@ -4,8 +4,9 @@
         --python tests/blender/gui_smoke.py -- build/ecmaps-<version>.zip OUT.png
 
 Installs and enables the add-on, builds a base domain of a torus, opens the
-Sidebar on the EC-MAPS tab, takes a screenshot and quits. The caller checks
-the log for Python errors and that the screenshot exists.
+Sidebar (gui_smoke.sh clicks its EC-MAPS tab: Blender 3.4 has no API for
+that), takes a screenshot and quits. The caller checks the log for Python
+errors and that the screenshot exists.
 """
 import sys
 
@@ -32,12 +33,12 @@ def setup():
     window, area = view3d()
     with bpy.context.temp_override(window=window, area=area):
         bpy.ops.ecmaps.build_base_domain("EXEC_DEFAULT")
-    space = area.spaces.active
-    space.show_region_ui = True
-    for region in area.regions:
-        if region.type == "UI":
+    area.spaces.active.show_region_ui = True
+    for region in area.regions:  # Blender 4.x can choose the tab itself
+        if region.type == "UI" and hasattr(region, "active_panel_category"):
             region.active_panel_category = "EC-MAPS"
-    return 2.0
+    print("ecmaps gui smoke: ready")
+    return None
 
 
 def shoot():
@@ -50,4 +51,4 @@ def shoot():
 
 
 bpy.app.timers.register(setup, first_interval=1.0)
-bpy.app.timers.register(shoot, first_interval=6.0)
+bpy.app.timers.register(shoot, first_interval=10.0)
