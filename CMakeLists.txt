@@ -95,6 +95,15 @@ if(ECMAPS_TESTS)
   gtest_discover_tests(ecmaps_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# libFuzzer target (clang only): make fuzz / make test configure build-fuzz/ with it.
+option(ECMAPS_FUZZ "Build the libFuzzer target (needs clang)" OFF)
+if(ECMAPS_FUZZ)
+  add_executable(ecmaps_fuzz native/fuzz/fuzz_pipeline.cpp)
+  target_link_libraries(ecmaps_fuzz PRIVATE ecmaps_core)
+  target_compile_options(ecmaps_fuzz PRIVATE -fsanitize=fuzzer)
+  target_link_options(ecmaps_fuzz PRIVATE -fsanitize=fuzzer)
+endif()
+
 if(ECMAPS_BENCH)
   find_package(benchmark QUIET)
   find_path(MESHOPT_INCLUDE meshoptimizer.h)

@@ -7,7 +7,7 @@ VENV_PY := $(CURDIR)/.venv/bin/python
 BUILD   := build
 JOBS    ?= 2
 
-.PHONY: all deps build test test-native test-python test-sanitize test-blender demo bench clean
+.PHONY: all deps build test test-native test-python test-sanitize test-blender fuzz test-fuzz demo bench clean
 
 all: build
 
@@ -54,7 +54,22 @@ test-blender: build
 	$(call PROFILE,45ext) $(VENV_PY) tests/blender/test_addon.py -- $(ZIP) --extension
 	bash tests/blender/gui_smoke.sh $(ZIP) $(CURDIR)/$(BUILD)/gui-smoke.png
 
-test: test-native test-python test-sanitize test-blender
+# libFuzzer (clang, with ASan + UBSan) on the whole pipeline: bytes -> meshes,
+# options and features; every invariant checked. make fuzz FUZZ_SECONDS=600.
+FUZZ_SECONDS ?= 300
+build-fuzz/ecmaps_fuzz: deps $(wildcard native/src/*.cpp native/include/ecmaps/*.h native/fuzz/*.cpp)
+	CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DECMAPS_SANITIZE=ON \
+	      -DECMAPS_FUZZ=ON -DECMAPS_TESTS=OFF -DECMAPS_BENCH=OFF -DPython_EXECUTABLE=$(VENV_PY) \
+	      -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link
+	cmake --build build-fuzz -j$(JOBS) --target ecmaps_fuzz
+fuzz: build-fuzz/ecmaps_fuzz
+	rm -rf build-fuzz/corpus && cp -r native/fuzz/corpus build-fuzz/corpus
+	build-fuzz/ecmaps_fuzz -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
+	      -artifact_prefix=build-fuzz/ build-fuzz/corpus
+test-fuzz:
+	$(MAKE) fuzz FUZZ_SECONDS=60
+
+test: test-native test-python test-sanitize test-blender test-fuzz
 
 demo: build
 	PYTHONPATH=$(BUILD) $(VENV_PY) scripts/demo.py out
@@ -63,4 +78,4 @@ bench: build
 	PYTHONPATH=$(BUILD) $(VENV_PY) scripts/bench_compare.py
 
 clean:
-	rm -rf $(BUILD) build-asan out
+	rm -rf $(BUILD) build-asan build-fuzz out

@@ -9,6 +9,52 @@
 
 namespace ecmaps {
 
+std::vector<Vec3> base_points_of_vertices(const ForwardMap& m) {
+  std::vector<Vec3> out(m.original.num_vertices, Vec3::Constant(NAN));
+  for (int64_t i = 0; i < m.original.num_vertices; ++i) {
+    const int32_t g = m.vertex_face[i];
+    if (g < 0) continue;
+    out[i] = Vec3::Zero();
+    for (int c = 0; c < 3; ++c) out[i] += m.vertex_bary[3 * i + c] * m.base.vertex(m.base.faces[3 * g + c]);
+  }
+  return out;
+}
+
+SurfacePoint nearest_image(const ForwardMap& m, const std::vector<Vec3>& base_point, const Vec3& P) {
+  SurfacePoint best;
+  double best_d = INFINITY;
+  for (int64_t t = 0; t < m.original.num_faces; ++t) {
+    const int32_t* tv = m.original.faces + 3 * t;
+    if (m.vertex_face[tv[0]] < 0 || m.vertex_face[tv[1]] < 0 || m.vertex_face[tv[2]] < 0) continue;
+    const Vec3 q[3] = {base_point[tv[0]], base_point[tv[1]], base_point[tv[2]]};
+    // Inside the triangle's plane projection: the distance to the plane.
+    const Vec3 v0 = q[1] - q[0], v1 = q[2] - q[0], v2 = P - q[0];
+    const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
+    const double denom = d00 * d11 - d01 * d01;
+    if (denom > 0) {
+      const double b1 = (d11 * d20 - d01 * d21) / denom, b2 = (d00 * d21 - d01 * d20) / denom;
+      if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) {
+        const double d = (v2 - b1 * v0 - b2 * v1).norm();
+        if (d < best_d) best_d = d, best = {int32_t(t), Eigen::Vector3d(1 - b1 - b2, b1, b2)};
+        continue;
+      }
+    }
+    for (int k = 0; k < 3; ++k) {  // else the closest point on each edge
+      const Vec3 e = q[(k + 1) % 3] - q[k];
+      const double len2 = e.squaredNorm();
+      const double s = len2 > 0 ? std::clamp((P - q[k]).dot(e) / len2, 0.0, 1.0) : 0.0;
+      const double d = (P - (q[k] + s * e)).norm();
+      if (d < best_d) {
+        best_d = d;
+        best.face = int32_t(t);
+        best.bary = Eigen::Vector3d::Zero();
+        best.bary[k] = 1.0 - s, best.bary[(k + 1) % 3] = s;
+      }
+    }
+  }
+  return best;
+}
+
 std::vector<SurfacePoint> backmap(const ForwardMap& m, BackmapStats& stats) {
   const int64_t nb = m.base.num_vertices, n = m.original.num_vertices;
   std::vector<SurfacePoint> out(nb);
@@ -21,6 +67,7 @@ std::vector<SurfacePoint> backmap(const ForwardMap& m, BackmapStats& stats) {
 
   CollapseMesh base(m.base);
   std::vector<int32_t> seen(m.original.num_faces, -1);
+  std::vector<Vec3> base_point;  // computed on first need
   for (int32_t j = 0; j < nb; ++j) {
     const int32_t o = m.base_vertex_origin[j];
     if (o >= 0) {  // an original vertex: exactly itself
@@ -30,12 +77,23 @@ std::vector<SurfacePoint> backmap(const ForwardMap& m, BackmapStats& stats) {
       for (int k = 0; k < 3; ++k) out[j].bary[k] = m.original.faces[3 * f + k] == o ? 1.0 : 0.0;
       continue;
     }
+    auto anywhere = [&] {  // no image in the chart: the nearest anywhere
+      if (base_point.empty()) base_point = base_points_of_vertices(m);
+      out[j] = nearest_image(m, base_point, base.position(j));
+      ++stats.anywhere;
+    };
     Ring ring;
     std::vector<Vec2> z;
     std::vector<Vec3> ring_pos;
-    if (!base.ring(j, ring)) continue;
+    if (!base.ring(j, ring)) {
+      anywhere();
+      continue;
+    }
     for (int32_t r : ring.verts) ring_pos.push_back(base.position(r));
-    if (!za_flatten(base.position(j), ring_pos, ring.closed, {-1, -1}, z)) continue;
+    if (!za_flatten(base.position(j), ring_pos, ring.closed, {-1, -1}, z)) {
+      anywhere();
+      continue;
+    }
     // Chart position of a point given in one of the ring's faces.
     auto chart = [&](int32_t f, const double* w, Vec2& p) {
       auto it = std::find(ring.faces.begin(), ring.faces.end(), f);
@@ -67,7 +125,10 @@ std::vector<SurfacePoint> backmap(const ForwardMap& m, BackmapStats& stats) {
             out[j].bary = w;
           }
         }
-    if (out[j].face < 0) continue;
+    if (out[j].face < 0) {
+      anywhere();
+      continue;
+    }
     (best >= -1e-9 ? stats.located : stats.nearest)++;
     out[j].bary = out[j].bary.cwiseMax(0.0);
     out[j].bary /= out[j].bary.sum();

@@ -134,14 +134,7 @@ struct InverseMap::Impl {
 
   void build() {
     const int64_t nb = map.base.num_vertices;
-    base_point.assign(map.original.num_vertices, Vec3::Constant(NAN));
-    for (int64_t i = 0; i < map.original.num_vertices; ++i) {
-      const int32_t g = map.vertex_face[i];
-      if (g < 0) continue;
-      base_point[i] = Vec3::Zero();
-      for (int c = 0; c < 3; ++c)
-        base_point[i] += map.vertex_bary[3 * i + c] * map.base.vertex(map.base.faces[3 * g + c]);
-    }
+    base_point = base_points_of_vertices(map);
     std::vector<std::vector<int32_t>> faces_of(map.original.num_vertices), points_in(map.base.num_faces);
     for (int64_t t = 0; t < map.original.num_faces; ++t)
       for (int k = 0; k < 3; ++k) faces_of[map.original.faces[3 * t + k]].push_back(int32_t(t));
@@ -325,11 +318,19 @@ struct InverseMap::Impl {
       for (int i = 0; i < 3; ++i)
         if (w[order[i]] > 0) search(t[order[i]], chart_point(order[i]), P, true, best, distance, score, in_chart);
     }
+    if (best.face < 0) best = nearest_anywhere(P);
     if (best.face >= 0) {
       best.bary = best.bary.cwiseMax(0.0);
       best.bary /= best.bary.sum();
     }
     return best;
+  }
+
+  // No chart holds an image near P (original triangles as large as the base
+  // faces): the nearest image anywhere.
+  SurfacePoint nearest_anywhere(const Vec3& P) const {
+    ++fallbacks;
+    return nearest_image(map, base_point, P);
   }
 };
 

@@ -22,10 +22,19 @@ namespace ecmaps {
 struct BackmapStats {
   int64_t original_vertices = 0;  // base vertices that are original vertices
   int64_t located = 0;            // new base vertices located inside an image
-  int64_t nearest = 0;            // new base vertices that took the nearest image
+  int64_t nearest = 0;            // new base vertices that took the nearest image in their chart
+  int64_t anywhere = 0;           // ... or, with none in their chart, the nearest anywhere
 };
 
 std::vector<SurfacePoint> backmap(const ForwardMap& map, BackmapStats& stats);
+
+// Each original vertex's point on the base, in space (NaN for unused vertices).
+std::vector<Vec3> base_points_of_vertices(const ForwardMap& map);
+// The last resort of point location, when no chart holds an image near P
+// (original triangles as large as the base faces): over all original
+// triangles, the one whose image in space lies nearest to P, at its closest
+// point. Always answers for a non-empty mesh.
+SurfacePoint nearest_image(const ForwardMap& map, const std::vector<Vec3>& base_point, const Vec3& P);
 
 struct AreaTestStats {
   int64_t new_vertices = 0;  // base vertices that are not original vertices
