@@ -71,8 +71,13 @@ test-fuzz:
 
 test: test-native test-python test-sanitize test-blender test-fuzz
 
+# The CLI on a generated torus, fandisk and an open mesh, then the add-on in
+# headless Blender 3.4 (Xvfb for the Workbench renders): out/demo.blend, OBJ
+# files and PNG renders.
 demo: build
 	PYTHONPATH=$(BUILD) $(VENV_PY) scripts/demo.py out
+	$(call PROFILE,demo) xvfb-run -a -s "-screen 0 1280x1024x24" blender -b --factory-startup \
+	      --python-exit-code 1 --python scripts/blender_demo.py -- $(ZIP) $(CURDIR)/out
 
 bench: build
 	PYTHONPATH=$(BUILD) $(VENV_PY) scripts/bench_compare.py

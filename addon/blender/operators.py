@@ -259,8 +259,13 @@ class ECMAPS_OT_show_patches(_LongRunning, bpy.types.Operator):
         rng = np.random.default_rng(7)
         palette = np.concatenate([rng.uniform(0.25, 1.0, (len(p.base_faces), 3)),
                                   np.ones((len(p.base_faces), 1))], axis=1)
-        colors = ob.data.attributes.new("ecmaps_patch", "FLOAT_COLOR", "FACE")
-        colors.data.foreach_set("color", palette[patch].astype(np.float32).ravel())
+        # Per corner (each triangle's three loops), which every Blender since 3.2 can display.
+        colors = ob.data.attributes.new("ecmaps_patch", "FLOAT_COLOR", "CORNER")
+        colors.data.foreach_set("color", np.repeat(palette[patch], 3, axis=0).astype(np.float32).ravel())
+        try:  # shown in the viewport's attribute / vertex colour shading
+            ob.data.attributes.active_color = colors
+        except (AttributeError, TypeError):
+            pass
         cu = bpy.data.curves.new(name + ".curves", "CURVE")
         cu.dimensions = "3D"
         for line in curves:
