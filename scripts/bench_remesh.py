@@ -108,6 +108,31 @@ def shrinkwrap(BV, BF, V, F, levels, blender, tmp):
     return np.load(out + "_V.npy"), np.load(out + "_F.npy"), seconds
 
 
+def plot(rows, path):
+    """Hausdorff, mean smallest angle and folds per mesh, the three methods side by side."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    meshes = list(dict.fromkeys(name for name, _, _ in rows))
+    methods = list(dict.fromkeys(method for _, method, _ in rows))
+    table = {(n, m): v for n, m, v in rows}
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), dpi=100)
+    for ax, (key, label) in zip(axes, (("hausdorff_pct", "Hausdorff (% of diagonal)"),
+                                       ("min_angle_mean", "mean smallest angle (deg)"), ("folds", "folds"))):
+        for k, method in enumerate(methods):
+            ax.bar(np.arange(len(meshes)) + 0.27 * (k - 1), [table[n, method][key] for n in meshes], 0.27,
+                   label=method)
+        ax.set_xticks(np.arange(len(meshes)), meshes, rotation=30, ha="right", fontsize=8)
+        ax.set_title(label, fontsize=10)
+    axes[1].axhline(35, color="k", lw=0.8, ls="--")  # the issue's goal
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--update-docs", action="store_true")
@@ -127,6 +152,7 @@ def main():
         RV, RF, _ = shrinkwrap(p.base_vertices, p.base_faces, V, F, 3, args.blender, tmp)
         rows.append((name, "subdivide+Shrinkwrap", metrics(V, F, RV, RF, rng)))
         print(rows[-3:], flush=True)
+    plot(rows, os.path.join(ROOT, "docs", "remesh_quality.png"))
     lines = ["| mesh | method | faces | Hausdorff (% diag) | mean min angle | < 10 deg (%) | folds |",
              "|---|---|---|---|---|---|---|"]
     for name, method, m in rows:
