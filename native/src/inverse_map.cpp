@@ -126,10 +126,45 @@ struct InverseMap::Impl {
   std::vector<std::array<std::array<Vec2, 3>, 3>> face_in_chart;
   mutable std::atomic<int64_t> fallbacks{0};
 
+  BackmapStats backmap_stats;
+
   explicit Impl(const ForwardMap& m) : map(m), base(m.base) {
-    BackmapStats bs;
-    base_points = backmap(m, bs);
     build();
+    locate_base_vertices();
+  }
+
+  // Each base vertex on the original surface (backmap.h): an original vertex
+  // is itself; a new vertex is located at the origin of its own chart, among
+  // the images built there, else at the nearest image anywhere.
+  void locate_base_vertices() {
+    const int64_t nb = map.base.num_vertices;
+    std::vector<int32_t> first_face(map.original.num_vertices, -1);
+    for (int64_t t = map.original.num_faces - 1; t >= 0; --t)
+      for (int k = 0; k < 3; ++k) first_face[map.original.faces[3 * t + k]] = int32_t(t);
+    base_points.assign(nb, SurfacePoint());
+    for (int32_t j = 0; j < nb; ++j) {
+      SurfacePoint& out = base_points[j];
+      const int32_t o = map.base_vertex_origin[j];
+      if (o >= 0) {
+        ++backmap_stats.original_vertices;
+        out.face = first_face[o];
+        for (int k = 0; k < 3; ++k) out.bary[k] = map.original.faces[3 * out.face + k] == o ? 1.0 : 0.0;
+        continue;
+      }
+      double best = -INFINITY;
+      for (const Image& im : charts[j].images) {
+        const Eigen::Vector3d b = im.barycentric(Vec2::Zero());
+        if (b.minCoeff() > best) best = b.minCoeff(), out = {im.triangle, b};
+      }
+      if (out.face < 0) {
+        out = nearest_image(map, base_point, base.position(j));
+        ++backmap_stats.anywhere;
+        continue;
+      }
+      (best >= kInside ? backmap_stats.located : backmap_stats.nearest)++;
+      out.bary = out.bary.cwiseMax(0.0);
+      out.bary /= out.bary.sum();
+    }
   }
 
   void build() {
@@ -384,6 +419,10 @@ std::vector<int32_t> InverseMap::patch_of_face() const {
     }
   }
   return patch;
+}
+
+const BackmapStats& InverseMap::backmap_stats() const {
+  return impl_->backmap_stats;
 }
 
 int64_t InverseMap::fallbacks() const {

@@ -4,7 +4,9 @@
 //       to itself exactly
 //   any other (a new vertex V*): flatten its base 1-ring with z^a, place there
 //       every original triangle with a corner in the ring's faces, and locate
-//       the origin among them: that triangle and barycentrics
+//       the origin among them: that triangle and barycentrics. These are the
+//       charts of the inverse map, so backmap() builds an InverseMap and the
+//       inverse map locates its base vertices in its own charts.
 //
 // area_test_backmap is the paper's own way (§3 steps 2-3): for each original
 // face F, the cross points on its edges cut F's boundary into runs, one per

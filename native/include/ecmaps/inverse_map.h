@@ -34,6 +34,8 @@ struct SurfacePoint {
   Eigen::Vector3d bary = Eigen::Vector3d::Zero();
 };
 
+struct BackmapStats;  // backmap.h
+
 class InverseMap {
  public:
   explicit InverseMap(const ForwardMap& map);
@@ -50,6 +52,8 @@ class InverseMap {
   // The base face each original face belongs to, by its centroid.
   std::vector<int32_t> patch_of_face() const;
 
+  // How the base vertices were located (see backmap.h).
+  const BackmapStats& backmap_stats() const;
   int64_t fallbacks() const;  // lookups that found no image and took the nearest
   int64_t images() const;     // triangle images stored over all base faces
 
