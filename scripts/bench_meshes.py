@@ -27,8 +27,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--update-docs", action="store_true")
     args = ap.parse_args()
-    lines = ["| mesh | faces | target | base faces | levels | time (s) | mean / 1st pct min angle | "
-             "refused (topology, flip, orientation) | smallest base |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = []
     for name, angle in (("fandisk", 40.0), ("elephant", None), ("knot1", None), ("cow", None),
                         ("mesh_with_border", None), ("blobby_3cc", None)):
         V, F = meshio.read_mesh(os.path.join(MESHES, name + ".off"))
@@ -37,21 +36,36 @@ def main():
         seconds = time.perf_counter() - t
         s, q, r = p.stats, p.stats["base_quality"], p.stats["refusals"]
         smallest = ecmaps.parameterize(V, F, target_faces=0, feature_angle=angle).stats["base_faces"]
-        lines.append("| %s%s | %d | %d | %d | %d | %.2f | %.1f / %.1f | %d, %d, %d | %d (%.1f%%) |" % (
+        c = p.classification
+        a, b = c["area_test"], c["backmap"]
+        lines.append("| %s%s | %d | %d | %d | %d | %.2f | %.1f / %.1f | %d, %d, %d | %d (%.1f%%) | %d / %d (%d) |" % (
             name, " (40 deg features)" if angle else "", len(F), s["target_faces"], s["base_faces"],
             s["num_levels"], seconds, q["min_angle_mean"], q["min_angle_p01"], r["topology"], r["flip_3d"],
-            r["orientation"], smallest, 100.0 * smallest / len(F)))
-    out = subprocess.run([os.path.join(ROOT, "build", "ecmaps_bench"), "--benchmark_filter=BM_ToSurface",
+            r["orientation"], smallest, 100.0 * smallest / len(F), a["agree"], a["new_base_vertices"],
+            b["nearest"] + b["anywhere"]))
+    out = subprocess.run([os.path.join(ROOT, "build", "ecmaps_bench"), "--benchmark_filter=BM_ToSurface(Lattice|/0)",
                           "--benchmark_repetitions=3", "--benchmark_format=json"], capture_output=True, text=True,
                          env=dict(os.environ, ECMAPS_BENCH_OFF=os.path.join(ROOT, "data", "fandisk.off")))
     runs = [b for b in json.loads(out.stdout)["benchmarks"] if b.get("run_type") == "iteration"]
-    rates = sorted(b["items_per_second"] for b in runs)
+
+    def rates(name):
+        r = sorted(b["items_per_second"] / 1e6 for b in runs if b["name"] == name)
+        return "%.2f / %.2f / %.2f" % (r[0], r[len(r) // 2], r[-1])
+
     report = ("Machine: %s. Date: %s.\nCommand: `PYTHONPATH=build .venv/bin/python scripts/bench_meshes.py "
-              "--update-docs`\n\nParameterization at 3%% of the faces:\n\n%s\n\n`to_surface` throughput "
-              "(`build/ecmaps_bench --benchmark_filter=BM_ToSurface`, random parameter points on a 1000-face base "
-              "of fandisk refined by 3 Loop levels, one core, 3 runs): %.2f / %.2f / %.2f million points per "
-              "second (goal: 1).\n" % (machine(), datetime.date.today().isoformat(), "\n".join(lines),
-                                       rates[0] / 1e6, rates[len(rates) // 2] / 1e6, rates[-1] / 1e6))
+              "--update-docs`\n\nParameterization at 3%% of the faces. *Area test*: the new base vertices "
+              "that the paper's area test places where exact location does, and how many of them exact "
+              "location found in a gap between images (placed at the nearest one):\n\n"
+              "| mesh | faces | target | base faces | levels | time (s) | mean / 1st pct min angle | "
+              "refused (topology, flip, orientation) | smallest base | area test |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n%s\n\n"
+              "`to_surface` throughput on a 1000-face base of fandisk refined by 3 Loop levels (828,544 faces), "
+              "one core, 3 runs, million points per second (goal: 1), "
+              "`build/ecmaps_bench --benchmark_filter=BM_ToSurface`:\n\n"
+              "- every base face's level-5 lattice, face after face (how remeshing and transfer ask): %s\n"
+              "- random parameter points (the worst case for the caches): %s\n"
+              % (machine(), datetime.date.today().isoformat(), "\n".join(lines),
+                 rates("BM_ToSurfaceLattice"), rates("BM_ToSurface/0")))
     print(report)
     if args.update_docs:
         update_docs("bench_meshes", report)

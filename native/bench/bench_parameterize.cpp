@@ -10,6 +10,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -88,22 +89,38 @@ void BM_MeshoptSimplify(benchmark::State& state) {
   state.counters["base_faces"] = double(count / 3);
 }
 
-// to_surface throughput: random parameter points over a 1000-face base of the
-// refined fandisk, one core.
-void BM_ToSurface(benchmark::State& state) {
-  const Mesh& m = refined_fandisk();
-  static Parameterization p = [&] {
+// The refined fandisk's map onto a 1000-face base and its inverse, made once
+// for the to_surface benchmarks.
+struct Inverse {
+  Parameterization p;
+  std::unique_ptr<InverseMap> map;
+  int32_t base_faces = 0;
+};
+const Inverse& inverse_fixture() {
+  static Inverse fixture = [] {
+    const Mesh& m = refined_fandisk();
+    Inverse out;
     ParameterizeOptions o;
     o.target_faces = kTargetFaces;
-    return parameterize(m.view(), o);
+    out.p = parameterize(m.view(), o);
+    const int64_t nb = int64_t(out.p.base_vertex_origin.size());
+    out.base_faces = int32_t(out.p.base_faces.size() / 3);
+    out.map = std::make_unique<InverseMap>(ForwardMap{m.view(),
+                                                      {out.p.base_vertices.data(), nb, out.p.base_faces.data(),
+                                                       out.base_faces},
+                                                      out.p.vertex_face.data(),
+                                                      out.p.vertex_bary.data(),
+                                                      out.p.base_vertex_origin.data()});
+    return out;
   }();
-  const int64_t nb = int64_t(p.base_vertex_origin.size()), fb = int64_t(p.base_faces.size() / 3);
-  ForwardMap fm{m.view(),
-                {p.base_vertices.data(), nb, p.base_faces.data(), fb},
-                p.vertex_face.data(),
-                p.vertex_bary.data(),
-                p.base_vertex_origin.data()};
-  static InverseMap inverse(fm);
+  return fixture;
+}
+
+// to_surface throughput: random parameter points (the worst case for the
+// caches), one core. Arg 1: locate only, without reading the surface.
+void BM_ToSurface(benchmark::State& state) {
+  const InverseMap& inverse = *inverse_fixture().map;
+  const int32_t fb = inverse_fixture().base_faces;
   std::mt19937 rng(12345);
   std::uniform_int_distribution<int32_t> face(0, int32_t(fb - 1));
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -115,15 +132,36 @@ void BM_ToSurface(benchmark::State& state) {
     if (a + b > 1) a = 1 - a, b = 1 - b;
     faces[i] = face(rng), bary[i] = Eigen::Vector3d(a, b, 1 - a - b);
   }
+  const bool locate_only = state.range(0) == 1;
   for (auto _ : state)
-    for (int i = 0; i < kPoints; ++i) benchmark::DoNotOptimize(inverse.to_surface(faces[i], bary[i]));
+    for (int i = 0; i < kPoints; ++i)
+      if (locate_only)
+        benchmark::DoNotOptimize(inverse.locate(faces[i], bary[i]));
+      else
+        benchmark::DoNotOptimize(inverse.to_surface(faces[i], bary[i]));
   state.SetItemsProcessed(state.iterations() * kPoints);
   state.counters["fallbacks"] = double(inverse.fallbacks());
 }
 
+// The access pattern of remeshing and attribute transfer: every base face's
+// level-5 barycentric lattice (561 points), face after face.
+void BM_ToSurfaceLattice(benchmark::State& state) {
+  const InverseMap& inverse = *inverse_fixture().map;
+  const int32_t fb = inverse_fixture().base_faces;
+  const int n = 32;
+  int64_t points = 0;
+  for (auto _ : state)
+    for (int32_t f = 0; f < fb; ++f)
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j, ++points)
+          benchmark::DoNotOptimize(inverse.to_surface(f, Eigen::Vector3d(n - i - j, i, j) / double(n)));
+  state.SetItemsProcessed(points);
+}
+
 }  // namespace
 
-BENCHMARK(BM_ToSurface)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ToSurfaceLattice)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ToSurface)->Unit(benchmark::kMillisecond)->Arg(0)->Arg(1);
 BENCHMARK(BM_Parameterize)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_MeshoptSimplify)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_MAIN();

@@ -134,13 +134,29 @@ void bind_inverse_map(py::module_& m) {
              d["cases"] = cases;
              d["cross_points"] = py::int_(ec.cross_points.size());
              d["divided_points"] = ec.divided_points;
+             d["rerouted"] = ec.rerouted;
              d["division_deviation_mean"] = ec.division_deviation_mean;
              d["division_deviation_max"] = ec.division_deviation_max;
              py::dict a;
              a["new_base_vertices"] = at.new_vertices, a["found"] = at.found, a["agree"] = at.agree;
              a["disagree"] = at.disagree, a["claims"] = at.claims;
              d["area_test"] = a;
+             const BackmapStats& bs = self.map->backmap_stats();
+             py::dict b;
+             b["original_vertices"] = bs.original_vertices, b["located"] = bs.located;
+             b["nearest"] = bs.nearest, b["anywhere"] = bs.anywhere;
+             d["backmap"] = b;
              return d;
+           })
+      .def("area_test_faces",
+           [](PyInverseMap& self) {
+             const EdgeClassification& ec = self.classified();
+             AreaTestStats at;
+             {
+               py::gil_scoped_release release;
+               at = area_test_backmap(self.forward, ec, self.base_points());
+             }
+             return to_numpy(at.face, 0);
            })
       .def(
           "sequences",

@@ -72,6 +72,19 @@ AreaTestStats area_test_backmap(const ForwardMap& m, const EdgeClassification& e
     return size_t(std::lower_bound(ec.edges.begin(), ec.edges.end(), key) - ec.edges.begin());
   };
   std::vector<int32_t> claimed_face(m.base.num_vertices, -1);
+  // An original vertex mapped exactly onto a new base vertex: the area test
+  // cannot see it (every set is cut at it), but it is that vertex's place.
+  for (int64_t f = 0; f < m.original.num_faces; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t v = m.original.faces[3 * f + k], g = m.vertex_face[v];
+      for (int c = 0; g >= 0 && c < 3; ++c) {
+        const int32_t b = m.base.faces[3 * g + c];
+        if (m.vertex_bary[3 * v + c] == 1.0 && m.base_vertex_origin[b] < 0 && claimed_face[b] < 0) {
+          claimed_face[b] = int32_t(f);
+          ++st.claims;
+        }
+      }
+    }
   for (int64_t f = 0; f < m.original.num_faces; ++f) {
     const int32_t* t = m.original.faces + 3 * f;
     // F's boundary in F's barycentric coordinates: corners and cross points,
@@ -136,16 +149,25 @@ AreaTestStats area_test_backmap(const ForwardMap& m, const EdgeClassification& e
       }
       if (in_all) common = v;
     }
-    if (common < 0 || m.base_vertex_origin[common] >= 0) continue;
+    if (common < 0 || m.base_vertex_origin[common] >= 0 || claimed_face[common] >= 0) continue;
     ++st.claims;
     claimed_face[common] = int32_t(f);
   }
+  st.face = claimed_face;
   for (int64_t j = 0; j < m.base.num_vertices; ++j) {
     if (m.base_vertex_origin[j] >= 0) continue;
     ++st.new_vertices;
     if (claimed_face[j] < 0) continue;
     ++st.found;
-    (claimed_face[j] == exact[j].face ? st.agree : st.disagree)++;
+    // The same place: the exact point lies in the claimed face's closure (a
+    // point on an original edge or vertex lies in every face around it).
+    const int32_t* claimed = m.original.faces + 3 * claimed_face[j];
+    bool same = true;
+    for (int k = 0; k < 3; ++k) {
+      const int32_t v = m.original.faces[3 * exact[j].face + k];
+      if (exact[j].bary[k] > 0) same &= claimed[0] == v || claimed[1] == v || claimed[2] == v;
+    }
+    (same ? st.agree : st.disagree)++;
   }
   return st;
 }

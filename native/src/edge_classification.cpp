@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 #include "ecmaps/flatten.h"
 #include "ecmaps/mesh.h"
@@ -121,8 +122,93 @@ class Classifier {
     return n == 2 ? 2 : n == 1 ? 3 : 4;
   }
 
+  // The z^a chart of base vertex v's 1-ring, as the inverse map builds it
+  // (inverse_map.cpp), made once per vertex; empty when it cannot be made.
+  const std::vector<Vec2>& chart(int32_t v, const Ring& ring) const {
+    auto [it, made] = charts_.try_emplace(v);
+    if (made) {
+      std::vector<Vec3> pos;
+      for (int32_t r : ring.verts) pos.push_back(b_.mesh.position(r));
+      if (!za_flatten(b_.mesh.position(v), pos, ring.closed, {-1, -1}, it->second, true)) it->second.clear();
+    }
+    return it->second;
+  }
+  // Original vertex i's point in the chart of base vertex v, taken in face f
+  // of v's ring (f is i's face, or one around the base vertex i sits on).
+  Vec2 in_chart(int32_t i, int32_t f, int32_t v, const Ring& ring, const std::vector<Vec2>& z) const {
+    const Face& t = b_.face(f);
+    Vec2 out = Vec2::Zero();
+    for (int k = 0; k < 3; ++k) {
+      int32_t corner = t[k];
+      double w = 0;
+      if (f == m_.vertex_face[i]) {
+        w = m_.vertex_bary[3 * i + k];
+      } else {  // i sits on a base vertex of f: find which
+        const Face& own = b_.face(m_.vertex_face[i]);
+        for (int c = 0; c < 3; ++c)
+          if (m_.vertex_bary[3 * i + c] == 1.0 && own[c] == corner) w = 1.0;
+      }
+      if (corner != v && w != 0) out += w * z[ring.index_of(corner)];
+    }
+    return out;
+  }
+
+  // The faces from fi to fj around their common vertex v, the way the
+  // segment i -> j passes it. The paper takes the way with the smaller sum of
+  // the faces' angles at v. Measured from the two points themselves, in v's
+  // z^a chart, the side is exact: the segment passes v on the side it turns
+  // (the ring runs counter-clockwise there), which is where the inverse map's
+  // images lie, so the area test finds the same original face as exact
+  // location. The angle sums decide only when the chart cannot.
+  bool way_around(int32_t v, int32_t i, int32_t j, int32_t fi, int32_t fj, std::vector<int32_t>& seq) const {
+    Ring ring;
+    if (!b_.mesh.ring(v, ring)) return false;
+    const int nf = int(ring.faces.size());
+    const int a = int(std::find(ring.faces.begin(), ring.faces.end(), fi) - ring.faces.begin());
+    const int e = int(std::find(ring.faces.begin(), ring.faces.end(), fj) - ring.faces.begin());
+    if (a == nf || e == nf) return false;
+    std::vector<int32_t> way[2];
+    double sum[2] = {0, 0};
+    for (int dir = 0; dir < 2; ++dir) {
+      int k = a;
+      for (int step = 0; step <= nf; ++step) {
+        way[dir].push_back(ring.faces[k]);
+        sum[dir] += b_.angle(ring.faces[k], v);
+        if (k == e) break;
+        const int next = dir == 0 ? k + 1 : k - 1;
+        if (!ring.closed && (next < 0 || next >= nf)) {
+          sum[dir] = INFINITY;  // an open ring cannot be walked past its ends
+          break;
+        }
+        k = (next + nf) % nf;
+      }
+    }
+    int pick = sum[0] <= sum[1] ? 0 : 1;
+    const std::vector<Vec2>& z = chart(v, ring);
+    if (!z.empty() && std::isfinite(sum[0]) && std::isfinite(sum[1])) {
+      const double turn = orient2d(Vec2::Zero(), in_chart(i, fi, v, ring, z), in_chart(j, fj, v, ring, z));
+      if (turn != 0) pick = turn > 0 ? 0 : 1;
+    }
+    if (!std::isfinite(sum[pick])) return false;
+    seq = way[pick];
+    return true;
+  }
+
+  // In v's chart, whether segment i -> j crosses the base edge from v to w in
+  // its half nearer v.
+  bool crosses_spoke(int32_t v, int32_t w, int32_t i, int32_t j, int32_t fi, int32_t fj) const {
+    Ring ring;
+    if (!b_.mesh.ring(v, ring)) return false;
+    const std::vector<Vec2>& z = chart(v, ring);
+    const int k = ring.index_of(w);
+    if (z.empty() || k < 0) return false;
+    double t, s;
+    return intersect(in_chart(i, fi, v, ring, z), in_chart(j, fj, v, ring, z), Vec2::Zero(), z[k], t, s) &&
+           t >= 0 && t <= 1 && s >= 0 && s <= 0.5;
+  }
+
   // Cases 1-4 of §2.4; false when none fits.
-  bool sequence(int32_t fi, int32_t fj, std::vector<int32_t>& seq, CrossCase& c) const {
+  bool sequence(int32_t i, int32_t j, int32_t fi, int32_t fj, std::vector<int32_t>& seq, CrossCase& c) const {
     seq.clear();
     int32_t s[3];
     const int n = fi == fj ? 3 : b_.shared(fi, fj, s);
@@ -132,33 +218,24 @@ class Classifier {
     }
     if (n == 2) {
       seq = {fi, fj}, c = CrossCase::SharedEdge;
+      // Where z^a widens the two faces' angles at a shared vertex past pi (a
+      // cone flattened), the straight segment in that vertex's chart runs
+      // round it the other way; the inverse map's images do, so this does too.
+      // The two ends' charts can disagree: the end the crossing lies nearer to
+      // decides (that is where a base vertex's location looks).
+      std::vector<int32_t> way;
+      for (int k = 0; k < 2; ++k)
+        if (way_around(s[k], i, j, fi, fj, way) && way.size() > 2 &&
+            !(crosses_spoke(s[1 - k], s[k], i, j, fi, fj))) {
+          seq = way, c = CrossCase::SharedVertex;
+          ++rerouted;
+          break;
+        }
       return true;
     }
     if (n == 1) {  // around the common vertex, the way with the smaller sum of angles
-      Ring ring;
-      if (!b_.mesh.ring(s[0], ring)) return false;
-      const int nf = int(ring.faces.size());
-      const int a = int(std::find(ring.faces.begin(), ring.faces.end(), fi) - ring.faces.begin());
-      const int e = int(std::find(ring.faces.begin(), ring.faces.end(), fj) - ring.faces.begin());
-      std::vector<int32_t> way[2];
-      double sum[2] = {0, 0};
-      for (int dir = 0; dir < 2; ++dir) {
-        int i = a;
-        for (int step = 0; step <= nf; ++step) {
-          way[dir].push_back(ring.faces[i]);
-          sum[dir] += b_.angle(ring.faces[i], s[0]);
-          if (i == e) break;
-          int next = dir == 0 ? i + 1 : i - 1;
-          if (!ring.closed && (next < 0 || next >= nf)) {
-            sum[dir] = INFINITY;  // an open ring cannot be walked past its ends
-            break;
-          }
-          i = (next + nf) % nf;
-        }
-      }
-      const int pick = sum[0] <= sum[1] ? 0 : 1;
-      if (!std::isfinite(sum[pick])) return false;
-      seq = way[pick], c = CrossCase::SharedVertex;
+      if (!way_around(s[0], i, j, fi, fj, seq)) return false;
+      c = CrossCase::SharedVertex;
       return true;
     }
     // No common vertex: F1 next to Fi, F2 next to Fj, F1 and F2 adjacent.
@@ -260,6 +337,10 @@ class Classifier {
  private:
   const ForwardMap& m_;
   const Base& b_;
+  mutable std::unordered_map<int32_t, std::vector<Vec2>> charts_;
+
+ public:
+  mutable int64_t rerouted = 0;  // case-2 edges sent round a vertex by its chart
 };
 
 }  // namespace
@@ -287,7 +368,7 @@ EdgeClassification classify_edges(const ForwardMap& m) {
     const int32_t fi = classifier.face_of(i, m.vertex_face[j]);
     const int32_t fj = classifier.face_of(j, fi);
     CrossCase c = CrossCase::Failed;
-    if (!classifier.sequence(fi, fj, seq, c))
+    if (!classifier.sequence(i, j, fi, fj, seq, c))
       c = classifier.trace(i, j, fi, fj, seq) ? CrossCase::Traced : CrossCase::Failed;
     if (c == CrossCase::Failed) seq.clear();
     out.cases.push_back(c);
@@ -297,6 +378,7 @@ EdgeClassification classify_edges(const ForwardMap& m) {
     classifier.cross_points(int32_t(e), i, j, seq, out, diag, (m.original.vertex(i) - m.original.vertex(j)).norm());
   }
   if (out.divided_points) out.division_deviation_mean /= double(out.divided_points);
+  out.rerouted = classifier.rerouted;
   return out;
 }
 

@@ -25,22 +25,50 @@ struct Image {
   int32_t triangle;
   Vec2 origin;
   Eigen::Matrix2d inverse;
-  Vec2 lo, hi;  // its box
   Eigen::Vector3d barycentric(const Vec2& p) const {
     const Vec2 b = inverse * (p - origin);
     return Eigen::Vector3d(1.0 - b.x() - b.y(), b.x(), b.y());
   }
+  // Its box, from its corners (kept out of the struct: lookups touch less memory).
+  void box(Vec2& lo, Vec2& hi) const {
+    const Eigen::Matrix2d edges = inverse.inverse();
+    const Vec2 b = origin + edges.col(0), c = origin + edges.col(1);
+    lo = origin.cwiseMin(b).cwiseMin(c), hi = origin.cwiseMax(b).cwiseMax(c);
+  }
 };
+Image make_image(int32_t triangle, const Vec2 z[3]) {
+  Eigen::Matrix2d edges;
+  edges << z[1] - z[0], z[2] - z[0];
+  return {triangle, z[0], edges.inverse()};
+}
 
 // A uniform grid x grid index of images by their boxes, as CSR: the images
 // of cell c are items[start[c]] .. items[start[c + 1] - 1].
+// The images are first put in the order of their boxes' first cells, so that
+// the images of one cell lie together in memory (lookups are memory-bound).
 template <typename CellOf>
-void bucket_images(const std::vector<Image>& images, int grid, CellOf cell, std::vector<int32_t>& start,
+void bucket_images(std::vector<Image>& images, int grid, CellOf cell, std::vector<int32_t>& start,
                    std::vector<int32_t>& items) {
+  {
+    std::vector<std::pair<int64_t, int32_t>> order(images.size());
+    for (size_t i = 0; i < images.size(); ++i) {
+      Vec2 lo, hi;
+      images[i].box(lo, hi);
+      const auto a = cell(lo);
+      order[i] = {int64_t(a[1]) * grid + a[0], int32_t(i)};
+    }
+    std::sort(order.begin(), order.end());
+    std::vector<Image> sorted;
+    sorted.reserve(images.size());
+    for (const auto& o : order) sorted.push_back(images[o.second]);
+    images.swap(sorted);
+  }
   std::vector<int32_t> count(size_t(grid) * grid + 1, 0);
   for (int pass = 0; pass < 2; ++pass) {
     for (size_t i = 0; i < images.size(); ++i) {
-      const auto a = cell(images[i].lo), b = cell(images[i].hi);
+      Vec2 lo, hi;
+      images[i].box(lo, hi);
+      const auto a = cell(lo), b = cell(hi);
       for (int y = a[1]; y <= b[1]; ++y)
         for (int x = a[0]; x <= b[0]; ++x) {
           if (pass == 0)
@@ -89,7 +117,11 @@ struct VertexChart {
     grid = std::clamp(int(3 * std::sqrt(double(images.size()))), 1, 1024);  // measured best: BM_ToSurface
     Vec2 hi = Vec2::Constant(-INFINITY);
     lo = Vec2::Constant(INFINITY);
-    for (const Image& im : images) lo = lo.cwiseMin(im.lo), hi = hi.cwiseMax(im.hi);
+    for (const Image& im : images) {
+      Vec2 a, b;
+      im.box(a, b);
+      lo = lo.cwiseMin(a), hi = hi.cwiseMax(b);
+    }
     if (images.empty()) lo = hi = Vec2::Zero();
     step = ((hi - lo) / double(grid)).cwiseMax(Vec2::Constant(1e-300));
     bucket_images(
@@ -198,10 +230,7 @@ struct InverseMap::Impl {
             // An image turned over by this chart's angle scaling (it faces the
             // right way in space) would cover other points: it is left out.
             if (!placed || !(orient2d(z[0], z[1], z[2]) > 0)) continue;
-            Eigen::Matrix2d edges;
-            edges << z[1] - z[0], z[2] - z[0];
-            chart.images.push_back(
-                {t, z[0], edges.inverse(), z[0].cwiseMin(z[1]).cwiseMin(z[2]), z[0].cwiseMax(z[1]).cwiseMax(z[2])});
+            chart.images.push_back(make_image(t, z));
           }
       chart.index();
     }
@@ -214,10 +243,7 @@ struct InverseMap::Impl {
       Vec2 q[3];
       for (int k = 0; k < 3; ++k) q[k] = Vec2(map.vertex_bary[3 * tv[k] + 1], map.vertex_bary[3 * tv[k] + 2]);
       if (!(orient2d(q[0], q[1], q[2]) > 0)) continue;
-      Eigen::Matrix2d edges;
-      edges << q[1] - q[0], q[2] - q[0];
-      flat[g].images.push_back(
-          {int32_t(t), q[0], edges.inverse(), q[0].cwiseMin(q[1]).cwiseMin(q[2]), q[0].cwiseMax(q[1]).cwiseMax(q[2])});
+      flat[g].images.push_back(make_image(int32_t(t), q));
     }
     for (auto& fi : flat) fi.index();
     face_in_chart.resize(map.base.num_faces);

@@ -42,12 +42,28 @@ def test_every_edge_has_a_valid_cross_sequence(maps, name):
 
 @pytest.mark.parametrize("name", list(SHARED))
 def test_area_test_against_exact_location(maps, name):
-    a = maps[name].classification["area_test"]
-    share = a["agree"] / max(a["new_base_vertices"], 1)
-    print("%s: the area test places %d of %d new base vertices; %.1f%% in the same original face as exact location"
-          % (name, a["found"], a["new_base_vertices"], 100 * share))
-    assert a["found"] >= 0.9 * a["new_base_vertices"]
-    assert a["agree"] + a["disagree"] == a["found"]
+    c = maps[name].classification
+    a, b = c["area_test"], c["backmap"]
+    new = a["new_base_vertices"]
+    print("%s: the area test places %d of %d new base vertices; %d (%.1f%%) where exact location does "
+          "(%d of them located inside an image, %d in a gap at the nearest image)"
+          % (name, a["found"], new, a["agree"], 100 * a["agree"] / max(new, 1), b["located"], b["nearest"]))
+    assert a["agree"] + a["disagree"] == a["found"] <= new
+    assert b["located"] + b["nearest"] + b["anywhere"] == new
+    # Where exact location finds the vertex inside an image, the two agree.
+    assert a["agree"] >= 0.99 * b["located"]
+    assert b["nearest"] + b["anywhere"] <= 0.02 * new
+
+
+def test_area_test_claims_match_exact_faces(maps):
+    """Agreement is judged from the arrays too: the face the area test claims
+    holds the exact point in its closure."""
+    p = maps["fandisk"]
+    claimed, F = p._inverse_map().area_test_faces(), p.faces
+    new = np.where(p.base_vertex_origin < 0)[0]
+    for j in new:
+        support = set(F[p.base_vertex_face[j]][p.base_vertex_bary[j] > 0])
+        assert support <= set(F[claimed[j]]), j
 
 
 @pytest.mark.parametrize("name", list(SHARED))

@@ -13,7 +13,8 @@
 // base face; each run closed by the chord between its end cross points is an
 // intersection set. When their areas sum to less than Area(F), the common base
 // vertex of those faces lies in F, at the barycenter of the cross points. It is
-// compared with the exact location, which is what the map uses.
+// compared with the exact location, which is what the map uses. A base vertex
+// that an original vertex maps onto exactly is placed at that vertex.
 #pragma once
 
 #include "ecmaps/edge_classification.h"
@@ -44,6 +45,7 @@ struct AreaTestStats {
   int64_t agree = 0;         // ... in the same original face as the exact location
   int64_t disagree = 0;      // ... elsewhere (the exact result is kept)
   int64_t claims = 0;        // original faces that claimed a base vertex
+  std::vector<int32_t> face;  // per base vertex: the original face that claimed it, or -1
 };
 AreaTestStats area_test_backmap(const ForwardMap& map, const EdgeClassification& ec,
                                 const std::vector<SurfacePoint>& exact);

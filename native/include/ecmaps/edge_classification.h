@@ -9,6 +9,8 @@
 //     4. no common vertex                 -> (Fi, F1, F2, Fj), F1 ~ Fi, F2 ~ Fj,
 //                                            F1 and F2 adjacent
 //     none of these                       -> traced through the unfolded faces
+//   (the side of a vertex is taken in its z^a chart, as the inverse map's
+//    images lie, so cases 2 and 3 may go round it the other way)
 //   cross points: where E meets the base edge between consecutive faces;
 //     n = 2: from the hinge map of the two faces; n > 2: E divided equally
 //     (how far that lies from the exact crossing is measured)
@@ -45,6 +47,9 @@ struct EdgeClassification {
   // Equal division vs the exact crossing, in units of the bounding-box diagonal.
   double division_deviation_mean = 0, division_deviation_max = 0;
   int64_t divided_points = 0;
+  // Edges between faces sharing a base edge that the z^a chart of one of its
+  // ends sends round that vertex instead (counted in case 3).
+  int64_t rerouted = 0;
 };
 
 EdgeClassification classify_edges(const ForwardMap& map);
