@@ -38,6 +38,7 @@ endif()
 set(ECMAPS_WARNINGS -Wall -Wextra)
 add_library(ecmaps_core STATIC
   native/src/validate.cpp
+  native/src/repair.cpp
   native/src/mesh.cpp
   native/src/features.cpp
   native/src/quadric.cpp

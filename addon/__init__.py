@@ -23,9 +23,11 @@ try:
         InvalidMeshError,
         Parameterization,
         Remesh,
+        Repaired,
         load,
         parameterize,
         remesh,
+        repair,
         transfer,
     )
 

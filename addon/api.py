@@ -25,6 +25,8 @@ _ARRAYS = {
     "vertex_face": np.int32,
     "vertex_bary": np.float64,
     "vertex_kind": np.uint8,
+    "source_vertex": np.int32,
+    "source_face": np.int32,
 }
 
 # Arrays of the inverse direction, computed on demand and written by save().
@@ -40,6 +42,8 @@ class Parameterization:
     vertices). base_vertex_origin[j]: the original vertex that base vertex j is
     (kept by a half-edge collapse), or -1 for a new vertex V*.
     base_constraint_edges: base edges that carry feature chains or boundaries.
+    source_vertex, source_face: the input vertex and face each of vertices and
+    faces comes from (the identity unless parameterize(repair=True) mended it).
     """
 
     def __init__(self, arrays: dict, stats: dict):
@@ -142,8 +146,11 @@ def load(path) -> Parameterization:
     import json
 
     with np.load(path, allow_pickle=False) as z:
-        arrays = {name: z[name] for name in _ARRAYS}
+        arrays = {name: z[name] for name in _ARRAYS if name in z}
         stats = json.loads(str(z["stats"]))
+    # Maps written before repair existed: their mesh is the input itself.
+    arrays.setdefault("source_vertex", np.arange(len(arrays["vertices"])))
+    arrays.setdefault("source_face", np.arange(len(arrays["faces"])))
     return Parameterization(arrays, stats)
 
 
@@ -187,9 +194,51 @@ def _feature_array(feature_edges):
     return np.ascontiguousarray(E, dtype=np.int32)
 
 
+class Repaired:
+    """A mended copy of a mesh (repair()): vertices, faces, and for each of them
+    the input vertex (source_vertex) and face (source_face) it comes from;
+    report counts what each repair did."""
+
+    def __init__(self, d):
+        self.vertices, self.faces = d["vertices"], d["faces"]
+        self.source_vertex, self.source_face = d["source_vertex"], d["source_face"]
+        self.report = d["report"]
+
+    def __repr__(self) -> str:
+        done = ", ".join("%s=%d" % kv for kv in self.report.items() if kv[1] and kv[0] != "components")
+        return "<Repaired: %d vertices, %d faces; %s>" % (len(self.vertices), len(self.faces), done or "nothing to do")
+
+
+def repair(V, F, tolerance=1e-6) -> Repaired:
+    """Mends what validation refuses, on a copy: merges vertices closer than
+    tolerance x the bounding-box diagonal, drops degenerate and duplicate
+    faces, splits non-manifold edges and vertices into manifold pieces, and
+    orients each component consistently (closed ones outward). Out-of-range
+    indices and NaN/Inf coordinates cannot be mended: InvalidMeshError."""
+    if not (float(tolerance) >= 0):
+        raise ValueError("tolerance must be non-negative, got %r" % (tolerance,))
+    V, F = _as_mesh_arrays(V, F)
+    return Repaired(_core.repair(V, F, float(tolerance)))
+
+
+_mend = repair  # parameterize()'s own repair argument hides the function there
+
+
+def _feature_edges_after_repair(E, r: Repaired):
+    """Input-vertex feature pairs -> the repaired mesh's edges between copies of them."""
+    if E is None or len(E) == 0:
+        return E
+    sv = r.source_vertex
+    edges = np.concatenate([r.faces[:, [0, 1]], r.faces[:, [1, 2]], r.faces[:, [2, 0]]])
+    key = lambda a, b: np.minimum(a, b).astype(np.int64) * (1 << 32) + np.maximum(a, b)  # noqa: E731
+    wanted = np.isin(key(sv[edges[:, 0]], sv[edges[:, 1]]), key(E[:, 0], E[:, 1]))
+    return np.ascontiguousarray(np.unique(np.sort(edges[wanted], axis=1), axis=0), dtype=np.int32)
+
+
 def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None, ratio=None,
                  scheme="edge_collapse", shape_weight=1.0, constraint_weight=10.0,
-                 max_normal_turn=90.0, progress=None, debug_checks=False) -> Parameterization:
+                 max_normal_turn=90.0, progress=None, debug_checks=False, repair=False,
+                 repair_tolerance=1e-6) -> Parameterization:
     """Builds the base domain of (V, F) by edge collapse and maps every original
     vertex onto it.
 
@@ -198,6 +247,9 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
     feature_angle: degrees; edges whose face normals differ by more are features.
     target_faces or ratio (a fraction of len(F); default 0.01): the base size.
     progress(stage, fraction) -> bool: called from time to time; False cancels.
+    repair: mend the input first (see repair(); off by default); the result's
+    vertices/faces are then the mended mesh, source_vertex/source_face lead
+    back to the input, and stats["repair"] counts what was done.
     The native work releases the GIL and does not copy float64/int32 inputs.
     Raises InvalidMeshError (a ValueError) naming any defect of the input.
     """
@@ -211,6 +263,12 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
         raise ValueError("target_faces must be non-negative, got %r" % (target_faces,))
     V, F = _as_mesh_arrays(V, F)
     E = _feature_array(feature_edges)
+    mended = None
+    if repair:
+        if E is not None and len(E) and (E.min() < 0 or E.max() >= len(V)):
+            raise InvalidMeshError("bad feature edges: vertex index out of range")
+        mended = _mend(V, F, repair_tolerance)
+        V, F, E = mended.vertices, mended.faces, _feature_edges_after_repair(E, mended)
     out = _core.parameterize(
         V, F, feature_edges=E,
         feature_angle=-1.0 if feature_angle is None else float(feature_angle),
@@ -220,6 +278,11 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
         max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=progress)
     stats = out.pop("stats")
     out["vertices"], out["faces"] = V, F
+    if mended is not None:
+        stats["repair"] = dict(mended.report)
+        out["source_vertex"], out["source_face"] = mended.source_vertex, mended.source_face
+    else:
+        out["source_vertex"], out["source_face"] = np.arange(len(V)), np.arange(len(F))
     return Parameterization(out, stats)
 
 

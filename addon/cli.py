@@ -19,6 +19,11 @@ class BadInput(Exception):
     """Anything wrong with what the user gave us: files, arguments, the mesh."""
 
 
+# The defect classes that --repair mends (the start of their messages).
+REPAIRABLE = ("degenerate face", "duplicate face", "non-manifold edge", "non-manifold vertex",
+              "inconsistent orientation")
+
+
 def _parser():
     p = argparse.ArgumentParser(
         prog="python3 -m ecmaps",
@@ -41,6 +46,11 @@ def _parser():
     p.add_argument("--remesh-out", metavar="F.obj", help="write the remesh (.obj, .ply or .off)")
     p.add_argument("--curves-out", metavar="F.obj",
                    help="write the base edges drawn on the original surface, as OBJ lines")
+    p.add_argument("--repair", action="store_true",
+                   help="mend the input first: merge close vertices, drop degenerate and duplicate faces, "
+                        "split non-manifold edges and vertices, orient components")
+    p.add_argument("--repair-tolerance", type=float, default=1e-6, metavar="T",
+                   help="--repair merges vertices closer than T x the bounding-box diagonal (default 1e-6)")
     p.add_argument("--report", metavar="F.json", help="write the statistics as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return p
@@ -101,6 +111,8 @@ def run(args) -> int:
         raise BadInput("--faces must be non-negative, got %d" % args.faces)
     if args.ratio is not None and not (args.ratio >= 0):
         raise BadInput("--ratio must be non-negative, got %r" % args.ratio)
+    if not (args.repair_tolerance >= 0):
+        raise BadInput("--repair-tolerance must be non-negative, got %r" % args.repair_tolerance)
     try:
         V, F = meshio.read_mesh(args.input)
     except meshio.MeshFileError as e:
@@ -110,8 +122,12 @@ def run(args) -> int:
     progress("read", 1.0)
     p = api.parameterize(V, F, feature_edges=features, feature_angle=args.feature_angle,
                          target_faces=args.faces, ratio=args.ratio, shape_weight=args.shape_weight,
-                         progress=progress)
+                         progress=progress, repair=args.repair, repair_tolerance=args.repair_tolerance)
     s = p.stats
+    if "repair" in s and not args.quiet:
+        done = ", ".join("%s %d" % (k.replace("_", " "), v) for k, v in s["repair"].items()
+                         if v and k != "components")
+        sys.stderr.write("ecmaps: repair: %s\n" % (done or "nothing to mend"))
     for w in s["warnings"]:
         sys.stderr.write("ecmaps: warning: %s\n" % w)
     if args.base_out:
@@ -152,7 +168,10 @@ def main(argv=None) -> int:
         sys.stderr.write("ecmaps: error: %s\n" % e)
         return EXIT_BAD_INPUT
     except api.InvalidMeshError as e:
-        sys.stderr.write("ecmaps: error: invalid mesh: %s\n" % e)
+        hint = ""
+        if not args.repair and str(e).startswith(REPAIRABLE):
+            hint = " (--repair can mend this)"
+        sys.stderr.write("ecmaps: error: invalid mesh: %s%s\n" % (e, hint))
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         sys.stderr.write("ecmaps: interrupted\n")

@@ -1,6 +1,7 @@
-// Python binding of the validate stage.
+// Python binding of the validate and repair stages.
 #include "bindings.h"
 #include "ecmaps/metrics.h"
+#include "ecmaps/repair.h"
 #include "ecmaps/validate.h"
 
 namespace ecmaps::py_bind {
@@ -28,6 +29,32 @@ void bind_validate(py::module_& m) {
       },
       py::arg("V").noconvert(), py::arg("F").noconvert(),
       "Checks a mesh; raises InvalidMeshError naming the first defect class.");
+  m.def(
+      "repair",
+      [](VerticesRef V, FacesRef F, double tolerance) {
+        RepairedMesh r;
+        {
+          py::gil_scoped_release release;
+          RepairOptions o;
+          o.merge_tolerance = tolerance;
+          r = repair(view_of(V, F), o);
+        }
+        py::dict d, report;
+        d["vertices"] = to_numpy(r.vertices, 3);
+        d["faces"] = to_numpy(r.faces, 3);
+        d["source_vertex"] = to_numpy(r.source_vertex, 0);
+        d["source_face"] = to_numpy(r.source_face, 0);
+        const RepairReport& s = r.report;
+        report["merged_vertices"] = s.merged_vertices, report["degenerate_faces"] = s.degenerate_faces;
+        report["duplicate_faces"] = s.duplicate_faces, report["cut_edges"] = s.cut_edges;
+        report["split_vertices"] = s.split_vertices, report["flipped_faces"] = s.flipped_faces;
+        report["components"] = s.components, report["non_orientable"] = s.non_orientable;
+        report["removed_vertices"] = s.removed_vertices;
+        d["report"] = report;
+        return d;
+      },
+      py::arg("V").noconvert(), py::arg("F").noconvert(), py::arg("tolerance") = 1e-6,
+      "Merges, drops, splits and orients (repair.h); raises InvalidMeshError for what it cannot mend.");
 }
 
 }  // namespace ecmaps::py_bind

@@ -41,7 +41,7 @@ struct HalfEdge {
 
 }  // namespace
 
-ValidationReport validate(const MeshView& m) {
+ValidationReport check_elements(const MeshView& m) {
   ValidationReport report;
   if (m.num_faces == 0 || m.num_vertices == 0)
     throw InvalidMeshError("empty mesh: the mesh has " + std::to_string(m.num_vertices) + " vertices and " +
@@ -78,18 +78,21 @@ ValidationReport validate(const MeshView& m) {
   report.bbox_diagonal = (hi - lo).norm();
   if (!std::isfinite(report.bbox_diagonal))
     throw InvalidMeshError("coordinate overflow: the bounding box diagonal is not finite");
+  return report;
+}
 
-  // Degenerate: a repeated index, or an area at the rounding level of its edges
-  // (scale-invariant, so long thin slivers are still accepted).
+ValidationReport validate(const MeshView& m) {
+  ValidationReport report = check_elements(m);
+  std::vector<int64_t> bad;
+
+  // Degenerate: a repeated index, or zero area (validate.h).
   for (int64_t f = 0; f < m.num_faces; ++f) {
     Face t = m.face(f);
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
       bad.push_back(f);
       continue;
     }
-    Vec3 a = m.vertex(t[0]), b = m.vertex(t[1]), c = m.vertex(t[2]);
-    double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-    if (!((b - a).cross(c - a).norm() > 1e-14 * longest2)) bad.push_back(f);
+    if (zero_area(m.vertex(t[0]), m.vertex(t[1]), m.vertex(t[2]))) bad.push_back(f);
   }
   if (!bad.empty()) fail("degenerate face", "faces have a repeated vertex or zero area", bad, fmt_index);
 

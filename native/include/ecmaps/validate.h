@@ -9,6 +9,8 @@
 // Unreferenced vertices are not a defect: they are counted and ignored.
 #pragma once
 
+#include <algorithm>
+
 #include "ecmaps/common.h"
 
 namespace ecmaps {
@@ -21,5 +23,16 @@ struct ValidationReport {
 
 // Throws InvalidMeshError naming the first defect class found.
 ValidationReport validate(const MeshView& mesh);
+
+// The first checks only (empty, size, index range, NaN/Inf, overflow): the
+// defects that repair() cannot mend either.
+ValidationReport check_elements(const MeshView& mesh);
+
+// A triangle with an area at the rounding level of its edges (scale-invariant,
+// so long thin slivers are still accepted).
+inline bool zero_area(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+  return !((b - a).cross(c - a).norm() > 1e-14 * longest2);
+}
 
 }  // namespace ecmaps
