@@ -53,10 +53,13 @@ class LevelBuilder {
       Quadric q = quadrics_[m.a];
       q += quadrics_[m.b];
       const double length = (pb - pa).norm();
-      // Both terms are lengths relative to the diagonal; the small length term
-      // breaks ties in flat regions in favour of short edges (even sizes).
-      options[i].priority =
-          (std::sqrt(q.error(m.target)) + options_.shape_weight * length * (1.0 - quality) + 1e-3 * length) / diag_;
+      // Every term is relative to the diagonal, so that the order of collapses
+      // does not change when the mesh is scaled: the area-weighted quadric error
+      // is an area times a squared distance (its root: length^2), the shape and
+      // the tie-breaking length terms are lengths. The small length term breaks
+      // ties in flat regions in favour of short edges (even sizes).
+      options[i].priority = std::sqrt(q.error(m.target)) / (diag_ * diag_) +
+                            (options_.shape_weight * length * (1.0 - quality) + 1e-3 * length) / diag_;
       if (!any || options[i].priority < out.priority) out = options[i];
       any = true;
     }

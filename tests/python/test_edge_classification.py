@@ -50,9 +50,10 @@ def test_area_test_against_exact_location(maps, name):
           % (name, a["found"], new, a["agree"], 100 * a["agree"] / max(new, 1), b["located"], b["nearest"]))
     assert a["agree"] + a["disagree"] == a["found"] <= new
     assert b["located"] + b["nearest"] + b["anywhere"] == new
-    # Where exact location finds the vertex inside an image, the two agree.
-    assert a["agree"] >= 0.99 * b["located"]
-    assert b["nearest"] + b["anywhere"] <= 0.02 * new
+    # The two agree on 99% of the new base vertices; what exact location found
+    # only in a gap between images is among the rest.
+    assert a["agree"] >= 0.99 * new
+    assert b["nearest"] + b["anywhere"] <= 0.01 * new
 
 
 def test_area_test_claims_match_exact_faces(maps):
