@@ -27,6 +27,7 @@ _ARRAYS = {
     "vertex_kind": np.uint8,
     "source_vertex": np.int32,
     "source_face": np.int32,
+    "source_corner": np.int32,
 }
 
 # Arrays of the inverse direction, computed on demand and written by save().
@@ -43,7 +44,8 @@ class Parameterization:
     (kept by a half-edge collapse), or -1 for a new vertex V*.
     base_constraint_edges: base edges that carry feature chains or boundaries.
     source_vertex, source_face: the input vertex and face each of vertices and
-    faces comes from (the identity unless parameterize(repair=True) mended it).
+    faces comes from (the identity unless parameterize(repair=True) mended it);
+    source_corner (m,3): which corner of that input face each corner is.
     """
 
     def __init__(self, arrays: dict, stats: dict):
@@ -151,6 +153,7 @@ def load(path) -> Parameterization:
     # Maps written before repair existed: their mesh is the input itself.
     arrays.setdefault("source_vertex", np.arange(len(arrays["vertices"])))
     arrays.setdefault("source_face", np.arange(len(arrays["faces"])))
+    arrays.setdefault("source_corner", np.tile(np.arange(3), (len(arrays["faces"]), 1)))
     return Parameterization(arrays, stats)
 
 
@@ -202,6 +205,7 @@ class Repaired:
     def __init__(self, d):
         self.vertices, self.faces = d["vertices"], d["faces"]
         self.source_vertex, self.source_face = d["source_vertex"], d["source_face"]
+        self.source_corner = d["source_corner"]
         self.report = d["report"]
 
     def __repr__(self) -> str:
@@ -281,8 +285,10 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
     if mended is not None:
         stats["repair"] = dict(mended.report)
         out["source_vertex"], out["source_face"] = mended.source_vertex, mended.source_face
+        out["source_corner"] = mended.source_corner
     else:
         out["source_vertex"], out["source_face"] = np.arange(len(V)), np.arange(len(F))
+        out["source_corner"] = np.tile(np.arange(3, dtype=np.int32), (len(F), 1))
     return Parameterization(out, stats)
 
 

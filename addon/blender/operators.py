@@ -21,7 +21,7 @@ _cache = {}
 
 
 def _settings_key(s):
-    return (s.use_ratio, s.target_faces, round(s.ratio, 9), s.use_seams, round(s.shape_weight, 9))
+    return (s.use_ratio, s.target_faces, round(s.ratio, 9), s.use_seams, round(s.shape_weight, 9), s.repair)
 
 
 def _from_scene(op, context, names):
@@ -124,7 +124,7 @@ def _parameterize_job(ob, settings):
     V, F, L = mesh_bridge.triangles(ob.data)
     seams = mesh_bridge.seam_edges(ob.data) if settings.use_seams else None
     key = (ob.name, mesh_bridge.fingerprint(ob.data), _settings_key(settings))
-    options = dict(feature_edges=seams, shape_weight=settings.shape_weight)
+    options = dict(feature_edges=seams, shape_weight=settings.shape_weight, repair=settings.repair)
     if settings.use_ratio:
         options["ratio"] = settings.ratio
     else:
@@ -151,9 +151,10 @@ class ECMAPS_OT_build_base_domain(_LongRunning, bpy.types.Operator):
     use_ratio: BoolProperty(name="Use ratio", default=False)
     use_seams: BoolProperty(name="Seams as features", default=True)
     shape_weight: FloatProperty(name="Shape weight", default=1.0, min=0.0)
+    repair: BoolProperty(name="Repair", default=False)
 
     def prepare(self, context):
-        _from_scene(self, context, ("target_faces", "ratio", "use_ratio", "use_seams", "shape_weight"))
+        _from_scene(self, context, ("target_faces", "ratio", "use_ratio", "use_seams", "shape_weight", "repair"))
         ob, why = _active_mesh(context)
         if ob is None:
             self.report({"ERROR"}, "EC-MAPS: " + why)
@@ -207,7 +208,9 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
             vertex_uv = None
             if uv is not None and smooth != "refine":
                 of, ob_ = p.locate_on_surface(r.vertex_face, r.vertex_bary)
-                vertex_uv = np.einsum("ki,kij->kj", ob_, uv[L[of]])  # the original triangle's corner UVs
+                # The original triangle's corner UVs (through the repair's corners, if any).
+                loops = L[p.source_face[of][:, None], p.source_corner[of]]
+                vertex_uv = np.einsum("ki,kij->kj", ob_, uv[loops])
             return p, r, vertex_uv
 
         self.compute = compute
@@ -255,7 +258,8 @@ class ECMAPS_OT_show_patches(_LongRunning, bpy.types.Operator):
         name = self._ob.name
         mesh_bridge.replace_object(name + ".patches")
         mesh_bridge.replace_object(name + ".curves")
-        ob = mesh_bridge.new_mesh_object(context, name + ".patches", self._V, self._F, self._ob)
+        # The mesh the map is of (the mended copy when Repair is on).
+        ob = mesh_bridge.new_mesh_object(context, name + ".patches", p.vertices, p.faces, self._ob)
         rng = np.random.default_rng(7)
         palette = np.concatenate([rng.uniform(0.25, 1.0, (len(p.base_faces), 3)),
                                   np.ones((len(p.base_faces), 1))], axis=1)

@@ -11,6 +11,9 @@ class ECMAPS_Settings(bpy.types.PropertyGroup):
     use_ratio: BoolProperty(name="Use ratio", default=False)
     use_seams: BoolProperty(name="Seams as features", default=True, description="keep seams as base edges")
     shape_weight: FloatProperty(name="Shape weight", default=1.0, min=0.0, description="prefer well-shaped triangles")
+    repair: BoolProperty(name="Repair", default=False,
+                         description="mend the mesh data first: merge close vertices, drop degenerate and duplicate "
+                                     "faces, split non-manifold edges and vertices, orient (the object is not changed)")
     feature_angle: FloatProperty(name="Feature angle", default=0.6981317, min=0.0, max=3.14159, subtype="ANGLE")
     levels: IntProperty(name="Levels", default=3, min=0, max=6, description="1:4 splits of the remesh")
     smooth: EnumProperty(name="Smooth", items=[("NONE", "None", ""), ("LIMIT", "Loop limit", ""),
@@ -40,6 +43,7 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         col.prop(s, "use_ratio")
         col.prop(s, "ratio" if s.use_ratio else "target_faces")
         col.prop(s, "shape_weight")
+        col.prop(s, "repair")
         col.operator("ecmaps.build_base_domain")
         col.operator("ecmaps.show_patches")
         col = layout.column(align=True)

@@ -44,6 +44,7 @@ void bind_validate(py::module_& m) {
         d["faces"] = to_numpy(r.faces, 3);
         d["source_vertex"] = to_numpy(r.source_vertex, 0);
         d["source_face"] = to_numpy(r.source_face, 0);
+        d["source_corner"] = to_numpy(r.source_corner, 3);
         const RepairReport& s = r.report;
         report["merged_vertices"] = s.merged_vertices, report["degenerate_faces"] = s.degenerate_faces;
         report["duplicate_faces"] = s.duplicate_faces, report["cut_edges"] = s.cut_edges;

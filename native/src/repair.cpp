@@ -209,6 +209,8 @@ RepairedMesh repair(const MeshView& m, const RepairOptions& options) {
   }
 
   // 4. Orientation, breadth-first over faces joined by an edge used by two.
+  out.source_corner.resize(F.size());
+  for (size_t c = 0; c < F.size(); ++c) out.source_corner[c] = int32_t(c % 3);
   {
     std::vector<std::vector<std::pair<int32_t, bool>>> next(nf);  // neighbour, same direction?
     const std::vector<HalfEdge> half = half_edges(F);
@@ -273,6 +275,7 @@ RepairedMesh repair(const MeshView& m, const RepairOptions& options) {
       for (int32_t f : members) {
         if ((flip[f] != 0) != invert) {
           std::swap(F[3 * f + 1], F[3 * f + 2]);
+          std::swap(out.source_corner[3 * f + 1], out.source_corner[3 * f + 2]);
           ++report.flipped_faces;
         }
       }

@@ -152,6 +152,49 @@ def test_non_manifold_mesh_is_refused_and_nothing_created():
     assert len(bpy.data.objects) == count and snapshot(ob) == before
 
 
+TETRA_V = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]
+TETRA_F = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]
+
+
+def defect_meshes():
+    """name -> (vertices, faces, the defect the error names, whether Repair mends it)."""
+    shifted = [(x + 1, y, z) for x, y, z in TETRA_V[1:]]  # a second tetrahedron on vertex 1
+    second = [tuple({0: 1, 1: 4, 2: 5, 3: 6}[i] for i in f) for f in TETRA_F]
+    flipped = TETRA_F[:1] + [TETRA_F[1][::-1]] + TETRA_F[2:]
+    return {
+        "non-manifold vertex": (TETRA_V + shifted, TETRA_F + second, "non-manifold vertex", True),
+        "inconsistent orientation": (TETRA_V, flipped, "inconsistent orientation", True),
+        "degenerate face": (TETRA_V + [(0.5, 0.5, 0)], TETRA_F + [(1, 4, 2)], "degenerate face", True),
+        "non-manifold edge": (TETRA_V + [(0.5, 0.5, -1)], TETRA_F + [(0, 1, 4)], "non-manifold edge", True),
+        "NaN coordinate": ([(float("nan"), 0, 0)] + TETRA_V[1:], TETRA_F, "NaN/Inf coordinate", False),
+    }
+
+
+def test_each_defect_class_through_the_operators():
+    for name, (verts, faces, words, mendable) in defect_meshes().items():
+        fresh_scene()
+        me = bpy.data.meshes.new(name)
+        me.from_pydata(verts, [], faces)
+        ob = bpy.data.objects.new(name, me)
+        bpy.context.scene.collection.objects.link(ob)
+        activate(ob)
+        count, before = len(bpy.data.objects), snapshot(ob)
+        refused(bpy.ops.ecmaps.build_base_domain, words)
+        refused(bpy.ops.ecmaps.remesh, words)
+        refused(bpy.ops.ecmaps.show_patches, words)
+        assert len(bpy.data.objects) == count and snapshot(ob) == before, name
+        bpy.context.scene.ecmaps.repair = True
+        if mendable:
+            assert bpy.ops.ecmaps.build_base_domain(target_faces=4) == {"FINISHED"}, name
+            assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}, name
+            assert bpy.ops.ecmaps.show_patches() == {"FINISHED"}, name
+            assert name + ".base" in bpy.data.objects and name + ".patches" in bpy.data.objects
+        else:
+            refused(bpy.ops.ecmaps.build_base_domain, words)
+            assert len(bpy.data.objects) == count
+        assert snapshot(ob) == before, name  # the source is never changed
+
+
 def test_empty_mesh_is_refused():
     fresh_scene()
     ob = bpy.data.objects.new("empty", bpy.data.meshes.new("empty"))

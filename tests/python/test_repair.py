@@ -96,6 +96,10 @@ def check_repaired_geometry(V, F, r):
     face is an input face's triangle (same points, maybe turned)."""
     ecmaps._core.validate(r.vertices, r.faces)
     assert np.array_equal(r.vertices, V[r.source_vertex])
+    # Corner by corner: each output corner sits where its input corner was.
+    corner_src = V[F[r.source_face[:, None], r.source_corner]]
+    diag = np.linalg.norm(V.max(0) - V.min(0))
+    assert np.abs(r.vertices[r.faces] - corner_src).max() <= 2e-6 * diag
     out = np.sort(r.vertices[r.faces].reshape(len(r.faces), -1).round(12), axis=1)
     src = np.sort(V[F[r.source_face]].reshape(len(r.faces), -1).round(12), axis=1)
     # Merging moves nothing beyond the tolerance: corners agree to 1e-6 x diagonal.

@@ -46,6 +46,7 @@ struct RepairedMesh {
   std::vector<int32_t> faces;          // m x 3
   std::vector<int32_t> source_vertex;  // n: the input vertex each one comes from
   std::vector<int32_t> source_face;    // m: the input face each one comes from
+  std::vector<int32_t> source_corner;  // m x 3: the input face's corner each corner is (0..2; a turned face swaps 1, 2)
   RepairReport report;
 };
 
