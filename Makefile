@@ -57,6 +57,7 @@ test-blender: build
 # libFuzzer (clang, with ASan + UBSan) on the whole pipeline: bytes -> meshes,
 # options and features; every invariant checked. make fuzz FUZZ_SECONDS=600.
 FUZZ_SECONDS ?= 300
+FUZZ_SEED ?= 0
 build-fuzz/ecmaps_fuzz: deps $(wildcard native/src/*.cpp native/include/ecmaps/*.h native/fuzz/*.cpp)
 	CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DECMAPS_SANITIZE=ON \
 	      -DECMAPS_FUZZ=ON -DECMAPS_TESTS=OFF -DECMAPS_BENCH=OFF -DPython_EXECUTABLE=$(VENV_PY) \
@@ -64,10 +65,11 @@ build-fuzz/ecmaps_fuzz: deps $(wildcard native/src/*.cpp native/include/ecmaps/*
 	cmake --build build-fuzz -j$(JOBS) --target ecmaps_fuzz
 fuzz: build-fuzz/ecmaps_fuzz
 	rm -rf build-fuzz/corpus && cp -r native/fuzz/corpus build-fuzz/corpus
-	build-fuzz/ecmaps_fuzz -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
+	build-fuzz/ecmaps_fuzz -max_total_time=$(FUZZ_SECONDS) -seed=$(FUZZ_SEED) -timeout=10 -rss_limit_mb=2048 \
 	      -artifact_prefix=build-fuzz/ build-fuzz/corpus
+# In make test the run is seeded, so that CI is reproducible.
 test-fuzz:
-	$(MAKE) fuzz FUZZ_SECONDS=60
+	$(MAKE) fuzz FUZZ_SECONDS=60 FUZZ_SEED=1
 
 test: test-native test-python test-sanitize test-blender test-fuzz
 

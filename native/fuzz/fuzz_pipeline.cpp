@@ -1,7 +1,9 @@
 // libFuzzer target: bytes -> a small mesh, options and feature edges -> the
 // whole pipeline with every invariant checked. A crash, a sanitizer report,
 // a hang or an invariant failure (std::logic_error, abort) is a finding;
-// InvalidMeshError is the expected answer to bad input.
+// InvalidMeshError is the expected answer to bad input; a refused mesh is then
+// repaired (repair.h) and the repaired mesh must go through the pipeline too,
+// unless repair itself refuses it.
 //
 //   first byte even: a raw mesh (vertex and face bytes as they come)
 //   first byte odd:  a valid torus-like grid whose vertices the bytes perturb
@@ -18,6 +20,7 @@
 #include "ecmaps/inverse_map.h"
 #include "ecmaps/parameterize.h"
 #include "ecmaps/remesh.h"
+#include "ecmaps/repair.h"
 
 namespace {
 
@@ -53,29 +56,18 @@ void raw(Reader& r, std::vector<double>& V, std::vector<int32_t>& F) {
 
 }  // namespace
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+namespace {
+
+// The whole pipeline on one mesh, every invariant checked (aborts on a finding).
+void pipeline(const ecmaps::MeshView& mesh, const ecmaps::ParameterizeOptions& o, Reader& r) {
   using namespace ecmaps;
-  Reader r{data, size};
-  std::vector<double> V;
-  std::vector<int32_t> F;
-  if (r.byte() & 1) grid(r, V, F);
-  else raw(r, V, F);
-  MeshView mesh{V.data(), int64_t(V.size() / 3), F.data(), int64_t(F.size() / 3)};
-  ParameterizeOptions o;
-  o.target_faces = r.byte() % 64;
-  o.debug_checks = true;  // every invariant after every collapse
-  o.shape_weight = r.byte() / 64.0;
-  if (r.byte() & 1) o.features.angle_degrees = r.byte() % 120;
-  const int nfe = r.byte() % 4;
-  for (int i = 0; i < nfe && mesh.num_vertices > 0; ++i)
-    o.features.edges.push_back({int32_t(r.byte() % mesh.num_vertices), int32_t(r.byte() % mesh.num_vertices)});
-  Parameterization p;
-  try {
-    p = parameterize(mesh, o);
-  } catch (const InvalidMeshError&) {
-    return 0;
-  }
-  if (p.stats.inverted_images != 0 || p.stats.unplaced_images != 0) abort();
+  Parameterization p = parameterize(mesh, o);
+  // A folded input has images facing against their corners' normals before
+  // any collapse: collapsing may not add to them.
+  ParameterizeOptions identity = o;
+  identity.target_faces = mesh.num_faces;
+  const Parameterization start = parameterize(mesh, identity);
+  if (p.stats.inverted_images > start.stats.inverted_images || p.stats.unplaced_images != 0) abort();
   for (int64_t i = 0; i < mesh.num_vertices; ++i) {
     if (p.vertex_face[i] < 0) continue;
     double sum = 0;
@@ -109,5 +101,52 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   Remesh rm = remesh(fm, inverse, 1 + r.byte() % 2, p.base_constraint_edges.data(),
                      int64_t(p.base_constraint_edges.size() / 2));
   if (int64_t(rm.faces.size() / 3) != fb * (rm.faces.size() / 3 / std::max<int64_t>(fb, 1))) abort();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace ecmaps;
+  Reader r{data, size};
+  std::vector<double> V;
+  std::vector<int32_t> F;
+  if (r.byte() & 1) grid(r, V, F);
+  else raw(r, V, F);
+  MeshView mesh{V.data(), int64_t(V.size() / 3), F.data(), int64_t(F.size() / 3)};
+  ParameterizeOptions o;
+  o.target_faces = r.byte() % 64;
+  o.debug_checks = true;  // every invariant after every collapse
+  o.shape_weight = r.byte() / 64.0;
+  if (r.byte() & 1) o.features.angle_degrees = r.byte() % 120;
+  const int nfe = r.byte() % 4;
+  for (int i = 0; i < nfe && mesh.num_vertices > 0; ++i)
+    o.features.edges.push_back({int32_t(r.byte() % mesh.num_vertices), int32_t(r.byte() % mesh.num_vertices)});
+  try {
+    pipeline(mesh, o, r);
+    return 0;
+  } catch (const InvalidMeshError&) {
+  }
+  RepairedMesh fixed;
+  try {
+    RepairOptions ro;
+    ro.merge_tolerance = (r.byte() % 4) * 1e-3;
+    fixed = repair(mesh, ro);
+  } catch (const InvalidMeshError&) {
+    return 0;  // index range or NaN/Inf: not repairable
+  }
+  // Repair's own promises: every output vertex and corner comes from the input.
+  for (size_t v = 0; v < fixed.source_vertex.size(); ++v)
+    for (int c = 0; c < 3; ++c)
+      if (fixed.vertices[3 * v + c] != V[3 * size_t(fixed.source_vertex[v]) + c]) abort();
+  for (size_t f = 0; f < fixed.source_face.size(); ++f)
+    if (fixed.source_face[f] < 0 || fixed.source_face[f] >= mesh.num_faces) abort();
+  const MeshView mended{fixed.vertices.data(), int64_t(fixed.vertices.size() / 3), fixed.faces.data(),
+                        int64_t(fixed.faces.size() / 3)};
+  o.features.edges.clear();  // given on the input's vertex numbers
+  try {
+    pipeline(mended, o, r);
+  } catch (const InvalidMeshError&) {
+    // What repair cannot mend (a Moebius band, a fan it could not separate).
+  }
   return 0;
 }

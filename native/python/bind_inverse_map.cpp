@@ -25,6 +25,16 @@ struct PyInverseMap {
     }
     return *classification;
   }
+  // The paper's area test against exact location (backmap.h), made once.
+  std::unique_ptr<AreaTestStats> area;
+  const AreaTestStats& area_test() {
+    const EdgeClassification& ec = classified();
+    if (!area) {
+      py::gil_scoped_release release;
+      area = std::make_unique<AreaTestStats>(area_test_backmap(forward, ec, base_points()));
+    }
+    return *area;
+  }
   std::vector<SurfacePoint> base_points() const {
     std::vector<SurfacePoint> out;
     for (int64_t j = 0; j < forward.base.num_vertices; ++j) out.push_back(map->base_vertex_point(int32_t(j)));
@@ -122,11 +132,7 @@ void bind_inverse_map(py::module_& m) {
       .def("classification",
            [](PyInverseMap& self) {
              const EdgeClassification& ec = self.classified();
-             AreaTestStats at;
-             {
-               py::gil_scoped_release release;
-               at = area_test_backmap(self.forward, ec, self.base_points());
-             }
+             const AreaTestStats& at = self.area_test();
              py::dict d, cases;
              const char* names[] = {"", "same_face", "shared_edge", "shared_vertex", "four_faces", "traced", "failed"};
              for (int c = 1; c <= 6; ++c) cases[names[c]] = ec.case_count[c];
@@ -149,15 +155,7 @@ void bind_inverse_map(py::module_& m) {
              return d;
            })
       .def("area_test_faces",
-           [](PyInverseMap& self) {
-             const EdgeClassification& ec = self.classified();
-             AreaTestStats at;
-             {
-               py::gil_scoped_release release;
-               at = area_test_backmap(self.forward, ec, self.base_points());
-             }
-             return to_numpy(at.face, 0);
-           })
+           [](PyInverseMap& self) { return to_numpy(self.area_test().face, 0); })
       .def(
           "sequences",
           [](PyInverseMap& self) {

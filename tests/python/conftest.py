@@ -59,3 +59,12 @@ def octahedron():
     F = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]],
                  dtype=np.int32)
     return V, F
+
+
+def run_cli(*args):
+    """python3 -m ecmaps with these arguments: (exit code, stderr)."""
+    import subprocess
+
+    r = subprocess.run([sys.executable, "-m", "ecmaps", *map(str, args)], capture_output=True, text=True,
+                       env=dict(os.environ))
+    return r.returncode, r.stderr

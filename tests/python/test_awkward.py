@@ -4,16 +4,12 @@ thin slivers, extreme scales and offsets, targets above and below what the
 mesh allows. Each result is checked from its arrays by the independent
 invariants (valid map, no inverted or degenerate image, topology kept), and
 its remesh is finite."""
-import os
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
 import ecmaps
 from ecmaps import meshio
-from conftest import load_shared, octahedron, torus
+from conftest import load_shared, octahedron, run_cli, torus
 from invariants import check_valid_map, orientation_report, topology
 
 
@@ -88,10 +84,9 @@ def test_awkward_input_through_the_cli(tmp_path, name):
     V, F = make()
     src = tmp_path / "in.off"
     meshio.write_mesh(str(src), V, F)
-    r = subprocess.run([sys.executable, "-m", "ecmaps", str(src), "--faces", str(options["target_faces"]),
-                        "--map-out", str(tmp_path / "m.npz"), "--remesh-out", str(tmp_path / "r.obj"), "--levels", "1"],
-                       capture_output=True, text=True, env=dict(os.environ))
-    assert r.returncode == 0, r.stderr
+    code, err = run_cli(src, "--faces", options["target_faces"], "--map-out", tmp_path / "m.npz",
+                        "--remesh-out", tmp_path / "r.obj", "--levels", 1)
+    assert code == 0, err
     p = ecmaps.load(tmp_path / "m.npz")
     assert within(len(p.base_faces), expected)
     check_valid_map(p)
@@ -125,7 +120,6 @@ def test_extreme_scales_through_the_cli(tmp_path):
     for scale in (1e-30, 1e30):
         src = tmp_path / "s.ply"
         meshio.write_mesh(str(src), V * scale, F)
-        r = subprocess.run([sys.executable, "-m", "ecmaps", str(src), "--ratio", "0.05", "--map-out",
-                            str(tmp_path / "m.npz"), "--quiet"], capture_output=True, text=True)
-        assert r.returncode == 0, r.stderr
+        code, err = run_cli(src, "--ratio", 0.05, "--map-out", tmp_path / "m.npz", "--quiet")
+        assert code == 0, err
         check_valid_map(ecmaps.load(tmp_path / "m.npz"))

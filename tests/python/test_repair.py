@@ -4,16 +4,12 @@ the API and the CLI. Without repair each defect is a clear InvalidMeshError
 report counts what was done, and the input arrays are untouched. The checks of
 the result are independent of repair's own bookkeeping: validation, topology
 from the arrays, geometry kept (every output face is an input face's triangle)."""
-import os
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
 import ecmaps
 from ecmaps import meshio
-from conftest import octahedron, torus
+from conftest import octahedron, run_cli, torus
 from invariants import check_valid_map, orientation_report, topology
 
 
@@ -224,12 +220,6 @@ def test_feature_edges_follow_the_repair():
     feature_vertices = np.unique(np.flatnonzero(np.isin(p.source_vertex, ring)))
     on_edges = (p.vertex_bary[feature_vertices] > 1e-12).sum(axis=1) <= 2
     assert on_edges.all()
-
-
-def run_cli(*args):
-    r = subprocess.run([sys.executable, "-m", "ecmaps", *map(str, args)], capture_output=True, text=True,
-                       env=dict(os.environ))
-    return r.returncode, r.stderr
 
 
 @pytest.mark.parametrize("name", list(CASES))
