@@ -54,10 +54,11 @@ class Parameterization:
         self.stats = stats
 
     # The inverse direction (paper §3), built on first use.
-    def _inverse_map(self):
+    def _inverse_map(self, progress=None):
         if getattr(self, "_inverse", None) is None:
             self._inverse = _core.InverseMap(self.vertices, self.faces, self.base_vertices, self.base_faces,
-                                             self.vertex_face, self.vertex_bary, self.base_vertex_origin)
+                                             self.vertex_face, self.vertex_bary, self.base_vertex_origin,
+                                             progress=progress)
         return self._inverse
 
     def locate_on_surface(self, face, bary):
@@ -312,12 +313,14 @@ class Remesh:
             len(self.vertices), len(self.faces), self.levels, self.smooth)
 
 
-def remesh(p: Parameterization, levels=3, smooth="none", smooth_levels=1) -> Remesh:
+def remesh(p: Parameterization, levels=3, smooth="none", smooth_levels=1, progress=None) -> Remesh:
     """k levels of 1:4 splitting of the base domain, every vertex on the original
     surface (smooth="none"); or moved to its Loop limit position (smooth="limit",
     same connectivity); or refined smooth_levels more Loop levels and taken to
     the limit (smooth="refine"). Base edges that carry features or boundaries
-    stay sharp (OpenSubdiv creases of sharpness 10, boundaries EDGE_ONLY)."""
+    stay sharp (OpenSubdiv creases of sharpness 10, boundaries EDGE_ONLY).
+    progress(stage, fraction) -> bool: as in parameterize(), while the inverse
+    map is built (the first time it is needed)."""
     if smooth not in ("none", "limit", "refine"):
         raise ValueError("smooth must be 'none', 'limit' or 'refine', got %r" % (smooth,))
     levels = int(levels)
@@ -326,7 +329,7 @@ def remesh(p: Parameterization, levels=3, smooth="none", smooth_levels=1) -> Rem
     smooth_levels = int(smooth_levels)
     if smooth == "refine" and not 1 <= smooth_levels <= 4:
         raise ValueError("smooth_levels must be in 1..4, got %d" % smooth_levels)
-    d = p._inverse_map().remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2))
+    d = p._inverse_map(progress).remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2))
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]
     creases, corners = d["crease_edges"], d["corner_vertices"]

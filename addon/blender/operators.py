@@ -7,6 +7,7 @@ operator that shows progress and cancels on ESC; under --background it runs
 synchronously and prints progress lines. Errors are reported, never raised."""
 import json
 import math
+import time
 import threading
 
 import bpy
@@ -69,8 +70,13 @@ class _LongRunning:
         if prepared is not None:
             return prepared
         if bpy.app.background or not context.window_manager.windows:
-            def progress(stage, fraction):
-                print("ecmaps: %-10s %3.0f%%" % (stage, 100 * fraction))
+            shown = {"stage": None, "at": 0.0}
+
+            def progress(stage, fraction):  # a line per stage and at most two a second
+                now = time.monotonic()
+                if stage != shown["stage"] or now - shown["at"] > 0.5:
+                    print("ecmaps: %-10s %3.0f%%" % (stage, 100 * fraction))
+                    shown.update(stage=stage, at=now)
                 return True
 
             try:
@@ -204,7 +210,7 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
         def compute(progress):
             p = cached or api.parameterize(V, F, progress=progress, **options)
             progress("remesh", 0.0)
-            r = api.remesh(p, levels=levels, smooth=smooth, smooth_levels=smooth_levels)
+            r = api.remesh(p, levels=levels, smooth=smooth, smooth_levels=smooth_levels, progress=progress)
             vertex_uv = None
             if uv is not None and smooth != "refine":
                 of, ob_ = p.locate_on_surface(r.vertex_face, r.vertex_bary)
@@ -247,6 +253,7 @@ class ECMAPS_OT_show_patches(_LongRunning, bpy.types.Operator):
 
         def compute(progress):
             p = cached or api.parameterize(V, F, progress=progress, **options)
+            p._inverse_map(progress)
             return p, p.patch_of_face, p.base_edge_curves()
 
         self.compute = compute

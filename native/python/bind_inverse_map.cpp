@@ -47,7 +47,7 @@ struct PyInverseMap {
 void bind_inverse_map(py::module_& m) {
   py::class_<PyInverseMap>(m, "InverseMap")
       .def(py::init([](RealArray V, IndexArray F, RealArray BV, IndexArray BF, IndexArray vertex_face,
-                       RealArray vertex_bary, IndexArray base_vertex_origin) {
+                       RealArray vertex_bary, IndexArray base_vertex_origin, py::object progress) {
              auto shape_ok = [](const py::array& a, py::ssize_t cols) {
                return (cols == 0 && a.ndim() == 1) || (a.ndim() == 2 && a.shape(1) == cols);
              };
@@ -74,14 +74,24 @@ void bind_inverse_map(py::module_& m) {
                            base_vertex_origin.data()};
              self->base_faces = BF.shape(0);
              self->forward = fm;
+             PythonProgress pp{progress, nullptr};
+             bool cancelled = false;
              {
                py::gil_scoped_release release;
-               self->map = std::make_unique<InverseMap>(fm);
+               try {
+                 self->map = std::make_unique<InverseMap>(fm, pp.progress());
+               } catch (const CancelledError&) {
+                 cancelled = true;
+               }
+             }
+             if (cancelled) {
+               pp.rethrow();
+               throw CancelledError();
              }
              return self;
            }),
            py::arg("V"), py::arg("F"), py::arg("BV"), py::arg("BF"), py::arg("vertex_face"), py::arg("vertex_bary"),
-           py::arg("base_vertex_origin"))
+           py::arg("base_vertex_origin"), py::arg("progress") = py::none())
       .def(
           "locate",
           [](const PyInverseMap& self, IndexArray face, RealArray bary) {

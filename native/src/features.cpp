@@ -3,21 +3,34 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <sstream>
 
 namespace ecmaps {
 
-FeatureGraph build_features(const MeshView& m, const FeatureOptions& options) {
-  // Undirected edge -> its faces (at most two after validation).
-  std::map<std::pair<int32_t, int32_t>, std::array<int64_t, 2>> edge_faces;
-  for (int64_t f = 0; f < m.num_faces; ++f)
+FeatureGraph build_features(const MeshView& m, const FeatureOptions& options, const Progress& progress) {
+  // Undirected edges with their faces (at most two after validation): the
+  // half-edges keyed by their sorted ends, sorted (a map is 5x slower here).
+  std::vector<std::pair<uint64_t, int32_t>> half(3 * size_t(m.num_faces));
+  for (int64_t f = 0; f < m.num_faces; ++f) {
+    progress.poll("features");
     for (int k = 0; k < 3; ++k) {
-      int32_t u = m.faces[3 * f + k], v = m.faces[3 * f + (k + 1) % 3];
-      auto it =
-          edge_faces.emplace(std::make_pair(std::min(u, v), std::max(u, v)), std::array<int64_t, 2>{-1, -1}).first;
-      (it->second[0] < 0 ? it->second[0] : it->second[1]) = f;
+      const uint32_t u = uint32_t(m.faces[3 * f + k]), v = uint32_t(m.faces[3 * f + (k + 1) % 3]);
+      half[3 * f + k] = {uint64_t(std::min(u, v)) << 32 | std::max(u, v), int32_t(f)};
     }
+  }
+  sort_polled(half, progress, "features");
+  struct EdgeFaces {
+    std::pair<int32_t, int32_t> e;
+    std::array<int64_t, 2> faces;
+  };
+  std::vector<EdgeFaces> edge_faces;
+  for (size_t i = 0; i < half.size();) {
+    size_t j = i;
+    while (j < half.size() && half[j].first == half[i].first) ++j;
+    edge_faces.push_back({{int32_t(half[i].first >> 32), int32_t(half[i].first & 0xffffffffu)},
+                          {half[i].second, j - i > 1 ? half[i + 1].second : -1}});
+    i = j;
+  }
   auto normal = [&](int64_t f) {
     Face t = m.face(f);
     return (m.vertex(t[1]) - m.vertex(t[0])).cross(m.vertex(t[2]) - m.vertex(t[0])).normalized().eval();
@@ -27,6 +40,7 @@ FeatureGraph build_features(const MeshView& m, const FeatureOptions& options) {
   g.constraint_neighbours.resize(m.num_vertices);
   std::vector<std::pair<int32_t, int32_t>> constraint;
   for (const auto& [e, fs] : edge_faces) {
+    progress.poll("features");
     if (fs[1] < 0) {
       constraint.push_back(e);
       ++g.boundary_edges;
@@ -41,10 +55,11 @@ FeatureGraph build_features(const MeshView& m, const FeatureOptions& options) {
   std::vector<std::pair<int32_t, int32_t>> missing;
   for (const auto& pair : options.edges) {
     auto e = std::make_pair(std::min(pair[0], pair[1]), std::max(pair[0], pair[1]));
-    auto it = edge_faces.find(e);
-    if (it == edge_faces.end()) {
+    auto it = std::lower_bound(edge_faces.begin(), edge_faces.end(), e,
+                               [](const EdgeFaces& x, const std::pair<int32_t, int32_t>& key) { return x.e < key; });
+    if (it == edge_faces.end() || it->e != e) {
       missing.push_back({pair[0], pair[1]});
-    } else if (it->second[1] >= 0) {  // a boundary edge is a constraint already
+    } else if (it->faces[1] >= 0) {  // a boundary edge is a constraint already
       constraint.push_back(e);
       ++g.feature_edges;
     }

@@ -2,8 +2,10 @@
 #include "ecmaps/hierarchy.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <sstream>
 #include <thread>
 
@@ -75,6 +77,7 @@ class LevelBuilder {
     std::vector<uint64_t> edges;
     edges.reserve(3 * size_t(mesh_.num_alive_faces()));
     for (int32_t f = 0; f < mesh_.num_face_slots(); ++f) {
+      progress.poll("hierarchy");
       if (!mesh_.face_alive(f)) continue;
       const Face& t = mesh_.face(f);
       for (int k = 0; k < 3; ++k) {
@@ -82,16 +85,19 @@ class LevelBuilder {
         edges.push_back(uint64_t(u) << 32 | v);
       }
     }
-    std::sort(edges.begin(), edges.end());
+    sort_polled(edges, progress, "hierarchy");
     edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
     // Rank on every core: plan() only reads, and each part keeps its order, so
     // the result does not depend on the thread count.
     const size_t parts = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 8);
     std::vector<std::vector<Candidate>> part_ranked(parts);
     std::vector<LevelStats> part_stats(parts);
+    // Part 0 runs here and polls; a cancel stops the other parts too.
+    std::atomic<bool> stop{false};
     auto rank_part = [&](size_t p) {
       const size_t begin = edges.size() * p / parts, end = edges.size() * (p + 1) / parts;
-      for (size_t i = begin; i < end; ++i) {
+      for (size_t i = begin; i < end && !stop.load(std::memory_order_relaxed); ++i) {
+        if (p == 0) progress.poll("hierarchy");
         Candidate c;
         Refusal why = Refusal::None;
         if (plan(int32_t(edges[i] >> 32), int32_t(edges[i] & 0xffffffffu), c, why))
@@ -103,10 +109,33 @@ class LevelBuilder {
     if (parts == 1 || edges.size() < 4096) {
       for (size_t p = 0; p < parts; ++p) rank_part(p);
     } else {
+      std::atomic<size_t> finished{0};
+      std::vector<std::exception_ptr> failed(parts);
       std::vector<std::thread> workers;
-      for (size_t p = 1; p < parts; ++p) workers.emplace_back(rank_part, p);
-      rank_part(0);
+      for (size_t p = 1; p < parts; ++p)
+        workers.emplace_back([&, p] {
+          try {
+            rank_part(p);
+          } catch (...) {  // (out of memory) carried to this thread, never terminate()
+            failed[p] = std::current_exception();
+          }
+          ++finished;
+        });
+      try {
+        rank_part(0);
+        // The others may still be at work: wait polling, not blocked in join().
+        while (finished.load() < parts - 1) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));
+          progress.tick("hierarchy");
+        }
+      } catch (...) {
+        stop = true;
+        for (auto& w : workers) w.join();
+        throw;
+      }
       for (auto& w : workers) w.join();
+      for (const auto& e : failed)
+        if (e) std::rethrow_exception(e);
     }
     std::vector<Candidate> ranked;
     ranked.reserve(edges.size());
@@ -116,7 +145,7 @@ class LevelBuilder {
     }
     stats.candidates = int64_t(edges.size());
     // Deterministic order: priority, then the edge's vertex ids.
-    std::sort(ranked.begin(), ranked.end(), [](const Candidate& x, const Candidate& y) {
+    sort_polled(ranked, progress, "hierarchy", [](const Candidate& x, const Candidate& y) {
       if (x.priority != y.priority) return x.priority < y.priority;
       if (x.move.a != y.move.a) return x.move.a < y.move.a;
       return x.move.b < y.move.b;
@@ -125,6 +154,7 @@ class LevelBuilder {
     Ring ring;
     for (size_t i = 0; i < ranked.size() && mesh_.num_alive_faces() > target; ++i) {
       const CollapseMove& m = ranked[i].move;
+      progress.poll("hierarchy");
       if (locked_[m.a] == lock || locked_[m.b] == lock) continue;
       Refusal r = map_.try_collapse(mesh_, m, options_.min_normal_cos);
       // A full collapse whose V* folds the map may still go through with V* at
@@ -153,9 +183,7 @@ class LevelBuilder {
       for (int32_t f : mesh_.vertex_faces(done.a))
         for (int32_t w : mesh_.face(f)) locked_[w] = lock;
       if (options_.debug_checks) check_invariants(mesh_, map_, euler);
-      if (stats.collapses % 4096 == 0)
-        progress.report("hierarchy",
-                        double(mesh_.num_alive_faces()) / double(std::max<int64_t>(stats.faces_before, 1)));
+
     }
     stats.faces_after = mesh_.num_alive_faces();
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -160,21 +160,24 @@ struct InverseMap::Impl {
 
   BackmapStats backmap_stats;
 
-  explicit Impl(const ForwardMap& m) : map(m), base(m.base) {
-    build();
-    locate_base_vertices();
+  Impl(const ForwardMap& m, const Progress& progress) : map(m), base(m.base) {
+    progress.report("inverse map", 0.0);
+    build(progress);
+    locate_base_vertices(progress);
+    progress.report("inverse map", 1.0);
   }
 
   // Each base vertex on the original surface (backmap.h): an original vertex
   // is itself; a new vertex is located at the origin of its own chart, among
   // the images built there, else at the nearest image anywhere.
-  void locate_base_vertices() {
+  void locate_base_vertices(const Progress& progress) {
     const int64_t nb = map.base.num_vertices;
     std::vector<int32_t> first_face(map.original.num_vertices, -1);
     for (int64_t t = map.original.num_faces - 1; t >= 0; --t)
       for (int k = 0; k < 3; ++k) first_face[map.original.faces[3 * t + k]] = int32_t(t);
     base_points.assign(nb, SurfacePoint());
     for (int32_t j = 0; j < nb; ++j) {
+      progress.tick("inverse map");
       SurfacePoint& out = base_points[j];
       const int32_t o = map.base_vertex_origin[j];
       if (o >= 0) {
@@ -199,7 +202,7 @@ struct InverseMap::Impl {
     }
   }
 
-  void build() {
+  void build(const Progress& progress) {
     const int64_t nb = map.base.num_vertices;
     base_point = base_points_of_vertices(map);
     std::vector<std::vector<int32_t>> faces_of(map.original.num_vertices), points_in(map.base.num_faces);
@@ -211,6 +214,7 @@ struct InverseMap::Impl {
     std::vector<int32_t> seen(map.original.num_faces, -1);
     std::vector<Vec3> ring_pos;
     for (int32_t u = 0; u < nb; ++u) {
+      progress.tick("inverse map");
       VertexChart& chart = charts[u];
       if (!base.vertex_alive(u) || !base.ring(u, chart.ring)) continue;
       ring_pos.clear();
@@ -237,6 +241,7 @@ struct InverseMap::Impl {
     // Triangles whose three corners lie in one base face: that face's flat images.
     flat.resize(map.base.num_faces);
     for (int64_t t = 0; t < map.original.num_faces; ++t) {
+      progress.poll("inverse map");
       const int32_t* tv = map.original.faces + 3 * t;
       const int32_t g = map.vertex_face[tv[0]];
       if (g < 0 || map.vertex_face[tv[1]] != g || map.vertex_face[tv[2]] != g) continue;
@@ -245,7 +250,10 @@ struct InverseMap::Impl {
       if (!(orient2d(q[0], q[1], q[2]) > 0)) continue;
       flat[g].images.push_back(make_image(int32_t(t), q));
     }
-    for (auto& fi : flat) fi.index();
+    for (auto& fi : flat) {
+      fi.index();
+      progress.tick("inverse map");
+    }
     face_in_chart.resize(map.base.num_faces);
     for (int32_t f = 0; f < map.base.num_faces; ++f)
       for (int k = 0; k < 3; ++k) {
@@ -395,7 +403,8 @@ struct InverseMap::Impl {
   }
 };
 
-InverseMap::InverseMap(const ForwardMap& map) : impl_(std::make_unique<Impl>(map)) {}
+InverseMap::InverseMap(const ForwardMap& map, const Progress& progress)
+    : impl_(std::make_unique<Impl>(map, progress)) {}
 InverseMap::~InverseMap() = default;
 InverseMap::InverseMap(InverseMap&&) noexcept = default;
 

@@ -7,7 +7,7 @@
 
 namespace ecmaps {
 
-Topology topology(const MeshView& m) {
+Topology topology(const MeshView& m, const Progress& progress) {
   Topology t;
   t.faces = m.num_faces;
   std::vector<int32_t> parent(m.num_vertices);
@@ -18,14 +18,16 @@ Topology topology(const MeshView& m) {
   };
   std::vector<char> used(m.num_vertices, 0);
   std::vector<std::pair<int32_t, int32_t>> edges;
-  for (int64_t f = 0; f < m.num_faces; ++f)
+  for (int64_t f = 0; f < m.num_faces; ++f) {
+    progress.poll("validate");
     for (int k = 0; k < 3; ++k) {
       int32_t u = m.faces[3 * f + k], v = m.faces[3 * f + (k + 1) % 3];
       used[u] = 1;
       parent[find(u)] = find(v);
       edges.push_back({std::min(u, v), std::max(u, v)});
     }
-  std::sort(edges.begin(), edges.end());
+  }
+  sort_polled(edges, progress, "validate");
   // Boundary edges are the ones seen once; they join into loops at vertices.
   std::vector<int32_t> bparent(m.num_vertices);
   std::iota(bparent.begin(), bparent.end(), 0);

@@ -3,6 +3,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <thread>
 
 #include "ecmaps/quadric.h"
 
@@ -36,33 +38,53 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   ParameterizeStats& st = out.stats;
   StageClock clock(st.seconds);
   progress.report("validate", 0.0);
-  ValidationReport report = validate(mesh);
+  ValidationReport report = validate(mesh, progress);
   st.input_vertices = mesh.num_vertices;
   st.input_faces = mesh.num_faces;
   st.unreferenced_vertices = report.unreferenced_vertices;
-  st.input_topology = topology(mesh);
+  st.input_topology = topology(mesh, progress);
   clock.lap("validate");
 
-  FeatureGraph features = build_features(mesh, options.features);
+  progress.report("features", 0.0);
+  FeatureGraph features = build_features(mesh, options.features, progress);
   st.feature_edges = features.feature_edges;
   st.boundary_edges = features.boundary_edges;
   st.corners = features.corners;
   clock.lap("features");
 
-  std::vector<Quadric> quadrics = vertex_quadrics(mesh, features.constraint_neighbours, options.constraint_weight);
+  progress.report("quadric", 0.0);
+  std::vector<Quadric> quadrics = vertex_quadrics(mesh, features.constraint_neighbours, options.constraint_weight, progress);
   clock.lap("quadric");
 
   st.target_faces = options.target_faces >= 0
                         ? options.target_faces
                         : int64_t(std::llround(std::max(0.0, options.ratio) * double(mesh.num_faces)));
-  CollapseMesh working(mesh);
-  SurfaceMap map(mesh, features);
+  progress.report("hierarchy", 0.0);
+  auto working_ptr = std::make_unique<CollapseMesh>(mesh);
+  CollapseMesh& working = *working_ptr;
+  clock.lap("working_mesh");
+  progress.tick("hierarchy");
+  auto map_ptr = std::make_unique<SurfaceMap>(mesh, features);
+  SurfaceMap& map = *map_ptr;
+  clock.lap("surface_map");
   HierarchyOptions ho;
   ho.target_faces = st.target_faces;
   ho.shape_weight = options.shape_weight;
   ho.min_normal_cos = std::cos(std::clamp(options.max_normal_turn_degrees, 0.0, 180.0) * M_PI / 180.0);
   ho.debug_checks = options.debug_checks;
-  HierarchyResult h = build_hierarchy(working, map, quadrics, ho, report.bbox_diagonal, progress);
+  HierarchyResult h;
+  try {
+    h = build_hierarchy(working, map, quadrics, ho, report.bbox_diagonal, progress);
+  } catch (const CancelledError&) {
+    // Freeing millions of small per-vertex lists takes longer than the 100 ms
+    // a cancel may: it happens on a thread of its own, after the answer.
+    std::thread([w = std::move(working_ptr), m = std::move(map_ptr), q = std::move(quadrics),
+                 f = std::move(features)]() mutable {
+      w.reset();
+      m.reset();
+    }).detach();
+    throw;
+  }
   st.levels = h.levels;
   st.target_reached = h.target_reached;
   st.orientation_checks = map.orientation_checks;

@@ -40,10 +40,11 @@ double Quadric::best_ratio(const Vec3& p0, const Vec3& p1) const {
 }
 
 std::vector<Quadric> vertex_quadrics(const MeshView& m, const std::vector<std::vector<int32_t>>& cn,
-                                     double constraint_weight) {
+                                     double constraint_weight, const Progress& progress) {
   std::vector<Quadric> q(m.num_vertices);
   // Faces of each directed edge, to orient the constraint planes.
   for (int64_t f = 0; f < m.num_faces; ++f) {
+    progress.poll("quadric");
     Face t = m.face(f);
     Vec3 p[3] = {m.vertex(t[0]), m.vertex(t[1]), m.vertex(t[2])};
     Vec3 cross = (p[1] - p[0]).cross(p[2] - p[0]);

@@ -41,7 +41,7 @@ struct HalfEdge {
 
 }  // namespace
 
-ValidationReport check_elements(const MeshView& m) {
+ValidationReport check_elements(const MeshView& m, const Progress& progress) {
   ValidationReport report;
   if (m.num_faces == 0 || m.num_vertices == 0)
     throw InvalidMeshError("empty mesh: the mesh has " + std::to_string(m.num_vertices) + " vertices and " +
@@ -50,12 +50,14 @@ ValidationReport check_elements(const MeshView& m) {
     throw InvalidMeshError("mesh too large: at most 2^31 vertices and 7e8 faces are supported");
 
   std::vector<int64_t> bad;
-  for (int64_t f = 0; f < m.num_faces; ++f)
+  for (int64_t f = 0; f < m.num_faces; ++f) {
+    progress.poll("validate");
     for (int k = 0; k < 3; ++k)
       if (m.faces[3 * f + k] < 0 || m.faces[3 * f + k] >= m.num_vertices) {
         bad.push_back(f);
         break;
       }
+  }
   if (!bad.empty()) fail("out-of-range index", "faces refer to missing vertices", bad, fmt_index);
 
   std::vector<char> referenced(m.num_vertices, 0);
@@ -81,12 +83,13 @@ ValidationReport check_elements(const MeshView& m) {
   return report;
 }
 
-ValidationReport validate(const MeshView& m) {
-  ValidationReport report = check_elements(m);
+ValidationReport validate(const MeshView& m, const Progress& progress) {
+  ValidationReport report = check_elements(m, progress);
   std::vector<int64_t> bad;
 
   // Degenerate: a repeated index, or zero area (validate.h).
   for (int64_t f = 0; f < m.num_faces; ++f) {
+    progress.poll("validate");
     Face t = m.face(f);
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
       bad.push_back(f);
@@ -102,7 +105,7 @@ ValidationReport validate(const MeshView& m) {
     std::sort(t.begin(), t.end());
     sorted_faces[f] = {t, f};
   }
-  std::sort(sorted_faces.begin(), sorted_faces.end());
+  sort_polled(sorted_faces, progress, "validate");
   for (size_t i = 1; i < sorted_faces.size(); ++i)
     if (sorted_faces[i].first == sorted_faces[i - 1].first) bad.push_back(sorted_faces[i].second);
   if (!bad.empty()) {
@@ -111,14 +114,17 @@ ValidationReport validate(const MeshView& m) {
   }
 
   std::vector<HalfEdge> half(3 * m.num_faces);
-  for (int64_t f = 0; f < m.num_faces; ++f)
+  for (int64_t f = 0; f < m.num_faces; ++f) {
+    progress.poll("validate");
     for (int k = 0; k < 3; ++k) {
       int32_t u = m.faces[3 * f + k], v = m.faces[3 * f + (k + 1) % 3];
       half[3 * f + k] = {std::min(u, v), std::max(u, v), int32_t(f), u < v};
     }
-  std::sort(half.begin(), half.end());
+  }
+  sort_polled(half, progress, "validate");
   std::vector<std::pair<int32_t, int32_t>> nonmanifold, misoriented;
   for (size_t i = 0; i < half.size();) {
+    progress.poll("validate");
     size_t j = i;
     while (j < half.size() && half[j].lo == half[i].lo && half[j].hi == half[i].hi) ++j;
     if (j - i > 2)
@@ -140,10 +146,13 @@ ValidationReport validate(const MeshView& m) {
   for (int64_t v = 0; v < m.num_vertices; ++v) start[v + 1] += start[v];
   std::vector<std::pair<int32_t, int32_t>> links(3 * m.num_faces);
   std::vector<int64_t> fill(start.begin(), start.end() - 1);
-  for (int64_t f = 0; f < m.num_faces; ++f)
+  for (int64_t f = 0; f < m.num_faces; ++f) {
+    progress.poll("validate");
     for (int k = 0; k < 3; ++k)
       links[fill[m.faces[3 * f + k]]++] = {m.faces[3 * f + (k + 1) % 3], m.faces[3 * f + (k + 2) % 3]};
+  }
   for (int64_t v = 0; v < m.num_vertices; ++v) {
+    progress.poll("validate");
     auto first = links.begin() + start[v], last = links.begin() + start[v + 1];
     int64_t n = last - first;
     if (n == 0) continue;

@@ -98,6 +98,31 @@ def test_progress_is_called_and_can_cancel():
         ecmaps.parameterize(V, F, target_faces=100, progress=lambda s, f: s != "hierarchy")
 
 
+@pytest.mark.parametrize("stage", ["validate", "features", "quadric", "hierarchy"])
+def test_cancel_in_each_stage_of_parameterize(stage):
+    """Each stage polls: a callback that answers False from a given stage on
+    stops the run there, whatever the stage."""
+    V, F = torus(96, 48)
+    seen = []
+
+    def progress(s, f):
+        seen.append(s)
+        return s != stage
+
+    with pytest.raises(ecmaps.CancelledError):
+        ecmaps.parameterize(V, F, target_faces=100, progress=progress)
+    assert seen[-1] == stage and "done" not in seen
+
+
+def test_cancel_while_the_inverse_map_is_built_leaves_the_map_usable():
+    V, F = torus(96, 48)
+    p = ecmaps.parameterize(V, F, target_faces=100)
+    with pytest.raises(ecmaps.CancelledError):
+        ecmaps.remesh(p, levels=2, progress=lambda s, f: s != "inverse map")
+    r = ecmaps.remesh(p, levels=2)  # nothing half-built was kept
+    assert len(r.faces) == 16 * len(p.base_faces)
+
+
 def test_exception_in_progress_propagates():
     V, F = torus()
 

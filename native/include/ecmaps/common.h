@@ -5,7 +5,9 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <stdexcept>
@@ -43,14 +45,55 @@ class CancelledError : public std::runtime_error {
   CancelledError() : std::runtime_error("cancelled by the progress callback") {}
 };
 
-// Progress and cancellation: the core calls report() between levels and every
-// few thousand collapses. Returning false cancels the run (CancelledError).
+// Progress and cancellation. report() calls back at once (between stages and
+// levels); poll() is cheap enough for inner loops and calls back only when
+// kPollSeconds have passed since the last call, so that a cancel is seen
+// within that time whatever the stage. Returning false cancels the run
+// (CancelledError). Only the calling thread may report, poll or tick.
 struct Progress {
+  static constexpr double kPollSeconds = 0.02;
   std::function<bool(const char* stage, double fraction)> callback;
+
   bool report(const char* stage, double fraction) const {
+    last_ = std::chrono::steady_clock::now();
+    fraction_ = fraction;
     if (callback && !callback(stage, fraction)) throw CancelledError();
     return true;
   }
+  // For inner loops: the clock is read on every 64th call only.
+  void poll(const char* stage, double fraction = -1.0) const {
+    if (callback && (++calls_ & 63) == 0) tick(stage, fraction);
+  }
+  // For coarse steps (each a few milliseconds of work): the clock every call.
+  void tick(const char* stage, double fraction = -1.0) const {
+    if (!callback) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_).count() >= kPollSeconds)
+      report(stage, fraction >= 0 ? fraction : fraction_);
+  }
+
+ private:
+  mutable std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+  mutable uint64_t calls_ = 0;
+  mutable double fraction_ = 0.0;  // the last fraction reported, for polls that know none
 };
+
+// std::sort in pieces, polling between them, so that sorting millions of
+// items does not hold a cancel back: runs of 2^16 sorted, then merged in
+// passes (the last merge, one pass over the data, is the longest wait).
+template <typename T, typename Less = std::less<T>>
+void sort_polled(std::vector<T>& v, const Progress& progress, const char* stage, Less less = Less()) {
+  constexpr size_t kRun = size_t(1) << 16;
+  const size_t n = v.size();
+  for (size_t i = 0; i < n; i += kRun) {
+    std::sort(v.begin() + i, v.begin() + std::min(n, i + kRun), less);
+    progress.tick(stage);
+  }
+  for (size_t width = kRun; width < n; width *= 2)
+    for (size_t i = 0; i + width < n; i += 2 * width) {
+      std::inplace_merge(v.begin() + i, v.begin() + i + width, v.begin() + std::min(n, i + 2 * width), less);
+      progress.tick(stage);
+    }
+}
 
 }  // namespace ecmaps

@@ -33,7 +33,7 @@ struct FeatureGraph {
 };
 
 // Throws InvalidMeshError when a listed feature edge is not an edge of the mesh.
-FeatureGraph build_features(const MeshView& mesh, const FeatureOptions& options);
+FeatureGraph build_features(const MeshView& mesh, const FeatureOptions& options, const Progress& progress = {});
 
 inline VertexKind kind_from_degree(size_t constraint_degree) {
   return constraint_degree == 0   ? VertexKind::Interior

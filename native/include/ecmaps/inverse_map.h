@@ -38,7 +38,8 @@ struct BackmapStats;  // backmap.h
 
 class InverseMap {
  public:
-  explicit InverseMap(const ForwardMap& map);
+  // Building polls progress (a cancel throws CancelledError).
+  explicit InverseMap(const ForwardMap& map, const Progress& progress = {});
   ~InverseMap();
   InverseMap(InverseMap&&) noexcept;
 

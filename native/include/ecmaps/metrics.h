@@ -13,7 +13,7 @@ struct Topology {
   int64_t euler = 0;
   int64_t genus = 0;  // total over components: (2 c - chi - b) / 2
 };
-Topology topology(const MeshView& mesh);
+Topology topology(const MeshView& mesh, const Progress& progress = {});
 
 struct TriangleQuality {
   double min_angle_mean = 0, min_angle_min = 0, min_angle_p01 = 0;  // degrees

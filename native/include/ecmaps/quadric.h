@@ -27,6 +27,6 @@ struct Quadric {
 // constraint_weight (relative to the squared edge length).
 std::vector<Quadric> vertex_quadrics(const MeshView& mesh,
                                      const std::vector<std::vector<int32_t>>& constraint_neighbours,
-                                     double constraint_weight);
+                                     double constraint_weight, const Progress& progress = {});
 
 }  // namespace ecmaps

@@ -22,11 +22,11 @@ struct ValidationReport {
 };
 
 // Throws InvalidMeshError naming the first defect class found.
-ValidationReport validate(const MeshView& mesh);
+ValidationReport validate(const MeshView& mesh, const Progress& progress = {});
 
 // The first checks only (empty, size, index range, NaN/Inf, overflow): the
 // defects that repair() cannot mend either.
-ValidationReport check_elements(const MeshView& mesh);
+ValidationReport check_elements(const MeshView& mesh, const Progress& progress = {});
 
 // A triangle with an area at the rounding level of its edges (scale-invariant,
 // so long thin slivers are still accepted).
