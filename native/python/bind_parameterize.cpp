@@ -33,6 +33,12 @@ py::dict stats_dict(const ParameterizeStats& s) {
   q["min_angle_mean"] = s.base_quality.min_angle_mean, q["min_angle_min"] = s.base_quality.min_angle_min;
   q["min_angle_p01"] = s.base_quality.min_angle_p01, q["radius_ratio_mean"] = s.base_quality.radius_ratio_mean;
   d["base_quality"] = q;
+  py::dict dist;
+  dist["conformal_mean"] = s.distortion.conformal_mean, dist["conformal_max"] = s.distortion.conformal_max;
+  dist["area_mean"] = s.distortion.area_mean, dist["area_max"] = s.distortion.area_max;
+  dist["l2_stretch"] = s.distortion.l2_stretch, dist["degenerate"] = s.distortion.degenerate;
+  dist["chord_images"] = s.distortion.chord_images;
+  d["distortion"] = dist;
   py::list levels;
   int64_t collapses = 0;
   py::dict refusals_total;

@@ -137,6 +137,10 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   MeshView base{out.base_vertices.data(), st.base_vertices, out.base_faces.data(), st.base_faces};
   st.base_topology = topology(base);
   st.base_quality = triangle_quality(base);
+  progress.tick("output");
+  int64_t chord = 0;
+  st.distortion = distortion(mesh, base_images(mesh, base, out.vertex_face.data(), out.vertex_bary.data(), chord));
+  st.distortion.chord_images = chord;
   if (!st.target_reached) {
     st.warnings.push_back("target of " + std::to_string(st.target_faces) + " faces not reached: the topology and " +
                           "features allow no collapse below " + std::to_string(st.base_faces) +

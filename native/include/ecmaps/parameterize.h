@@ -41,6 +41,7 @@ struct ParameterizeStats {
   int64_t two_chart_collapses = 0, joint_chart_collapses = 0, projected_chart_collapses = 0;
   Topology input_topology, base_topology;
   TriangleQuality base_quality;
+  Distortion distortion;  // of the map from the original onto the base (metrics.h)
   std::vector<std::pair<std::string, double>> seconds;  // per stage
 };
 
