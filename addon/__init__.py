@@ -24,6 +24,7 @@ try:
         Parameterization,
         Remesh,
         Repaired,
+        defects,
         load,
         parameterize,
         remesh,

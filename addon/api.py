@@ -226,6 +226,15 @@ def repair(V, F, tolerance=1e-6) -> Repaired:
     return Repaired(_core.repair(V, F, float(tolerance)))
 
 
+def defects(V, F) -> list:
+    """Every defect of (V, F) that validation refuses, each class with all its
+    offending elements: [{"name": "non-manifold edge", "elements": "edges",
+    "indices": (k, 2) vertex pairs}, ...] ("faces" and "vertices" give (k,)
+    indices). [] for a valid mesh. For showing a user what to fix."""
+    V, F = _as_mesh_arrays(V, F)
+    return _core.defects(V, F)
+
+
 _mend = repair  # parameterize()'s own repair argument hides the function there
 
 

@@ -111,7 +111,9 @@ class _LongRunning:
 
     def _finish(self, context, result):
         try:
-            return self.finish(context, result)
+            done = self.finish(context, result)
+            context.scene.ecmaps.last_error = ""
+            return done
         except Exception as e:  # noqa: BLE001 - a bug of ours must not become a traceback in Blender
             return self._fail(e)
 
@@ -120,6 +122,8 @@ class _LongRunning:
             self.report({"WARNING"}, "EC-MAPS: cancelled; nothing was created")
         elif isinstance(e, ValueError):
             self.report({"ERROR"}, "EC-MAPS refused the mesh: %s" % e)
+            # The panel offers to select what is wrong (ECMAPS_OT_select_defects).
+            bpy.context.scene.ecmaps.last_error = str(e)
         else:
             self.report({"ERROR"}, "EC-MAPS internal error: %s: %s" % (type(e).__name__, e))
         return {"CANCELLED"}
@@ -290,6 +294,56 @@ class ECMAPS_OT_show_patches(_LongRunning, bpy.types.Operator):
         return {"FINISHED"}
 
 
+class ECMAPS_OT_select_defects(bpy.types.Operator):
+    """Select, in Edit Mode, every element that makes EC-MAPS refuse the active mesh"""
+    bl_idname = "ecmaps.select_defects"
+    bl_label = "Select Offending Elements"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        ob, why = _active_mesh(context)
+        if ob is None:
+            self.report({"ERROR"}, "EC-MAPS: " + why)
+            return {"CANCELLED"}
+        if ob.mode != "OBJECT":
+            bpy.ops.object.mode_set(mode="OBJECT")  # edit-mode changes into the mesh data first
+        me = ob.data
+        V, F, _ = mesh_bridge.triangles(me)
+        try:
+            found = api.defects(V, F)
+        except ValueError as e:
+            self.report({"ERROR"}, "EC-MAPS: %s" % e)
+            return {"CANCELLED"}
+        if not found:
+            context.scene.ecmaps.last_error = ""
+            self.report({"INFO"}, "EC-MAPS: nothing to select, the mesh is valid")
+            return {"FINISHED"}
+        verts = np.zeros(len(V), dtype=bool)
+        for d in found:
+            idx = np.asarray(d["indices"], dtype=np.int64)
+            if d["elements"] == "faces":
+                idx = F[idx[idx < len(F)]]
+            verts[idx.ravel()[(idx.ravel() >= 0) & (idx.ravel() < len(V))]] = True
+        edges = np.empty(2 * len(me.edges), dtype=np.int32)
+        me.edges.foreach_get("vertices", edges)
+        edges = edges.reshape(-1, 2)
+        polys = np.zeros(len(me.polygons), dtype=bool)
+        loop_verts = np.empty(len(me.loops), dtype=np.int32)
+        me.loops.foreach_get("vertex_index", loop_verts)
+        starts = np.empty(len(me.polygons), dtype=np.int32)
+        me.polygons.foreach_get("loop_start", starts)
+        if len(loop_verts):
+            polys = np.logical_and.reduceat(verts[loop_verts], starts) if len(starts) else polys
+        me.vertices.foreach_set("select", verts)
+        me.edges.foreach_set("select", verts[edges[:, 0]] & verts[edges[:, 1]])
+        me.polygons.foreach_set("select", polys)
+        bpy.ops.object.mode_set(mode="EDIT")
+        context.tool_settings.mesh_select_mode = (True, False, False)
+        what = ", ".join("%s: %d" % (d["name"], len(d["indices"])) for d in found)
+        self.report({"INFO"}, "EC-MAPS: selected %d vertices (%s)" % (int(verts.sum()), what))
+        return {"FINISHED"}
+
+
 class ECMAPS_OT_mark_features(bpy.types.Operator):
     """Mark as seams the edges whose face normals differ by more than the angle"""
     bl_idname = "ecmaps.mark_features"
@@ -330,4 +384,5 @@ class ECMAPS_OT_mark_features(bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (ECMAPS_OT_build_base_domain, ECMAPS_OT_remesh, ECMAPS_OT_show_patches, ECMAPS_OT_mark_features)
+classes = (ECMAPS_OT_build_base_domain, ECMAPS_OT_remesh, ECMAPS_OT_show_patches, ECMAPS_OT_mark_features,
+           ECMAPS_OT_select_defects)

@@ -21,6 +21,7 @@ class ECMAPS_Settings(bpy.types.PropertyGroup):
     smooth_levels: IntProperty(name="Loop levels", default=1, min=1, max=3)
     transfer_uv: BoolProperty(name="Carry UVs over", default=True)
     last_stats: StringProperty(default="")
+    last_error: StringProperty(default="", description="why EC-MAPS last refused a mesh")
 
 
 class VIEW3D_PT_ecmaps(bpy.types.Panel):
@@ -45,6 +46,12 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         col.prop(s, "shape_weight")
         col.prop(s, "repair")
         col.operator("ecmaps.build_base_domain")
+        if s.last_error:
+            box = col.box()
+            box.label(text="Refused: " + s.last_error.split(":")[0], icon="ERROR")
+            box.label(text=s.last_error.split(":", 1)[-1].strip()[:60])
+            box.operator("ecmaps.select_defects")
+            box.label(text="or tick Repair to mend a copy")
         col.operator("ecmaps.show_patches")
         col = layout.column(align=True)
         col.label(text="Remesh")

@@ -30,6 +30,25 @@ void bind_validate(py::module_& m) {
       py::arg("V").noconvert(), py::arg("F").noconvert(),
       "Checks a mesh; raises InvalidMeshError naming the first defect class.");
   m.def(
+      "defects",
+      [](VerticesRef V, FacesRef F) {
+        std::vector<Defect> all;
+        {
+          py::gil_scoped_release release;
+          validate(view_of(V, F), {}, &all);
+        }
+        py::list out;
+        for (const Defect& d : all) {
+          py::dict e;
+          e["name"] = d.name, e["elements"] = d.elements;
+          e["indices"] = d.elements == "edges" ? to_numpy(d.indices, 2) : to_numpy(d.indices, 0);
+          out.append(e);
+        }
+        return out;
+      },
+      py::arg("V").noconvert(), py::arg("F").noconvert(),
+      "Every defect class with all its offending elements (faces, vertices or vertex pairs); [] for a valid mesh.");
+  m.def(
       "repair",
       [](VerticesRef V, FacesRef F, double tolerance) {
         RepairedMesh r;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 namespace ecmaps {
 namespace {
@@ -25,6 +26,26 @@ template <typename T, typename Fmt>
   throw InvalidMeshError(s.str());
 }
 
+// A defect found: thrown as the one-line message, or (all != nullptr) kept
+// with every offending element, and the list emptied for the next check.
+template <typename T, typename Fmt>
+void found(std::vector<Defect>* all, const char* defect, const char* what, const char* elements, std::vector<T>& items,
+           Fmt fmt) {
+  if (items.empty()) return;
+  if (!all) fail(defect, what, items, fmt);
+  Defect d{defect, elements, {}};
+  for (const auto& item : items) {
+    if constexpr (std::is_same_v<T, int64_t>) {
+      d.indices.push_back(item);
+    } else {
+      d.indices.push_back(item.first);
+      d.indices.push_back(item.second);
+    }
+  }
+  all->push_back(std::move(d));
+  items.clear();
+}
+
 void fmt_index(std::ostream& s, int64_t i) {
   s << i;
 }
@@ -41,7 +62,7 @@ struct HalfEdge {
 
 }  // namespace
 
-ValidationReport check_elements(const MeshView& m, const Progress& progress) {
+ValidationReport check_elements(const MeshView& m, const Progress& progress, std::vector<Defect>* all) {
   ValidationReport report;
   if (m.num_faces == 0 || m.num_vertices == 0)
     throw InvalidMeshError("empty mesh: the mesh has " + std::to_string(m.num_vertices) + " vertices and " +
@@ -58,7 +79,11 @@ ValidationReport check_elements(const MeshView& m, const Progress& progress) {
         break;
       }
   }
-  if (!bad.empty()) fail("out-of-range index", "faces refer to missing vertices", bad, fmt_index);
+  if (!bad.empty() && all) {  // the indices cannot be followed: nothing more to check
+    found(all, "out-of-range index", "faces refer to missing vertices", "faces", bad, fmt_index);
+    return report;
+  }
+  found(all, "out-of-range index", "faces refer to missing vertices", "faces", bad, fmt_index);
 
   std::vector<char> referenced(m.num_vertices, 0);
   for (int64_t i = 0; i < 3 * m.num_faces; ++i) referenced[m.faces[i]] = 1;
@@ -76,15 +101,16 @@ ValidationReport check_elements(const MeshView& m, const Progress& progress) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  if (!bad.empty()) fail("NaN/Inf coordinate", "vertices have non-finite coordinates", bad, fmt_index);
+  found(all, "NaN/Inf coordinate", "vertices have non-finite coordinates", "vertices", bad, fmt_index);
   report.bbox_diagonal = (hi - lo).norm();
   if (!std::isfinite(report.bbox_diagonal))
     throw InvalidMeshError("coordinate overflow: the bounding box diagonal is not finite");
   return report;
 }
 
-ValidationReport validate(const MeshView& m, const Progress& progress) {
-  ValidationReport report = check_elements(m, progress);
+ValidationReport validate(const MeshView& m, const Progress& progress, std::vector<Defect>* all) {
+  ValidationReport report = check_elements(m, progress, all);
+  if (all && !all->empty() && all->back().name == "out-of-range index") return report;
   std::vector<int64_t> bad;
 
   // Degenerate: a repeated index, or zero area (validate.h).
@@ -95,9 +121,11 @@ ValidationReport validate(const MeshView& m, const Progress& progress) {
       bad.push_back(f);
       continue;
     }
-    if (zero_area(m.vertex(t[0]), m.vertex(t[1]), m.vertex(t[2]))) bad.push_back(f);
+    const Vec3 a = m.vertex(t[0]), b = m.vertex(t[1]), c = m.vertex(t[2]);
+    if (!a.allFinite() || !b.allFinite() || !c.allFinite()) continue;  // NaN/Inf is its own defect
+    if (zero_area(a, b, c)) bad.push_back(f);
   }
-  if (!bad.empty()) fail("degenerate face", "faces have a repeated vertex or zero area", bad, fmt_index);
+  found(all, "degenerate face", "faces have a repeated vertex or zero area", "faces", bad, fmt_index);
 
   std::vector<std::pair<Face, int64_t>> sorted_faces(m.num_faces);
   for (int64_t f = 0; f < m.num_faces; ++f) {
@@ -108,10 +136,8 @@ ValidationReport validate(const MeshView& m, const Progress& progress) {
   sort_polled(sorted_faces, progress, "validate");
   for (size_t i = 1; i < sorted_faces.size(); ++i)
     if (sorted_faces[i].first == sorted_faces[i - 1].first) bad.push_back(sorted_faces[i].second);
-  if (!bad.empty()) {
-    std::sort(bad.begin(), bad.end());
-    fail("duplicate face", "faces repeat another face's vertices", bad, fmt_index);
-  }
+  std::sort(bad.begin(), bad.end());
+  found(all, "duplicate face", "faces repeat another face's vertices", "faces", bad, fmt_index);
 
   std::vector<HalfEdge> half(3 * m.num_faces);
   for (int64_t f = 0; f < m.num_faces; ++f) {
@@ -135,9 +161,9 @@ ValidationReport validate(const MeshView& m, const Progress& progress) {
       ++report.boundary_edges;
     i = j;
   }
-  if (!nonmanifold.empty()) fail("non-manifold edge", "edges are shared by more than two faces", nonmanifold, fmt_edge);
-  if (!misoriented.empty())
-    fail("inconsistent orientation", "edges are traversed in the same direction by both faces", misoriented, fmt_edge);
+  found(all, "non-manifold edge", "edges are shared by more than two faces", "edges", nonmanifold, fmt_edge);
+  found(all, "inconsistent orientation", "edges are traversed in the same direction by both faces", "edges",
+        misoriented, fmt_edge);
 
   // Non-manifold vertex: the faces around a vertex form more than one fan.
   // Each face (v, x, y) links x -> y around v; a manifold vertex has one chain.
@@ -180,7 +206,7 @@ ValidationReport validate(const MeshView& m, const Progress& progress) {
     }
     if (walked != n) bad.push_back(v);
   }
-  if (!bad.empty()) fail("non-manifold vertex", "vertices join separate fans of faces", bad, fmt_index);
+  found(all, "non-manifold vertex", "vertices join separate fans of faces", "vertices", bad, fmt_index);
   return report;
 }
 

@@ -170,6 +170,16 @@ def defect_meshes():
     }
 
 
+# The vertices select_defects must select for each mesh of defect_meshes().
+EXPECTED_SELECTION = {
+    "non-manifold vertex": {1},  # where the two tetrahedra touch
+    "inconsistent orientation": {0, 1, 3},  # the turned face's edges' ends
+    "degenerate face": {1, 2, 4},
+    "non-manifold edge": {0, 1},
+    "NaN coordinate": {0},
+}
+
+
 def test_each_defect_class_through_the_operators():
     for name, (verts, faces, words, mendable) in defect_meshes().items():
         fresh_scene()
@@ -183,6 +193,15 @@ def test_each_defect_class_through_the_operators():
         refused(bpy.ops.ecmaps.remesh, words)
         refused(bpy.ops.ecmaps.show_patches, words)
         assert len(bpy.data.objects) == count and snapshot(ob) == before, name
+        # The panel's offer: select what is wrong, in Edit Mode.
+        assert bpy.context.scene.ecmaps.last_error.startswith(words), bpy.context.scene.ecmaps.last_error
+        assert bpy.ops.ecmaps.select_defects() == {"FINISHED"}, name
+        assert ob.mode == "EDIT"
+        bpy.ops.object.mode_set(mode="OBJECT")
+        selected = np.zeros(len(ob.data.vertices), dtype=bool)
+        ob.data.vertices.foreach_get("select", selected)
+        assert set(np.flatnonzero(selected).tolist()) == EXPECTED_SELECTION[name], (name, np.flatnonzero(selected))
+        assert snapshot(ob) == before, name
         bpy.context.scene.ecmaps.repair = True
         if mendable:
             assert bpy.ops.ecmaps.build_base_domain(target_faces=4) == {"FINISHED"}, name

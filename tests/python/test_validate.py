@@ -110,3 +110,28 @@ def test_unreferenced_vertices_are_ignored_and_counted():
     assert p.stats["unreferenced_vertices"] == 2
     assert (p.vertex_face[-2:] == -1).all()
     assert (p.vertex_face[:-2] >= 0).all()
+
+
+def test_defects_lists_every_offending_element_of_every_class():
+    V, F = octahedron()
+    V = np.vstack([V, [[0.3, 0.3, 3.0]], [[0.1, 0.2, 0.3]]])
+    F = np.vstack([F, [[0, 2, 6]], F[3], [[7, 7, 1]]]).astype(np.int32)  # a fin, a repeat, a degenerate face
+    found = {d["name"]: d for d in ecmaps.defects(V, F)}
+    assert found["degenerate face"]["elements"] == "faces" and found["degenerate face"]["indices"].tolist() == [10]
+    assert found["duplicate face"]["indices"].tolist() == [9]
+    edges = found["non-manifold edge"]["indices"]
+    # The fin's edge, and the repeated face's three edges (each now has three faces).
+    t = sorted(F[3].tolist())
+    expected = {(0, 2), (t[0], t[1]), (t[1], t[2]), (t[0], t[2])}
+    assert found["non-manifold edge"]["elements"] == "edges" and {tuple(e) for e in edges.tolist()} == expected
+    # Each class is also what parameterize() names first, one at a time.
+    with pytest.raises(ecmaps.InvalidMeshError, match="^degenerate face"):
+        ecmaps.parameterize(V, F, target_faces=4)
+    assert ecmaps.defects(*octahedron()) == []
+
+
+def test_defects_stop_at_out_of_range_indices():
+    V, F = octahedron()
+    F = np.vstack([F, [[0, 1, 99]]]).astype(np.int32)
+    d = ecmaps.defects(V, F)
+    assert [x["name"] for x in d] == ["out-of-range index"] and d[0]["indices"].tolist() == [8]

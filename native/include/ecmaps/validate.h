@@ -21,12 +21,23 @@ struct ValidationReport {
   double bbox_diagonal = 0.0;  // of the referenced vertices
 };
 
-// Throws InvalidMeshError naming the first defect class found.
-ValidationReport validate(const MeshView& mesh, const Progress& progress = {});
+// Every offending element of every defect class (for a user to select them):
+// per class its name as the message starts, what the indices are ("faces",
+// "vertices" or "edges": then pairs), and all of them.
+struct Defect {
+  std::string name, elements;
+  std::vector<int64_t> indices;
+};
+
+// Throws InvalidMeshError naming the first defect class found; with `all`,
+// collects every class instead (past an out-of-range index nothing more can
+// be checked) and throws nothing for them.
+ValidationReport validate(const MeshView& mesh, const Progress& progress = {}, std::vector<Defect>* all = nullptr);
 
 // The first checks only (empty, size, index range, NaN/Inf, overflow): the
 // defects that repair() cannot mend either.
-ValidationReport check_elements(const MeshView& mesh, const Progress& progress = {});
+ValidationReport check_elements(const MeshView& mesh, const Progress& progress = {},
+                                std::vector<Defect>* all = nullptr);
 
 // A triangle with an area at the rounding level of its edges (scale-invariant,
 // so long thin slivers are still accepted).
