@@ -252,7 +252,7 @@ def _feature_edges_after_repair(E, r: Repaired):
 def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None, ratio=None,
                  scheme="edge_collapse", shape_weight=1.0, constraint_weight=10.0,
                  max_normal_turn=90.0, progress=None, debug_checks=False, repair=False,
-                 repair_tolerance=1e-6) -> Parameterization:
+                 repair_tolerance=1e-6, max_valence=12) -> Parameterization:
     """Builds the base domain of (V, F) by edge collapse and maps every original
     vertex onto it.
 
@@ -260,6 +260,9 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
     feature_edges: (k, 2) vertex pairs kept as feature lines (Blender seams);
     feature_angle: degrees; edges whose face normals differ by more are features.
     target_faces or ratio (a fraction of len(F); default 0.01): the base size.
+    scheme: "edge_collapse" (the paper) or "vertex_removal" (the MAPS/GSP
+    baseline: remove a vertex, rate every triangulation of its hole up to
+    max_valence, greedy ears above), in the same framework, for comparison.
     progress(stage, fraction) -> bool: called from time to time; False cancels.
     repair: mend the input first (see repair(); off by default); the result's
     vertices/faces are then the mended mesh, source_vertex/source_face lead
@@ -267,8 +270,8 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
     The native work releases the GIL and does not copy float64/int32 inputs.
     Raises InvalidMeshError (a ValueError) naming any defect of the input.
     """
-    if scheme != "edge_collapse":
-        raise ValueError("unknown scheme %r: only 'edge_collapse' is available" % (scheme,))
+    if scheme not in ("edge_collapse", "vertex_removal"):
+        raise ValueError("unknown scheme %r: 'edge_collapse' or 'vertex_removal'" % (scheme,))
     if target_faces is not None and ratio is not None:
         raise ValueError("give target_faces or ratio, not both")
     if ratio is not None and not (0 <= float(ratio)):
@@ -289,7 +292,8 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
         target_faces=-1 if target_faces is None else int(target_faces),
         ratio=0.01 if ratio is None else float(ratio),
         shape_weight=float(shape_weight), constraint_weight=float(constraint_weight),
-        max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=progress)
+        max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=progress,
+        scheme=scheme, max_valence=int(max_valence))
     stats = out.pop("stats")
     out["vertices"], out["faces"] = V, F
     if mended is not None:

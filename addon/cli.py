@@ -37,6 +37,8 @@ def _parser():
     p.add_argument("--feature-angle", type=float, metavar="DEG",
                    help="edges whose face normals differ by more than DEG degrees are features")
     p.add_argument("--shape-weight", type=float, default=1.0, help="weight of the triangle-shape term (default 1)")
+    p.add_argument("--scheme", choices=("edge_collapse", "vertex_removal"), default="edge_collapse",
+                   help="edge_collapse (the paper, default) or vertex_removal (the MAPS baseline, for comparison)")
     p.add_argument("--base-out", metavar="F.obj", help="write the base domain (.obj, .ply or .off)")
     p.add_argument("--map-out", metavar="F.npz", help="write the map (numpy .npz, the API's array names)")
     p.add_argument("--levels", type=int, default=3, metavar="K", help="remesh: K levels of 1:4 splitting (default 3)")
@@ -122,7 +124,8 @@ def run(args) -> int:
     progress("read", 1.0)
     p = api.parameterize(V, F, feature_edges=features, feature_angle=args.feature_angle,
                          target_faces=args.faces, ratio=args.ratio, shape_weight=args.shape_weight,
-                         progress=progress, repair=args.repair, repair_tolerance=args.repair_tolerance)
+                         progress=progress, repair=args.repair, repair_tolerance=args.repair_tolerance,
+                         scheme=args.scheme)
     s = p.stats
     if "repair" in s and not args.quiet:
         done = ", ".join("%s %d" % (k.replace("_", " "), v) for k, v in s["repair"].items()

@@ -27,6 +27,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
   d["snapped_points"] = s.snapped_points;
   d["two_chart_collapses"] = s.two_chart_collapses, d["joint_chart_collapses"] = s.joint_chart_collapses;
   d["projected_chart_collapses"] = s.projected_chart_collapses;
+  d["removals"] = s.removals;
   d["input_topology"] = topology_dict(s.input_topology);
   d["base_topology"] = topology_dict(s.base_topology);
   py::dict q;
@@ -48,6 +49,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
     ld["faces_before"] = l.faces_before, ld["faces_after"] = l.faces_after;
     ld["candidates"] = l.candidates, ld["collapses"] = l.collapses, ld["half_collapses"] = l.half_collapses;
     ld["half_collapse_retries"] = l.half_collapse_retries;
+    ld["triangulations_rated"] = l.triangulations_rated, ld["greedy_holes"] = l.greedy_holes;
     ld["seconds"] = l.seconds;
     py::dict rd;
     for (int r = 1; r < int(Refusal::Count); ++r) {
@@ -77,7 +79,8 @@ void bind_parameterize(py::module_& m) {
       [](VerticesRef V, FacesRef F,
          std::optional<Eigen::Ref<const Eigen::Matrix<int32_t, Eigen::Dynamic, 2, Eigen::RowMajor>>> feature_edges,
          double feature_angle, int64_t target_faces, double ratio, double shape_weight, double constraint_weight,
-         double max_normal_turn, bool debug_checks, py::object progress) {
+         double max_normal_turn, bool debug_checks, py::object progress, const std::string& scheme,
+         int max_valence) {
         ParameterizeOptions o;
         o.target_faces = target_faces;
         o.ratio = ratio;
@@ -85,6 +88,12 @@ void bind_parameterize(py::module_& m) {
         o.constraint_weight = constraint_weight;
         o.max_normal_turn_degrees = max_normal_turn;
         o.debug_checks = debug_checks;
+        if (scheme == "vertex_removal")
+          o.scheme = Scheme::VertexRemoval;
+        else if (scheme != "edge_collapse")
+          throw py::value_error("unknown scheme '" + scheme + "': 'edge_collapse' or 'vertex_removal'");
+        if (max_valence < 3) throw py::value_error("max_valence must be at least 3");
+        o.max_valence = max_valence;
         o.features.angle_degrees = feature_angle;
         if (feature_edges)
           for (Eigen::Index i = 0; i < feature_edges->rows(); ++i)
@@ -118,7 +127,8 @@ void bind_parameterize(py::module_& m) {
       py::arg("V").noconvert(), py::arg("F").noconvert(), py::arg("feature_edges") = py::none(),
       py::arg("feature_angle") = -1.0, py::arg("target_faces") = -1, py::arg("ratio") = 0.01,
       py::arg("shape_weight") = 1.0, py::arg("constraint_weight") = 10.0, py::arg("max_normal_turn") = 90.0,
-      py::arg("debug_checks") = false, py::arg("progress") = py::none(),
+      py::arg("debug_checks") = false, py::arg("progress") = py::none(), py::arg("scheme") = "edge_collapse",
+      py::arg("max_valence") = 12,
       "Builds the base domain and the map of every original vertex onto it (paper §2).");
 }
 

@@ -1,6 +1,8 @@
 // hierarchy: the level-by-level collapse of §2.2. See hierarchy.h.
 #include "ecmaps/hierarchy.h"
 
+#include "ecmaps/vertex_removal.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -241,8 +243,12 @@ HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector
   LevelBuilder builder(mesh, map, quadrics, options, diag > 0 ? diag : 1.0);
   const int64_t euler = options.debug_checks ? euler_characteristic(mesh) : 0;
   const int64_t start_faces = mesh.num_alive_faces();
+  std::vector<int32_t> removal_locks(options.scheme == Scheme::VertexRemoval ? mesh.num_vertices() : 0, 0);
   for (int level = 0; level < options.max_levels && mesh.num_alive_faces() > options.target_faces; ++level) {
-    LevelStats s = builder.run_level(level, options.target_faces, progress, euler);
+    LevelStats s = options.scheme == Scheme::VertexRemoval
+                       ? run_removal_level(mesh, map, options, diag > 0 ? diag : 1.0, level, removal_locks, progress)
+                       : builder.run_level(level, options.target_faces, progress, euler);
+    if (options.debug_checks && options.scheme == Scheme::VertexRemoval) check_invariants(mesh, map, euler);
     result.levels.push_back(s);
     progress.report("hierarchy", 1.0 - double(mesh.num_alive_faces() - options.target_faces) /
                                            double(std::max<int64_t>(start_faces - options.target_faces, 1)));

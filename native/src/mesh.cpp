@@ -189,6 +189,80 @@ void CollapseMesh::undo(const Undo& u) {
   for (const auto& [v, l] : u.vertex_faces) vfaces_[v] = l;
 }
 
+bool CollapseMesh::can_remove(int32_t v, const std::vector<Face>& fill) const {
+  Ring r;
+  if (!ring(v, r) || fill.empty()) return false;
+  auto has_edge = [&](int32_t a, int32_t b) {
+    for (int32_t f : vfaces_[a])
+      if (corner_of(faces_[f], b) >= 0 && corner_of(faces_[f], v) < 0) return true;
+    return false;
+  };
+  auto is_ring_edge = [&](int32_t a, int32_t b) {
+    const int n = int(r.verts.size());
+    for (int i = 0; i + (r.closed ? 0 : 1) < n; ++i)
+      if ((r.verts[i] == a && r.verts[(i + 1) % n] == b) || (r.verts[i] == b && r.verts[(i + 1) % n] == a))
+        return true;
+    return false;
+  };
+  for (const Face& t : fill)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t a = t[k], b = t[(k + 1) % 3];
+      if (r.index_of(a) < 0) return false;  // not a ring vertex
+      // A new edge (a diagonal, or an open ring's closing edge) may not exist
+      // already: it would join three faces.
+      if (!is_ring_edge(a, b) && has_edge(a, b)) return false;
+    }
+  // No new face may repeat an existing one (a tetrahedron's last vertex).
+  for (const Face& t : fill)
+    for (int32_t f : vfaces_[t[0]])
+      if (corner_of(faces_[f], v) < 0 && corner_of(faces_[f], t[1]) >= 0 && corner_of(faces_[f], t[2]) >= 0)
+        return false;
+  // Valence afterwards: an interior vertex keeps three faces, a boundary one one.
+  for (int32_t x : r.verts) {
+    int64_t after = int64_t(vfaces_[x].size());
+    for (int32_t f : vfaces_[v]) after -= corner_of(faces_[f], x) >= 0;
+    for (const Face& t : fill) after += corner_of(t, x) >= 0;
+    if (after < (is_boundary_vertex(x) ? 1 : 3)) return false;
+  }
+  return true;
+}
+
+void CollapseMesh::remove_vertex(int32_t v, const std::vector<Face>& fill, std::vector<int32_t>& created,
+                                 std::vector<int32_t>& deleted, Undo* undo) {
+  const std::vector<int32_t> old = vfaces_[v];
+  if (undo) {
+    undo->a = v;
+    undo->position = pos_[v];
+    undo->faces.clear();
+    undo->vertex_faces.clear();
+    for (int32_t f : old) {
+      undo->faces.push_back({f, faces_[f]});
+      for (int32_t w : faces_[f]) {
+        bool seen = false;
+        for (const auto& [u, l] : undo->vertex_faces) seen |= u == w;
+        if (!seen) undo->vertex_faces.push_back({w, vfaces_[w]});
+      }
+    }
+  }
+  for (int32_t f : old)
+    for (int32_t w : faces_[f]) {
+      auto& l = vfaces_[w];
+      l.erase(std::find(l.begin(), l.end(), f));
+    }
+  for (size_t i = 0; i < old.size(); ++i) {
+    const int32_t f = old[i];
+    if (i < fill.size()) {
+      faces_[f] = fill[i];
+      for (int32_t w : fill[i]) vfaces_[w].push_back(f);
+      created.push_back(f);
+    } else {
+      face_alive_[f] = 0;
+      --alive_faces_;
+      deleted.push_back(f);
+    }
+  }
+}
+
 bool CollapseMesh::collapsed_triangles_ok(int32_t a, int32_t b, const Vec3& p, double min_normal_cos,
                                           double& min_quality) const {
   min_quality = 1.0;

@@ -72,6 +72,8 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   ho.shape_weight = options.shape_weight;
   ho.min_normal_cos = std::cos(std::clamp(options.max_normal_turn_degrees, 0.0, 180.0) * M_PI / 180.0);
   ho.debug_checks = options.debug_checks;
+  ho.scheme = options.scheme;
+  ho.max_valence = options.max_valence;
   HierarchyResult h;
   try {
     h = build_hierarchy(working, map, quadrics, ho, report.bbox_diagonal, progress);
@@ -93,6 +95,7 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.two_chart_collapses = map.two_chart_collapses;
   st.joint_chart_collapses = map.joint_chart_collapses;
   st.projected_chart_collapses = map.projected_chart_collapses;
+  st.removals = map.removals;
   clock.lap("hierarchy");
   st.inverted_images = map.count_inverted_images(working, st.unplaced_images);
   clock.lap("verify");

@@ -397,7 +397,8 @@ SurfaceMap::Snap SurfaceMap::snap_to_chain(const CollapseMesh& mesh, Placement& 
   return Snap::Snapped;
 }
 
-bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved) {
+bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<int32_t>& changed,
+                                  const std::vector<Placement>& moved) {
   ++stamp_now_;  // each original triangle is checked once per collapse
   ++normal_generation_;
   auto oriented = [&](int32_t f) {
@@ -436,15 +437,137 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const
       if (!oriented(f)) return false;
     }
   // An image with no moved corner keeps its 3D corners and faces; only one with
-  // a corner at V* or at a ring vertex sees its reference normal change.
-  Ring ring;
-  if (!mesh.ring(vstar, ring)) return false;
-  ring.verts.push_back(vstar);
-  for (int32_t r : ring.verts)
+  // a corner at a working vertex whose faces changed sees its reference normal change.
+  for (int32_t r : changed)
     if (origin_[r] >= 0)
       for (int64_t k = vf_start_[origin_[r]]; k < vf_start_[origin_[r] + 1]; ++k)
         if (!oriented(vf_faces_[k])) return false;
   return true;
+}
+
+bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved) {
+  // A collapse changes the faces of V* and of its ring.
+  Ring ring;
+  if (!mesh.ring(vstar, ring)) return false;
+  ring.verts.push_back(vstar);
+  return orientation_kept(mesh, ring.verts, moved);
+}
+
+bool SurfaceMap::removal_chart(const CollapseMesh& mesh, int32_t v, Ring& ring, std::vector<Vec2>& z) const {
+  Chart chart;
+  if (!build_chart(mesh, v, -1, chart)) return false;
+  ring = chart.ring;
+  z = chart.z;
+  return true;
+}
+
+Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<Face>& fill, double min_normal_cos) {
+  if (kind(v) == VertexKind::Corner) return Refusal::FeatureRule;
+  if (!mesh.can_remove(v, fill)) return Refusal::Topology;
+  Ring ring;
+  std::vector<Vec2> z;
+  if (!removal_chart(mesh, v, ring, z)) return Refusal::Inverted2D;
+  // A chain through v (a - v - b) must become the edge (a, b).
+  const std::vector<int32_t> chain = constraint_[v];
+  if (chain.size() == 2 && std::none_of(fill.begin(), fill.end(), [&](const Face& t) {
+        return corner_of(t, chain[0]) >= 0 && corner_of(t, chain[1]) >= 0;
+      }))
+    return Refusal::FeatureRule;
+  // In space: no new triangle degenerates or turns against v's star.
+  Vec3 star = Vec3::Zero();
+  for (int32_t f : ring.faces) {
+    const Face& t = mesh.face(f);
+    star += (mesh.position(t[1]) - mesh.position(t[0])).cross(mesh.position(t[2]) - mesh.position(t[0]));
+  }
+  for (const Face& t : fill) {
+    const Vec3 &p0 = mesh.position(t[0]), &p1 = mesh.position(t[1]), &p2 = mesh.position(t[2]);
+    const Vec3 n = (p1 - p0).cross(p2 - p0);
+    const double edges2 = (p1 - p0).squaredNorm() + (p2 - p1).squaredNorm() + (p0 - p2).squaredNorm();
+    if (!(n.norm() > 1e-12 * edges2)) return Refusal::Flip3D;
+    if (n.dot(star) < min_normal_cos * n.norm() * star.norm()) return Refusal::Flip3D;
+  }
+  // In the chart: the new triangles keep their orientation, and every point
+  // of v's faces (and v) lands in one of them.
+  auto at = [&](int32_t x) { return x == v ? Vec2(Vec2::Zero()) : z[ring.index_of(x)]; };
+  for (const Face& t : fill)
+    if (!(orient2d(at(t[0]), at(t[1]), at(t[2])) > 0)) return Refusal::Inverted2D;
+  // The old faces too: where z^a opens one face's angle past pi (a sharp cone
+  // of low valence) the chart turns that face over, and its points with it.
+  for (int32_t f : ring.faces) {
+    const Face& t = mesh.face(f);
+    if (!(orient2d(at(t[0]), at(t[1]), at(t[2])) > 0)) return Refusal::Inverted2D;
+  }
+  std::vector<Placement> moved;
+  auto locate = [&](int32_t point, const Vec2& p, int32_t from) {
+    double best = -INFINITY;
+    Placement placed{point, -1, Eigen::Vector3d::Zero(), from, v};
+    for (size_t i = 0; i < fill.size(); ++i) {
+      Eigen::Vector3d w;
+      if (!barycentric(p, at(fill[i][0]), at(fill[i][1]), at(fill[i][2]), w)) continue;
+      if (w.minCoeff() > best) best = w.minCoeff(), placed.face = int32_t(i), placed.bary = w;
+    }
+    if (best < -kLocateTolerance) return false;
+    placed.bary = placed.bary.cwiseMax(0.0);
+    placed.bary /= placed.bary.sum();
+    moved.push_back(placed);
+    return true;
+  };
+  if (origin_[v] >= 0 && !locate(origin_[v], Vec2::Zero(), -1)) return Refusal::Unlocated;
+  for (int32_t f : ring.faces) {
+    const Face& t = mesh.face(f);
+    for (int32_t q : face_points_[f]) {
+      const Eigen::Vector3d& w = point_bary_[q];
+      if (!locate(q, w[0] * at(t[0]) + w[1] * at(t[1]) + w[2] * at(t[2]), f)) return Refusal::Unlocated;
+    }
+  }
+  // Apply, then check the images in space as for a collapse; take it back if one folds.
+  CollapseMesh::Undo undo;
+  std::vector<int32_t> created, deleted;
+  std::vector<std::pair<int32_t, std::vector<int32_t>>> constraint_before;
+  for (int32_t x : chain) constraint_before.push_back({x, constraint_[x]});
+  constraint_before.push_back({v, constraint_[v]});
+  mesh.remove_vertex(v, fill, created, deleted, &undo);
+  if (chain.size() == 2) {
+    std::replace(constraint_[chain[0]].begin(), constraint_[chain[0]].end(), v, chain[1]);
+    std::replace(constraint_[chain[1]].begin(), constraint_[chain[1]].end(), v, chain[0]);
+    constraint_[v].clear();
+  }
+  auto take_back = [&] {
+    mesh.undo(undo);
+    for (const auto& [x, l] : constraint_before) constraint_[x] = l;
+  };
+  for (auto& p : moved) {
+    p.face = created[p.face];  // the new triangle's slot; its corners are fill's order
+    const Snap snap = snap_to_chain(mesh, p);
+    if (snap == Snap::Lost) {
+      take_back();
+      return Refusal::Unlocated;
+    }
+    if (snap == Snap::Snapped) p.from_face = -1;  // moved off its affine image: checked
+  }
+  struct Before {
+    int32_t vertex, face;
+    Eigen::Vector3d bary;
+  };
+  std::vector<Before> before(moved.size());
+  for (size_t i = 0; i < moved.size(); ++i) {
+    const int32_t q = moved[i].point;
+    before[i] = {vertex_of_[q], point_face_[q], point_bary_[q]};
+    point_face_[q] = moved[i].face, point_bary_[q] = moved[i].bary, vertex_of_[q] = -1;
+  }
+  if (!orientation_kept(mesh, ring.verts, moved)) {
+    for (size_t i = 0; i < moved.size(); ++i) {
+      const int32_t q = moved[i].point;
+      vertex_of_[q] = before[i].vertex, point_face_[q] = before[i].face, point_bary_[q] = before[i].bary;
+    }
+    take_back();
+    return Refusal::Orientation;
+  }
+  for (int32_t f : ring.faces) face_points_[f].clear();
+  for (const auto& p : moved) face_points_[p.face].push_back(p.point);
+  origin_[v] = -1;
+  ++removals;
+  return Refusal::None;
 }
 
 namespace {

@@ -22,7 +22,11 @@
 
 namespace ecmaps {
 
+enum class Scheme { EdgeCollapse, VertexRemoval };
+
 struct HierarchyOptions {
+  Scheme scheme = Scheme::EdgeCollapse;  // VertexRemoval: the MAPS baseline (vertex_removal.h)
+  int max_valence = 12;                  // vertex removal: rate every triangulation of holes up to this size
   int64_t target_faces = 0;     // stop once the working mesh has at most this many faces
   double shape_weight = 1.0;    // weight of the triangle-shape term against the quadric error
   double min_normal_cos = 0.0;  // a collapsed triangle may turn its normal by at most acos() of this
@@ -35,6 +39,8 @@ struct LevelStats {
   int64_t candidates = 0;  // edges ranked
   int64_t collapses = 0, half_collapses = 0;
   int64_t half_collapse_retries = 0;  // full collapses refused, then done as half-edge collapses
+  int64_t triangulations_rated = 0;   // vertex removal: hole triangulations scored
+  int64_t greedy_holes = 0;           // vertex removal: holes above the valence cap, cut greedily
   std::array<int64_t, int(Refusal::Count)> refusals{};
   double seconds = 0;
 };

@@ -6,6 +6,7 @@
 //   can_collapse(a, b):  link condition, valence >= 3 (2 on the boundary) for
 //                        the opposite vertices, no pinched boundary, no loop < 3
 //   collapse(a, b, V*):  delete the faces on (a, b); b -> a in b's faces; a at V*
+//   remove_vertex(v, T): v's faces replaced by T, a triangulation of its ring
 #pragma once
 
 #include "ecmaps/common.h"
@@ -52,6 +53,16 @@ class CollapseMesh {
   // Collapses b into a, placing a at p. Appends the deleted face ids.
   void collapse(int32_t a, int32_t b, const Vec3& p, std::vector<int32_t>& deleted, Undo* undo = nullptr);
   void undo(const Undo& undo);
+
+  // Vertex removal (the MAPS baseline, vertex_removal.h): v's faces give way
+  // to `fill`, a triangulation of its ring. Topological validity first: v's
+  // faces form one fan, no new edge or face exists already elsewhere, and the
+  // ring vertices keep a valid valence.
+  bool can_remove(int32_t v, const std::vector<Face>& fill) const;
+  // Removes v; the new faces take v's first face slots (their ids appended to
+  // created), the other slots are deleted. undo() takes it back.
+  void remove_vertex(int32_t v, const std::vector<Face>& fill, std::vector<int32_t>& created,
+                     std::vector<int32_t>& deleted, Undo* undo = nullptr);
 
   // The triangles around V* = p after (a, b) -> V*: false when one of them
   // degenerates or turns its normal by more than acos(min_normal_cos). Gives the

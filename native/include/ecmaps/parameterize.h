@@ -23,6 +23,8 @@ struct ParameterizeOptions {
   double constraint_weight = 10.0;        // weight of feature and boundary planes in the quadrics
   double max_normal_turn_degrees = 90.0;  // a collapsed triangle may turn its normal by at most this
   bool debug_checks = false;              // check all invariants after every collapse (tests only)
+  Scheme scheme = Scheme::EdgeCollapse;   // or the MAPS baseline, VertexRemoval (vertex_removal.h)
+  int max_valence = 12;                   // vertex removal: holes up to this size rate every triangulation
 };
 
 struct ParameterizeStats {
@@ -39,6 +41,7 @@ struct ParameterizeStats {
   // Collapses mapped through the paper's two z^a charts, and through the joint
   // chart of the merged ring (the fallback of DESIGN decision 1).
   int64_t two_chart_collapses = 0, joint_chart_collapses = 0, projected_chart_collapses = 0;
+  int64_t removals = 0;  // vertex removals (scheme VertexRemoval)
   Topology input_topology, base_topology;
   TriangleQuality base_quality;
   Distortion distortion;  // of the map from the original onto the base (metrics.h)

@@ -53,6 +53,16 @@ class SurfaceMap {
   // before and after.
   Refusal try_collapse(CollapseMesh& mesh, const CollapseMove& move, double min_normal_cos);
 
+  // Vertex removal (vertex_removal.h): v's faces give way to fill, a
+  // triangulation of its ring; every point of v's faces (and v itself) is
+  // located among the new triangles in the z^a chart of v's 1-ring, with the
+  // same refusals and orientation check as a collapse. On refusal nothing
+  // changes.
+  Refusal try_remove(CollapseMesh& mesh, int32_t v, const std::vector<Face>& fill, double min_normal_cos);
+  // The z^a chart of v's 1-ring that try_remove uses (chains kept straight):
+  // ring order as CollapseMesh::ring, z[i] for ring.verts[i], v at the origin.
+  bool removal_chart(const CollapseMesh& mesh, int32_t v, Ring& ring, std::vector<Vec2>& z) const;
+
   // Original vertex -> working face and barycentric (corner order of the face),
   // or face -1 when it is still the working vertex vertex_of(i).
   int32_t point_face(int64_t i) const { return point_face_[i]; }
@@ -80,6 +90,7 @@ class SurfaceMap {
   int64_t two_chart_collapses = 0;        // mapped through the z^a charts of both ends (the paper)
   int64_t joint_chart_collapses = 0;      // mapped through one z^a chart of the merged ring (fallback)
   int64_t projected_chart_collapses = 0;  // ... or that ring projected along its normal (last resort)
+  int64_t removals = 0;                   // vertex removals (the MAPS baseline scheme)
 
  private:
   struct Chart;
@@ -112,6 +123,9 @@ class SurfaceMap {
   void rollback(CollapseMesh& mesh, const Collapse& c);
   bool apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved);
   bool orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved);
+  // The same, with the working vertices whose faces changed given directly.
+  bool orientation_kept(const CollapseMesh& mesh, const std::vector<int32_t>& changed,
+                        const std::vector<Placement>& moved);
   enum class Snap { NotOnChain, OnChain, Snapped, Lost };
   // Puts a point of a feature chain or boundary exactly onto the chain's edge.
   Snap snap_to_chain(const CollapseMesh& mesh, Placement& p);

@@ -8,13 +8,29 @@
 //   best_triangulation: the lowest-scoring one up to a valence cap; above it a
 //       greedy ear cutting (the best-scoring ear first), as documented here
 //
-// The removal scheme itself (scheme="vertex_removal" in parameterize) is not
-// built yet; these are its first part.
+// The scheme (scheme="vertex_removal" in parameterize) runs in the same
+// framework as edge collapse: the same levels and independent sets, the z^a
+// chart of the removed vertex's 1-ring, the same point location, refusals and
+// orientation check (SurfaceMap::try_remove), features and boundaries:
+//
+//   while faces > target:                         # one level
+//       rank the removable vertices once (MAPS): area of the star / the
+//           level's largest + curvature (angle defect) / the level's largest
+//       for vertices in priority order, skipping locked ones:
+//           flatten the 1-ring (z^a); rate the hole's triangulations by shape
+//               (1 - quality) x shape_weight + distance of v to the triangle's
+//               plane / diagonal, a triangle turned over in the chart forbidden;
+//               a chain a - v - b keeps the edge (a, b): two holes
+//           try the removal; on success lock the ring
+//       stop when a level removes nothing
+//
+// Corners never go; a boundary vertex is a chain vertex whose hole closes
+// along the boundary.
 #pragma once
 
 #include <functional>
 
-#include "ecmaps/common.h"
+#include "ecmaps/hierarchy.h"
 
 namespace ecmaps {
 
@@ -38,5 +54,10 @@ struct TriangulationChoice {
 // Up to max_valence all are rated (MAPS); above it, greedy ears.
 TriangulationChoice best_triangulation(int n, const std::function<double(int, int, int)>& score,
                                        int max_valence = 12);
+
+// One level of vertex removal (see above); locked: per vertex, the level that
+// locked it (the caller keeps it across levels).
+LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const HierarchyOptions& options, double diag,
+                             int level, std::vector<int32_t>& locked, const Progress& progress);
 
 }  // namespace ecmaps
