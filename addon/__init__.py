@@ -30,6 +30,7 @@ try:
         remesh,
         repair,
         transfer,
+        transfer_corners,
     )
 
     _import_error = None

@@ -354,6 +354,55 @@ def remesh(p: Parameterization, levels=3, smooth="none", smooth_levels=1, progre
     return Remesh(V, F, vf, vb, creases, corners, levels, smooth, smooth_levels if smooth == "refine" else 0)
 
 
+def transfer_corners(p: Parameterization, r: Remesh, corner_values):
+    """Carries per-corner values of the original faces (shape (m, 3, ...): UVs
+    with their seams, split normals) onto the remesh's face corners, shape
+    (len(r.faces), 3, ...). Each remesh corner reads the original triangle on
+    its own face's side of a seam (its point nudged towards the face's centre),
+    evaluated at the corner's exact surface point, so a face never mixes two
+    sides of a seam it does not cross."""
+    corner_values = np.asarray(corner_values, dtype=np.float64)
+    if corner_values.shape[:2] != (len(p.faces), 3):
+        raise ValueError("transfer_corners: expected (%d, 3, ...) values, one per original face corner, got %s"
+                         % (len(p.faces), corner_values.shape))
+    if (np.asarray(r.vertex_face) < 0).any():
+        raise ValueError("transfer_corners: this remesh has vertices without parameter points (smooth='refine')")
+    per_base = 4 ** r.levels  # remesh() emits each base face's 4^levels faces in turn
+    g = np.arange(len(r.faces)) // per_base
+    BF = p.base_faces
+    # Each corner's parameter point in its own face's base face g: weights by base vertex id.
+    v = r.faces  # (k, 3)
+    ids = BF[r.vertex_face[v]]  # (k, 3 corners, 3)
+    w = r.vertex_bary[v]  # (k, 3, 3)
+    target = BF[g][:, None, :, None] == ids[:, :, None, :]  # (k, corner, g's corner, v's corner)
+    bary = (target * w[:, :, None, :]).sum(axis=3)  # (k, 3, 3) in g's corner order
+    centre = bary.mean(axis=1, keepdims=True)
+    nudged = bary + 1e-3 * (centre - bary)
+    faces = np.repeat(g, 3)
+    of, _ = p.locate_on_surface(faces, nudged.reshape(-1, 3))
+    exact_face, exact_bary = p.locate_on_surface(faces, bary.reshape(-1, 3))
+    X = np.einsum("ki,kij->kj", exact_bary, p.vertices[p.faces[exact_face]])  # the corners' surface points
+    T = p.vertices[p.faces[of]]  # (k*3, 3, 3)
+    # X's barycentrics in that triangle's plane (X lies on it, or on its edge at a seam).
+    e1, e2, d = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0], X - T[:, 0]
+    d00, d01, d11 = (e1 * e1).sum(1), (e1 * e2).sum(1), (e2 * e2).sum(1)
+    d20, d21 = (d * e1).sum(1), (d * e2).sum(1)
+    den = np.where(d00 * d11 - d01 * d01 > 0, d00 * d11 - d01 * d01, 1.0)
+    b1, b2 = (d11 * d20 - d01 * d21) / den, (d00 * d21 - d01 * d20) / den
+    lam = np.stack([1 - b1 - b2, b1, b2], axis=1)
+    # Where the nudge crossed into a triangle that does not hold X (the map is
+    # not continuous everywhere: X outside it, or off its plane), the corner's
+    # own triangle answers instead.
+    # (The inverse map may put a point of a seam a hair, ~1e-6, to its other
+    # side: X just outside the nudged triangle still counts as on it.)
+    off = np.linalg.norm(np.einsum("ki,kij->kj", lam, T) - X, axis=1)
+    own = (lam.min(axis=1) < -1e-5) | (off > 1e-5 * np.sqrt(np.maximum(d00, d11)))
+    of = np.where(own, exact_face, of)
+    lam[own] = exact_bary[own]
+    vals = np.einsum("ki,ki...->k...", lam, corner_values[of])
+    return vals.reshape((len(r.faces), 3) + corner_values.shape[2:])
+
+
 def transfer(p: Parameterization, r: Remesh, values):
     """Carries any per-original-vertex array (UVs, colours, weights; shape (n, ...))
     onto the remesh vertices, by barycentric interpolation at each vertex's

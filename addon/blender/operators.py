@@ -215,26 +215,26 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
             p = cached or api.parameterize(V, F, progress=progress, **options)
             progress("remesh", 0.0)
             r = api.remesh(p, levels=levels, smooth=smooth, smooth_levels=smooth_levels, progress=progress)
-            vertex_uv = None
+            corner_uv = None
             if uv is not None and smooth != "refine":
-                of, ob_ = p.locate_on_surface(r.vertex_face, r.vertex_bary)
-                # The original triangle's corner UVs (through the repair's corners, if any).
-                loops = L[p.source_face[of][:, None], p.source_corner[of]]
-                vertex_uv = np.einsum("ki,kij->kj", ob_, uv[loops])
-            return p, r, vertex_uv
+                # Per face corner, so that UV seams stay seams: each original
+                # triangle's corner UVs (through the repair's corners, if any).
+                loops = L[p.source_face[:, None], p.source_corner]
+                corner_uv = api.transfer_corners(p, r, uv[loops])
+            return p, r, corner_uv
 
         self.compute = compute
         return None
 
     def finish(self, context, result):
-        p, r, vertex_uv = result
+        p, r, corner_uv = result
         _cache[self._key] = p
         name = self._ob.name + ".remesh"
         mesh_bridge.replace_object(name)
         ob = mesh_bridge.new_mesh_object(context, name, r.vertices, r.faces, self._ob)
-        if vertex_uv is not None:
+        if corner_uv is not None:
             layer = ob.data.uv_layers.new(name=self._ob.data.uv_layers.active.name)
-            layer.data.foreach_set("uv", vertex_uv[r.faces.ravel()].astype(np.float32).ravel())
+            layer.data.foreach_set("uv", corner_uv.astype(np.float32).ravel())
         self.report({"INFO"}, "EC-MAPS: remesh with %d faces" % len(r.faces))
         return {"FINISHED"}
 

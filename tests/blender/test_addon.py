@@ -99,6 +99,48 @@ def test_torus_base_domain_remesh_and_patches():
     assert '"base_faces"' in bpy.context.scene.ecmaps.last_stats
 
 
+def test_uv_seams_stay_seams_on_the_remesh():
+    """The torus's UV map wraps around twice; with its UV seams marked as mesh
+    seams (features), no remesh face crosses one, and with per-corner UVs no
+    remesh face may span the jump (a per-vertex transfer would, along a seam)."""
+    fresh_scene()
+    ob = add_torus()
+    me = ob.data
+    # UV seams: edges whose two faces give their ends different UVs.
+    n = len(me.loops)
+    lv, le = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    me.loops.foreach_get("vertex_index", lv)
+    me.loops.foreach_get("edge_index", le)
+    luv = np.empty(2 * n)
+    me.uv_layers.active.data.foreach_get("uv", luv)
+    luv = luv.reshape(-1, 2)
+    starts = np.empty(len(me.polygons), dtype=np.int64)
+    totals = np.empty(len(me.polygons), dtype=np.int64)
+    me.polygons.foreach_get("loop_start", starts)
+    me.polygons.foreach_get("loop_total", totals)
+    seen, seams = {}, np.zeros(len(me.edges), dtype=bool)
+    for start, total in zip(starts, totals):
+        for k in range(total):
+            l, m = start + k, start + (k + 1) % total  # loop l runs along edge le[l] to loop m's vertex
+            ends = {int(lv[l]): tuple(np.round(luv[l], 6)), int(lv[m]): tuple(np.round(luv[m], 6))}
+            e = int(le[l])
+            if e in seen and seen[e] != ends:
+                seams[e] = True
+            seen.setdefault(e, ends)
+    me.edges.foreach_set("use_seam", seams)
+    assert seams.sum() > 0
+    s = bpy.context.scene.ecmaps
+    s.target_faces, s.use_ratio, s.use_seams, s.levels, s.smooth = 200, False, True, 2, "NONE"
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    rm = bpy.data.objects[ob.name + ".remesh"].data
+    uv = np.empty(2 * len(rm.loops))
+    rm.uv_layers.active.data.foreach_get("uv", uv)
+    uv = uv.reshape(-1, 3, 2)  # triangles: three loops each
+    extent = (uv.max(axis=1) - uv.min(axis=1)).max(axis=1)
+    bad = np.flatnonzero(extent >= 0.25)
+    assert extent.max() < 0.25, (extent.max(), len(bad), len(extent), uv[bad[:3]])  # a jump across the seam is ~1
+
+
 def test_suzanne_subdivided_open_with_several_parts():
     fresh_scene()
     bpy.ops.mesh.primitive_monkey_add()

@@ -166,3 +166,29 @@ def test_remesh_option_errors(maps):
         ecmaps.remesh(p, smooth="bicubic")
     with pytest.raises(ValueError):
         ecmaps.transfer(p, ecmaps.remesh(p, 1), np.zeros(3))
+
+
+def test_transfer_corners_is_exact_for_positions_and_keeps_seams(maps):
+    """Per-corner values: corner positions come back exactly (each corner is
+    evaluated on the surface), and values that jump across a seam of original
+    edges never mix inside a remesh face that lies on one side of it."""
+    for name in ("fandisk", "cow", "mesh_with_border"):
+        p = maps[name]
+        r = ecmaps.remesh(p, levels=2)
+        corners = p.vertices[p.faces]  # (m, 3, 3): continuous
+        X = ecmaps.transfer_corners(p, r, corners)
+        diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
+        # Where the corner's parameter point is given in its own face's base face
+        # (a vertex on a base edge is stored once, from one side), the corner's
+        # surface point up to the inverse map's own noise at seams (~1e-6).
+        own = r.vertex_face[r.faces] == (np.arange(len(r.faces)) // 16)[:, None]
+        assert own.mean() > 0.5
+        assert np.abs(X - r.vertices[r.faces])[own].max() < 1e-6 * diag, name
+        # A seam: faces by the side of their centroid, each side its own value.
+        c = p.vertices[p.faces].mean(axis=1)
+        side = (c[:, 0] > np.median(c[:, 0])).astype(float)
+        U = ecmaps.transfer_corners(p, r, np.repeat(side[:, None], 3, axis=1))
+        # Most remesh faces lie on one side of the seam: their corners agree.
+        uniform = np.isclose(U.min(axis=1), U.max(axis=1))
+        assert uniform.mean() > 0.9, (name, uniform.mean())
+        assert set(np.unique(np.round(U, 9))) <= {0.0, 1.0}, name  # no blends of the two sides
