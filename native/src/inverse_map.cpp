@@ -18,6 +18,10 @@ constexpr double kInside = -1e-9;  // barycentric slack for "inside an image"
 // in one takes the nearest image of its cell when that is this close.
 constexpr double kNearMiss = -0.05;
 constexpr double kInPlane = 1e-9;  // relative distance of an image lying in its base face
+// Space decides among the images near the point in the chart; one this far
+// outside in barycentrics lies across (a feature chain, the chart's straight
+// line) and may not win just because its plane holds the point's foot.
+constexpr double kChartReach = -0.25;
 
 // An original triangle's image in a chart, kept as the affine map that takes a
 // chart point to its barycentrics (b1, b2) = inverse * (p - origin).
@@ -312,6 +316,7 @@ struct InverseMap::Impl {
     auto consider = [&](const Image& im) {
       const Eigen::Vector3d b2 = im.barycentric(p);
       if (b2.minCoeff() > in_chart.score) in_chart = {{im.triangle, b2}, b2.minCoeff()};
+      if (b2.minCoeff() < kChartReach) return;  // far off in the chart: across a chain, not a gap
       Eigen::Vector3d b;
       double d;
       if (!in_space(im.triangle, P, b, d)) return;
