@@ -21,7 +21,7 @@ constexpr double kInPlane = 1e-9;  // relative distance of an image lying in its
 // Space decides among the images near the point in the chart; one this far
 // outside in barycentrics lies across (a feature chain, the chart's straight
 // line) and may not win just because its plane holds the point's foot.
-constexpr double kChartReach = -0.25;
+constexpr double kChartReach = -0.05;
 
 // An original triangle's image in a chart, kept as the affine map that takes a
 // chart point to its barycentrics (b1, b2) = inverse * (p - origin).
