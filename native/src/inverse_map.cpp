@@ -299,14 +299,31 @@ struct InverseMap::Impl {
   }
 
   // Among the images of chart u near chart point p: the one whose plane holds
-  // P's foot inside it and lies nearest to P. The chart only finds candidates;
-  // space decides, so a chart's distortion at a sharp cone cannot.
-  // The image holding chart point p best, with its chart barycentrics: the
-  // answer where no chord triangle holds P in space (a thin gap across a fold).
+  // P's foot inside it and lies nearest to P (best); the image holding p in
+  // the chart best (in_chart.point: the answer in a gap between chord
+  // triangles); and, among the images holding p in the chart, the best in
+  // space (in_chart.held: the answer when there is one, see locate()).
   struct InChart {
     SurfacePoint point;
     double score = -INFINITY;
+    // Among the images that hold p in the chart, the best in space (with its
+    // chart barycentrics): where chart images tile, the chart answers, which
+    // keeps the inverse map injective there; where they overlap (the forward
+    // map folded in this chart), space picks among them.
+    SurfacePoint held;
+    double held_distance = INFINITY, held_score = -INFINITY;
   };
+
+  // Whether an image at distance d holding P with barycentric score s in space
+  // beats the best so far: inside beats outside; among the inside, nearer
+  // beats farther, and at the same distance (P on a corner or an edge) the
+  // one holding P more firmly.
+  static bool better_in_space(double s, double d, double best_s, double best_d, double scale) {
+    const bool inside = s >= kInside, best_inside = best_s >= kInside;
+    const bool tie = std::abs(d - best_d) <= kInPlane * scale;
+    return (inside && (!best_inside || (!tie && d < best_d) || (tie && s > best_s))) ||
+           (!inside && !best_inside && s > best_s);
+  }
 
   bool search(int32_t u, const Vec2& p, const Vec3& P, bool whole_chart, SurfacePoint& best, double& best_distance,
               double& best_score, InChart& in_chart) const {
@@ -322,13 +339,10 @@ struct InverseMap::Impl {
       if (!in_space(im.triangle, P, b, d)) return;
       const double score = b.minCoeff();
       const double scale = (P - base_point[map.original.faces[3 * im.triangle]]).norm();
-      const bool inside = score >= kInside, best_inside = best_score >= kInside;
-      // Inside beats outside; among the inside, nearer beats farther, and at the
-      // same distance (P on a corner or an edge) the one holding P more firmly.
-      const bool tie = std::abs(d - best_distance) <= kInPlane * scale;
-      if ((inside && (!best_inside || (!tie && d < best_distance) || (tie && score > best_score))) ||
-          (!inside && !best_inside && score > best_score))
+      if (better_in_space(score, d, best_score, best_distance, scale))
         best = {im.triangle, b}, best_distance = d, best_score = score;
+      if (b2.minCoeff() >= kInside && better_in_space(score, d, in_chart.held_score, in_chart.held_distance, scale))
+        in_chart.held = {im.triangle, b2}, in_chart.held_distance = d, in_chart.held_score = score;
       // Strictly inside an image that lies in its base face's plane: final.
       if (score > -kInside && d <= kInPlane * scale) done = true;
     };
@@ -379,6 +393,12 @@ struct InverseMap::Impl {
     // corners' cells (a point's triangles may reach past one corner's ring).
     bool flat = search(t[order[0]], chart_point(order[0]), P, false, best, distance, score, in_chart) &&
                 distance <= kInPlane * (base.position(t[0]) - base.position(t[1])).norm();
+    if (!flat && in_chart.held.face >= 0) {  // the heaviest corner's chart holds P: it answers
+      best = in_chart.held;
+      best.bary = best.bary.cwiseMax(0.0);
+      best.bary /= best.bary.sum();
+      return best;
+    }
     for (int i = 1; i < 3 && !flat; ++i)
       if (w[order[i]] > 0) search(t[order[i]], chart_point(order[i]), P, false, best, distance, score, in_chart);
     if (score < kInside && in_chart.score >= kInside) {

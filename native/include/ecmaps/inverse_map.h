@@ -6,9 +6,13 @@
 //   for each base vertex u: the z^a map of its 1-ring (it closes exactly, so it
 //       has no seam), and the images of the original triangles whose corners
 //       all lie in the ring's faces, bucketed in a uniform grid
-//   to_surface(f, w): in the chart of f's corner with the largest weight (ties:
-//       the smaller vertex id), the image containing w (grid lookup); then the
-//       original triangle's corners interpolated with the barycentrics there
+//   to_surface(f, w): an image lying flat in f that holds w, if any; else in
+//       the chart of f's corner with the largest weight (ties: the smaller
+//       vertex id), the image containing w (grid lookup; where images
+//       overlap, the one that holds the point best in space); else, in a gap
+//       of that chart, the image in space nearest over the corners' charts;
+//       then the original triangle's corners interpolated with the
+//       barycentrics there
 //
 // A point on a shared base edge picks the same vertex, hence the same chart,
 // from both faces; a point on a base vertex is that vertex's back-mapped
