@@ -15,8 +15,8 @@ import ecmaps  # noqa: E402
 from ecmaps import meshio  # noqa: E402
 
 # name -> (targets as fractions of the faces, feature angle). Without any
-# target, elephant (genus 3) and cow (thin legs and horns) stop near 2.4% and
-# knot1 (a thin tube) at 1.3%: below that every remaining collapse breaks the
+# target, elephant (genus 3) and cow (thin legs and horns) stop near 2.5% and
+# knot1 (a thin tube) at 1.4%: below that every remaining collapse breaks the
 # link condition, flips a face or folds the map (docs/BENCHMARKS.md). Their
 # low targets are set above those floors.
 SHARED = {
