@@ -393,14 +393,18 @@ struct InverseMap::Impl {
     // corners' cells (a point's triangles may reach past one corner's ring).
     bool flat = search(t[order[0]], chart_point(order[0]), P, false, best, distance, score, in_chart) &&
                 distance <= kInPlane * (base.position(t[0]) - base.position(t[1])).norm();
-    if (!flat && in_chart.held.face >= 0) {  // the heaviest corner's chart holds P: it answers
-      best = in_chart.held;
-      best.bary = best.bary.cwiseMax(0.0);
-      best.bary /= best.bary.sum();
-      return best;
-    }
+    // Where a chart holds P (the heaviest corner's first, then the other
+    // weighted corners'), that chart answers: it keeps the map injective.
+    auto held = [&] {
+      SurfacePoint h = in_chart.held;
+      h.bary = h.bary.cwiseMax(0.0);
+      h.bary /= h.bary.sum();
+      return h;
+    };
+    if (!flat && in_chart.held.face >= 0) return held();
     for (int i = 1; i < 3 && !flat; ++i)
       if (w[order[i]] > 0) search(t[order[i]], chart_point(order[i]), P, false, best, distance, score, in_chart);
+    if (!flat && in_chart.held.face >= 0) return held();
     if (score < kInside && in_chart.score >= kInside) {
       // In a gap between chord triangles: the chart, where images tile, decides
       // (clamping onto the nearest chord would send many points to one edge).
