@@ -74,20 +74,8 @@ void bind_inverse_map(py::module_& m) {
                            base_vertex_origin.data()};
              self->base_faces = BF.shape(0);
              self->forward = fm;
-             PythonProgress pp{progress, nullptr};
-             bool cancelled = false;
-             {
-               py::gil_scoped_release release;
-               try {
-                 self->map = std::make_unique<InverseMap>(fm, pp.progress());
-               } catch (const CancelledError&) {
-                 cancelled = true;
-               }
-             }
-             if (cancelled) {
-               pp.rethrow();
-               throw CancelledError();
-             }
+             PythonProgress{progress, nullptr}.run(
+                 [&](const Progress& pr) { self->map = std::make_unique<InverseMap>(fm, pr); });
              return self;
            }),
            py::arg("V"), py::arg("F"), py::arg("BV"), py::arg("BF"), py::arg("vertex_face"), py::arg("vertex_bary"),

@@ -98,21 +98,8 @@ void bind_parameterize(py::module_& m) {
         if (feature_edges)
           for (Eigen::Index i = 0; i < feature_edges->rows(); ++i)
             o.features.edges.push_back({(*feature_edges)(i, 0), (*feature_edges)(i, 1)});
-        PythonProgress pp{progress, nullptr};
         Parameterization p;
-        bool cancelled = false;
-        {
-          py::gil_scoped_release release;
-          try {
-            p = parameterize(view_of(V, F), o, pp.progress());
-          } catch (const CancelledError&) {
-            cancelled = true;
-          }
-        }
-        if (cancelled) {
-          pp.rethrow();
-          throw CancelledError();
-        }
+        PythonProgress{progress, nullptr}.run([&](const Progress& pr) { p = parameterize(view_of(V, F), o, pr); });
         py::dict d;
         d["base_vertices"] = to_numpy(p.base_vertices, 3);
         d["base_faces"] = to_numpy(p.base_faces, 3);

@@ -56,6 +56,24 @@ struct PythonProgress {
   void rethrow() {
     if (error) throw *error;
   }
+  // Runs fn(progress) without the GIL; a cancel (or an exception raised in
+  // the callback) is re-raised once the GIL is held again.
+  template <typename Fn>
+  void run(Fn&& fn) {
+    bool cancelled = false;
+    {
+      py::gil_scoped_release release;
+      try {
+        fn(progress());
+      } catch (const CancelledError&) {
+        cancelled = true;
+      }
+    }
+    if (cancelled) {
+      rethrow();
+      throw CancelledError();
+    }
+  }
 };
 
 void bind_validate(py::module_& m);
