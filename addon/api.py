@@ -22,6 +22,7 @@ _ARRAYS = {
     "base_faces": np.int32,
     "base_vertex_origin": np.int32,
     "base_constraint_edges": np.int32,
+    "base_corners": np.int32,
     "vertex_face": np.int32,
     "vertex_bary": np.float64,
     "vertex_kind": np.uint8,
@@ -43,6 +44,8 @@ class Parameterization:
     vertices). base_vertex_origin[j]: the original vertex that base vertex j is
     (kept by a half-edge collapse), or -1 for a new vertex V*.
     base_constraint_edges: base edges that carry feature chains or boundaries.
+    base_corners: base vertices where chains meet, end, or turn by more than
+    corner_angle (kept through the collapses; corners for Loop smoothing).
     source_vertex, source_face: the input vertex and face each of vertices and
     faces comes from (the identity unless parameterize(repair=True) mended it);
     source_corner (m,3): which corner of that input face each corner is.
@@ -252,13 +255,15 @@ def _feature_edges_after_repair(E, r: Repaired):
 def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None, ratio=None,
                  scheme="edge_collapse", shape_weight=1.0, constraint_weight=10.0,
                  max_normal_turn=90.0, progress=None, debug_checks=False, repair=False,
-                 repair_tolerance=1e-6, max_valence=12) -> Parameterization:
+                 repair_tolerance=1e-6, max_valence=12, corner_angle=60.0) -> Parameterization:
     """Builds the base domain of (V, F) by edge collapse and maps every original
     vertex onto it.
 
     V: (n, 3) coordinates; F: (m, 3) vertex indices of triangles.
     feature_edges: (k, 2) vertex pairs kept as feature lines (Blender seams);
     feature_angle: degrees; edges whose face normals differ by more are features.
+    corner_angle: degrees; where a feature chain or a boundary turns by more,
+    the vertex is a corner the base keeps (None: only where chains meet/end).
     target_faces or ratio (a fraction of len(F); default 0.01): the base size.
     scheme: "edge_collapse" (the paper) or "vertex_removal" (the MAPS/GSP
     baseline: remove a vertex, rate every triangulation of its hole up to
@@ -293,7 +298,8 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
         ratio=0.01 if ratio is None else float(ratio),
         shape_weight=float(shape_weight), constraint_weight=float(constraint_weight),
         max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=progress,
-        scheme=scheme, max_valence=int(max_valence))
+        scheme=scheme, max_valence=int(max_valence),
+        corner_angle=-1.0 if corner_angle is None else float(corner_angle))
     stats = out.pop("stats")
     out["vertices"], out["faces"] = V, F
     if mended is not None:
@@ -346,6 +352,11 @@ def remesh(p: Parameterization, levels=3, smooth="none", smooth_levels=1, progre
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]
     creases, corners = d["crease_edges"], d["corner_vertices"]
+    # Chain vertices made corners by a sharp turn (corner_angle) have two
+    # crease edges like any chain vertex; OpenSubdiv must know they are corners.
+    # Chain vertices of the base that turn sharply (corner_angle) have two
+    # crease edges like any chain vertex; OpenSubdiv must know they are corners.
+    corners = np.union1d(corners, p.base_corners).astype(corners.dtype)
     if smooth != "none":
         extra = smooth_levels if smooth == "refine" else 0
         V, F = _core.loop_subdivide(V, F, extra, True, creases, corners.tolist())

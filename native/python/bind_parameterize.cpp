@@ -21,6 +21,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
   d["target_reached"] = s.target_reached;
   d["warnings"] = s.warnings;
   d["feature_edges"] = s.feature_edges, d["boundary_edges"] = s.boundary_edges, d["corners"] = s.corners;
+  d["released_turn_corners"] = s.released_turn_corners;
   d["orientation_checks"] = s.orientation_checks;
   d["orientation_unplaced"] = s.orientation_unplaced;
   d["inverted_images"] = s.inverted_images, d["unplaced_images"] = s.unplaced_images;
@@ -80,7 +81,7 @@ void bind_parameterize(py::module_& m) {
          std::optional<Eigen::Ref<const Eigen::Matrix<int32_t, Eigen::Dynamic, 2, Eigen::RowMajor>>> feature_edges,
          double feature_angle, int64_t target_faces, double ratio, double shape_weight, double constraint_weight,
          double max_normal_turn, bool debug_checks, py::object progress, const std::string& scheme,
-         int max_valence) {
+         int max_valence, double corner_angle) {
         ParameterizeOptions o;
         o.target_faces = target_faces;
         o.ratio = ratio;
@@ -95,6 +96,7 @@ void bind_parameterize(py::module_& m) {
         if (max_valence < 3) throw py::value_error("max_valence must be at least 3");
         o.max_valence = max_valence;
         o.features.angle_degrees = feature_angle;
+        o.corner_angle_degrees = corner_angle;
         if (feature_edges)
           for (Eigen::Index i = 0; i < feature_edges->rows(); ++i)
             o.features.edges.push_back({(*feature_edges)(i, 0), (*feature_edges)(i, 1)});
@@ -105,6 +107,7 @@ void bind_parameterize(py::module_& m) {
         d["base_faces"] = to_numpy(p.base_faces, 3);
         d["base_vertex_origin"] = to_numpy(p.base_vertex_origin, 0);
         d["base_constraint_edges"] = to_numpy(p.base_constraint_edges, 2);
+        d["base_corners"] = to_numpy(p.base_corners, 0);
         d["vertex_face"] = to_numpy(p.vertex_face, 0);
         d["vertex_bary"] = to_numpy(p.vertex_bary, 3);
         d["vertex_kind"] = to_numpy(p.vertex_kind, 0);
@@ -115,7 +118,7 @@ void bind_parameterize(py::module_& m) {
       py::arg("feature_angle") = -1.0, py::arg("target_faces") = -1, py::arg("ratio") = 0.01,
       py::arg("shape_weight") = 1.0, py::arg("constraint_weight") = 10.0, py::arg("max_normal_turn") = 90.0,
       py::arg("debug_checks") = false, py::arg("progress") = py::none(), py::arg("scheme") = "edge_collapse",
-      py::arg("max_valence") = 12,
+      py::arg("max_valence") = 12, py::arg("corner_angle") = 60.0,
       "Builds the base domain and the map of every original vertex onto it (paper §2).");
 }
 

@@ -41,8 +41,15 @@ class LevelBuilder {
     } else if (ku == VertexKind::Interior) {
       options[n++].move = {v, u, 0.0, Vec3::Zero()};
     } else if (along && !(ku == VertexKind::Corner && kv == VertexKind::Corner)) {
-      if (kv == VertexKind::Chain) options[n++].move = {u, v, 0.0, Vec3::Zero()};
-      if (ku == VertexKind::Chain) options[n++].move = {v, u, 0.0, Vec3::Zero()};
+      // {a, b, 0} keeps a where it is and removes b.
+      if (kv == VertexKind::Chain && !sharp_chain_turn(mesh_, map_, v, options_.corner_turn_cos))
+        options[n++].move = {u, v, 0.0, Vec3::Zero()};
+      if (ku == VertexKind::Chain && !sharp_chain_turn(mesh_, map_, u, options_.corner_turn_cos))
+        options[n++].move = {v, u, 0.0, Vec3::Zero()};
+      if (n == 0) {
+        why = Refusal::FeatureRule;
+        return false;
+      }
     } else {
       why = Refusal::FeatureRule;
       return false;
@@ -237,9 +244,18 @@ void check_invariants(const CollapseMesh& mesh, const SurfaceMap& map, int64_t e
   }
 }
 
+bool sharp_chain_turn(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v, double corner_turn_cos) {
+  if (corner_turn_cos < -1.0 || map.kind(v) != VertexKind::Chain) return false;
+  const auto& chain = map.constraint_neighbours(v);
+  const Vec3 in = mesh.position(v) - mesh.position(chain[0]), out = mesh.position(chain[1]) - mesh.position(v);
+  const double len = in.norm() * out.norm();
+  return len > 0 && in.dot(out) < corner_turn_cos * len;
+}
+
 HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector<Quadric>& quadrics,
-                                const HierarchyOptions& options, double diag, const Progress& progress) {
+                                const HierarchyOptions& given, double diag, const Progress& progress) {
   HierarchyResult result;
+  HierarchyOptions options = given;  // the corner rule may be given up below
   LevelBuilder builder(mesh, map, quadrics, options, diag > 0 ? diag : 1.0);
   const int64_t euler = options.debug_checks ? euler_characteristic(mesh) : 0;
   const int64_t start_faces = mesh.num_alive_faces();
@@ -252,7 +268,13 @@ HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector
     result.levels.push_back(s);
     progress.report("hierarchy", 1.0 - double(mesh.num_alive_faces() - options.target_faces) /
                                            double(std::max<int64_t>(start_faces - options.target_faces, 1)));
-    if (s.collapses == 0) break;
+    if (s.collapses == 0) {
+      // Sharp turns of a chain are kept while anything else can go; when
+      // nothing else can, the target wins over them.
+      if (options.corner_turn_cos < -1.0) break;
+      options.corner_turn_cos = -2.0;
+      result.released_turn_corners = true;
+    }
   }
   result.target_reached = mesh.num_alive_faces() <= options.target_faces;
   return result;

@@ -74,6 +74,8 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   ho.debug_checks = options.debug_checks;
   ho.scheme = options.scheme;
   ho.max_valence = options.max_valence;
+  ho.corner_turn_cos =
+      options.corner_angle_degrees < 0 ? -2.0 : std::cos(std::min(options.corner_angle_degrees, 180.0) * M_PI / 180.0);
   HierarchyResult h;
   try {
     h = build_hierarchy(working, map, quadrics, ho, report.bbox_diagonal, progress);
@@ -89,6 +91,7 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   }
   st.levels = h.levels;
   st.target_reached = h.target_reached;
+  st.released_turn_corners = h.released_turn_corners;
   st.orientation_checks = map.orientation_checks;
   st.orientation_unplaced = map.orientation_unplaced;
   st.snapped_points = map.snapped_points;
@@ -110,6 +113,8 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
     out.base_vertices.insert(out.base_vertices.end(), {p.x(), p.y(), p.z()});
     for (int32_t w : map.constraint_neighbours(v))
       if (w > v) out.base_constraint_edges.insert(out.base_constraint_edges.end(), {v, w});
+    if (map.kind(v) == VertexKind::Corner || sharp_chain_turn(working, map, v, ho.corner_turn_cos))
+      out.base_corners.push_back(base_id[v]);
   }
   for (auto& e : out.base_constraint_edges) e = base_id[e];
   for (int32_t f = 0; f < working.num_face_slots(); ++f) {

@@ -156,6 +156,10 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
     progress.poll("hierarchy");
     const int32_t v = c.v;
     if (locked[v] == lock || !mesh.vertex_alive(v)) continue;
+    if (sharp_chain_turn(mesh, map, v, options.corner_turn_cos)) {  // a corner of the moment (hierarchy.h)
+      ++stats.refusals[int(Refusal::FeatureRule)];
+      continue;
+    }
     if (!map.removal_chart(mesh, v, ring, z)) {
       ++stats.refusals[int(Refusal::Topology)];
       continue;

@@ -30,6 +30,12 @@ struct HierarchyOptions {
   int64_t target_faces = 0;     // stop once the working mesh has at most this many faces
   double shape_weight = 1.0;    // weight of the triangle-shape term against the quadric error
   double min_normal_cos = 0.0;  // a collapsed triangle may turn its normal by at most acos() of this
+  // A chain vertex where its chain (feature or boundary) turns by more than
+  // acos() of this, between its chain neighbours of the moment, is kept as a
+  // corner, so the base keeps a square patch's corners and sharp feature bends.
+  // Measured at the current level's scale, so the zigzag of a ragged boundary
+  // (sharp only between neighbouring original vertices) goes. Below -1: off.
+  double corner_turn_cos = 0.5;
   bool debug_checks = false;    // check every invariant after every collapse (slow; for tests)
   int max_levels = 1000;        // a safety bound; real meshes need a few dozen
 };
@@ -48,7 +54,12 @@ struct LevelStats {
 struct HierarchyResult {
   std::vector<LevelStats> levels;
   bool target_reached = false;
+  bool released_turn_corners = false;  // the corner_turn_cos rule was given up to reach the target
 };
+
+// Whether chain vertex v turns sharply (options.corner_turn_cos) between its
+// chain neighbours in the working mesh; false for any other vertex.
+bool sharp_chain_turn(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v, double corner_turn_cos);
 
 HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector<Quadric>& quadrics,
                                 const HierarchyOptions& options, double bbox_diagonal, const Progress& progress);

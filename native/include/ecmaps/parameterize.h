@@ -19,6 +19,7 @@ struct ParameterizeOptions {
   int64_t target_faces = -1;  // base face count to reach; < 0: use ratio
   double ratio = 0.01;        // target as a fraction of the input faces when target_faces < 0
   FeatureOptions features;
+  double corner_angle_degrees = 60.0;     // chains turning more keep the vertex (HierarchyOptions); < 0: off
   double shape_weight = 1.0;              // weight of the triangle-shape term in the priority
   double constraint_weight = 10.0;        // weight of feature and boundary planes in the quadrics
   double max_normal_turn_degrees = 90.0;  // a collapsed triangle may turn its normal by at most this
@@ -34,6 +35,7 @@ struct ParameterizeStats {
   std::vector<std::string> warnings;
   std::vector<LevelStats> levels;
   int64_t feature_edges = 0, boundary_edges = 0, corners = 0;
+  bool released_turn_corners = false;  // sharp chain turns were given up to reach the target
   int64_t orientation_checks = 0, orientation_unplaced = 0, snapped_points = 0;
   // Over all original faces at the end: images that invert in their canonical
   // chart, and images that no chart holds (both 0 for a bijective map).
@@ -53,6 +55,7 @@ struct Parameterization {
   std::vector<int32_t> base_faces;             // #Fb by 3
   std::vector<int32_t> base_vertex_origin;     // #Vb: the original vertex it is, or -1 (a new vertex V*)
   std::vector<int32_t> base_constraint_edges;  // #E by 2: base edges that carry a feature or boundary
+  std::vector<int32_t> base_corners;           // base vertices where chains meet, end or turn sharply
   std::vector<int32_t> vertex_face;            // #V: base face of each original vertex, -1 if unreferenced
   std::vector<double> vertex_bary;             // #V by 3: barycentrics in that face's corner order
   std::vector<uint8_t> vertex_kind;            // #V: VertexKind of each original vertex
