@@ -22,7 +22,8 @@ _cache = {}
 
 
 def _settings_key(s):
-    return (s.use_ratio, s.target_faces, round(s.ratio, 9), s.use_seams, round(s.shape_weight, 9), s.repair)
+    return (s.use_ratio, s.target_faces, round(s.ratio, 9), s.use_seams, round(s.shape_weight, 9), s.repair,
+            round(s.corner_angle, 9))
 
 
 def _from_scene(op, context, names):
@@ -134,7 +135,8 @@ def _parameterize_job(ob, settings):
     V, F, L = mesh_bridge.triangles(ob.data)
     seams = mesh_bridge.seam_edges(ob.data) if settings.use_seams else None
     key = (ob.name, mesh_bridge.fingerprint(ob.data), _settings_key(settings))
-    options = dict(feature_edges=seams, shape_weight=settings.shape_weight, repair=settings.repair)
+    options = dict(feature_edges=seams, shape_weight=settings.shape_weight, repair=settings.repair,
+                   corner_angle=math.degrees(settings.corner_angle))
     if settings.use_ratio:
         options["ratio"] = settings.ratio
     else:

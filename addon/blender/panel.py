@@ -15,6 +15,9 @@ class ECMAPS_Settings(bpy.types.PropertyGroup):
                          description="mend the mesh data first: merge close vertices, drop degenerate and duplicate "
                                      "faces, split non-manifold edges and vertices, orient (the object is not changed)")
     feature_angle: FloatProperty(name="Feature angle", default=0.6981317, min=0.0, max=3.14159, subtype="ANGLE")
+    corner_angle: FloatProperty(name="Corner angle", default=1.0471976, min=0.0, max=3.14159, subtype="ANGLE",
+                                description="where a seam or the mesh's border turns by more, the base keeps the "
+                                            "vertex as a corner (180 degrees: never)")
     levels: IntProperty(name="Levels", default=3, min=0, max=6, description="1:4 splits of the remesh")
     smooth: EnumProperty(name="Smooth", items=[("NONE", "None", ""), ("LIMIT", "Loop limit", ""),
                                                 ("REFINE", "Loop refine", "")], default="NONE")
@@ -44,6 +47,7 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         col.prop(s, "use_ratio")
         col.prop(s, "ratio" if s.use_ratio else "target_faces")
         col.prop(s, "shape_weight")
+        col.prop(s, "corner_angle")
         col.prop(s, "repair")
         col.operator("ecmaps.build_base_domain")
         if s.last_error:

@@ -185,3 +185,18 @@ def test_remesh_out(tmp_path, smooth):
     assert len(RF) == 4 ** (2 + (smooth == "refine")) * len(BF)
     code, _, err = run(src, "--faces", 60, "--levels", 12, "--remesh-out", out)
     assert code == 2 and "--levels" in err
+
+
+def test_corner_angle_flag_keeps_or_frees_boundary_corners(tmp_path):
+    """--corner-angle reaches the core: the square patch's four corners are base
+    vertices by default and not all of them with the rule off (-1)."""
+    src = os.path.join(MESHES, "mesh_with_border.off")
+    V, _ = meshio.read_mesh(src)
+    corners = [V[i] for i in range(4)]  # the file's first four vertices are its right-angle corners
+    kept = []
+    for flag in ("60", "-1"):
+        code, _, err = run(src, "--faces", 40, "--corner-angle", flag, "--base-out", tmp_path / "b.obj", "--quiet")
+        assert code == 0, err
+        BV, _ = meshio.read_mesh(str(tmp_path / "b.obj"))
+        kept.append(sum(np.min(np.linalg.norm(BV - c, axis=1)) < 1e-9 for c in corners))
+    assert kept[0] == 4 and kept[1] < 4

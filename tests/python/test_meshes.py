@@ -103,3 +103,51 @@ def test_deterministic(shared_meshes, name):
     b = ecmaps.parameterize(V, F, ratio=0.02, feature_angle=angle)
     for field in ("base_vertices", "base_faces", "vertex_face", "vertex_bary", "base_vertex_origin"):
         assert getattr(a, field).tobytes() == getattr(b, field).tobytes(), field
+
+
+def boundary_turns(V, F):
+    """Each boundary vertex and the angle its boundary turns by there (degrees), from F alone."""
+    directed = {(int(a), int(b)) for t in F for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}
+    nxt = {a: b for a, b in directed if (b, a) not in directed}
+    prv = {b: a for a, b in nxt.items()}
+    turns = {}
+    for v, n in nxt.items():
+        a, b = V[v] - V[prv[v]], V[n] - V[v]
+        turns[v] = math.degrees(math.acos(np.clip(a @ b / np.linalg.norm(a) / np.linalg.norm(b), -1, 1)))
+    return turns
+
+
+def test_square_patch_keeps_its_corners(shared_meshes):
+    """mesh_with_border is a patch with four right-angle boundary corners: at a
+    small base every one is a base vertex and a Loop corner of the remesh
+    (with the corner rule off, the collapses take some of them)."""
+    V, F = shared_meshes["mesh_with_border"]
+    corners = {v for v, turn in boundary_turns(V, F).items() if turn > 80}
+    assert len(corners) == 4
+    p = ecmaps.parameterize(V, F, target_faces=40)
+    assert corners <= set(p.base_vertex_origin.tolist())
+    base_of = {int(o): j for j, o in enumerate(p.base_vertex_origin)}
+    assert {base_of[c] for c in corners} <= set(p.base_corners.tolist())
+    r = ecmaps.remesh(p, levels=1, smooth="limit")
+    assert {base_of[c] for c in corners} <= set(r.corner_vertices.tolist())
+    # Loop's corner rule leaves a corner vertex where it is.
+    for c in corners:
+        assert np.linalg.norm(r.vertices[base_of[c]] - V[c]) < 1e-9 * np.linalg.norm(np.ptp(V, axis=0))
+    off = ecmaps.parameterize(V, F, target_faces=40, corner_angle=None)
+    assert not corners <= set(off.base_vertex_origin.tolist())
+
+
+def test_sharp_turns_give_way_to_the_target():
+    """A strip whose lower boundary zigzags at every vertex (every one a sharp
+    turn, so no collapse along it is allowed at first): the corner rule is
+    given up once nothing else can collapse, and the target is reached."""
+    n = 40
+    x = np.linspace(0.0, 1.0, n + 1)
+    V = [(xi, 0.0 if i % 2 else 0.03, 0.0) for i, xi in enumerate(x)] + [(xi, 1.0, 0.0) for xi in x]
+    F = [(i, i + 1, n + 1 + i) for i in range(n)] + [(i + 1, n + 2 + i, n + 1 + i) for i in range(n)]
+    V, F = np.array(V), np.array(F, dtype=np.int32)
+    assert sum(turn > 60 for turn in boundary_turns(V, F).values()) > 30
+    p = ecmaps.parameterize(V, F, target_faces=8)
+    assert len(p.base_faces) <= 8
+    assert p.stats["released_turn_corners"]
+    assert not ecmaps.parameterize(V, F, target_faces=8, corner_angle=None).stats["released_turn_corners"]
