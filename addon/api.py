@@ -158,6 +158,9 @@ def load(path) -> Parameterization:
     arrays.setdefault("source_vertex", np.arange(len(arrays["vertices"])))
     arrays.setdefault("source_face", np.arange(len(arrays["faces"])))
     arrays.setdefault("source_corner", np.tile(np.arange(3), (len(arrays["faces"]), 1)))
+    # Maps written before the corner rule: no sharp-turn corners (chain ends
+    # are found from the constraint edges when remeshing).
+    arrays.setdefault("base_corners", np.zeros(0, np.int32))
     return Parameterization(arrays, stats)
 
 
@@ -352,8 +355,6 @@ def remesh(p: Parameterization, levels=3, smooth="none", smooth_levels=1, progre
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]
     creases, corners = d["crease_edges"], d["corner_vertices"]
-    # Chain vertices made corners by a sharp turn (corner_angle) have two
-    # crease edges like any chain vertex; OpenSubdiv must know they are corners.
     # Chain vertices of the base that turn sharply (corner_angle) have two
     # crease edges like any chain vertex; OpenSubdiv must know they are corners.
     corners = np.union1d(corners, p.base_corners).astype(corners.dtype)

@@ -67,9 +67,14 @@ def test_save_and_load_round_trip(tmp_path):
     path = tmp_path / "map.npz"
     p.save(path)
     q = ecmaps.load(path)
-    for name in ("base_vertices", "base_faces", "vertex_face", "vertex_bary", "base_vertex_origin"):
+    for name in ("base_vertices", "base_faces", "vertex_face", "vertex_bary", "base_vertex_origin", "base_corners"):
         assert np.array_equal(getattr(p, name), getattr(q, name)), name
     assert q.stats["base_faces"] == p.stats["base_faces"]
+    # A map written before base_corners existed still loads and remeshes.
+    with np.load(path) as z:
+        np.savez(tmp_path / "old.npz", **{k: z[k] for k in z.files if k != "base_corners"})
+    old = ecmaps.load(tmp_path / "old.npz")
+    assert len(old.base_corners) == 0 and len(ecmaps.remesh(old, levels=1).faces) == 4 * len(p.base_faces)
     with np.load(path) as z:
         assert {"base_vertices", "base_faces", "vertex_face", "vertex_bary"} <= set(z.files)
 
