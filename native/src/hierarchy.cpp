@@ -47,7 +47,7 @@ class LevelBuilder {
       if (ku == VertexKind::Chain && !sharp_chain_turn(mesh_, map_, u, options_.corner_turn_cos))
         options[n++].move = {v, u, 0.0, Vec3::Zero()};
       if (n == 0) {
-        why = Refusal::FeatureRule;
+        why = Refusal::SharpTurn;
         return false;
       }
     } else {
@@ -271,7 +271,7 @@ HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector
     if (s.collapses == 0) {
       // Sharp turns of a chain are kept while anything else can go; when
       // nothing else can, the target wins over them.
-      if (options.corner_turn_cos < -1.0) break;
+      if (options.corner_turn_cos < -1.0 || s.refusals[int(Refusal::SharpTurn)] == 0) break;
       options.corner_turn_cos = -2.0;
       result.released_turn_corners = true;
     }

@@ -357,6 +357,22 @@ struct InverseMap::Impl {
     return best_score >= kInside;
   }
 
+  // The barycentrics of chart point p in triangle t's image in chart u, if the
+  // image is there and its box covers p's cell.
+  bool image_in_chart(int32_t u, const Vec2& p, int32_t t, Eigen::Vector3d& b) const {
+    const VertexChart& chart = charts[u];
+    if (chart.images.empty()) return false;
+    const auto c = chart.cell(p);
+    const size_t i = size_t(c[1]) * chart.grid + c[0];
+    for (int32_t k = chart.cell_start[i]; k < chart.cell_start[i + 1]; ++k) {
+      const Image& im = chart.images[chart.cell_items[k]];
+      if (im.triangle != t) continue;
+      b = im.barycentric(p);
+      return true;
+    }
+    return false;
+  }
+
   SurfacePoint locate(int32_t f, Eigen::Vector3d w) const {
     w = w.cwiseMax(0.0);
     w /= w.sum();
@@ -395,8 +411,26 @@ struct InverseMap::Impl {
                 distance <= kInPlane * (base.position(t[0]) - base.position(t[1])).norm();
     // Where a chart holds P (the heaviest corner's first, then the other
     // weighted corners'), that chart answers: it keeps the map injective.
+    // The triangle a chart holds P in is placed differently in each corner's
+    // chart (its corners lie in other base faces); answering in one chart
+    // would jump where the heaviest corner changes and could turn small
+    // triangles of a remesh over. So its barycentrics are blended over the
+    // weighted corners' charts that place it near P, by the corners' weights
+    // (faded out as P leaves the image in a chart): the answer moves
+    // continuously across those lines, and along a base edge it depends only
+    // on the edge's two ends, as from the face across it.
     auto held = [&] {
       SurfacePoint h = in_chart.held;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double weight = 0.0;
+      for (int i = 0; i < 3; ++i) {
+        Eigen::Vector3d b;
+        if (!(w[order[i]] > 0) || !image_in_chart(t[order[i]], chart_point(order[i]), h.face, b)) continue;
+        const double fade = std::clamp((b.minCoeff() - kChartReach) / -kChartReach, 0.0, 1.0);
+        sum += w[order[i]] * fade * b;
+        weight += w[order[i]] * fade;
+      }
+      if (weight > 0) h.bary = sum / weight;
       h.bary = h.bary.cwiseMax(0.0);
       h.bary /= h.bary.sum();
       return h;

@@ -31,6 +31,8 @@ const char* refusal_name(Refusal r) {
       return "topology";
     case Refusal::FeatureRule:
       return "feature_rule";
+    case Refusal::SharpTurn:
+      return "sharp_turn";
     case Refusal::Flip3D:
       return "flip_3d";
     case Refusal::Inverted2D:

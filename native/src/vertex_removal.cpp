@@ -131,7 +131,7 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
     progress.poll("hierarchy");
     if (!mesh.vertex_alive(v)) continue;
     if (map.kind(v) == VertexKind::Corner) {
-      ++stats.refusals[int(Refusal::FeatureRule)];
+      ++stats.refusals[int(Refusal::SharpTurn)];
       continue;
     }
     double a, k;

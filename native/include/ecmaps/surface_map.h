@@ -31,6 +31,7 @@ enum class Refusal : int {
   Inverted2D,   // a collapsed triangle inverts in a z^a flattening
   Unlocated,    // a mapped point falls outside every collapsed triangle
   Orientation,  // an original triangle would fold in the star of V*
+  SharpTurn,    // the chain vertex to remove turns by more than the corner angle (hierarchy.h)
   Count
 };
 const char* refusal_name(Refusal r);
