@@ -27,6 +27,7 @@ constexpr double kChartReach = -0.05;
 // chart point to its barycentrics (b1, b2) = inverse * (p - origin).
 struct Image {
   int32_t triangle;
+  bool outer;  // a corner lies in a face outside the ring (VertexChart): only nearly conformal there
   Vec2 origin;
   Eigen::Matrix2d inverse;
   Eigen::Vector3d barycentric(const Vec2& p) const {
@@ -40,10 +41,10 @@ struct Image {
     lo = origin.cwiseMin(b).cwiseMin(c), hi = origin.cwiseMax(b).cwiseMax(c);
   }
 };
-Image make_image(int32_t triangle, const Vec2 z[3]) {
+Image make_image(int32_t triangle, const Vec2 z[3], bool outer = false) {
   Eigen::Matrix2d edges;
   edges << z[1] - z[0], z[2] - z[0];
-  return {triangle, z[0], edges.inverse()};
+  return {triangle, outer, z[0], edges.inverse()};
 }
 
 // A uniform grid x grid index of images by their boxes, as CSR: the images
@@ -91,22 +92,68 @@ void bucket_images(std::vector<Image>& images, int grid, CellOf cell, std::vecto
   }
 }
 
-// The z^a map of a base vertex's 1-ring (closed exactly: no seam), the images
-// of the original triangles whose corners all lie in the ring's faces, and a
-// uniform grid over the images' box.
+// The z^a map of a base vertex's 1-ring (closed exactly: no seam), the faces
+// just outside the ring unfolded across its outer edges, the images of the
+// original triangles whose corners all lie in those faces, and a uniform grid
+// over the images' box.
 struct VertexChart {
   Ring ring;
   std::vector<Vec2> z;
+  // Outside each outer edge (ring i, ring i+1): the base face there and its
+  // corners' chart positions (corner order), the apex unfolded by the
+  // similarity that takes the edge onto its chart edge. An original triangle
+  // larger than the ring's faces then still has an image in the chart, so the
+  // chart, not a search in space, answers for the points it covers.
+  std::vector<int32_t> outer_faces;
+  std::vector<std::array<Vec2, 3>> outer_z;
   std::vector<Image> images;
   int grid = 1;
   Vec2 lo = Vec2::Zero(), step = Vec2::Ones();
   std::vector<int32_t> cell_start, cell_items;
 
-  // Chart position of a point of one of the ring's faces, or false.
-  bool position(const MeshView& base, int32_t centre, int32_t f, const double* w, Vec2& out) const {
+  void unfold_outer_faces(const CollapseMesh& base, int32_t centre) {
+    const int n = int(ring.verts.size());
+    for (int i = 0; i + (ring.closed ? 0 : 1) < n; ++i) {
+      const int32_t a = ring.verts[i], b = ring.verts[(i + 1) % n];
+      int32_t shared[2];
+      if (base.shared_faces(a, b, shared) != 2) continue;
+      const int32_t g = shared[0] == ring.faces[i] ? shared[1] : shared[0];
+      const Face& t = base.face(g);
+      const int apex = corner_of(t, a) >= 0 && corner_of(t, b) >= 0 ? 3 - corner_of(t, a) - corner_of(t, b) : -1;
+      if (apex < 0 || t[apex] == centre) continue;
+      const Vec2 &za = z[i], &zb = z[(i + 1) % n];
+      Vec2 zx;
+      if (ring.index_of(t[apex]) >= 0) {
+        zx = z[ring.index_of(t[apex])];
+      } else {
+        const Vec3 e = base.position(b) - base.position(a), x = base.position(t[apex]) - base.position(a);
+        const double len2 = e.squaredNorm();
+        if (!(len2 > 0)) continue;
+        const double along = x.dot(e) / len2, height = (x - along * e).norm() / std::sqrt(len2);
+        const Vec2 d = zb - za;
+        zx = za + along * d + height * Vec2(d.y(), -d.x());  // right of a -> b: away from the centre
+      }
+      std::array<Vec2, 3> corners;
+      corners[corner_of(t, a)] = za, corners[corner_of(t, b)] = zb, corners[apex] = zx;
+      outer_faces.push_back(g);
+      outer_z.push_back(corners);
+    }
+  }
+
+  // Chart position of a point of one of the ring's faces or of the faces
+  // just outside it, or false.
+  bool position(const MeshView& base, int32_t centre, int32_t f, const double* w, Vec2& out,
+                bool* outer = nullptr) const {
     auto it = std::find(ring.faces.begin(), ring.faces.end(), f);
-    if (it == ring.faces.end()) return false;
     out = Vec2::Zero();
+    if (it == ring.faces.end()) {
+      auto jt = std::find(outer_faces.begin(), outer_faces.end(), f);
+      if (jt == outer_faces.end()) return false;
+      if (outer) *outer = true;
+      const auto& c = outer_z[jt - outer_faces.begin()];
+      for (int k = 0; k < 3; ++k) out += w[k] * c[k];
+      return true;
+    }
     for (int k = 0; k < 3; ++k) {
       const int32_t v = base.faces[3 * f + k];
       if (v != centre) out += w[k] * z[ring.index_of(v)];
@@ -190,10 +237,16 @@ struct InverseMap::Impl {
         for (int k = 0; k < 3; ++k) out.bary[k] = map.original.faces[3 * out.face + k] == o ? 1.0 : 0.0;
         continue;
       }
+      // The ring's own images first: one reaching outside the ring is only
+      // nearly conformal there and may cover the centre wrongly.
       double best = -INFINITY;
-      for (const Image& im : charts[j].images) {
-        const Eigen::Vector3d b = im.barycentric(Vec2::Zero());
-        if (b.minCoeff() > best) best = b.minCoeff(), out = {im.triangle, b};
+      for (bool outer : {false, true}) {
+        if (best >= kInside) break;
+        for (const Image& im : charts[j].images) {
+          if (im.outer != outer) continue;
+          const Eigen::Vector3d b = im.barycentric(Vec2::Zero());
+          if (b.minCoeff() > best) best = b.minCoeff(), out = {im.triangle, b};
+        }
       }
       if (out.face < 0) {
         out = nearest_image(map, base_point, base.position(j));
@@ -224,21 +277,22 @@ struct InverseMap::Impl {
       ring_pos.clear();
       for (int32_t r : chart.ring.verts) ring_pos.push_back(base.position(r));
       if (!za_flatten(base.position(u), ring_pos, chart.ring.closed, {-1, -1}, chart.z, true)) continue;
+      chart.unfold_outer_faces(base, u);
       for (int32_t g : chart.ring.faces)
         for (int32_t q : points_in[g])
           for (int32_t t : faces_of[q]) {
             if (seen[t] == u) continue;
             seen[t] = u;
             Vec2 z[3];
-            bool placed = true;
+            bool placed = true, outer = false;
             for (int k = 0; k < 3 && placed; ++k) {
               const int32_t v = map.original.faces[3 * t + k];
-              placed = chart.position(map.base, u, map.vertex_face[v], map.vertex_bary + 3 * v, z[k]);
+              placed = chart.position(map.base, u, map.vertex_face[v], map.vertex_bary + 3 * v, z[k], &outer);
             }
             // An image turned over by this chart's angle scaling (it faces the
             // right way in space) would cover other points: it is left out.
             if (!placed || !(orient2d(z[0], z[1], z[2]) > 0)) continue;
-            chart.images.push_back(make_image(t, z));
+            chart.images.push_back(make_image(t, z, outer));
           }
       chart.index();
     }
@@ -312,6 +366,7 @@ struct InverseMap::Impl {
     // map folded in this chart), space picks among them.
     SurfacePoint held;
     double held_distance = INFINITY, held_score = -INFINITY;
+    bool held_outer = false;
   };
 
   // Whether an image at distance d holding P with barycentric score s in space
@@ -341,8 +396,14 @@ struct InverseMap::Impl {
       const double scale = (P - base_point[map.original.faces[3 * im.triangle]]).norm();
       if (better_in_space(score, d, best_score, best_distance, scale))
         best = {im.triangle, b}, best_distance = d, best_score = score;
-      if (b2.minCoeff() >= kInside && better_in_space(score, d, in_chart.held_score, in_chart.held_distance, scale))
+      // An image within the ring's own faces beats one that reaches outside.
+      if (b2.minCoeff() >= kInside &&
+          (in_chart.held.face < 0 || (in_chart.held_outer && !im.outer) ||
+           (in_chart.held_outer == im.outer &&
+            better_in_space(score, d, in_chart.held_score, in_chart.held_distance, scale)))) {
         in_chart.held = {im.triangle, b2}, in_chart.held_distance = d, in_chart.held_score = score;
+        in_chart.held_outer = im.outer;
+      }
       // Strictly inside an image that lies in its base face's plane: final.
       if (score > -kInside && d <= kInPlane * scale) done = true;
     };
