@@ -258,7 +258,7 @@ def _feature_edges_after_repair(E, r: Repaired):
 def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None, ratio=None,
                  scheme="edge_collapse", shape_weight=1.0, constraint_weight=10.0,
                  max_normal_turn=90.0, progress=None, debug_checks=False, repair=False,
-                 repair_tolerance=1e-6, max_valence=12, corner_angle=60.0) -> Parameterization:
+                 repair_tolerance=1e-6, max_valence=12, corner_angle=80.0) -> Parameterization:
     """Builds the base domain of (V, F) by edge collapse and maps every original
     vertex onto it.
 

@@ -36,9 +36,9 @@ def _parser():
                    help="feature edges, one per line as two 0-based vertex indices")
     p.add_argument("--feature-angle", type=float, metavar="DEG",
                    help="edges whose face normals differ by more than DEG degrees are features")
-    p.add_argument("--corner-angle", type=float, default=60.0, metavar="DEG",
+    p.add_argument("--corner-angle", type=float, default=80.0, metavar="DEG",
                    help="a feature chain or boundary turning by more than DEG degrees at a vertex keeps that vertex "
-                        "as a base corner (default 60; negative: only where chains meet or end)")
+                        "as a base corner (default 80; negative: only where chains meet or end)")
     p.add_argument("--shape-weight", type=float, default=1.0, help="weight of the triangle-shape term (default 1)")
     p.add_argument("--scheme", choices=("edge_collapse", "vertex_removal"), default="edge_collapse",
                    help="edge_collapse (the paper, default) or vertex_removal (the MAPS baseline, for comparison)")

@@ -164,7 +164,7 @@ class ECMAPS_OT_build_base_domain(_LongRunning, bpy.types.Operator):
     use_seams: BoolProperty(name="Seams as features", default=True)
     shape_weight: FloatProperty(name="Shape weight", default=1.0, min=0.0)
     repair: BoolProperty(name="Repair", default=False)
-    corner_angle: FloatProperty(name="Corner angle", default=math.radians(60), min=0.0, max=math.pi, subtype="ANGLE")
+    corner_angle: FloatProperty(name="Corner angle", default=math.radians(80), min=0.0, max=math.pi, subtype="ANGLE")
 
     def prepare(self, context):
         _from_scene(self, context, ("target_faces", "ratio", "use_ratio", "use_seams", "shape_weight", "repair",

@@ -15,7 +15,7 @@ class ECMAPS_Settings(bpy.types.PropertyGroup):
                          description="mend the mesh data first: merge close vertices, drop degenerate and duplicate "
                                      "faces, split non-manifold edges and vertices, orient (the object is not changed)")
     feature_angle: FloatProperty(name="Feature angle", default=0.6981317, min=0.0, max=3.14159, subtype="ANGLE")
-    corner_angle: FloatProperty(name="Corner angle", default=1.0471976, min=0.0, max=3.14159, subtype="ANGLE",
+    corner_angle: FloatProperty(name="Corner angle", default=1.3962634, min=0.0, max=3.14159, subtype="ANGLE",
                                 description="where a seam or the mesh's border turns by more, the base keeps the "
                                             "vertex as a corner (180 degrees: never)")
     levels: IntProperty(name="Levels", default=3, min=0, max=6, description="1:4 splits of the remesh")

@@ -118,7 +118,7 @@ void bind_parameterize(py::module_& m) {
       py::arg("feature_angle") = -1.0, py::arg("target_faces") = -1, py::arg("ratio") = 0.01,
       py::arg("shape_weight") = 1.0, py::arg("constraint_weight") = 10.0, py::arg("max_normal_turn") = 90.0,
       py::arg("debug_checks") = false, py::arg("progress") = py::none(), py::arg("scheme") = "edge_collapse",
-      py::arg("max_valence") = 12, py::arg("corner_angle") = 60.0,
+      py::arg("max_valence") = 12, py::arg("corner_angle") = 80.0,
       "Builds the base domain and the map of every original vertex onto it (paper §2).");
 }
 

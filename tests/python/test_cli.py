@@ -194,7 +194,7 @@ def test_corner_angle_flag_keeps_or_frees_boundary_corners(tmp_path):
     V, _ = meshio.read_mesh(src)
     corners = [V[i] for i in range(4)]  # the file's first four vertices are its right-angle corners
     kept = []
-    for flag in ("60", "-1"):
+    for flag in ("80", "-1"):
         code, _, err = run(src, "--faces", 40, "--corner-angle", flag, "--base-out", tmp_path / "b.obj", "--quiet")
         assert code == 0, err
         BV, _ = meshio.read_mesh(str(tmp_path / "b.obj"))

@@ -35,7 +35,7 @@ struct HierarchyOptions {
   // corner, so the base keeps a square patch's corners and sharp feature bends.
   // Measured at the current level's scale, so the zigzag of a ragged boundary
   // (sharp only between neighbouring original vertices) goes. Below -1: off.
-  double corner_turn_cos = 0.5;
+  double corner_turn_cos = 0.17364817766693041;  // cos 80 degrees
   bool debug_checks = false;    // check every invariant after every collapse (slow; for tests)
   int max_levels = 1000;        // a safety bound; real meshes need a few dozen
 };

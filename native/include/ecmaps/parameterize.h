@@ -19,7 +19,7 @@ struct ParameterizeOptions {
   int64_t target_faces = -1;  // base face count to reach; < 0: use ratio
   double ratio = 0.01;        // target as a fraction of the input faces when target_faces < 0
   FeatureOptions features;
-  double corner_angle_degrees = 60.0;     // chains turning more keep the vertex (HierarchyOptions); < 0: off
+  double corner_angle_degrees = 80.0;     // chains turning more keep the vertex (HierarchyOptions); < 0: off
   double shape_weight = 1.0;              // weight of the triangle-shape term in the priority
   double constraint_weight = 10.0;        // weight of feature and boundary planes in the quadrics
   double max_normal_turn_degrees = 90.0;  // a collapsed triangle may turn its normal by at most this
