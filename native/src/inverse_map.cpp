@@ -28,6 +28,7 @@ constexpr double kChartReach = -0.05;
 struct Image {
   int32_t triangle;
   bool outer;  // a corner lies in a face outside the ring (VertexChart): only nearly conformal there
+  bool canonical = false;  // this chart is the triangle's own (see build())
   Vec2 origin;
   Eigen::Matrix2d inverse;
   Eigen::Vector3d barycentric(const Vec2& p) const {
@@ -44,7 +45,7 @@ struct Image {
 Image make_image(int32_t triangle, const Vec2 z[3], bool outer = false) {
   Eigen::Matrix2d edges;
   edges << z[1] - z[0], z[2] - z[0];
-  return {triangle, outer, z[0], edges.inverse()};
+  return {triangle, outer, false, z[0], edges.inverse()};
 }
 
 // A uniform grid x grid index of images by their boxes, as CSR: the images
@@ -296,6 +297,24 @@ struct InverseMap::Impl {
           }
       chart.index();
     }
+    // Each original triangle's own chart: of the charts that place it within
+    // their ring, the one whose centre is nearest to it on the base. Where
+    // the chart's own images answer, every point gets the same answer from
+    // whichever corner's chart asks, so the map does not jump between charts.
+    {
+      std::vector<double> nearest(map.original.num_faces, INFINITY);
+      std::vector<int32_t> owner(map.original.num_faces, -1);
+      for (int32_t u = 0; u < nb; ++u)
+        for (const Image& im : charts[u].images) {
+          if (im.outer) continue;
+          const int32_t* tv = map.original.faces + 3 * im.triangle;
+          const Vec3 c = (base_point[tv[0]] + base_point[tv[1]] + base_point[tv[2]]) / 3.0;
+          const double d = (c - base.position(u)).squaredNorm();
+          if (d < nearest[im.triangle]) nearest[im.triangle] = d, owner[im.triangle] = u;
+        }
+      for (int32_t u = 0; u < nb; ++u)
+        for (Image& im : charts[u].images) im.canonical = owner[im.triangle] == u;
+    }
     // Triangles whose three corners lie in one base face: that face's flat images.
     flat.resize(map.base.num_faces);
     for (int64_t t = 0; t < map.original.num_faces; ++t) {
@@ -366,7 +385,7 @@ struct InverseMap::Impl {
     // map folded in this chart), space picks among them.
     SurfacePoint held;
     double held_distance = INFINITY, held_score = -INFINITY;
-    bool held_outer = false;
+    int held_rank = 3;  // 0: the triangle's own chart, 1: another chart's ring, 2: outside a ring
   };
 
   // Whether an image at distance d holding P with barycentric score s in space
@@ -396,13 +415,15 @@ struct InverseMap::Impl {
       const double scale = (P - base_point[map.original.faces[3 * im.triangle]]).norm();
       if (better_in_space(score, d, best_score, best_distance, scale))
         best = {im.triangle, b}, best_distance = d, best_score = score;
-      // An image within the ring's own faces beats one that reaches outside.
+      // An image in its triangle's own chart beats one in another chart's
+      // ring, which beats one reaching outside a ring.
+      const int rank = im.canonical ? 0 : im.outer ? 2 : 1;
       if (b2.minCoeff() >= kInside &&
-          (in_chart.held.face < 0 || (in_chart.held_outer && !im.outer) ||
-           (in_chart.held_outer == im.outer &&
+          (rank < in_chart.held_rank ||
+           (rank == in_chart.held_rank &&
             better_in_space(score, d, in_chart.held_score, in_chart.held_distance, scale)))) {
         in_chart.held = {im.triangle, b2}, in_chart.held_distance = d, in_chart.held_score = score;
-        in_chart.held_outer = im.outer;
+        in_chart.held_rank = rank;
       }
       // Strictly inside an image that lies in its base face's plane: final.
       if (score > -kInside && d <= kInPlane * scale) done = true;
@@ -496,7 +517,7 @@ struct InverseMap::Impl {
       h.bary /= h.bary.sum();
       return h;
     };
-    if (!flat && in_chart.held.face >= 0) return held();
+    if (!flat && in_chart.held_rank == 0) return held();
     for (int i = 1; i < 3 && !flat; ++i)
       if (w[order[i]] > 0) search(t[order[i]], chart_point(order[i]), P, false, best, distance, score, in_chart);
     if (!flat && in_chart.held.face >= 0) return held();
