@@ -22,6 +22,10 @@ constexpr double kInPlane = 1e-9;  // relative distance of an image lying in its
 // outside in barycentrics lies across (a feature chain, the chart's straight
 // line) and may not win just because its plane holds the point's foot.
 constexpr double kChartReach = -0.05;
+// A corner's chart joins the blend of a held triangle's barycentrics (locate)
+// with a weight that fades out as the point lies this far outside the
+// triangle's image there: a wide fade keeps the blend's gradient small.
+constexpr double kBlendReach = -0.2;
 
 // An original triangle's image in a chart, kept as the affine map that takes a
 // chart point to its barycentrics (b1, b2) = inverse * (p - origin).
@@ -508,7 +512,7 @@ struct InverseMap::Impl {
       for (int i = 0; i < 3; ++i) {
         Eigen::Vector3d b;
         if (!(w[order[i]] > 0) || !image_in_chart(t[order[i]], chart_point(order[i]), h.face, b)) continue;
-        const double fade = std::clamp((b.minCoeff() - kChartReach) / -kChartReach, 0.0, 1.0);
+        const double fade = std::clamp((b.minCoeff() - kBlendReach) / -kBlendReach, 0.0, 1.0);
         sum += w[order[i]] * fade * b;
         weight += w[order[i]] * fade;
       }
