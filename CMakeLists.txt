@@ -52,7 +52,8 @@ add_library(ecmaps_core STATIC
   native/src/inverse_map.cpp
   native/src/edge_classification.cpp
   native/src/remesh.cpp
-  native/src/vertex_removal.cpp)
+  native/src/vertex_removal.cpp
+  native/src/relax.cpp)
 target_include_directories(ecmaps_core PUBLIC native/include)
 target_link_libraries(ecmaps_core PUBLIC Eigen3::Eigen Threads::Threads ${OSD_CPU_LIB})
 target_compile_options(ecmaps_core PRIVATE ${ECMAPS_WARNINGS})

@@ -258,7 +258,7 @@ def _feature_edges_after_repair(E, r: Repaired):
 def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None, ratio=None,
                  scheme="edge_collapse", shape_weight=1.0, constraint_weight=10.0,
                  max_normal_turn=90.0, progress=None, debug_checks=False, repair=False,
-                 repair_tolerance=1e-6, max_valence=12, corner_angle=80.0) -> Parameterization:
+                 repair_tolerance=1e-6, max_valence=12, corner_angle=80.0, relax=None) -> Parameterization:
     """Builds the base domain of (V, F) by edge collapse and maps every original
     vertex onto it.
 
@@ -267,6 +267,11 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
     feature_angle: degrees; edges whose face normals differ by more are features.
     corner_angle: degrees; where a feature chain or a boundary turns by more,
     the vertex is a corner the base keeps (None: only where chains meet/end).
+    relax: passes that move interior base vertices within their z^a charts
+    where that gives their triangles a larger smallest angle, the map carried
+    along (0: the base as the collapses left it). Default: 3 with
+    edge_collapse, 0 with vertex_removal (the baseline stays MAPS's own: every
+    base vertex an original vertex).
     target_faces or ratio (a fraction of len(F); default 0.01): the base size.
     scheme: "edge_collapse" (the paper) or "vertex_removal" (the MAPS/GSP
     baseline: remove a vertex, rate every triangulation of its hole up to
@@ -302,7 +307,7 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
         shape_weight=float(shape_weight), constraint_weight=float(constraint_weight),
         max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=progress,
         scheme=scheme, max_valence=int(max_valence),
-        corner_angle=-1.0 if corner_angle is None else float(corner_angle))
+        corner_angle=-1.0 if corner_angle is None else float(corner_angle), relax_passes=(3 if scheme == "edge_collapse" else 0) if relax is None else int(relax))
     stats = out.pop("stats")
     out["vertices"], out["faces"] = V, F
     if mended is not None:

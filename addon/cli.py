@@ -39,6 +39,9 @@ def _parser():
     p.add_argument("--corner-angle", type=float, default=80.0, metavar="DEG",
                    help="a feature chain or boundary turning by more than DEG degrees at a vertex keeps that vertex "
                         "as a base corner (default 80; negative: only where chains meet or end)")
+    p.add_argument("--relax", type=int, metavar="N",
+                   help="passes that move base vertices within their charts for better-shaped base triangles "
+                        "(default 3 with edge_collapse, 0 with vertex_removal)")
     p.add_argument("--shape-weight", type=float, default=1.0, help="weight of the triangle-shape term (default 1)")
     p.add_argument("--scheme", choices=("edge_collapse", "vertex_removal"), default="edge_collapse",
                    help="edge_collapse (the paper, default) or vertex_removal (the MAPS baseline, for comparison)")
@@ -128,7 +131,7 @@ def run(args) -> int:
     p = api.parameterize(V, F, feature_edges=features, feature_angle=args.feature_angle,
                          target_faces=args.faces, ratio=args.ratio, shape_weight=args.shape_weight,
                          progress=progress, repair=args.repair, repair_tolerance=args.repair_tolerance,
-                         scheme=args.scheme, corner_angle=args.corner_angle if args.corner_angle >= 0 else None)
+                         scheme=args.scheme, relax=args.relax, corner_angle=args.corner_angle if args.corner_angle >= 0 else None)
     s = p.stats
     if "repair" in s and not args.quiet:
         done = ", ".join("%s %d" % (k.replace("_", " "), v) for k, v in s["repair"].items()

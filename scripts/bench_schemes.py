@@ -47,7 +47,7 @@ def smallest_angles(V, F):
 
 def run(V, F, scheme, ratio, angle, rng, hausdorff_points):
     t = time.perf_counter()
-    p = ecmaps.parameterize(V, F, ratio=ratio, feature_angle=angle, scheme=scheme)
+    p = ecmaps.parameterize(V, F, ratio=ratio, feature_angle=angle, scheme=scheme, relax=0)  # the schemes alone
     seconds = time.perf_counter() - t
     s = p.stats
     rated = sum(l["triangulations_rated"] if scheme == "vertex_removal" else l["candidates"] for l in s["levels"])
@@ -131,7 +131,7 @@ def main():
     for k, (RV, RF) in refined.items():
         for scheme in SCHEMES:
             t = time.perf_counter()
-            ecmaps.parameterize(RV, RF, ratio=0.01, scheme=scheme)
+            ecmaps.parameterize(RV, RF, ratio=0.01, scheme=scheme, relax=0)
             series[scheme].append((len(RF), time.perf_counter() - t))
     slopes = plot_time(series, os.path.join(ROOT, "docs", "schemes_time.png"))
     angles = {s: np.concatenate(a) for s, a in angles.items()}

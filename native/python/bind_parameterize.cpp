@@ -22,6 +22,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
   d["warnings"] = s.warnings;
   d["feature_edges"] = s.feature_edges, d["boundary_edges"] = s.boundary_edges, d["corners"] = s.corners;
   d["released_turn_corners"] = s.released_turn_corners;
+  d["relax_moves"] = s.relax_moves, d["relax_refused"] = s.relax_refused;
   d["orientation_checks"] = s.orientation_checks;
   d["orientation_unplaced"] = s.orientation_unplaced;
   d["inverted_images"] = s.inverted_images, d["unplaced_images"] = s.unplaced_images;
@@ -81,7 +82,7 @@ void bind_parameterize(py::module_& m) {
          std::optional<Eigen::Ref<const Eigen::Matrix<int32_t, Eigen::Dynamic, 2, Eigen::RowMajor>>> feature_edges,
          double feature_angle, int64_t target_faces, double ratio, double shape_weight, double constraint_weight,
          double max_normal_turn, bool debug_checks, py::object progress, const std::string& scheme,
-         int max_valence, double corner_angle) {
+         int max_valence, double corner_angle, int relax_passes) {
         ParameterizeOptions o;
         o.target_faces = target_faces;
         o.ratio = ratio;
@@ -97,6 +98,8 @@ void bind_parameterize(py::module_& m) {
         o.max_valence = max_valence;
         o.features.angle_degrees = feature_angle;
         o.corner_angle_degrees = corner_angle;
+        if (relax_passes < 0) throw py::value_error("relax must be a non-negative number of passes");
+        o.relax_passes = relax_passes;
         if (feature_edges)
           for (Eigen::Index i = 0; i < feature_edges->rows(); ++i)
             o.features.edges.push_back({(*feature_edges)(i, 0), (*feature_edges)(i, 1)});
@@ -118,7 +121,7 @@ void bind_parameterize(py::module_& m) {
       py::arg("feature_angle") = -1.0, py::arg("target_faces") = -1, py::arg("ratio") = 0.01,
       py::arg("shape_weight") = 1.0, py::arg("constraint_weight") = 10.0, py::arg("max_normal_turn") = 90.0,
       py::arg("debug_checks") = false, py::arg("progress") = py::none(), py::arg("scheme") = "edge_collapse",
-      py::arg("max_valence") = 12, py::arg("corner_angle") = 80.0,
+      py::arg("max_valence") = 12, py::arg("corner_angle") = 80.0, py::arg("relax_passes") = 3,
       "Builds the base domain and the map of every original vertex onto it (paper §2).");
 }
 

@@ -410,7 +410,7 @@ struct InverseMap::Impl {
     bool done = false;
     auto consider = [&](const Image& im) {
       const Eigen::Vector3d b2 = im.barycentric(p);
-      if (b2.minCoeff() > in_chart.score) in_chart = {{im.triangle, b2}, b2.minCoeff()};
+      if (b2.minCoeff() > in_chart.score) in_chart.point = {im.triangle, b2}, in_chart.score = b2.minCoeff();
       if (b2.minCoeff() < kChartReach) return;  // far off in the chart: across a chain, not a gap
       Eigen::Vector3d b;
       double d;

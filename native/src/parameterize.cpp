@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "ecmaps/quadric.h"
+#include "ecmaps/relax.h"
 
 namespace ecmaps {
 namespace {
@@ -77,8 +78,12 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   ho.corner_turn_cos =
       options.corner_angle_degrees < 0 ? -2.0 : std::cos(std::min(options.corner_angle_degrees, 180.0) * M_PI / 180.0);
   HierarchyResult h;
+  RelaxStats relaxed;
   try {
     h = build_hierarchy(working, map, quadrics, ho, report.bbox_diagonal, progress);
+    clock.lap("hierarchy");
+    if (options.relax_passes > 0)
+      relaxed = relax_base(working, map, ho.min_normal_cos, options.relax_passes, 0.5, progress);
   } catch (const CancelledError&) {
     // Freeing millions of small per-vertex lists takes longer than the 100 ms
     // a cancel may: it happens on a thread of its own, after the answer.
@@ -99,7 +104,8 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.joint_chart_collapses = map.joint_chart_collapses;
   st.projected_chart_collapses = map.projected_chart_collapses;
   st.removals = map.removals;
-  clock.lap("hierarchy");
+  st.relax_moves = relaxed.moves, st.relax_refused = relaxed.refused;
+  clock.lap("relax");
   st.inverted_images = map.count_inverted_images(working, st.unplaced_images);
   clock.lap("verify");
 

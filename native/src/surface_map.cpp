@@ -572,6 +572,108 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
   return Refusal::None;
 }
 
+bool SurfaceMap::relocation_point(const CollapseMesh& mesh, int32_t v, const Vec2& c, Vec3& out) const {
+  Ring ring;
+  std::vector<Vec2> z;
+  if (kind(v) != VertexKind::Interior || !removal_chart(mesh, v, ring, z) || !ring.closed) return false;
+  for (int32_t f : ring.faces) {
+    const Face& t = mesh.face(f);
+    Vec2 q[3];
+    for (int k = 0; k < 3; ++k) q[k] = t[k] == v ? Vec2(Vec2::Zero()) : z[ring.index_of(t[k])];
+    Eigen::Vector3d w;
+    if (!barycentric(c, q[0], q[1], q[2], w) || w.minCoeff() < -kLocateTolerance) continue;
+    out = w[0] * mesh.position(t[0]) + w[1] * mesh.position(t[1]) + w[2] * mesh.position(t[2]);
+    return true;
+  }
+  return false;
+}
+
+Refusal SurfaceMap::try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, double min_normal_cos) {
+  if (kind(v) != VertexKind::Interior) return Refusal::FeatureRule;
+  Ring ring;
+  std::vector<Vec2> z;
+  if (!removal_chart(mesh, v, ring, z) || !ring.closed) return Refusal::Topology;
+  Vec3 P;
+  if (!relocation_point(mesh, v, c, P)) return Refusal::Unlocated;
+  auto at = [&](int32_t x, const Vec2& centre) { return x == v ? centre : z[ring.index_of(x)]; };
+  // In the chart the old fan (see try_remove) and the new one keep their
+  // orientation; in space no face degenerates or turns past min_normal_cos.
+  for (int32_t f : ring.faces) {
+    const Face& t = mesh.face(f);
+    if (!(orient2d(at(t[0], Vec2::Zero()), at(t[1], Vec2::Zero()), at(t[2], Vec2::Zero())) > 0) ||
+        !(orient2d(at(t[0], c), at(t[1], c), at(t[2], c)) > 0))
+      return Refusal::Inverted2D;
+    auto pos = [&](int32_t x) { return x == v ? P : mesh.position(x); };
+    const Vec3 before = (mesh.position(t[1]) - mesh.position(t[0])).cross(mesh.position(t[2]) - mesh.position(t[0]));
+    const Vec3 after = (pos(t[1]) - pos(t[0])).cross(pos(t[2]) - pos(t[0]));
+    const double edges2 =
+        (pos(t[1]) - pos(t[0])).squaredNorm() + (pos(t[2]) - pos(t[1])).squaredNorm() + (pos(t[0]) - pos(t[2])).squaredNorm();
+    if (!(after.norm() > 1e-12 * edges2) || after.dot(before) < min_normal_cos * after.norm() * before.norm())
+      return Refusal::Flip3D;
+  }
+  std::vector<Placement> moved;
+  auto locate = [&](int32_t point, const Vec2& p, int32_t from) {
+    double best = -INFINITY;
+    Placement placed{point, -1, Eigen::Vector3d::Zero(), from, v};
+    for (int32_t f : ring.faces) {
+      const Face& t = mesh.face(f);
+      Eigen::Vector3d w;
+      if (!barycentric(p, at(t[0], c), at(t[1], c), at(t[2], c), w)) continue;
+      if (w.minCoeff() > best) best = w.minCoeff(), placed.face = f, placed.bary = w;
+    }
+    if (best < -kLocateTolerance) return false;
+    placed.bary = placed.bary.cwiseMax(0.0);
+    placed.bary /= placed.bary.sum();
+    moved.push_back(placed);
+    return true;
+  };
+  if (origin_[v] >= 0 && !locate(origin_[v], Vec2::Zero(), -1)) return Refusal::Unlocated;
+  for (int32_t f : ring.faces) {
+    const Face& t = mesh.face(f);
+    for (int32_t q : face_points_[f]) {
+      const Eigen::Vector3d& w = point_bary_[q];
+      if (!locate(q, w[0] * at(t[0], Vec2::Zero()) + w[1] * at(t[1], Vec2::Zero()) + w[2] * at(t[2], Vec2::Zero()), f))
+        return Refusal::Unlocated;
+    }
+  }
+  const Vec3 old_position = mesh.position(v);
+  mesh.move_vertex(v, P);
+  for (auto& p : moved) {
+    const Snap snap = snap_to_chain(mesh, p);
+    if (snap == Snap::Lost) {
+      mesh.move_vertex(v, old_position);
+      return Refusal::Unlocated;
+    }
+    if (snap == Snap::Snapped) p.from_face = -1;  // moved off its affine image: checked
+  }
+  struct Before {
+    int32_t vertex, face;
+    Eigen::Vector3d bary;
+  };
+  std::vector<Before> before(moved.size());
+  for (size_t i = 0; i < moved.size(); ++i) {
+    const int32_t q = moved[i].point;
+    before[i] = {vertex_of_[q], point_face_[q], point_bary_[q]};
+    point_face_[q] = moved[i].face, point_bary_[q] = moved[i].bary, vertex_of_[q] = -1;
+  }
+  std::vector<int32_t> changed = ring.verts;
+  changed.push_back(v);
+  if (!orientation_kept(mesh, changed, moved)) {
+    for (size_t i = 0; i < moved.size(); ++i) {
+      const int32_t q = moved[i].point;
+      vertex_of_[q] = before[i].vertex, point_face_[q] = before[i].face, point_bary_[q] = before[i].bary;
+    }
+    mesh.move_vertex(v, old_position);
+    ++normal_generation_;
+    return Refusal::Orientation;
+  }
+  for (int32_t f : ring.faces) face_points_[f].clear();
+  for (const auto& p : moved) face_points_[p.face].push_back(p.point);
+  origin_[v] = -1;
+  ++relocations;
+  return Refusal::None;
+}
+
 namespace {
 
 Vec3 face_normal(const CollapseMesh& mesh, int32_t f) {

@@ -200,3 +200,13 @@ def test_corner_angle_flag_keeps_or_frees_boundary_corners(tmp_path):
         BV, _ = meshio.read_mesh(str(tmp_path / "b.obj"))
         kept.append(sum(np.min(np.linalg.norm(BV - c, axis=1)) < 1e-9 for c in corners))
     assert kept[0] == 4 and kept[1] < 4
+
+
+def test_relax_flag_reaches_the_core(tmp_path):
+    src = os.path.join(MESHES, "cow.off")
+    moves = []
+    for flag in ("0", "3"):
+        code, _, err = run(src, "--faces", 300, "--relax", flag, "--report", tmp_path / "r.json", "--quiet")
+        assert code == 0, err
+        moves.append(json.load(open(tmp_path / "r.json"))["stats"]["relax_moves"])
+    assert moves[0] == 0 < moves[1]

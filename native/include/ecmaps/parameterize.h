@@ -20,6 +20,7 @@ struct ParameterizeOptions {
   double ratio = 0.01;        // target as a fraction of the input faces when target_faces < 0
   FeatureOptions features;
   double corner_angle_degrees = 80.0;     // chains turning more keep the vertex (HierarchyOptions); < 0: off
+  int relax_passes = 3;                   // passes of relax.h over the base (0: the base as the collapses left it)
   double shape_weight = 1.0;              // weight of the triangle-shape term in the priority
   double constraint_weight = 10.0;        // weight of feature and boundary planes in the quadrics
   double max_normal_turn_degrees = 90.0;  // a collapsed triangle may turn its normal by at most this
@@ -36,6 +37,7 @@ struct ParameterizeStats {
   std::vector<LevelStats> levels;
   int64_t feature_edges = 0, boundary_edges = 0, corners = 0;
   bool released_turn_corners = false;  // sharp chain turns were given up to reach the target
+  int64_t relax_moves = 0, relax_refused = 0;  // relax.h
   int64_t orientation_checks = 0, orientation_unplaced = 0, snapped_points = 0;
   // Over all original faces at the end: images that invert in their canonical
   // chart, and images that no chart holds (both 0 for a bijective map).

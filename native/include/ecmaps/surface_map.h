@@ -60,6 +60,15 @@ class SurfaceMap {
   // same refusals and orientation check as a collapse. On refusal nothing
   // changes.
   Refusal try_remove(CollapseMesh& mesh, int32_t v, const std::vector<Face>& fill, double min_normal_cos);
+  // Relocation (relax.h): interior vertex v moves to chart point c of its
+  // ring's z^a chart (the removal chart below), in space to where c lies on
+  // its old fan; every point of v's faces (and v itself) is located again in
+  // the fan around c, with the same refusals and orientation check as a
+  // collapse. On refusal nothing changes.
+  Refusal try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, double min_normal_cos);
+  // Where chart point c of v's ring lies on v's fan in space; false if the
+  // chart fails or c is outside the ring.
+  bool relocation_point(const CollapseMesh& mesh, int32_t v, const Vec2& c, Vec3& out) const;
   // The z^a chart of v's 1-ring that try_remove uses (chains kept straight):
   // ring order as CollapseMesh::ring, z[i] for ring.verts[i], v at the origin.
   bool removal_chart(const CollapseMesh& mesh, int32_t v, Ring& ring, std::vector<Vec2>& z) const;
@@ -92,6 +101,7 @@ class SurfaceMap {
   int64_t joint_chart_collapses = 0;      // mapped through one z^a chart of the merged ring (fallback)
   int64_t projected_chart_collapses = 0;  // ... or that ring projected along its normal (last resort)
   int64_t removals = 0;                   // vertex removals (the MAPS baseline scheme)
+  int64_t relocations = 0;                // base vertices moved by relax.h
 
  private:
   struct Chart;

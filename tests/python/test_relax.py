@@ -1,0 +1,63 @@
+"""relax (relax.h): base vertices moved within their z^a charts. The base's
+triangles get better, the map stays a valid orientation-keeping map with the
+same topology, and feature / boundary vertices stay where they are, all
+judged from the arrays. (That the remesh of a relaxed map lies on the
+original surface is test_remesh's brute-force test: relax is on by default.)"""
+import numpy as np
+import pytest
+
+import ecmaps
+from conftest import SHARED
+from invariants import check_valid_map, orientation_report, topology
+
+
+def smallest_angles(V, F):
+    out = []
+    for k in range(3):
+        u, w = V[F[:, (k + 1) % 3]] - V[F[:, k]], V[F[:, (k + 2) % 3]] - V[F[:, k]]
+        out.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1), np.einsum("ij,ij->i", u, w))))
+    return np.min(out, axis=0)
+
+
+@pytest.fixture(scope="module")
+def pairs(shared_meshes):
+    out = {}
+    for name in ("cow", "elephant", "fandisk", "blobby_3cc"):
+        V, F = shared_meshes[name]
+        kw = dict(target_faces=300, feature_angle=SHARED[name][1])
+        out[name] = (ecmaps.parameterize(V, F, relax=0, **kw), ecmaps.parameterize(V, F, **kw))
+    return out
+
+
+@pytest.mark.parametrize("name", ["cow", "elephant", "fandisk", "blobby_3cc"])
+def test_relax_improves_the_base_and_keeps_the_map(pairs, name):
+    still, relaxed = pairs[name]
+    assert relaxed.stats["relax_moves"] > 0 and still.stats["relax_moves"] == 0
+    # Same connectivity (only positions move), better angles.
+    assert np.array_equal(still.base_faces, relaxed.base_faces)
+    a0 = smallest_angles(still.base_vertices, still.base_faces)
+    a1 = smallest_angles(relaxed.base_vertices, relaxed.base_faces)
+    assert a1.mean() > a0.mean() + 0.5, (a0.mean(), a1.mean())
+    check_valid_map(relaxed)
+    o = orientation_report(relaxed)
+    assert o["inverted"] == 0 and o["degenerate"] == 0, o
+    assert topology(relaxed.base_vertices, relaxed.base_faces) == topology(relaxed.vertices, relaxed.faces)
+
+
+@pytest.mark.parametrize("name", ["fandisk", "blobby_3cc"])
+def test_relax_leaves_feature_and_boundary_vertices(pairs, name):
+    still, relaxed = pairs[name]
+    moved = np.linalg.norm(relaxed.base_vertices - still.base_vertices, axis=1) > 0
+    on_chain = relaxed.vertex_kind[np.maximum(relaxed.base_vertex_origin, 0)] > 0
+    assert moved.any()
+    assert not (moved & (still.base_vertex_origin >= 0) & on_chain).any()
+    assert np.array_equal(np.sort(still.base_constraint_edges, axis=1), np.sort(relaxed.base_constraint_edges, axis=1))
+
+
+def test_relax_is_an_option(shared_meshes):
+    V, F = shared_meshes["knot1"]
+    with pytest.raises(ValueError):
+        ecmaps.parameterize(V, F, target_faces=300, relax=-1)
+    # The baseline scheme stays MAPS's own by default: no base vertex is moved off an original vertex.
+    p = ecmaps.parameterize(V, F, target_faces=300, scheme="vertex_removal")
+    assert p.stats["relax_moves"] == 0 and (p.base_vertex_origin >= 0).all()
