@@ -2,6 +2,7 @@
 #include "ecmaps/surface_map.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 
 #include "ecmaps/flatten.h"
@@ -499,29 +500,14 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
     const Face& t = mesh.face(f);
     if (!(orient2d(at(t[0]), at(t[1]), at(t[2])) > 0)) return Refusal::Inverted2D;
   }
-  std::vector<Placement> moved;
-  auto locate = [&](int32_t point, const Vec2& p, int32_t from) {
-    double best = -INFINITY;
-    Placement placed{point, -1, Eigen::Vector3d::Zero(), from, v};
-    for (size_t i = 0; i < fill.size(); ++i) {
-      Eigen::Vector3d w;
-      if (!barycentric(p, at(fill[i][0]), at(fill[i][1]), at(fill[i][2]), w)) continue;
-      if (w.minCoeff() > best) best = w.minCoeff(), placed.face = int32_t(i), placed.bary = w;
-    }
-    if (best < -kLocateTolerance) return false;
-    placed.bary = placed.bary.cwiseMax(0.0);
-    placed.bary /= placed.bary.sum();
-    moved.push_back(placed);
-    return true;
-  };
-  if (origin_[v] >= 0 && !locate(origin_[v], Vec2::Zero(), -1)) return Refusal::Unlocated;
-  for (int32_t f : ring.faces) {
-    const Face& t = mesh.face(f);
-    for (int32_t q : face_points_[f]) {
-      const Eigen::Vector3d& w = point_bary_[q];
-      if (!locate(q, w[0] * at(t[0]) + w[1] * at(t[1]) + w[2] * at(t[2]), f)) return Refusal::Unlocated;
-    }
+  std::vector<std::array<Vec2, 3>> to;
+  std::vector<int32_t> ids;
+  for (size_t i = 0; i < fill.size(); ++i) {
+    to.push_back({at(fill[i][0]), at(fill[i][1]), at(fill[i][2])});
+    ids.push_back(int32_t(i));
   }
+  std::vector<Placement> moved;
+  if (!locate_ring_points(mesh, v, ring, at, to, ids, moved)) return Refusal::Unlocated;
   // Apply, then check the images in space as for a collapse; take it back if one folds.
   CollapseMesh::Undo undo;
   std::vector<int32_t> created, deleted;
@@ -538,13 +524,51 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
     mesh.undo(undo);
     for (const auto& [x, l] : constraint_before) constraint_[x] = l;
   };
-  for (auto& p : moved) {
-    p.face = created[p.face];  // the new triangle's slot; its corners are fill's order
-    const Snap snap = snap_to_chain(mesh, p);
-    if (snap == Snap::Lost) {
-      take_back();
-      return Refusal::Unlocated;
+  for (auto& p : moved) p.face = created[p.face];  // the new triangle's slot; its corners are fill's order
+  const Refusal r = settle(mesh, moved, ring.verts, ring.faces);
+  if (r != Refusal::None) {
+    take_back();
+    return r;
+  }
+  origin_[v] = -1;
+  ++removals;
+  return Refusal::None;
+}
+
+bool SurfaceMap::locate_ring_points(const CollapseMesh& mesh, int32_t v, const Ring& ring,
+                                    const std::function<Vec2(int32_t)>& old_at,
+                                    const std::vector<std::array<Vec2, 3>>& to, const std::vector<int32_t>& ids,
+                                    std::vector<Placement>& moved) const {
+  auto locate = [&](int32_t point, const Vec2& p, int32_t from) {
+    double best = -INFINITY;
+    Placement placed{point, -1, Eigen::Vector3d::Zero(), from, v};
+    for (size_t i = 0; i < to.size(); ++i) {
+      Eigen::Vector3d w;
+      if (!barycentric(p, to[i][0], to[i][1], to[i][2], w)) continue;
+      if (w.minCoeff() > best) best = w.minCoeff(), placed.face = ids[i], placed.bary = w;
     }
+    if (best < -kLocateTolerance) return false;
+    placed.bary = placed.bary.cwiseMax(0.0);
+    placed.bary /= placed.bary.sum();
+    moved.push_back(placed);
+    return true;
+  };
+  if (origin_[v] >= 0 && !locate(origin_[v], Vec2::Zero(), -1)) return false;
+  for (int32_t f : ring.faces) {
+    const Face& t = mesh.face(f);
+    for (int32_t q : face_points_[f]) {
+      const Eigen::Vector3d& w = point_bary_[q];
+      if (!locate(q, w[0] * old_at(t[0]) + w[1] * old_at(t[1]) + w[2] * old_at(t[2]), f)) return false;
+    }
+  }
+  return true;
+}
+
+Refusal SurfaceMap::settle(const CollapseMesh& mesh, std::vector<Placement>& moved, const std::vector<int32_t>& changed,
+                           const std::vector<int32_t>& old_faces) {
+  for (auto& p : moved) {
+    const Snap snap = snap_to_chain(mesh, p);
+    if (snap == Snap::Lost) return Refusal::Unlocated;
     if (snap == Snap::Snapped) p.from_face = -1;  // moved off its affine image: checked
   }
   struct Before {
@@ -557,18 +581,15 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
     before[i] = {vertex_of_[q], point_face_[q], point_bary_[q]};
     point_face_[q] = moved[i].face, point_bary_[q] = moved[i].bary, vertex_of_[q] = -1;
   }
-  if (!orientation_kept(mesh, ring.verts, moved)) {
+  if (!orientation_kept(mesh, changed, moved)) {
     for (size_t i = 0; i < moved.size(); ++i) {
       const int32_t q = moved[i].point;
       vertex_of_[q] = before[i].vertex, point_face_[q] = before[i].face, point_bary_[q] = before[i].bary;
     }
-    take_back();
     return Refusal::Orientation;
   }
-  for (int32_t f : ring.faces) face_points_[f].clear();
+  for (int32_t f : old_faces) face_points_[f].clear();
   for (const auto& p : moved) face_points_[p.face].push_back(p.point);
-  origin_[v] = -1;
-  ++removals;
   return Refusal::None;
 }
 
@@ -611,64 +632,24 @@ Refusal SurfaceMap::try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, d
     if (!(after.norm() > 1e-12 * edges2) || after.dot(before) < min_normal_cos * after.norm() * before.norm())
       return Refusal::Flip3D;
   }
-  std::vector<Placement> moved;
-  auto locate = [&](int32_t point, const Vec2& p, int32_t from) {
-    double best = -INFINITY;
-    Placement placed{point, -1, Eigen::Vector3d::Zero(), from, v};
-    for (int32_t f : ring.faces) {
-      const Face& t = mesh.face(f);
-      Eigen::Vector3d w;
-      if (!barycentric(p, at(t[0], c), at(t[1], c), at(t[2], c), w)) continue;
-      if (w.minCoeff() > best) best = w.minCoeff(), placed.face = f, placed.bary = w;
-    }
-    if (best < -kLocateTolerance) return false;
-    placed.bary = placed.bary.cwiseMax(0.0);
-    placed.bary /= placed.bary.sum();
-    moved.push_back(placed);
-    return true;
-  };
-  if (origin_[v] >= 0 && !locate(origin_[v], Vec2::Zero(), -1)) return Refusal::Unlocated;
+  std::vector<std::array<Vec2, 3>> to;
   for (int32_t f : ring.faces) {
     const Face& t = mesh.face(f);
-    for (int32_t q : face_points_[f]) {
-      const Eigen::Vector3d& w = point_bary_[q];
-      if (!locate(q, w[0] * at(t[0], Vec2::Zero()) + w[1] * at(t[1], Vec2::Zero()) + w[2] * at(t[2], Vec2::Zero()), f))
-        return Refusal::Unlocated;
-    }
+    to.push_back({at(t[0], c), at(t[1], c), at(t[2], c)});
   }
+  std::vector<Placement> moved;
+  if (!locate_ring_points(mesh, v, ring, [&](int32_t x) { return at(x, Vec2::Zero()); }, to, ring.faces, moved))
+    return Refusal::Unlocated;
   const Vec3 old_position = mesh.position(v);
   mesh.move_vertex(v, P);
-  for (auto& p : moved) {
-    const Snap snap = snap_to_chain(mesh, p);
-    if (snap == Snap::Lost) {
-      mesh.move_vertex(v, old_position);
-      return Refusal::Unlocated;
-    }
-    if (snap == Snap::Snapped) p.from_face = -1;  // moved off its affine image: checked
-  }
-  struct Before {
-    int32_t vertex, face;
-    Eigen::Vector3d bary;
-  };
-  std::vector<Before> before(moved.size());
-  for (size_t i = 0; i < moved.size(); ++i) {
-    const int32_t q = moved[i].point;
-    before[i] = {vertex_of_[q], point_face_[q], point_bary_[q]};
-    point_face_[q] = moved[i].face, point_bary_[q] = moved[i].bary, vertex_of_[q] = -1;
-  }
   std::vector<int32_t> changed = ring.verts;
   changed.push_back(v);
-  if (!orientation_kept(mesh, changed, moved)) {
-    for (size_t i = 0; i < moved.size(); ++i) {
-      const int32_t q = moved[i].point;
-      vertex_of_[q] = before[i].vertex, point_face_[q] = before[i].face, point_bary_[q] = before[i].bary;
-    }
+  const Refusal r = settle(mesh, moved, changed, ring.faces);
+  if (r != Refusal::None) {
     mesh.move_vertex(v, old_position);
-    ++normal_generation_;
-    return Refusal::Orientation;
+    ++normal_generation_;  // the cached normals saw v at P
+    return r;
   }
-  for (int32_t f : ring.faces) face_points_[f].clear();
-  for (const auto& p : moved) face_points_[p.face].push_back(p.point);
   origin_[v] = -1;
   ++relocations;
   return Refusal::None;

@@ -17,6 +17,8 @@
 // feature vertices end on base edges (§2.5).
 #pragma once
 
+#include <functional>
+
 #include "ecmaps/features.h"
 #include "ecmaps/mesh.h"
 
@@ -131,6 +133,18 @@ class SurfaceMap {
                      std::vector<Placement>& out) const;
   Refusal joint_chart_placements(const CollapseMesh& mesh, Collapse& c, std::vector<Placement>& moved, bool projected);
   void commit(CollapseMesh& mesh, Collapse& c);
+  // After the mesh changed (a removal or a relocation): snaps the moved points
+  // onto their chains, puts them in place and checks the images around
+  // `changed`; on refusal the points are as before and the caller takes its
+  // mesh change back. On success old_faces give their points to the new places.
+  // Locates v's own original vertex (at the chart's origin) and every point of
+  // v's faces (their old chart positions from old_at) among the triangles `to`
+  // (chart corners in their face's corner order), as faces ids[i].
+  bool locate_ring_points(const CollapseMesh& mesh, int32_t v, const Ring& ring,
+                          const std::function<Vec2(int32_t)>& old_at, const std::vector<std::array<Vec2, 3>>& to,
+                          const std::vector<int32_t>& ids, std::vector<Placement>& moved) const;
+  Refusal settle(const CollapseMesh& mesh, std::vector<Placement>& moved, const std::vector<int32_t>& changed,
+                 const std::vector<int32_t>& old_faces);
   void rollback(CollapseMesh& mesh, const Collapse& c);
   bool apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved);
   bool orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved);
