@@ -61,3 +61,24 @@ def test_relax_is_an_option(shared_meshes):
     # The baseline scheme stays MAPS's own by default: no base vertex is moved off an original vertex.
     p = ecmaps.parameterize(V, F, target_faces=300, scheme="vertex_removal")
     assert p.stats["relax_moves"] == 0 and (p.base_vertex_origin >= 0).all()
+
+
+def test_on_a_plane_relaxation_keeps_every_point_where_it_is():
+    """On a flat square every chart is a similarity on each face, so the map
+    must put each original vertex exactly where it is: the base point of each
+    (its barycentrics on its base face) is the vertex itself, before and after
+    relaxation moves the base vertices."""
+    rng = np.random.default_rng(7)
+    n = 20
+    x, y = np.meshgrid(np.linspace(0, 1, n + 1), np.linspace(0, 1, n + 1))
+    V = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1)
+    inner = (V[:, 0] > 0) & (V[:, 0] < 1) & (V[:, 1] > 0) & (V[:, 1] < 1)
+    V[inner, :2] += rng.uniform(-0.3, 0.3, (inner.sum(), 2)) / n
+    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+    F = np.concatenate([np.stack([idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel()], 1),
+                        np.stack([idx[:-1, :-1].ravel(), idx[1:, 1:].ravel(), idx[1:, :-1].ravel()], 1)]).astype(np.int32)
+    for relax in (0, 3):
+        p = ecmaps.parameterize(V, F, target_faces=40, relax=relax)
+        assert (p.stats["relax_moves"] > 0) == (relax > 0)
+        B = np.einsum("ki,kij->kj", p.vertex_bary, p.base_vertices[p.base_faces[p.vertex_face]])
+        assert np.abs(B - V).max() < 1e-9, (relax, np.abs(B - V).max())
