@@ -66,7 +66,7 @@ RelaxStats relax_base(CollapseMesh& mesh, SurfaceMap& map, double min_normal_cos
       for (const Vec2& q : z) c += q;
       c /= double(z.size());
       Vec3 p;
-      if (!map.relocation_point(mesh, v, c, p)) continue;
+      if (!map.relocation_point(mesh, v, ring, z, c, p)) continue;
       const double now = fan_smallest_angle(mesh, v, mesh.position(v));
       if (fan_smallest_angle(mesh, v, p) < now + gain) continue;
       if (map.try_relocate(mesh, v, c, min_normal_cos) == Refusal::None)

@@ -593,10 +593,8 @@ Refusal SurfaceMap::settle(const CollapseMesh& mesh, std::vector<Placement>& mov
   return Refusal::None;
 }
 
-bool SurfaceMap::relocation_point(const CollapseMesh& mesh, int32_t v, const Vec2& c, Vec3& out) const {
-  Ring ring;
-  std::vector<Vec2> z;
-  if (kind(v) != VertexKind::Interior || !removal_chart(mesh, v, ring, z) || !ring.closed) return false;
+bool SurfaceMap::relocation_point(const CollapseMesh& mesh, int32_t v, const Ring& ring, const std::vector<Vec2>& z,
+                                  const Vec2& c, Vec3& out) const {
   for (int32_t f : ring.faces) {
     const Face& t = mesh.face(f);
     Vec2 q[3];
@@ -615,7 +613,7 @@ Refusal SurfaceMap::try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, d
   std::vector<Vec2> z;
   if (!removal_chart(mesh, v, ring, z) || !ring.closed) return Refusal::Topology;
   Vec3 P;
-  if (!relocation_point(mesh, v, c, P)) return Refusal::Unlocated;
+  if (!relocation_point(mesh, v, ring, z, c, P)) return Refusal::Unlocated;
   auto at = [&](int32_t x, const Vec2& centre) { return x == v ? centre : z[ring.index_of(x)]; };
   // In the chart the old fan (see try_remove) and the new one keep their
   // orientation; in space no face degenerates or turns past min_normal_cos.

@@ -68,9 +68,10 @@ class SurfaceMap {
   // the fan around c, with the same refusals and orientation check as a
   // collapse. On refusal nothing changes.
   Refusal try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, double min_normal_cos);
-  // Where chart point c of v's ring lies on v's fan in space; false if the
-  // chart fails or c is outside the ring.
-  bool relocation_point(const CollapseMesh& mesh, int32_t v, const Vec2& c, Vec3& out) const;
+  // Where chart point c of v's ring (ring and z from removal_chart) lies on
+  // v's fan in space; false if c is outside the ring.
+  bool relocation_point(const CollapseMesh& mesh, int32_t v, const Ring& ring, const std::vector<Vec2>& z,
+                        const Vec2& c, Vec3& out) const;
   // The z^a chart of v's 1-ring that try_remove uses (chains kept straight):
   // ring order as CollapseMesh::ring, z[i] for ring.verts[i], v at the origin.
   bool removal_chart(const CollapseMesh& mesh, int32_t v, Ring& ring, std::vector<Vec2>& z) const;
