@@ -15,11 +15,21 @@ deps:
 	bash scripts/install-deps.sh
 
 build: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=$(VENV_PY)
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DECMAPS_TESTS=OFF -DPython_EXECUTABLE=$(VENV_PY)
 	cmake --build $(BUILD) -j$(JOBS)
 
-test-native: build
-	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+# The C++ core alone, as a C++ user builds it: no Python and no pybind11 may be
+# looked for (CMake is told to fail any such search). The GoogleTest suite,
+# then a small program that uses the exported target ecmaps::core.
+CORE_BUILD := build-core
+test-native: deps
+	cmake -S . -B $(CORE_BUILD) -DCMAKE_BUILD_TYPE=Release -DECMAPS_PYTHON=OFF -DECMAPS_BENCH=OFF \
+	      -DCMAKE_DISABLE_FIND_PACKAGE_Python=ON -DCMAKE_DISABLE_FIND_PACKAGE_pybind11=ON
+	cmake --build $(CORE_BUILD) -j$(JOBS)
+	ctest --test-dir $(CORE_BUILD) --output-on-failure -j$(JOBS)
+	cmake -S tests/cmake_consumer -B $(CORE_BUILD)/consumer -DCMAKE_BUILD_TYPE=Release -Decmaps_DIR=$(CURDIR)/$(CORE_BUILD)
+	cmake --build $(CORE_BUILD)/consumer
+	$(CORE_BUILD)/consumer/consumer
 
 # pytest under the venv (numpy 1.26, as bpy 4.5 brings) and under Debian's
 # /usr/bin/python3 (numpy 1.24, as inside Blender 3.4).
@@ -60,7 +70,7 @@ FUZZ_SECONDS ?= 300
 FUZZ_SEED ?= 0
 build-fuzz/ecmaps_fuzz: deps $(wildcard native/src/*.cpp native/include/ecmaps/*.h native/fuzz/*.cpp)
 	CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DECMAPS_SANITIZE=ON \
-	      -DECMAPS_FUZZ=ON -DECMAPS_TESTS=OFF -DECMAPS_BENCH=OFF -DPython_EXECUTABLE=$(VENV_PY) \
+	      -DECMAPS_FUZZ=ON -DECMAPS_TESTS=OFF -DECMAPS_BENCH=OFF -DECMAPS_PYTHON=OFF \
 	      -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link
 	cmake --build build-fuzz -j$(JOBS) --target ecmaps_fuzz
 fuzz: build-fuzz/ecmaps_fuzz
@@ -85,4 +95,4 @@ bench: build
 	PYTHONPATH=$(BUILD) $(VENV_PY) scripts/bench_compare.py
 
 clean:
-	rm -rf $(BUILD) build-asan build-fuzz out
+	rm -rf $(BUILD) $(CORE_BUILD) build-asan build-fuzz out

@@ -14,6 +14,11 @@ from . import _core
 InvalidMeshError = _core.InvalidMeshError
 CancelledError = _core.CancelledError
 
+# Every option default, read from the native options structs (parameterize.h
+# ParameterizeOptions, repair.h RepairOptions, remesh.h RemeshOptions): the one
+# source the API, the command line and the Blender panel all use. None is off.
+DEFAULTS = dict(_core.parameterize_defaults(), **_core.remesh_defaults())
+
 # The arrays a Parameterization carries, with their dtypes; save()/load() use them.
 _ARRAYS = {
     "vertices": np.float64,
@@ -220,7 +225,7 @@ class Repaired:
         return "<Repaired: %d vertices, %d faces; %s>" % (len(self.vertices), len(self.faces), done or "nothing to do")
 
 
-def repair(V, F, tolerance=1e-6) -> Repaired:
+def repair(V, F, tolerance=DEFAULTS["repair_tolerance"]) -> Repaired:
     """Mends what validation refuses, on a copy: merges vertices closer than
     tolerance x the bounding-box diagonal, drops degenerate and duplicate
     faces, splits non-manifold edges and vertices into manifold pieces, and
@@ -255,24 +260,29 @@ def _feature_edges_after_repair(E, r: Repaired):
     return np.ascontiguousarray(np.unique(np.sort(edges[wanted], axis=1), axis=0), dtype=np.int32)
 
 
-def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None, ratio=None,
-                 scheme="edge_collapse", shape_weight=1.0, constraint_weight=10.0,
-                 max_normal_turn=90.0, progress=None, debug_checks=False, repair=False,
-                 repair_tolerance=1e-6, max_valence=12, corner_angle=80.0, relax=None) -> Parameterization:
+def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle"], target_faces=None, ratio=None,
+                 scheme=DEFAULTS["scheme"], shape_weight=DEFAULTS["shape_weight"],
+                 constraint_weight=DEFAULTS["constraint_weight"], max_normal_turn=DEFAULTS["max_normal_turn"],
+                 progress=None, debug_checks=False, repair=False, repair_tolerance=DEFAULTS["repair_tolerance"],
+                 max_valence=DEFAULTS["max_valence"], corner_angle=DEFAULTS["corner_angle"],
+                 relax=None) -> Parameterization:
     """Builds the base domain of (V, F) by edge collapse and maps every original
     vertex onto it.
 
     V: (n, 3) coordinates; F: (m, 3) vertex indices of triangles.
     feature_edges: (k, 2) vertex pairs kept as feature lines (Blender seams);
-    feature_angle: degrees; edges whose face normals differ by more are features.
-    corner_angle: degrees; where a feature chain or a boundary turns by more,
-    the vertex is a corner the base keeps (None: only where chains meet/end).
+    feature_angle: degrees; edges whose face normals differ by more are
+    features (None, the default: off).
+    corner_angle: degrees (default DEFAULTS["corner_angle"], 80); where a
+    feature chain or a boundary turns by more, the vertex is a corner the base
+    keeps (None: off, only where chains meet or end).
     relax: passes that move interior base vertices within their z^a charts
     where that gives their triangles a larger smallest angle, the map carried
-    along (0: the base as the collapses left it). Default: 3 with
-    edge_collapse, 0 with vertex_removal (the baseline stays MAPS's own: every
-    base vertex an original vertex).
-    target_faces or ratio (a fraction of len(F); default 0.01): the base size.
+    along (0: the base as the collapses left it). Default (None):
+    DEFAULTS["relax"][scheme], 3 with edge_collapse, 0 with vertex_removal (the
+    baseline stays MAPS's own: every base vertex an original vertex).
+    target_faces or ratio (a fraction of len(F); default DEFAULTS["ratio"],
+    0.01): the base size.
     scheme: "edge_collapse" (the paper) or "vertex_removal" (the MAPS/GSP
     baseline: remove a vertex, rate every triangulation of its hole up to
     max_valence, greedy ears above), in the same framework, for comparison.
@@ -299,15 +309,19 @@ def parameterize(V, F, feature_edges=None, feature_angle=None, target_faces=None
             raise InvalidMeshError("bad feature edges: vertex index out of range")
         mended = _mend(V, F, repair_tolerance)
         V, F, E = mended.vertices, mended.faces, _feature_edges_after_repair(E, mended)
+    for name, angle in (("feature_angle", feature_angle), ("corner_angle", corner_angle)):
+        if angle is not None and not (float(angle) >= 0):
+            raise ValueError("%s must be a non-negative number of degrees, or None for off; got %r" % (name, angle))
     out = _core.parameterize(
         V, F, feature_edges=E,
-        feature_angle=-1.0 if feature_angle is None else float(feature_angle),
+        feature_angle=None if feature_angle is None else float(feature_angle),
         target_faces=-1 if target_faces is None else int(target_faces),
-        ratio=0.01 if ratio is None else float(ratio),
+        ratio=DEFAULTS["ratio"] if ratio is None else float(ratio),
         shape_weight=float(shape_weight), constraint_weight=float(constraint_weight),
         max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=progress,
         scheme=scheme, max_valence=int(max_valence),
-        corner_angle=-1.0 if corner_angle is None else float(corner_angle), relax_passes=(3 if scheme == "edge_collapse" else 0) if relax is None else int(relax))
+        corner_angle=None if corner_angle is None else float(corner_angle),
+        relax_passes=None if relax is None else int(relax))
     stats = out.pop("stats")
     out["vertices"], out["faces"] = V, F
     if mended is not None:
@@ -340,7 +354,8 @@ class Remesh:
             len(self.vertices), len(self.faces), self.levels, self.smooth)
 
 
-def remesh(p: Parameterization, levels=3, smooth="none", smooth_levels=1, progress=None) -> Remesh:
+def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smooth"],
+           smooth_levels=DEFAULTS["smooth_levels"], progress=None) -> Remesh:
     """k levels of 1:4 splitting of the base domain, every vertex on the original
     surface (smooth="none"); or moved to its Loop limit position (smooth="limit",
     same connectivity); or refined smooth_levels more Loop levels and taken to
@@ -351,11 +366,11 @@ def remesh(p: Parameterization, levels=3, smooth="none", smooth_levels=1, progre
     if smooth not in ("none", "limit", "refine"):
         raise ValueError("smooth must be 'none', 'limit' or 'refine', got %r" % (smooth,))
     levels = int(levels)
-    if not 0 <= levels <= 8:
-        raise ValueError("levels must be in 0..8, got %d" % levels)
+    if not 0 <= levels <= DEFAULTS["max_levels"]:
+        raise ValueError("levels must be in 0..%d, got %d" % (DEFAULTS["max_levels"], levels))
     smooth_levels = int(smooth_levels)
-    if smooth == "refine" and not 1 <= smooth_levels <= 4:
-        raise ValueError("smooth_levels must be in 1..4, got %d" % smooth_levels)
+    if smooth == "refine" and not 1 <= smooth_levels <= DEFAULTS["max_smooth_levels"]:
+        raise ValueError("smooth_levels must be in 1..%d, got %d" % (DEFAULTS["max_smooth_levels"], smooth_levels))
     d = p._inverse_map(progress).remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2))
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]

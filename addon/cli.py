@@ -24,7 +24,30 @@ REPAIRABLE = ("degenerate face", "duplicate face", "non-manifold edge", "non-man
               "inconsistent orientation")
 
 
-def _parser():
+OFF = "off"  # the command line's one spelling of an option that is off (None in the API)
+
+
+def _angle(text):
+    """DEG >= 0, or `off`."""
+    if text.strip().lower() == OFF:
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError("expected degrees or '%s', got %r" % (OFF, text)) from None
+    if not value >= 0:
+        raise argparse.ArgumentTypeError("expected non-negative degrees or '%s' (to turn it off), got %r" % (OFF, text))
+    return value
+
+
+def _shown(value):
+    return OFF if value is None else "%g" % value
+
+
+def _parser(defaults=None):
+    """The argument parser; its defaults come from api.DEFAULTS (the native
+    options struct), or are left unset when the compiled core cannot load."""
+    d = defaults or {}
     p = argparse.ArgumentParser(
         prog="python3 -m ecmaps",
         description="EC-MAPS: parameterize a triangle mesh over an edge-collapse base domain.")
@@ -34,31 +57,40 @@ def _parser():
     size.add_argument("--ratio", type=float, metavar="R", help="base face count as R x the input's faces")
     p.add_argument("--features", metavar="EDGES.txt",
                    help="feature edges, one per line as two 0-based vertex indices")
-    p.add_argument("--feature-angle", type=float, metavar="DEG",
-                   help="edges whose face normals differ by more than DEG degrees are features")
-    p.add_argument("--corner-angle", type=float, default=80.0, metavar="DEG",
+    p.add_argument("--feature-angle", type=_angle, default=d.get("feature_angle"), metavar="DEG",
+                   help="edges whose face normals differ by more than DEG degrees are features (default %s)"
+                        % _shown(d.get("feature_angle")))
+    p.add_argument("--corner-angle", type=_angle, default=d.get("corner_angle"), metavar="DEG",
                    help="a feature chain or boundary turning by more than DEG degrees at a vertex keeps that vertex "
-                        "as a base corner (default 80; negative: only where chains meet or end)")
+                        "as a base corner (default %s; off: only where chains meet or end)"
+                        % _shown(d.get("corner_angle")))
+    relax = d.get("relax", {})
     p.add_argument("--relax", type=int, metavar="N",
                    help="passes that move base vertices within their charts for better-shaped base triangles "
-                        "(default 3 with edge_collapse, 0 with vertex_removal)")
-    p.add_argument("--shape-weight", type=float, default=1.0, help="weight of the triangle-shape term (default 1)")
-    p.add_argument("--scheme", choices=("edge_collapse", "vertex_removal"), default="edge_collapse",
-                   help="edge_collapse (the paper, default) or vertex_removal (the MAPS baseline, for comparison)")
+                        "(default %s with edge_collapse, %s with vertex_removal)"
+                        % (relax.get("edge_collapse"), relax.get("vertex_removal")))
+    p.add_argument("--shape-weight", type=float, default=d.get("shape_weight"),
+                   help="weight of the triangle-shape term (default %s)" % d.get("shape_weight"))
+    p.add_argument("--scheme", choices=("edge_collapse", "vertex_removal"), default=d.get("scheme"),
+                   help="edge_collapse (the paper) or vertex_removal (the MAPS baseline, for comparison); "
+                        "default %s" % d.get("scheme"))
     p.add_argument("--base-out", metavar="F.obj", help="write the base domain (.obj, .ply or .off)")
     p.add_argument("--map-out", metavar="F.npz", help="write the map (numpy .npz, the API's array names)")
-    p.add_argument("--levels", type=int, default=3, metavar="K", help="remesh: K levels of 1:4 splitting (default 3)")
-    p.add_argument("--smooth", choices=("none", "limit", "refine"), default="none",
+    p.add_argument("--levels", type=int, default=d.get("levels"), metavar="K",
+                   help="remesh: K levels of 1:4 splitting (default %s)" % d.get("levels"))
+    p.add_argument("--smooth", choices=("none", "limit", "refine"), default=d.get("smooth"),
                    help="remesh: plain (on the surface), Loop limit positions, or R more Loop levels")
-    p.add_argument("--smooth-levels", type=int, default=1, metavar="R", help="remesh: Loop levels for --smooth refine")
+    p.add_argument("--smooth-levels", type=int, default=d.get("smooth_levels"), metavar="R",
+                   help="remesh: Loop levels for --smooth refine (default %s)" % d.get("smooth_levels"))
     p.add_argument("--remesh-out", metavar="F.obj", help="write the remesh (.obj, .ply or .off)")
     p.add_argument("--curves-out", metavar="F.obj",
                    help="write the base edges drawn on the original surface, as OBJ lines")
     p.add_argument("--repair", action="store_true",
                    help="mend the input first: merge close vertices, drop degenerate and duplicate faces, "
                         "split non-manifold edges and vertices, orient components")
-    p.add_argument("--repair-tolerance", type=float, default=1e-6, metavar="T",
-                   help="--repair merges vertices closer than T x the bounding-box diagonal (default 1e-6)")
+    p.add_argument("--repair-tolerance", type=float, default=d.get("repair_tolerance"), metavar="T",
+                   help="--repair merges vertices closer than T x the bounding-box diagonal (default %s)"
+                        % d.get("repair_tolerance"))
     p.add_argument("--report", metavar="F.json", help="write the statistics as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return p
@@ -111,10 +143,11 @@ def run(args) -> int:
     for out in (args.base_out, args.map_out, args.report, args.curves_out, args.remesh_out):
         if out:
             _check_writable(out)
-    if not 0 <= args.levels <= 8:
-        raise BadInput("--levels must be in 0..8, got %d" % args.levels)
-    if not 1 <= args.smooth_levels <= 4:
-        raise BadInput("--smooth-levels must be in 1..4, got %d" % args.smooth_levels)
+    d = api.DEFAULTS
+    if not 0 <= args.levels <= d["max_levels"]:
+        raise BadInput("--levels must be in 0..%d, got %d" % (d["max_levels"], args.levels))
+    if not 1 <= args.smooth_levels <= d["max_smooth_levels"]:
+        raise BadInput("--smooth-levels must be in 1..%d, got %d" % (d["max_smooth_levels"], args.smooth_levels))
     if args.faces is not None and args.faces < 0:
         raise BadInput("--faces must be non-negative, got %d" % args.faces)
     if args.ratio is not None and not (args.ratio >= 0):
@@ -131,7 +164,7 @@ def run(args) -> int:
     p = api.parameterize(V, F, feature_edges=features, feature_angle=args.feature_angle,
                          target_faces=args.faces, ratio=args.ratio, shape_weight=args.shape_weight,
                          progress=progress, repair=args.repair, repair_tolerance=args.repair_tolerance,
-                         scheme=args.scheme, relax=args.relax, corner_angle=args.corner_angle if args.corner_angle >= 0 else None)
+                         scheme=args.scheme, relax=args.relax, corner_angle=args.corner_angle)
     s = p.stats
     if "repair" in s and not args.quiet:
         done = ", ".join("%s %d" % (k.replace("_", " "), v) for k, v in s["repair"].items()
@@ -163,13 +196,15 @@ def run(args) -> int:
 
 
 def main(argv=None) -> int:
-    args = _parser().parse_args(argv)  # usage errors exit with 2 themselves
     try:
         from . import api
     except ImportError as e:
+        api, missing = None, e
+    args = _parser(api and api.DEFAULTS).parse_args(argv)  # usage errors exit with 2 themselves
+    if api is None:
         from .api_guard import core_missing_message
 
-        sys.stderr.write("ecmaps: error: %s\n" % core_missing_message(e))
+        sys.stderr.write("ecmaps: error: %s\n" % core_missing_message(missing))
         return EXIT_INTERNAL
     try:
         return run(args)

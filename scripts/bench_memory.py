@@ -42,7 +42,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--update-docs", action="store_true")
     args = ap.parse_args()
-    mesh = os.path.join(ROOT, "..", "shared", "meshes", "knot1.off")
+    mesh = os.path.join(ROOT, "data", "knot1.off")
     rows = []
     for levels in (2, 3, 4):
         out = subprocess.run([sys.executable, "-c", CHILD, mesh, str(levels)], capture_output=True, text=True,

@@ -20,7 +20,7 @@ import ecmaps  # noqa: E402
 from ecmaps import meshio  # noqa: E402
 from bench_compare import machine, update_docs  # noqa: E402
 
-MESHES = os.path.abspath(os.path.join(ROOT, "..", "shared", "meshes"))
+MESHES = os.path.join(ROOT, "data")
 
 
 def main():

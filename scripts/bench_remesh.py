@@ -34,7 +34,7 @@ import ecmaps  # noqa: E402
 from ecmaps import _core, meshio  # noqa: E402
 from bench_compare import BLENDER_MAKE_MESH, machine, update_docs  # noqa: E402
 
-MESHES = os.path.abspath(os.path.join(ROOT, "..", "shared", "meshes"))
+MESHES = os.path.join(ROOT, "data")
 BASE_FACES, LEVELS = 300, 3
 # argv: base V, base F (empty for "Decimate the original"), original V, F, target faces, levels, output stem.
 SHRINKWRAP = BLENDER_MAKE_MESH + r'''

@@ -109,9 +109,9 @@ def main():
     ap.add_argument("--quick", action="store_true", help="no 1M-face mesh; a smaller refinement series")
     args = ap.parse_args()
     rng = np.random.default_rng(SEED)
-    meshes = [(name, angle) + meshio.read_mesh(os.path.join(ROOT, "..", "shared", "meshes", name + ".off"))
+    meshes = [(name, angle) + meshio.read_mesh(os.path.join(ROOT, "data", name + ".off"))
               for name, angle in SHARED]
-    V, F = meshio.read_mesh(os.path.join(ROOT, "..", "shared", "meshes", "mesh_with_border.off"))
+    V, F = meshio.read_mesh(os.path.join(ROOT, "data", "mesh_with_border.off"))
     series_levels = (1, 2, 3) if args.quick else (1, 2, 3, 4, 5)
     refined = {k: _core.loop_subdivide(V, F.astype(np.int32), k) for k in series_levels}
     if not args.quick:

@@ -14,7 +14,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
-from . import mesh_bridge
+from . import mesh_bridge, props
 from .. import api
 
 # Parameterizations already built, by (object, mesh fingerprint, settings).
@@ -23,7 +23,7 @@ _cache = {}
 
 def _settings_key(s):
     return (s.use_ratio, s.target_faces, round(s.ratio, 9), s.use_seams, round(s.shape_weight, 9), s.repair,
-            round(s.corner_angle, 9))
+            s.use_corner_angle, round(s.corner_angle, 9))
 
 
 def _from_scene(op, context, names):
@@ -136,7 +136,7 @@ def _parameterize_job(ob, settings):
     seams = mesh_bridge.seam_edges(ob.data) if settings.use_seams else None
     key = (ob.name, mesh_bridge.fingerprint(ob.data), _settings_key(settings))
     options = dict(feature_edges=seams, shape_weight=settings.shape_weight, repair=settings.repair,
-                   corner_angle=math.degrees(settings.corner_angle))
+                   corner_angle=math.degrees(settings.corner_angle) if settings.use_corner_angle else None)
     if settings.use_ratio:
         options["ratio"] = settings.ratio
     else:
@@ -158,17 +158,18 @@ class ECMAPS_OT_build_base_domain(_LongRunning, bpy.types.Operator):
     bl_label = "Build Base Domain"
     bl_options = {"REGISTER", "UNDO"}
 
-    target_faces: IntProperty(name="Target faces", default=500, min=1)
-    ratio: FloatProperty(name="Ratio", default=0.02, min=0.0, max=1.0)
-    use_ratio: BoolProperty(name="Use ratio", default=False)
+    target_faces: props.target_faces()
+    ratio: props.ratio()
+    use_ratio: props.use_ratio()
     use_seams: BoolProperty(name="Seams as features", default=True)
-    shape_weight: FloatProperty(name="Shape weight", default=1.0, min=0.0)
-    repair: BoolProperty(name="Repair", default=False)
-    corner_angle: FloatProperty(name="Corner angle", default=math.radians(80), min=0.0, max=math.pi, subtype="ANGLE")
+    shape_weight: props.shape_weight()
+    repair: props.repair()
+    use_corner_angle: props.use_corner_angle()
+    corner_angle: props.corner_angle()
 
     def prepare(self, context):
         _from_scene(self, context, ("target_faces", "ratio", "use_ratio", "use_seams", "shape_weight", "repair",
-                                    "corner_angle"))
+                                    "use_corner_angle", "corner_angle"))
         ob, why = _active_mesh(context)
         if ob is None:
             self.report({"ERROR"}, "EC-MAPS: " + why)
@@ -195,11 +196,9 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
     bl_label = "Remesh"
     bl_options = {"REGISTER", "UNDO"}
 
-    levels: IntProperty(name="Levels", default=3, min=0, max=6)
-    smooth: EnumProperty(name="Smooth", items=[("NONE", "None", "vertices on the original surface"),
-                                                ("LIMIT", "Loop limit", "Loop limit positions"),
-                                                ("REFINE", "Loop refine", "more Loop levels")], default="NONE")
-    smooth_levels: IntProperty(name="Loop levels", default=1, min=1, max=3)
+    levels: props.levels()
+    smooth: props.smooth()
+    smooth_levels: props.smooth_levels()
     transfer_uv: BoolProperty(name="Carry UVs over", default=True)
 
     def prepare(self, context):
@@ -354,7 +353,8 @@ class ECMAPS_OT_mark_features(bpy.types.Operator):
     bl_label = "Mark Features"
     bl_options = {"REGISTER", "UNDO"}
 
-    angle: FloatProperty(name="Angle", default=math.radians(40), min=0.0, max=math.pi, subtype="ANGLE")
+    angle: FloatProperty(name="Angle", default=math.radians(props.MARK_FEATURE_ANGLE), min=0.0, max=math.pi,
+                         subtype="ANGLE")
     clear: BoolProperty(name="Clear seams first", default=True)
 
     def execute(self, context):

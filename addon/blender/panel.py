@@ -1,27 +1,28 @@
 """View3D > Sidebar > EC-MAPS: the settings, the four actions, the last run."""
 import json
+import math
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
+from . import props
+
 
 class ECMAPS_Settings(bpy.types.PropertyGroup):
-    target_faces: IntProperty(name="Target faces", default=500, min=1, description="base face count to reach")
-    ratio: FloatProperty(name="Ratio", default=0.02, min=0.0, max=1.0, description="base faces / mesh faces")
-    use_ratio: BoolProperty(name="Use ratio", default=False)
+    target_faces: props.target_faces()
+    ratio: props.ratio()
+    use_ratio: props.use_ratio()
     use_seams: BoolProperty(name="Seams as features", default=True, description="keep seams as base edges")
-    shape_weight: FloatProperty(name="Shape weight", default=1.0, min=0.0, description="prefer well-shaped triangles")
-    repair: BoolProperty(name="Repair", default=False,
-                         description="mend the mesh data first: merge close vertices, drop degenerate and duplicate "
-                                     "faces, split non-manifold edges and vertices, orient (the object is not changed)")
-    feature_angle: FloatProperty(name="Feature angle", default=0.6981317, min=0.0, max=3.14159, subtype="ANGLE")
-    corner_angle: FloatProperty(name="Corner angle", default=1.3962634, min=0.0, max=3.14159, subtype="ANGLE",
-                                description="where a seam or the mesh's border turns by more, the base keeps the "
-                                            "vertex as a corner (180 degrees: never)")
-    levels: IntProperty(name="Levels", default=3, min=0, max=6, description="1:4 splits of the remesh")
-    smooth: EnumProperty(name="Smooth", items=[("NONE", "None", ""), ("LIMIT", "Loop limit", ""),
-                                                ("REFINE", "Loop refine", "")], default="NONE")
-    smooth_levels: IntProperty(name="Loop levels", default=1, min=1, max=3)
+    shape_weight: props.shape_weight()
+    repair: props.repair()
+    feature_angle: FloatProperty(name="Feature angle", default=math.radians(props.MARK_FEATURE_ANGLE), min=0.0,
+                                 max=math.pi, subtype="ANGLE",
+                                 description="Mark Features marks the edges whose faces meet at more than this")
+    use_corner_angle: props.use_corner_angle()
+    corner_angle: props.corner_angle()
+    levels: props.levels()
+    smooth: props.smooth()
+    smooth_levels: props.smooth_levels()
     transfer_uv: BoolProperty(name="Carry UVs over", default=True)
     last_stats: StringProperty(default="")
     last_error: StringProperty(default="", description="why EC-MAPS last refused a mesh")
@@ -47,7 +48,11 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         col.prop(s, "use_ratio")
         col.prop(s, "ratio" if s.use_ratio else "target_faces")
         col.prop(s, "shape_weight")
-        col.prop(s, "corner_angle")
+        row = col.row(align=True)
+        row.prop(s, "use_corner_angle", text="")
+        sub = row.row(align=True)
+        sub.active = s.use_corner_angle
+        sub.prop(s, "corner_angle")
         col.prop(s, "repair")
         col.operator("ecmaps.build_base_domain")
         if s.last_error:

@@ -45,6 +45,17 @@ struct PyInverseMap {
 }  // namespace
 
 void bind_inverse_map(py::module_& m) {
+  m.def(
+      "remesh_defaults",
+      [] {
+        const RemeshOptions d;
+        py::dict out;
+        out["levels"] = d.levels, out["max_levels"] = int(RemeshOptions::kMaxLevels);
+        out["smooth_levels"] = d.smooth_levels, out["max_smooth_levels"] = int(RemeshOptions::kMaxSmoothLevels);
+        out["smooth"] = "none";
+        return out;
+      },
+      "The defaults and ranges of remesh() (remesh.h RemeshOptions).");
   py::class_<PyInverseMap>(m, "InverseMap")
       .def(py::init([](RealArray V, IndexArray F, RealArray BV, IndexArray BF, IndexArray vertex_face,
                        RealArray vertex_bary, IndexArray base_vertex_origin, py::object progress) {
@@ -193,7 +204,8 @@ void bind_inverse_map(py::module_& m) {
       .def(
           "remesh",
           [](PyInverseMap& self, int levels, IndexArray constraint_edges) {
-            if (levels < 0 || levels > 8) throw py::value_error("remesh: levels must be in 0..8");
+            if (levels < 0 || levels > RemeshOptions::kMaxLevels)
+              throw py::value_error("remesh: levels must be in 0.." + std::to_string(RemeshOptions::kMaxLevels));
             if (constraint_edges.ndim() != 2 || constraint_edges.shape(1) != 2)
               throw py::value_error("remesh: constraint edges must be (k, 2)");
             Remesh r;

@@ -1,6 +1,7 @@
 // Python binding of the forward pipeline (validate ... hierarchy, surface_map).
 #include "bindings.h"
 #include "ecmaps/parameterize.h"
+#include "ecmaps/repair.h"
 
 namespace ecmaps::py_bind {
 namespace {
@@ -50,6 +51,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
     py::dict ld;
     ld["faces_before"] = l.faces_before, ld["faces_after"] = l.faces_after;
     ld["candidates"] = l.candidates, ld["collapses"] = l.collapses, ld["half_collapses"] = l.half_collapses;
+    ld["removals"] = l.removals;
     ld["half_collapse_retries"] = l.half_collapse_retries;
     ld["triangulations_rated"] = l.triangulations_rated, ld["greedy_holes"] = l.greedy_holes;
     ld["seconds"] = l.seconds;
@@ -65,7 +67,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
   }
   d["levels"] = levels;
   d["num_levels"] = py::int_(s.levels.size());
-  d["collapses"] = collapses;
+  d["collapses"] = collapses;  // edge collapses; vertex removals are d["removals"], counted apart
   d["refusals"] = refusals_total;
   py::dict secs;
   for (const auto& [k, v] : s.seconds) secs[k.c_str()] = v;
@@ -73,16 +75,45 @@ py::dict stats_dict(const ParameterizeStats& s) {
   return d;
 }
 
+const char* scheme_name(Scheme s) { return s == Scheme::EdgeCollapse ? "edge_collapse" : "vertex_removal"; }
+
+// The defaults of ParameterizeOptions and RepairOptions in Python's terms
+// (degrees; None for off and for "no absolute target").
+py::dict parameterize_defaults() {
+  const ParameterizeOptions d;
+  const RepairOptions r;
+  auto angle = [](double degrees) { return is_off(degrees) ? py::object(py::none()) : py::object(py::float_(degrees)); };
+  py::dict out, relax;
+  out["target_faces"] = d.target_faces < 0 ? py::object(py::none()) : py::object(py::int_(d.target_faces));
+  out["ratio"] = d.ratio;
+  out["feature_angle"] = angle(d.features.angle_degrees);
+  out["corner_angle"] = angle(d.corner_angle_degrees);
+  relax["edge_collapse"] = int(ParameterizeOptions::kRelaxEdgeCollapse);
+  relax["vertex_removal"] = int(ParameterizeOptions::kRelaxVertexRemoval);
+  out["relax"] = relax;
+  out["shape_weight"] = d.shape_weight;
+  out["constraint_weight"] = d.constraint_weight;
+  out["max_normal_turn"] = d.max_normal_turn_degrees;
+  out["max_valence"] = d.max_valence;
+  out["scheme"] = scheme_name(d.scheme);
+  out["repair_tolerance"] = r.merge_tolerance;
+  return out;
+}
+
 }  // namespace
 
 void bind_parameterize(py::module_& m) {
+  const ParameterizeOptions d;  // py::arg defaults below come from here
+  m.def("parameterize_defaults", &parameterize_defaults,
+        "The defaults of every parameterize() option, from the native options struct (None: off).");
   m.def(
       "parameterize",
       [](VerticesRef V, FacesRef F,
          std::optional<Eigen::Ref<const Eigen::Matrix<int32_t, Eigen::Dynamic, 2, Eigen::RowMajor>>> feature_edges,
-         double feature_angle, int64_t target_faces, double ratio, double shape_weight, double constraint_weight,
-         double max_normal_turn, bool debug_checks, py::object progress, const std::string& scheme,
-         int max_valence, double corner_angle, int relax_passes) {
+         std::optional<double> feature_angle, int64_t target_faces, double ratio, double shape_weight,
+         double constraint_weight, double max_normal_turn, bool debug_checks, py::object progress,
+         const std::string& scheme, int max_valence, std::optional<double> corner_angle,
+         std::optional<int> relax_passes) {
         ParameterizeOptions o;
         o.target_faces = target_faces;
         o.ratio = ratio;
@@ -96,32 +127,34 @@ void bind_parameterize(py::module_& m) {
           throw py::value_error("unknown scheme '" + scheme + "': 'edge_collapse' or 'vertex_removal'");
         if (max_valence < 3) throw py::value_error("max_valence must be at least 3");
         o.max_valence = max_valence;
-        o.features.angle_degrees = feature_angle;
-        o.corner_angle_degrees = corner_angle;
-        if (relax_passes < 0) throw py::value_error("relax must be a non-negative number of passes");
-        o.relax_passes = relax_passes;
+        // None is off; so is a negative angle, the core's own spelling (kOff).
+        o.features.angle_degrees = feature_angle.value_or(kOff);
+        o.corner_angle_degrees = corner_angle.value_or(kOff);
+        if (relax_passes && *relax_passes < 0) throw py::value_error("relax must be a non-negative number of passes");
+        o.relax_passes = relax_passes.value_or(ParameterizeOptions::kSchemeDefault);
         if (feature_edges)
           for (Eigen::Index i = 0; i < feature_edges->rows(); ++i)
             o.features.edges.push_back({(*feature_edges)(i, 0), (*feature_edges)(i, 1)});
         Parameterization p;
         PythonProgress{progress, nullptr}.run([&](const Progress& pr) { p = parameterize(view_of(V, F), o, pr); });
-        py::dict d;
-        d["base_vertices"] = to_numpy(p.base_vertices, 3);
-        d["base_faces"] = to_numpy(p.base_faces, 3);
-        d["base_vertex_origin"] = to_numpy(p.base_vertex_origin, 0);
-        d["base_constraint_edges"] = to_numpy(p.base_constraint_edges, 2);
-        d["base_corners"] = to_numpy(p.base_corners, 0);
-        d["vertex_face"] = to_numpy(p.vertex_face, 0);
-        d["vertex_bary"] = to_numpy(p.vertex_bary, 3);
-        d["vertex_kind"] = to_numpy(p.vertex_kind, 0);
-        d["stats"] = stats_dict(p.stats);
-        return d;
+        py::dict out;
+        out["base_vertices"] = to_numpy(p.base_vertices, 3);
+        out["base_faces"] = to_numpy(p.base_faces, 3);
+        out["base_vertex_origin"] = to_numpy(p.base_vertex_origin, 0);
+        out["base_constraint_edges"] = to_numpy(p.base_constraint_edges, 2);
+        out["base_corners"] = to_numpy(p.base_corners, 0);
+        out["vertex_face"] = to_numpy(p.vertex_face, 0);
+        out["vertex_bary"] = to_numpy(p.vertex_bary, 3);
+        out["vertex_kind"] = to_numpy(p.vertex_kind, 0);
+        out["stats"] = stats_dict(p.stats);
+        return out;
       },
       py::arg("V").noconvert(), py::arg("F").noconvert(), py::arg("feature_edges") = py::none(),
-      py::arg("feature_angle") = -1.0, py::arg("target_faces") = -1, py::arg("ratio") = 0.01,
-      py::arg("shape_weight") = 1.0, py::arg("constraint_weight") = 10.0, py::arg("max_normal_turn") = 90.0,
-      py::arg("debug_checks") = false, py::arg("progress") = py::none(), py::arg("scheme") = "edge_collapse",
-      py::arg("max_valence") = 12, py::arg("corner_angle") = 80.0, py::arg("relax_passes") = 3,
+      py::arg("feature_angle") = py::none(), py::arg("target_faces") = d.target_faces, py::arg("ratio") = d.ratio,
+      py::arg("shape_weight") = d.shape_weight, py::arg("constraint_weight") = d.constraint_weight,
+      py::arg("max_normal_turn") = d.max_normal_turn_degrees, py::arg("debug_checks") = d.debug_checks,
+      py::arg("progress") = py::none(), py::arg("scheme") = scheme_name(d.scheme), py::arg("max_valence") = d.max_valence,
+      py::arg("corner_angle") = d.corner_angle_degrees, py::arg("relax_passes") = py::none(),
       "Builds the base domain and the map of every original vertex onto it (paper §2).");
 }
 

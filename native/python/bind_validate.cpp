@@ -73,7 +73,7 @@ void bind_validate(py::module_& m) {
         d["report"] = report;
         return d;
       },
-      py::arg("V").noconvert(), py::arg("F").noconvert(), py::arg("tolerance") = 1e-6,
+      py::arg("V").noconvert(), py::arg("F").noconvert(), py::arg("tolerance") = RepairOptions().merge_tolerance,
       "Merges, drops, splits and orients (repair.h); raises InvalidMeshError for what it cannot mend.");
 }
 

@@ -44,7 +44,7 @@ FeatureGraph build_features(const MeshView& m, const FeatureOptions& options, co
     if (fs[1] < 0) {
       constraint.push_back(e);
       ++g.boundary_edges;
-    } else if (options.angle_degrees >= 0) {
+    } else if (!is_off(options.angle_degrees)) {
       double c = std::clamp(normal(fs[0]).dot(normal(fs[1])), -1.0, 1.0);
       if (std::acos(c) > options.angle_degrees * M_PI / 180.0) {
         constraint.push_back(e);

@@ -245,7 +245,7 @@ void check_invariants(const CollapseMesh& mesh, const SurfaceMap& map, int64_t e
 }
 
 bool sharp_chain_turn(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v, double corner_turn_cos) {
-  if (corner_turn_cos < -1.0 || map.kind(v) != VertexKind::Chain) return false;
+  if (corner_turn_cos < -1.0 || map.kind(v) != VertexKind::Chain) return false;  // kNoTurnRule
   const auto& chain = map.constraint_neighbours(v);
   const Vec3 in = mesh.position(v) - mesh.position(chain[0]), out = mesh.position(chain[1]) - mesh.position(v);
   const double len = in.norm() * out.norm();
@@ -268,11 +268,11 @@ HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector
     result.levels.push_back(s);
     progress.report("hierarchy", 1.0 - double(mesh.num_alive_faces() - options.target_faces) /
                                            double(std::max<int64_t>(start_faces - options.target_faces, 1)));
-    if (s.collapses == 0) {
+    if (s.collapses + s.removals == 0) {
       // Sharp turns of a chain are kept while anything else can go; when
       // nothing else can, the target wins over them.
       if (options.corner_turn_cos < -1.0 || s.refusals[int(Refusal::SharpTurn)] == 0) break;
-      options.corner_turn_cos = -2.0;
+      options.corner_turn_cos = HierarchyOptions::kNoTurnRule;
       result.released_turn_corners = true;
     }
   }

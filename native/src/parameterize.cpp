@@ -75,15 +75,16 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   ho.debug_checks = options.debug_checks;
   ho.scheme = options.scheme;
   ho.max_valence = options.max_valence;
-  ho.corner_turn_cos =
-      options.corner_angle_degrees < 0 ? -2.0 : std::cos(std::min(options.corner_angle_degrees, 180.0) * M_PI / 180.0);
+  ho.corner_turn_cos = is_off(options.corner_angle_degrees)
+                           ? HierarchyOptions::kNoTurnRule
+                           : std::cos(std::min(options.corner_angle_degrees, 180.0) * M_PI / 180.0);
   HierarchyResult h;
   RelaxStats relaxed;
   try {
     h = build_hierarchy(working, map, quadrics, ho, report.bbox_diagonal, progress);
     clock.lap("hierarchy");
-    if (options.relax_passes > 0)
-      relaxed = relax_base(working, map, ho.min_normal_cos, options.relax_passes, 0.5, progress);
+    if (options.relax_passes_for_scheme() > 0)
+      relaxed = relax_base(working, map, ho.min_normal_cos, options.relax_passes_for_scheme(), 0.5, progress);
   } catch (const CancelledError&) {
     // Freeing millions of small per-vertex lists takes longer than the 100 ms
     // a cancel may: it happens on a thread of its own, after the answer.

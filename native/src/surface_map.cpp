@@ -144,7 +144,7 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
     ++two_chart_collapses;
     return Refusal::None;
   }
-  // Paths 2 and 3 (DESIGN decision 1): one chart of the merged ring around V*,
+  // Paths 2 and 3 (docs/DESIGN.md decision 1): one chart of the merged ring around V*,
   // by z^a, then projected along the star's normal.
   for (bool projected : {false, true}) {
     // Chains stay straight only in z^a: a chain vertex b (its list before the

@@ -130,8 +130,8 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
   for (int32_t v = 0; v < mesh.num_vertices(); ++v) {
     progress.poll("hierarchy");
     if (!mesh.vertex_alive(v)) continue;
-    if (map.kind(v) == VertexKind::Corner) {
-      ++stats.refusals[int(Refusal::SharpTurn)];
+    if (map.kind(v) == VertexKind::Corner) {  // §2.5: corners are never removed
+      ++stats.refusals[int(Refusal::FeatureRule)];
       continue;
     }
     double a, k;
@@ -157,7 +157,7 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
     const int32_t v = c.v;
     if (locked[v] == lock || !mesh.vertex_alive(v)) continue;
     if (sharp_chain_turn(mesh, map, v, options.corner_turn_cos)) {  // a corner of the moment (hierarchy.h)
-      ++stats.refusals[int(Refusal::FeatureRule)];
+      ++stats.refusals[int(Refusal::SharpTurn)];
       continue;
     }
     if (!map.removal_chart(mesh, v, ring, z)) {
@@ -247,7 +247,7 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
       ++stats.refusals[int(r)];
       continue;
     }
-    ++stats.collapses;
+    ++stats.removals;
     for (int32_t x : ring.verts) locked[x] = lock;  // this level's removals are independent
   }
   stats.faces_after = mesh.num_alive_faces();

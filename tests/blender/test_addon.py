@@ -288,6 +288,29 @@ def test_panel_draws():
     panel.draw(Fake(), bpy.context)
 
 
+def test_panel_and_operator_defaults_are_the_cores():
+    """Every option the panel and the operators' redo panels show starts at the
+    native options struct's default (api.DEFAULTS), with off as an unticked box."""
+    import importlib
+
+    D = importlib.import_module(MODULE + ".api").DEFAULTS
+    fresh_scene()
+    settings = bpy.context.scene.ecmaps.bl_rna.properties
+    build = bpy.ops.ecmaps.build_base_domain.get_rna_type().properties
+    remesh = bpy.ops.ecmaps.remesh.get_rna_type().properties
+    for props in (settings, build):
+        assert abs(props["ratio"].default - D["ratio"]) < 1e-7, (props["ratio"].default, D["ratio"])
+        assert props["use_ratio"].default == (D["target_faces"] is None)
+        assert abs(props["shape_weight"].default - D["shape_weight"]) < 1e-7
+        assert props["use_corner_angle"].default == (D["corner_angle"] is not None)
+        if D["corner_angle"] is not None:
+            assert abs(math.degrees(props["corner_angle"].default) - D["corner_angle"]) < 1e-4
+    for props in (settings, remesh):
+        assert props["levels"].default == D["levels"]
+        assert props["smooth"].default == D["smooth"].upper()
+        assert props["smooth_levels"].default == D["smooth_levels"]
+
+
 def main():
     install()
     tests = [v for k, v in sorted(globals().items()) if k.startswith("test_")]

@@ -1,4 +1,4 @@
-"""Shared fixtures: the real meshes of ../shared/meshes and small generated ones."""
+"""Shared fixtures: the real meshes of data/ (shipped in the repository) and small generated ones."""
 import math
 import os
 import sys
@@ -8,7 +8,7 @@ import pytest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-MESHES = os.path.abspath(os.path.join(ROOT, "..", "shared", "meshes"))
+MESHES = os.path.join(ROOT, "data")
 sys.path.insert(0, HERE)
 
 import ecmaps  # noqa: E402
@@ -31,7 +31,7 @@ SHARED = {
 
 def load_shared(name):
     path = os.path.join(MESHES, name + ".off")
-    assert os.path.isfile(path), "shared test mesh missing: %s" % path
+    assert os.path.isfile(path), "test mesh missing from the repository: %s" % path
     return meshio.read_mesh(path)
 
 

@@ -189,12 +189,12 @@ def test_remesh_out(tmp_path, smooth):
 
 def test_corner_angle_flag_keeps_or_frees_boundary_corners(tmp_path):
     """--corner-angle reaches the core: the square patch's four corners are base
-    vertices by default and not all of them with the rule off (-1)."""
+    vertices by default and not all of them with the rule off."""
     src = os.path.join(MESHES, "mesh_with_border.off")
     V, _ = meshio.read_mesh(src)
     corners = [V[i] for i in range(4)]  # the file's first four vertices are its right-angle corners
     kept = []
-    for flag in ("80", "-1"):
+    for flag in ("80", "off"):
         code, _, err = run(src, "--faces", 40, "--corner-angle", flag, "--base-out", tmp_path / "b.obj", "--quiet")
         assert code == 0, err
         BV, _ = meshio.read_mesh(str(tmp_path / "b.obj"))

@@ -71,5 +71,21 @@ def test_scheme_errors_and_cli(tmp_path):
                         "--remesh-out", tmp_path / "r.obj")
     assert code == 0, err
     p = ecmaps.load(tmp_path / "m.npz")
-    assert p.stats["removals"] > 0 and p.stats["collapses"] == p.stats["removals"]
+    # Vertex removals are counted as removals, not as collapses.
+    assert p.stats["removals"] > 0 and p.stats["collapses"] == 0
+    assert sum(l["removals"] for l in p.stats["levels"]) == p.stats["removals"]
     check_valid_map(p)
+
+
+def test_vertex_removal_counts_corners_as_the_feature_rule_not_as_sharp_turns():
+    """One feature edge on a torus: its two ends are corners (never removed,
+    §2.5) and no chain turns anywhere. Vertex removal must count those corners
+    under feature_rule, like edge collapse, and never give up a sharp-turn rule
+    that blocked nothing."""
+    from conftest import torus
+
+    V, F = torus()
+    p = ecmaps.parameterize(V, F, feature_edges=np.array([F[0, :2]]), target_faces=4, scheme="vertex_removal")
+    assert p.stats["refusals"]["sharp_turn"] == 0
+    assert p.stats["refusals"]["feature_rule"] > 0
+    assert not p.stats["released_turn_corners"]

@@ -20,6 +20,13 @@ using Vec3 = Eigen::Vector3d;
 using Vec2 = Eigen::Vector2d;
 using Face = std::array<int32_t, 3>;
 
+// The one spelling of "off" for an optional angle in the core (the feature
+// angle, the corner angle): any negative value, written kOff. Python spells it
+// None, the command line `off`, the Blender panel an unticked box
+// (docs/DESIGN.md, "Options and their defaults").
+constexpr double kOff = -1.0;
+inline bool is_off(double angle_degrees) { return angle_degrees < 0; }
+
 // #V by 3 row-major coordinates and #F by 3 vertex indices, borrowed from the
 // caller (numpy arrays through pybind11) without copying.
 struct MeshView {

@@ -19,8 +19,8 @@ enum class VertexKind : uint8_t { Interior = 0, Chain = 1, Corner = 2 };
 struct FeatureOptions {
   // Explicit feature edges as vertex pairs (any order); need not be sorted.
   std::vector<std::array<int32_t, 2>> edges;
-  // Dihedral angle in degrees; a negative value disables angle detection.
-  double angle_degrees = -1.0;
+  // Dihedral angle in degrees; kOff (common.h) disables angle detection.
+  double angle_degrees = kOff;
 };
 
 struct FeatureGraph {

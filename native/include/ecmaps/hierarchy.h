@@ -8,7 +8,7 @@
 //           on success: lock the closed 1-ring of V* (R_e), Q(V*) = Q(a) + Q(b)
 //       stop when a level collapses nothing (the topology allows no smaller base)
 //
-// Collapse rules by vertex kind (features.h; §2.5 and DESIGN decision 7):
+// Collapse rules by vertex kind (features.h; §2.5 and docs/DESIGN.md decision 7):
 //   interior - interior          full collapse, V* at the quadric's best ratio
 //   interior - chain/corner      half-edge collapse into the chain/corner end
 //   chain - chain, along chain   half-edge collapse into the better end
@@ -24,18 +24,23 @@ namespace ecmaps {
 
 enum class Scheme { EdgeCollapse, VertexRemoval };
 
+// Filled by parameterize() from ParameterizeOptions (parameterize.h), the one
+// source of the defaults; the members here start neutral, not at defaults.
 struct HierarchyOptions {
+  // corner_turn_cos when the sharp-turn rule is off: below every cosine.
+  static constexpr double kNoTurnRule = -2.0;
+
   Scheme scheme = Scheme::EdgeCollapse;  // VertexRemoval: the MAPS baseline (vertex_removal.h)
-  int max_valence = 12;                  // vertex removal: rate every triangulation of holes up to this size
+  int max_valence = 3;                   // vertex removal: rate every triangulation of holes up to this size
   int64_t target_faces = 0;     // stop once the working mesh has at most this many faces
-  double shape_weight = 1.0;    // weight of the triangle-shape term against the quadric error
+  double shape_weight = 0.0;    // weight of the triangle-shape term against the quadric error
   double min_normal_cos = 0.0;  // a collapsed triangle may turn its normal by at most acos() of this
   // A chain vertex where its chain (feature or boundary) turns by more than
   // acos() of this, between its chain neighbours of the moment, is kept as a
   // corner, so the base keeps a square patch's corners and sharp feature bends.
   // Measured at the current level's scale, so the zigzag of a ragged boundary
-  // (sharp only between neighbouring original vertices) goes. Below -1: off.
-  double corner_turn_cos = 0.17364817766693041;  // cos 80 degrees
+  // (sharp only between neighbouring original vertices) goes.
+  double corner_turn_cos = kNoTurnRule;
   bool debug_checks = false;    // check every invariant after every collapse (slow; for tests)
   int max_levels = 1000;        // a safety bound; real meshes need a few dozen
 };
@@ -43,7 +48,8 @@ struct HierarchyOptions {
 struct LevelStats {
   int64_t faces_before = 0, faces_after = 0;
   int64_t candidates = 0;  // edges ranked
-  int64_t collapses = 0, half_collapses = 0;
+  int64_t collapses = 0, half_collapses = 0;  // edge collapses (half-edge ones among them)
+  int64_t removals = 0;                        // vertex removals (scheme VertexRemoval)
   int64_t half_collapse_retries = 0;  // full collapses refused, then done as half-edge collapses
   int64_t triangulations_rated = 0;   // vertex removal: hole triangulations scored
   int64_t greedy_holes = 0;           // vertex removal: holes above the valence cap, cut greedily

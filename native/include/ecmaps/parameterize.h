@@ -15,18 +15,31 @@
 
 namespace ecmaps {
 
+// The single source of every option default: the bindings export a default
+// ParameterizeOptions (parameterize_defaults()), and the Python API, the
+// command line and the Blender panel read their defaults from there.
 struct ParameterizeOptions {
+  // Passes of relax.h with each scheme when relax_passes is kSchemeDefault: the
+  // vertex-removal baseline stays MAPS's own (every base vertex an original one).
+  static constexpr int kSchemeDefault = -1;
+  static constexpr int kRelaxEdgeCollapse = 3, kRelaxVertexRemoval = 0;
+
   int64_t target_faces = -1;  // base face count to reach; < 0: use ratio
   double ratio = 0.01;        // target as a fraction of the input faces when target_faces < 0
-  FeatureOptions features;
-  double corner_angle_degrees = 80.0;     // chains turning more keep the vertex (HierarchyOptions); < 0: off
-  int relax_passes = 3;                   // passes of relax.h over the base (0: the base as the collapses left it)
+  FeatureOptions features;    // feature edges, and the dihedral feature angle (kOff by default)
+  double corner_angle_degrees = 80.0;     // chains turning more keep the vertex (HierarchyOptions); kOff: off
+  int relax_passes = kSchemeDefault;      // passes of relax.h over the base (0: the base as the collapses left it)
   double shape_weight = 1.0;              // weight of the triangle-shape term in the priority
   double constraint_weight = 10.0;        // weight of feature and boundary planes in the quadrics
   double max_normal_turn_degrees = 90.0;  // a collapsed triangle may turn its normal by at most this
   bool debug_checks = false;              // check all invariants after every collapse (tests only)
   Scheme scheme = Scheme::EdgeCollapse;   // or the MAPS baseline, VertexRemoval (vertex_removal.h)
   int max_valence = 12;                   // vertex removal: holes up to this size rate every triangulation
+
+  int relax_passes_for_scheme() const {
+    if (relax_passes != kSchemeDefault) return relax_passes;
+    return scheme == Scheme::EdgeCollapse ? kRelaxEdgeCollapse : kRelaxVertexRemoval;
+  }
 };
 
 struct ParameterizeStats {
@@ -43,7 +56,7 @@ struct ParameterizeStats {
   // chart, and images that no chart holds (both 0 for a bijective map).
   int64_t inverted_images = 0, unplaced_images = 0;
   // Collapses mapped through the paper's two z^a charts, and through the joint
-  // chart of the merged ring (the fallback of DESIGN decision 1).
+  // chart of the merged ring (the fallback of docs/DESIGN.md decision 1).
   int64_t two_chart_collapses = 0, joint_chart_collapses = 0, projected_chart_collapses = 0;
   int64_t removals = 0;  // vertex removals (scheme VertexRemoval)
   Topology input_topology, base_topology;

@@ -14,6 +14,14 @@
 
 namespace ecmaps {
 
+// The remesh options' defaults and ranges (the single source: the bindings
+// export them as remesh_defaults(), the API, CLI and panel read them).
+struct RemeshOptions {
+  static constexpr int kMaxLevels = 8, kMaxSmoothLevels = 4;
+  int levels = 3;         // 1:4 splits of every base face
+  int smooth_levels = 1;  // extra Loop levels of smooth="refine" (loop_smooth.h)
+};
+
 struct Remesh {
   std::vector<double> vertices;          // #V by 3, on the original surface
   std::vector<int32_t> faces;            // #F by 3

@@ -12,7 +12,7 @@
 //   original triangle with a moved corner (or a corner at V* or on its ring)
 //   no longer faces the way the working mesh faces there (image_orientation)
 //   if the paper's two charts fail, retry with one chart of the merged ring
-//   around V* (z^a, then projected along its normal): DESIGN decision 1
+//   around V* (z^a, then projected along its normal): docs/DESIGN.md decision 1
 // Points on feature chains and boundaries are snapped onto the chain's edge, so
 // feature vertices end on base edges (§2.5).
 #pragma once

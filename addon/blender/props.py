@@ -1,0 +1,74 @@
+"""The Blender properties of the EC-MAPS options, shared by the panel's
+settings and the operators' redo panels. Their defaults are api.DEFAULTS,
+read from the native options structs, so the panel, the API and the command
+line cannot drift apart. An option that is off (None in the API) is an
+unticked checkbox here: use_corner_angle."""
+import math
+
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+
+from .. import api
+
+D = api.DEFAULTS
+
+# Blender-only settings (no core option behind them):
+MARK_FEATURE_ANGLE = 40.0  # degrees: Mark Features marks edges whose faces meet at more
+TARGET_FACES_SHOWN = 500   # the absolute target's initial value; the default target is the ratio
+ANGLE_SHOWN_WHEN_OFF = 90.0  # degrees shown (greyed) when an angle option is off by default
+
+
+def target_faces():
+    return IntProperty(name="Target faces", default=TARGET_FACES_SHOWN, min=1,
+                       description="base face count to reach (used when Use ratio is off)")
+
+
+def ratio():
+    return FloatProperty(name="Ratio", default=D["ratio"], min=0.0, max=1.0, precision=3, step=0.1,
+                         description="base faces as a fraction of the mesh's faces")
+
+
+def use_ratio():
+    # The core's default target is the ratio (no absolute target).
+    return BoolProperty(name="Use ratio", default=D["target_faces"] is None,
+                        description="aim at a fraction of the faces instead of a face count")
+
+
+def shape_weight():
+    return FloatProperty(name="Shape weight", default=D["shape_weight"], min=0.0,
+                         description="weight of well-shaped triangles against geometric error in the collapse order")
+
+
+def repair():
+    return BoolProperty(name="Repair", default=False,
+                        description="mend the mesh data first: merge close vertices, drop degenerate and duplicate "
+                                    "faces, split non-manifold edges and vertices, orient (the object is not changed)")
+
+
+def use_corner_angle():
+    return BoolProperty(name="Keep sharp corners", default=D["corner_angle"] is not None,
+                        description="keep the vertices where a seam or the border turns sharply as base corners")
+
+
+def corner_angle():
+    degrees = D["corner_angle"] if D["corner_angle"] is not None else ANGLE_SHOWN_WHEN_OFF
+    return FloatProperty(name="Corner angle", default=math.radians(degrees), min=0.0, max=math.pi, subtype="ANGLE",
+                         description="where a seam or the mesh's border turns by more, the base keeps the vertex "
+                                     "as a corner")
+
+
+def levels():
+    return IntProperty(name="Levels", default=D["levels"], min=0, max=6,
+                       description="1:4 splits of every base triangle (each level multiplies the faces by 4)")
+
+
+def smooth():
+    names = {"none": ("NONE", "None", "vertices on the original surface"),
+             "limit": ("LIMIT", "Loop limit", "vertices moved to their Loop limit positions"),
+             "refine": ("REFINE", "Loop refine", "more Loop levels, then the limit")}
+    return EnumProperty(name="Smooth", items=list(names.values()), default=names[D["smooth"]][0],
+                        description="plain, or smoothed by Loop subdivision with features as creases")
+
+
+def smooth_levels():
+    return IntProperty(name="Loop levels", default=D["smooth_levels"], min=1, max=min(3, D["max_smooth_levels"]),
+                       description="extra Loop levels of Loop refine")

@@ -1,0 +1,92 @@
+"""One source for every option default: the native options structs, exported
+by the bindings. The API, the command line (and, in tests/blender, the panel)
+must show exactly those; a front end with its own default fails here."""
+import re
+
+import numpy as np
+
+import ecmaps
+from ecmaps import _core, api, cli
+
+from conftest import torus
+
+
+def test_defaults_come_from_the_native_structs():
+    D = api.DEFAULTS
+    assert D == dict(_core.parameterize_defaults(), **_core.remesh_defaults())
+    # Off is None, never a sentinel number.
+    assert D["feature_angle"] is None and D["target_faces"] is None
+    assert D["corner_angle"] is not None and D["corner_angle"] >= 0
+    assert set(D["relax"]) == {"edge_collapse", "vertex_removal"}
+
+
+def _native_signature_defaults(fn):
+    """name -> default text from a pybind11 function's signature line."""
+    sig = fn.__doc__.splitlines()[0]
+    return dict(re.findall(r"(\w+): [^=,()]+(?:\[[^\]]*\])? = ([^,)]+)", sig))
+
+
+def test_binding_keyword_defaults_match():
+    D, nat = api.DEFAULTS, _native_signature_defaults(_core.parameterize)
+    for api_name, native_name in (("ratio", "ratio"), ("shape_weight", "shape_weight"),
+                                  ("constraint_weight", "constraint_weight"), ("max_normal_turn", "max_normal_turn"),
+                                  ("max_valence", "max_valence"), ("corner_angle", "corner_angle")):
+        assert float(nat[native_name]) == float(D[api_name]), (native_name, nat[native_name], D[api_name])
+    assert nat["scheme"].strip("'") == D["scheme"]
+
+
+def test_api_signature_defaults_match():
+    import inspect
+
+    D = api.DEFAULTS
+    sig = inspect.signature(api.parameterize).parameters
+    for name in ("feature_angle", "scheme", "shape_weight", "constraint_weight", "max_normal_turn",
+                 "repair_tolerance", "max_valence", "corner_angle"):
+        assert sig[name].default == D[name], (name, sig[name].default, D[name])
+    assert inspect.signature(api.repair).parameters["tolerance"].default == D["repair_tolerance"]
+    rs = inspect.signature(api.remesh).parameters
+    for name in ("levels", "smooth", "smooth_levels"):
+        assert rs[name].default == D[name], name
+
+
+def test_cli_defaults_match():
+    D = api.DEFAULTS
+    args = cli._parser(D).parse_args(["mesh.off", "--faces", "10"])
+    assert args.corner_angle == D["corner_angle"] and args.feature_angle == D["feature_angle"]
+    assert args.shape_weight == D["shape_weight"] and args.scheme == D["scheme"]
+    assert args.levels == D["levels"] and args.smooth == D["smooth"] and args.smooth_levels == D["smooth_levels"]
+    assert args.repair_tolerance == D["repair_tolerance"]
+    assert args.relax is None  # the scheme's own default, D["relax"][scheme], chosen by the core
+    off = cli._parser(D).parse_args(["mesh.off", "--faces", "10", "--corner-angle", "off"])
+    assert off.corner_angle is None
+
+
+def test_the_default_target_is_the_cores_ratio():
+    V, F = torus(32, 16)
+    p = ecmaps.parameterize(V, F)
+    assert p.stats["target_faces"] == round(api.DEFAULTS["ratio"] * len(F))
+
+
+def test_default_relax_follows_the_scheme():
+    """relax=None takes DEFAULTS["relax"][scheme] in the core: the baseline keeps
+    every base vertex an original vertex, edge collapse relaxes."""
+    V, F = torus(32, 16)
+    ec = ecmaps.parameterize(V, F, target_faces=100)
+    vr = ecmaps.parameterize(V, F, target_faces=100, scheme="vertex_removal")
+    assert api.DEFAULTS["relax"]["vertex_removal"] == 0 and vr.stats["relax_moves"] == 0
+    assert (vr.base_vertex_origin >= 0).all()
+    assert api.DEFAULTS["relax"]["edge_collapse"] > 0 and ec.stats["relax_moves"] > 0
+    off = ecmaps.parameterize(V, F, target_faces=100, relax=0)
+    assert off.stats["relax_moves"] == 0
+
+
+def test_negative_angle_is_refused_with_the_off_spelling():
+    V, F = torus()
+    for name in ("corner_angle", "feature_angle"):
+        try:
+            ecmaps.parameterize(V, F, target_faces=100, **{name: -1})
+        except ValueError as e:
+            assert "None for off" in str(e)
+        else:
+            raise AssertionError("a negative %s was accepted" % name)
+    assert np.isfinite(V).all()
