@@ -19,6 +19,7 @@ __version__ = "0.1.0"
 
 try:
     from .api import (  # noqa: F401
+        DEFAULTS,
         CancelledError,
         InvalidMeshError,
         Parameterization,

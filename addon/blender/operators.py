@@ -168,6 +168,10 @@ class ECMAPS_OT_build_base_domain(_LongRunning, bpy.types.Operator):
     corner_angle: props.corner_angle()
 
     def prepare(self, context):
+        # A call that names one target (build_base_domain(target_faces=60)) aims at it.
+        given = self.properties.is_property_set
+        if not given("use_ratio") and given("target_faces") != given("ratio"):
+            self.use_ratio = given("ratio")
         _from_scene(self, context, ("target_faces", "ratio", "use_ratio", "use_seams", "shape_weight", "repair",
                                     "use_corner_angle", "corner_angle"))
         ob, why = _active_mesh(context)

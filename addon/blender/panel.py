@@ -9,8 +9,8 @@ from . import props
 
 
 class ECMAPS_Settings(bpy.types.PropertyGroup):
-    target_faces: props.target_faces()
-    ratio: props.ratio()
+    target_faces: props.target_faces(aim=True)
+    ratio: props.ratio(aim=True)
     use_ratio: props.use_ratio()
     use_seams: BoolProperty(name="Seams as features", default=True, description="keep seams as base edges")
     shape_weight: props.shape_weight()

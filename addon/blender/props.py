@@ -17,14 +17,26 @@ TARGET_FACES_SHOWN = 500   # the absolute target's initial value; the default ta
 ANGLE_SHOWN_WHEN_OFF = 90.0  # degrees shown (greyed) when an angle option is off by default
 
 
-def target_faces():
-    return IntProperty(name="Target faces", default=TARGET_FACES_SHOWN, min=1,
-                       description="base face count to reach (used when Use ratio is off)")
+def _aim_at_count(self, context):
+    self.use_ratio = False  # setting a face count means aiming at it (scripts set target_faces alone)
 
 
-def ratio():
+def _aim_at_ratio(self, context):
+    self.use_ratio = True
+
+
+# aim=True for the panel's settings: editing one target there chooses it. An
+# operator does the same from which of its arguments were given (an update
+# callback there would fire while the operator copies the panel's values).
+def target_faces(aim=False):
+    return IntProperty(name="Target faces", default=TARGET_FACES_SHOWN, min=1, update=_aim_at_count if aim else None,
+                       description="base face count to reach (setting it turns Use ratio off)")
+
+
+def ratio(aim=False):
     return FloatProperty(name="Ratio", default=D["ratio"], min=0.0, max=1.0, precision=3, step=0.1,
-                         description="base faces as a fraction of the mesh's faces")
+                         update=_aim_at_ratio if aim else None,
+                         description="base faces as a fraction of the mesh's faces (setting it turns Use ratio on)")
 
 
 def use_ratio():

@@ -52,7 +52,7 @@ void bind_inverse_map(py::module_& m) {
         py::dict out;
         out["levels"] = d.levels, out["max_levels"] = int(RemeshOptions::kMaxLevels);
         out["smooth_levels"] = d.smooth_levels, out["max_smooth_levels"] = int(RemeshOptions::kMaxSmoothLevels);
-        out["smooth"] = "none";
+        out["smooth"] = d.smooth;
         return out;
       },
       "The defaults and ranges of remesh() (remesh.h RemeshOptions).");
@@ -73,8 +73,16 @@ void bind_inverse_map(py::module_& m) {
              for (py::ssize_t i = 0; i < 3 * BF.shape(0); ++i)
                if (BF.data()[i] < 0 || BF.data()[i] >= BV.shape(0))
                  throw py::value_error("inverse map: bad base faces");
-             for (py::ssize_t i = 0; i < 3 * F.shape(0); ++i)
-               if (F.data()[i] < 0 || F.data()[i] >= V.shape(0)) throw py::value_error("inverse map: bad faces");
+             for (py::ssize_t i = 0; i < 3 * F.shape(0); ++i) {
+               const int32_t v = F.data()[i];
+               if (v < 0 || v >= V.shape(0)) throw py::value_error("inverse map: bad faces");
+               // A vertex some face uses must be on the base (a map file may have been edited).
+               if (vf[v] < 0) throw py::value_error("inverse map: a vertex of a face has no base face");
+             }
+             for (py::ssize_t i = 0; i < base_vertex_origin.shape(0); ++i) {
+               const int32_t o = base_vertex_origin.data()[i];
+               if (o < -1 || o >= V.shape(0)) throw py::value_error("inverse map: base_vertex_origin out of range");
+             }
              auto self = std::make_unique<PyInverseMap>();
              self->keep[0] = V, self->keep[1] = F, self->keep[2] = BV, self->keep[3] = BF;
              self->keep[4] = vertex_face, self->keep[5] = vertex_bary, self->keep[6] = base_vertex_origin;
@@ -208,6 +216,10 @@ void bind_inverse_map(py::module_& m) {
               throw py::value_error("remesh: levels must be in 0.." + std::to_string(RemeshOptions::kMaxLevels));
             if (constraint_edges.ndim() != 2 || constraint_edges.shape(1) != 2)
               throw py::value_error("remesh: constraint edges must be (k, 2)");
+            const py::ssize_t nb = self.forward.base.num_vertices;
+            for (py::ssize_t i = 0; i < constraint_edges.size(); ++i)
+              if (constraint_edges.data()[i] < 0 || constraint_edges.data()[i] >= nb)
+                throw py::value_error("remesh: a constraint edge names a base vertex that does not exist");
             Remesh r;
             {
               py::gil_scoped_release release;

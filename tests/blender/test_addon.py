@@ -288,6 +288,23 @@ def test_panel_draws():
     panel.draw(Fake(), bpy.context)
 
 
+def test_a_named_target_is_the_one_aimed_at():
+    """The default target is the core's ratio; naming a face count (operator
+    argument or panel field) aims at that count, and naming a ratio at that."""
+    fresh_scene()
+    ob = add_torus()  # 1536 triangles
+    s = bpy.context.scene.ecmaps
+    base = lambda: len(bpy.data.objects[ob.name + ".base"].data.polygons)  # noqa: E731
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    assert 50 <= base() <= 60, base()
+    s.target_faces = 100
+    assert bpy.ops.ecmaps.build_base_domain() == {"FINISHED"}
+    assert 90 <= base() <= 100, base()
+    s.ratio = 0.05
+    assert bpy.ops.ecmaps.build_base_domain() == {"FINISHED"}
+    assert 70 <= base() <= 77, base()
+
+
 def test_panel_and_operator_defaults_are_the_cores():
     """Every option the panel and the operators' redo panels show starts at the
     native options struct's default (api.DEFAULTS), with off as an unticked box."""

@@ -176,3 +176,24 @@ def test_feature_edges_as_pairs_become_base_edges():
     # The equator is a closed chain of base edges.
     E = p.base_constraint_edges
     assert len(E) >= 3 and np.all(np.bincount(E.ravel()) [np.unique(E)] == 2)
+
+
+def test_an_edited_map_file_is_refused_not_read_out_of_bounds(tmp_path):
+    """A map file whose indices were edited raises ValueError naming the array,
+    instead of reading or writing out of bounds in the core."""
+    V, F = torus()
+    p = ecmaps.parameterize(V, F, target_faces=60)
+    path = tmp_path / "m.npz"
+    p.save(path)
+    bad = ecmaps.load(path)
+    bad.base_vertex_origin[0] = len(V) + 7
+    with pytest.raises(ValueError, match="base_vertex_origin"):
+        bad.to_surface(np.array([0]), np.array([[1.0, 0, 0]]))
+    bad = ecmaps.load(path)
+    bad.vertex_face[bad.faces[0, 0]] = -1
+    with pytest.raises(ValueError, match="no base face"):
+        bad.to_surface(np.array([0]), np.array([[1.0, 0, 0]]))
+    bad = ecmaps.load(path)
+    bad.base_constraint_edges = np.array([[0, len(bad.base_vertices) + 3]], dtype=np.int32)
+    with pytest.raises(ValueError, match="constraint edge"):
+        ecmaps.remesh(bad, levels=1)

@@ -46,7 +46,7 @@ class InvalidMeshError : public std::runtime_error {
   explicit InvalidMeshError(const std::string& what) : std::runtime_error(what) {}
 };
 
-// The user cancelled through the progress callback (Python: KeyboardInterrupt-like).
+// The user cancelled through the progress callback (Python: ecmaps.CancelledError, a RuntimeError).
 class CancelledError : public std::runtime_error {
  public:
   CancelledError() : std::runtime_error("cancelled by the progress callback") {}

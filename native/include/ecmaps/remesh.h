@@ -19,7 +19,8 @@ namespace ecmaps {
 struct RemeshOptions {
   static constexpr int kMaxLevels = 8, kMaxSmoothLevels = 4;
   int levels = 3;         // 1:4 splits of every base face
-  int smooth_levels = 1;  // extra Loop levels of smooth="refine" (loop_smooth.h)
+  const char* smooth = "none";  // "none" (on the surface), "limit" or "refine" (loop_smooth.h)
+  int smooth_levels = 1;        // extra Loop levels of smooth="refine"
 };
 
 struct Remesh {
