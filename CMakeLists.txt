@@ -47,7 +47,8 @@ add_library(ecmaps_core STATIC
   native/src/edge_classification.cpp
   native/src/remesh.cpp
   native/src/vertex_removal.cpp
-  native/src/relax.cpp)
+  native/src/relax.cpp
+  native/src/fold_check.cpp)
 target_include_directories(ecmaps_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/native/include>
                                               $<INSTALL_INTERFACE:include> PRIVATE ${OSD_INCLUDE})
 target_link_libraries(ecmaps_core PUBLIC Eigen3::Eigen Threads::Threads ${OSD_CPU_LIB})

@@ -67,7 +67,8 @@ void pipeline(const ecmaps::MeshView& mesh, const ecmaps::ParameterizeOptions& o
   ParameterizeOptions identity = o;
   identity.target_faces = mesh.num_faces;
   const Parameterization start = parameterize(mesh, identity);
-  if (p.stats.inverted_images > start.stats.inverted_images || p.stats.unplaced_images != 0) abort();
+  if (p.stats.images_against_normals > start.stats.images_against_normals || p.stats.images_without_normal != 0)
+    abort();
   for (int64_t i = 0; i < mesh.num_vertices; ++i) {
     if (p.vertex_face[i] < 0) continue;
     double sum = 0;

@@ -1,6 +1,8 @@
 // parameterize: the forward pipeline of §2. See parameterize.h.
 #include "ecmaps/parameterize.h"
 
+#include "ecmaps/fold_check.h"
+
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -107,7 +109,7 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.removals = map.removals;
   st.relax_moves = relaxed.moves, st.relax_refused = relaxed.refused;
   clock.lap("relax");
-  st.inverted_images = map.count_inverted_images(working, st.unplaced_images);
+  st.images_against_normals = map.count_inverted_images(working, st.images_without_normal);
   clock.lap("verify");
 
   // Compact the working mesh into the base domain.
@@ -150,6 +152,11 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.base_faces = int64_t(out.base_faces.size() / 3);
   st.base_vertices = int64_t(out.base_vertex_origin.size());
   MeshView base{out.base_vertices.data(), st.base_vertices, out.base_faces.data(), st.base_faces};
+  // The exact check of every image, from the final arrays alone (fold_check.h).
+  st.folds = check_folds(mesh, base, out.vertex_face.data(), out.vertex_bary.data());
+  st.inverted_images = st.folds.folded;
+  st.unplaced_images = st.folds.unreached;
+  clock.lap("fold_check");
   st.base_topology = topology(base);
   st.base_quality = triangle_quality(base);
   progress.tick("output");

@@ -108,3 +108,214 @@ def feature_vertices_off_base_edges(p, feature_vertices):
     """Feature-chain vertices whose parameter point is inside a base face (not on an edge)."""
     w = np.asarray(p.vertex_bary)[feature_vertices]
     return int(((w > EPS).sum(axis=1) == 3).sum())
+
+
+# --- The exact fold check, written apart from the core's native/src/fold_check.cpp ---
+
+FOLD_TOLERANCE = 1e-3  # clearly negative: determinant below -this x the longest side squared
+
+
+class _Base:
+    """The base mesh's fans and edge neighbours, from its face array alone."""
+
+    def __init__(self, BV, BF):
+        self.V, self.F = np.asarray(BV, np.float64), np.asarray(BF, np.int64)
+        self.edge_face = {}
+        for f, t in enumerate(self.F.tolist()):
+            for k in range(3):
+                self.edge_face[(t[k], t[(k + 1) % 3])] = f
+        self.fans, self.closed = {}, {}
+
+    def fan(self, u):
+        """Faces around u counter-clockwise, and whether they close."""
+        if u not in self.fans:
+            nxt = {}  # ring vertex a -> the face (u, a, b) of u's fan
+            for f in np.flatnonzero((self.F == u).any(axis=1)):
+                t = self.F[f].tolist()
+                k = t.index(u)
+                nxt[t[(k + 1) % 3]] = (int(f), t[(k + 2) % 3])
+            # a ring vertex a with no face (u, x, a) before it starts an open fan
+            before = {b for (_, b) in nxt.values()}
+            opening = [a for a in nxt if a not in before]
+            a = opening[0] if opening else next(iter(nxt))
+            order = []
+            while a in nxt and len(order) < len(nxt):
+                f, a = nxt[a]
+                order.append(f)
+                if opening == [] and a == self.F[order[0]].tolist()[(self.F[order[0]].tolist().index(u) + 1) % 3]:
+                    break
+            self.fans[u], self.closed[u] = order, not opening
+        return self.fans[u], self.closed[u]
+
+    def across(self, f, a, b):
+        return self.edge_face.get((b, a))
+
+
+def _support(BF, face, bary):
+    return {int(BF[face][k]): float(bary[k]) for k in range(3) if bary[k] > EPS}
+
+
+def _holders(base, face, sup):
+    if len(sup) == 3:
+        return [face]
+    if len(sup) == 2:
+        a, b = sup
+        t = base.F[face].tolist()
+        if t[(t.index(a) + 1) % 3] != b:
+            a, b = b, a
+        g = base.across(face, a, b)
+        return [face] + ([g] if g is not None else [])
+    return base.fan(next(iter(sup)))[0]
+
+
+def _rel(p):
+    d = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0])
+    longest = max(np.sum((p[1] - p[0]) ** 2), np.sum((p[2] - p[0]) ** 2), np.sum((p[2] - p[1]) ** 2))
+    return d / longest if longest > 0 else 0.0
+
+
+def _angle_between(a, b):
+    return float(np.arctan2(np.linalg.norm(np.cross(a, b)), a @ b))
+
+
+def _fan_readings(base, u, sups, faces):
+    """(isometric, z^a) relative orientations of three corners in u's fan, or None."""
+    fan, closed = base.fan(u)
+    U = base.V[u]
+    ring = []  # per fan face: (a, b, radius a, radius b, angle at u, angle of a)
+    phi = 0.0
+    for f in fan:
+        t = base.F[f].tolist()
+        k = t.index(u)
+        a, b = t[(k + 1) % 3], t[(k + 2) % 3]
+        th = _angle_between(base.V[a] - U, base.V[b] - U)
+        ring.append((a, b, np.linalg.norm(base.V[a] - U), np.linalg.norm(base.V[b] - U), th, phi))
+        phi += th
+    total = phi
+    polar = []
+    for sup, f in zip(sups, faces):
+        a, b, ra, rb, th, ph = ring[fan.index(f)]
+        p = sup.get(a, 0.0) * np.array([ra, 0.0]) + sup.get(b, 0.0) * rb * np.array([np.cos(th), np.sin(th)])
+        r = float(np.linalg.norm(p))
+        polar.append((r, ph + (float(np.arctan2(p[1], p[0])) if r > 0 else 0.0), fan.index(f)))
+    cut = 0.0
+    if closed:
+        angles = sorted(ang for r, ang, _ in polar if r > 0)
+        if not angles:
+            return 0.0, 0.0
+        ring_angles = [x[5] for x in ring]
+        best = None
+        for i, lo in enumerate(angles):
+            hi = angles[i + 1] if i + 1 < len(angles) else angles[0] + total
+            inside = [x for x in ring_angles + [x + total for x in ring_angles] if lo < x < hi]
+            if inside and (best is None or hi - lo > best[0]):
+                mid = 0.5 * (lo + hi)
+                best = (hi - lo, min(inside, key=lambda x: abs(x - mid)) % total)
+        if best is None:
+            return None
+        cut = best[1]
+    alpha = (2 * np.pi if closed else np.pi) / total
+    iso, za = [], []
+    for (r, ang, k), sup in zip(polar, sups):
+        psi = (ang - cut) % total if closed else ang
+        iso.append(r * np.array([np.cos(psi), np.sin(psi)]))
+        a, b, ra, rb, th, ph = ring[k]
+        start = (ph - cut) % total if closed else ph
+        za.append(sup.get(a, 0.0) * ra ** alpha * np.array([np.cos(alpha * start), np.sin(alpha * start)])
+                  + sup.get(b, 0.0) * rb ** alpha * np.array([np.cos(alpha * (start + th)), np.sin(alpha * (start + th))]))
+    return _rel(iso), _rel(za)
+
+
+def _flat(base, f):
+    A, B, C = base.V[base.F[f]]
+    ab, ac = np.linalg.norm(B - A), np.linalg.norm(C - A)
+    t = _angle_between(B - A, C - A)
+    return [np.array([0.0, 0.0]), np.array([ab, 0.0]), ac * np.array([np.cos(t), np.sin(t)])]
+
+
+def _at(base, f, layout, sup):
+    return sum(sup.get(int(v), 0.0) * layout[k] for k, v in enumerate(base.F[f]))
+
+
+def _unfolded_reading(base, root, sups, holders, depth=8):
+    """The faces from root to the other corners' faces unfolded across edges (breadth first)."""
+    laid = {root: (_flat(base, root), 0)}
+    queue, found = [root], {}
+    while queue and len(found) < 2:
+        f = queue.pop(0)
+        at, d = laid[f]
+        if d >= depth:
+            continue
+        t = base.F[f].tolist()
+        for k in range(3):
+            a, b = t[k], t[(k + 1) % 3]
+            g = base.across(f, a, b)
+            if g is None or g in laid:
+                continue
+            A, B = at[k], at[(k + 1) % 3]
+            gt = base.F[g].tolist()
+            c = [v for v in gt if v not in (a, b)][0]
+            x = (B - A) / np.linalg.norm(B - A)
+            y = np.array([x[1], -x[0]])
+            th = _angle_between(base.V[b] - base.V[a], base.V[c] - base.V[a])
+            pos = {a: A, b: B, c: A + np.linalg.norm(base.V[c] - base.V[a]) * (np.cos(th) * x + np.sin(th) * y)}
+            laid[g] = ([pos[v] for v in gt], d + 1)
+            queue.append(g)
+            for i in (1, 2):
+                if i not in found and g in holders[i]:
+                    found[i] = g
+    if len(found) < 2:
+        return None
+    faces = [root, found[1], found[2]]
+    return _rel([_at(base, g, laid[g][0], s) for g, s in zip(faces, sups)])
+
+
+def fold_report(p, tolerance=FOLD_TOLERANCE, layouts=max, vertices=min):
+    """The exact check of every original triangle's image (issue #15), from the
+    map's arrays: {"folded": [...faces], "unreached": n, "worst": x}. Corners in
+    one base face: that face laid flat. Corners around one base vertex u: u's
+    fan laid out isometrically (cut at a ring edge in the largest gap between
+    the corners) and in its z^a chart; folded when both read clearly negative
+    around some such u. Corners apart: the base faces between them unfolded
+    across the edges, breadth first from the first corner's face.
+    layouts / vertices: how the readings of a triangle around a vertex (the
+    two layouts), and over the vertices u, are combined (max: folded only if
+    every one is negative; min: if any is). The defaults are the definition
+    the core's stats["inverted_images"] uses."""
+    base = _Base(p.base_vertices, p.base_faces)
+    F = np.asarray(p.faces)
+    vf, w = np.asarray(p.vertex_face), np.asarray(p.vertex_bary)
+    folded, unreached, worst = [], 0, 0.0
+    for f, tri in enumerate(F.tolist()):
+        faces = [int(vf[v]) for v in tri]
+        if min(faces) < 0:
+            unreached += 1
+            continue
+        sups = [_support(base.F, g, w[v]) for g, v in zip(faces, tri)]
+        holders = [_holders(base, g, s) for g, s in zip(faces, sups)]
+        common = [g for g in holders[0] if all(set(s) <= set(base.F[g].tolist()) for s in sups[1:])]
+        if common:
+            layout = _flat(base, common[0])
+            reading = _rel([_at(base, common[0], layout, s) for s in sups])
+        else:
+            shared = set(base.F[holders[0]].ravel().tolist())
+            readings, around = [], False
+            for u in sorted(shared):
+                in_u = [[g for g in h if u in base.F[g].tolist()] for h in holders]
+                if not all(in_u):
+                    continue
+                around = True
+                r = _fan_readings(base, u, sups, [x[0] for x in in_u])
+                if r is not None:
+                    readings.append(layouts(r))
+            if around:
+                reading = vertices(readings) if readings else None
+            else:
+                reading = _unfolded_reading(base, faces[0], sups, holders)
+        if reading is None:
+            unreached += 1
+            continue
+        worst = min(worst, reading)
+        if reading < -tolerance:
+            folded.append(f)
+    return {"folded": folded, "unreached": unreached, "worst": worst}

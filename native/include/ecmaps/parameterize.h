@@ -9,6 +9,7 @@
 #pragma once
 
 #include "ecmaps/features.h"
+#include "ecmaps/fold_check.h"
 #include "ecmaps/hierarchy.h"
 #include "ecmaps/metrics.h"
 #include "ecmaps/validate.h"
@@ -52,9 +53,15 @@ struct ParameterizeStats {
   bool released_turn_corners = false;  // sharp chain turns were given up to reach the target
   int64_t relax_moves = 0, relax_refused = 0;  // relax.h
   int64_t orientation_checks = 0, orientation_unplaced = 0, snapped_points = 0;
-  // Over all original faces at the end: images that invert in their canonical
-  // chart, and images that no chart holds (both 0 for a bijective map).
+  // The exact check of the final map (fold_check.h): original triangles whose
+  // image folds where it is laid out, and those whose corners are too far
+  // apart on the base to lay out (both 0 for a bijective map).
   int64_t inverted_images = 0, unplaced_images = 0;
+  FoldCheck folds;
+  // The collapses' own test in space (surface_map.h image_orientation): images
+  // facing against the summed normals of their base faces, and images with no
+  // reliable normal. A heuristic, kept as a diagnostic and for the fuzzer.
+  int64_t images_against_normals = 0, images_without_normal = 0;
   // Collapses mapped through the paper's two z^a charts, and through the joint
   // chart of the merged ring (the fallback of docs/DESIGN.md decision 1).
   int64_t two_chart_collapses = 0, joint_chart_collapses = 0, projected_chart_collapses = 0;

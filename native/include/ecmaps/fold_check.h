@@ -1,0 +1,72 @@
+// fold_check: an exact check of the whole map, from its final arrays alone
+// (base mesh, and each original vertex's base face and barycentrics), with
+// none of the code that built it. Every original triangle's image is laid out
+// in the plane the way the map is read, and its orientation taken there:
+//
+//   corners in one base face F (a corner on an edge or at a vertex of F counts):
+//       F laid out isometrically; the sign of the image's determinant
+//   else corners around one base vertex u (each corner in a face of u's fan):
+//       u's fan laid out isometrically (angles at u and edge lengths kept, cut
+//       at a ring edge in the largest angular gap between the corners), and
+//       u's z^a chart as the map reads it (each fan face mapped linearly onto
+//       the z^a images of its corners: angles x 2pi / total (pi / total on the
+//       boundary), radii to the power a); folded when both are clearly negative
+//       around some such u (where several base vertices qualify)
+//   else corners apart: the base faces from the first corner's face to the
+//       others' (shortest paths across base edges, the faces the triangle's
+//       edges cross) unfolded isometrically into one plane; the sign there
+//
+// "Clearly negative": a determinant below -kFoldTolerance x the image's
+// longest side squared, so round-off and images squashed flat at a base vertex
+// are not counted. parameterize() reports the count as stats.inverted_images;
+// tests/python/invariants.py checks it again with code of its own. The
+// collapses (surface_map) read the same image_reading() on the working mesh,
+// so that a collapse that would fold an image by this check is refused.
+#pragma once
+
+#include "ecmaps/common.h"
+
+namespace ecmaps {
+
+constexpr double kFoldTolerance = 1e-3;
+// The bary weight at or below which a corner is not in a base face's vertex.
+constexpr double kBaryZero = 1e-12;
+
+// What the check reads of a base: the compact base domain, or the working
+// mesh of the hierarchy (surface_map).
+class FoldBase {
+ public:
+  virtual ~FoldBase() = default;
+  virtual Face face(int32_t f) const = 0;
+  virtual Vec3 position(int32_t v) const = 0;
+  virtual int32_t across(int32_t f, int k) const = 0;  // the face across edge (f[k], f[k+1]), or -1
+  // u's faces counter-clockwise, and whether they close around it.
+  virtual void fan(int32_t u, std::vector<int32_t>& faces, bool& closed) const = 0;
+};
+
+// One corner of an image: a base face holding it and its barycentrics there.
+struct ImageCorner {
+  int32_t face = -1;
+  Eigen::Vector3d bary;
+};
+
+enum class FoldLayout { OneFace, AroundVertex, AcrossFaces, Unreached };
+
+// The relative orientation of one image where it is laid out (fold_check.h
+// above; below -kFoldTolerance: folded), or NaN when it cannot be laid out.
+double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& corners, FoldLayout& layout);
+
+struct FoldCheck {
+  int64_t in_one_face = 0;     // triangles laid out in one base face
+  int64_t around_vertex = 0;   // ... in one base vertex's fan
+  int64_t across_faces = 0;    // ... along a path of base faces
+  int64_t unreached = 0;       // corners too far apart to unfold (not judged)
+  int64_t folded = 0;          // clearly negative where they are laid out
+  double worst = 0;            // the most negative relative determinant
+  std::vector<int32_t> folded_faces;  // the original faces that fold
+};
+
+FoldCheck check_folds(const MeshView& original, const MeshView& base, const int32_t* vertex_face,
+                      const double* vertex_bary);
+
+}  // namespace ecmaps

@@ -1,0 +1,346 @@
+// fold_check: the exact orientation check of every original triangle's image
+// (see fold_check.h). check_folds() reads only the final arrays, through a
+// base adjacency of its own, so that a mistake in the code that built the map
+// cannot hide here.
+#include "ecmaps/fold_check.h"
+
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <unordered_map>
+
+namespace ecmaps {
+namespace {
+
+constexpr int kMaxUnfoldDepth = 8;  // base faces between corners, at most, for the unfolded path
+
+double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+int corner_in(const Face& t, int32_t v) { return t[0] == v ? 0 : t[1] == v ? 1 : t[2] == v ? 2 : -1; }
+
+// A corner's image: the base vertices it weighs (its support, 1 to 3 of them)
+// and their weights; it lies in every base face that holds its support.
+struct Support {
+  int n = 0;
+  std::array<int32_t, 3> v{};
+  std::array<double, 3> w{};
+  double weight_of(int32_t x) const {
+    for (int i = 0; i < n; ++i)
+      if (v[i] == x) return w[i];
+    return 0.0;
+  }
+};
+
+Support support_of(const Face& t, const Eigen::Vector3d& bary) {
+  Support s;
+  for (int k = 0; k < 3; ++k)
+    if (bary[k] > kBaryZero) s.v[s.n] = t[k], s.w[s.n] = bary[k], ++s.n;
+  return s;
+}
+
+bool holds(const Face& t, const Support& s) {
+  for (int i = 0; i < s.n; ++i)
+    if (corner_in(t, s.v[i]) < 0) return false;
+  return true;
+}
+
+// The faces that hold a corner: its face, the one across its edge, or its vertex's fan.
+void holders_of(const FoldBase& base, const ImageCorner& c, const Support& s, std::vector<int32_t>& out) {
+  out.clear();
+  if (s.n == 3) {
+    out.push_back(c.face);
+  } else if (s.n == 2) {
+    out.push_back(c.face);
+    const Face t = base.face(c.face);
+    const int k = corner_in(t, s.v[0]), j = corner_in(t, s.v[1]);
+    const int32_t g = base.across(c.face, (k + 1) % 3 == j ? k : j);
+    if (g >= 0) out.push_back(g);
+  } else if (s.n == 1) {
+    bool closed;
+    base.fan(s.v[0], out, closed);
+  }
+}
+
+// The determinant of three points over their longest side squared (0 for a
+// triangle squashed to a point).
+double relative_orientation(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const double longest = std::max({(b - a).squaredNorm(), (c - a).squaredNorm(), (c - b).squaredNorm()});
+  return longest > 0 ? cross2(b - a, c - a) / longest : 0.0;
+}
+
+double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
+
+// Face t laid out isometrically: its corners in the plane, in its own order.
+std::array<Vec2, 3> flat_face(const FoldBase& base, const Face& t) {
+  const Vec3 A = base.position(t[0]), B = base.position(t[1]), C = base.position(t[2]);
+  const double ab = (B - A).norm(), ac = (C - A).norm(), angle = angle_between(B - A, C - A);
+  return {Vec2(0, 0), Vec2(ab, 0), Vec2(ac * std::cos(angle), ac * std::sin(angle))};
+}
+
+Vec2 place(const Face& t, const std::array<Vec2, 3>& layout, const Support& s) {
+  return s.weight_of(t[0]) * layout[0] + s.weight_of(t[1]) * layout[1] + s.weight_of(t[2]) * layout[2];
+}
+
+// The orientation in u's fan, isometric and z^a (fold_check.h), each corner in
+// the fan face in_face[i]; false when the corners leave no ring edge to cut at.
+bool fan_readings(const FoldBase& base, int32_t u, const std::array<Support, 3>& s,
+                  const std::array<int32_t, 3>& in_face, std::vector<int32_t>& fan, double& isometric, double& za) {
+  bool closed;
+  base.fan(u, fan, closed);
+  const int n = int(fan.size());
+  const Vec3 U = base.position(u);
+  // Per fan face k = (u, a_k, a_k+1): the angle at u, the radii, and phi_k,
+  // the angle of a_k around u from the start of the fan.
+  std::vector<double> theta(n), phi(n + 1, 0.0), ra(n), rb(n);
+  std::vector<Face> t(n);
+  std::vector<int> cu(n);
+  for (int k = 0; k < n; ++k) {
+    t[k] = base.face(fan[k]);
+    cu[k] = corner_in(t[k], u);
+    const Vec3 a = base.position(t[k][(cu[k] + 1) % 3]) - U, b = base.position(t[k][(cu[k] + 2) % 3]) - U;
+    theta[k] = angle_between(a, b);
+    phi[k + 1] = phi[k] + theta[k];
+    ra[k] = a.norm(), rb[k] = b.norm();
+  }
+  const double total = phi[n];
+  if (!(total > 0)) return false;
+  // Each corner around u in polar form, within its face's wedge.
+  std::array<double, 3> r{}, angle{};
+  std::array<int, 3> slot{};
+  std::array<double, 3> wa{}, wb{};
+  for (int i = 0; i < 3; ++i) {
+    const int k = int(std::find(fan.begin(), fan.end(), in_face[i]) - fan.begin());
+    if (k == n) return false;
+    slot[i] = k;
+    wa[i] = s[i].weight_of(t[k][(cu[k] + 1) % 3]), wb[i] = s[i].weight_of(t[k][(cu[k] + 2) % 3]);
+    const Vec2 p = wa[i] * Vec2(ra[k], 0) + wb[i] * rb[k] * Vec2(std::cos(theta[k]), std::sin(theta[k]));
+    r[i] = p.norm();
+    angle[i] = phi[k] + (r[i] > 0 ? std::atan2(p.y(), p.x()) : 0.0);
+  }
+  // A closed fan is cut at the ring edge nearest the middle of the largest
+  // angular gap between the corners that holds one (an open fan at its boundary).
+  double cut = 0.0;
+  if (closed) {
+    std::vector<double> around;
+    for (int i = 0; i < 3; ++i)
+      if (r[i] > 0) around.push_back(angle[i]);
+    if (around.empty()) return isometric = za = 0, true;  // every corner at u
+    std::sort(around.begin(), around.end());
+    double best_gap = -1;
+    for (size_t g = 0; g < around.size(); ++g) {
+      const double from = around[g], to = g + 1 < around.size() ? around[g + 1] : around[0] + total;
+      if (to - from <= best_gap) continue;
+      const double middle = 0.5 * (from + to);
+      double pick = -1;
+      for (int m = 0; m < n; ++m)
+        for (double ring : {phi[m], phi[m] + total})
+          if (ring > from && ring < to && (pick < 0 || std::abs(ring - middle) < std::abs(pick - middle))) pick = ring;
+      if (pick >= 0) best_gap = to - from, cut = std::fmod(pick, total);
+    }
+    if (best_gap < 0) return false;  // no ring edge between the corners to cut at
+  }
+  const double a = (closed ? 2 * M_PI : M_PI) / total;
+  auto unrolled = [&](double x) { return closed ? std::fmod(x - cut + 2 * total, total) : x; };
+  std::array<Vec2, 3> iso, chart;
+  for (int i = 0; i < 3; ++i) {
+    const double psi = unrolled(angle[i]);
+    iso[i] = r[i] * Vec2(std::cos(psi), std::sin(psi));
+    // z^a: linear in the face's corners' z^a images, laid from the cut on
+    // (the cut is at a ring edge, so no face straddles it).
+    const int k = slot[i];
+    const double s0 = a * unrolled(phi[k]), s1 = s0 + a * theta[k];
+    chart[i] = wa[i] * std::pow(ra[k], a) * Vec2(std::cos(s0), std::sin(s0)) +
+               wb[i] * std::pow(rb[k], a) * Vec2(std::cos(s1), std::sin(s1));
+  }
+  isometric = relative_orientation(iso[0], iso[1], iso[2]);
+  za = relative_orientation(chart[0], chart[1], chart[2]);
+  return true;
+}
+
+// The faces from corner 0's face to the others' unfolded into one plane along
+// a breadth-first tree across base edges; false when they are too far apart.
+bool unfolded_reading(const FoldBase& base, int32_t root, const std::array<Support, 3>& s,
+                      const std::array<std::vector<int32_t>, 3>& holders, double& orientation) {
+  struct Laid {
+    int32_t face;
+    Face t;
+    std::array<Vec2, 3> at;  // its corners, in face order
+    int depth;
+  };
+  std::vector<Laid> laid;
+  std::unordered_map<int32_t, int> index;
+  const Face root_t = base.face(root);
+  laid.push_back({root, root_t, flat_face(base, root_t), 0});
+  index[root] = 0;
+  std::array<int, 3> found = {0, -1, -1};
+  auto held = [&](int i, int32_t f) { return std::find(holders[i].begin(), holders[i].end(), f) != holders[i].end(); };
+  std::queue<int> todo;
+  todo.push(0);
+  while (!todo.empty() && (found[1] < 0 || found[2] < 0)) {
+    const Laid cur = laid[todo.front()];
+    todo.pop();
+    if (cur.depth >= kMaxUnfoldDepth) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int32_t g = base.across(cur.face, k);
+      if (g < 0 || index.count(g)) continue;
+      // g shares the edge (a, b) = (t[k], t[k+1]) and runs it the other way:
+      // it lies to the right of A -> B in the plane.
+      const int32_t va = cur.t[k], vb = cur.t[(k + 1) % 3];
+      const Face gt = base.face(g);
+      const int ga = corner_in(gt, va), gb = corner_in(gt, vb), gc = 3 - ga - gb;
+      if (ga < 0 || gb < 0) continue;
+      const Vec2 A = cur.at[k], B = cur.at[(k + 1) % 3];
+      const Vec3 PA = base.position(va), PB = base.position(vb), PC = base.position(gt[gc]);
+      const double ab = (B - A).norm();
+      if (!(ab > 0)) continue;
+      const double turn = angle_between(PB - PA, PC - PA);
+      const Vec2 x = (B - A) / ab, y(x.y(), -x.x());
+      Laid next{g, gt, {}, cur.depth + 1};
+      next.at[ga] = A, next.at[gb] = B;
+      next.at[gc] = A + (PC - PA).norm() * (std::cos(turn) * x + std::sin(turn) * y);
+      index[g] = int(laid.size());
+      laid.push_back(next);
+      todo.push(int(laid.size()) - 1);
+      for (int i = 1; i < 3; ++i)
+        if (found[i] < 0 && held(i, g)) found[i] = int(laid.size()) - 1;
+    }
+  }
+  if (found[1] < 0 || found[2] < 0) return false;
+  std::array<Vec2, 3> p;
+  for (int i = 0; i < 3; ++i) p[i] = place(laid[found[i]].t, laid[found[i]].at, s[i]);
+  orientation = relative_orientation(p[0], p[1], p[2]);
+  return true;
+}
+
+// The compact base domain as the check reads it.
+class CompactBase : public FoldBase {
+ public:
+  explicit CompactBase(const MeshView& b) : b_(b), across_(b.num_faces), fan_(b.num_vertices), closed_(b.num_vertices) {
+    std::unordered_map<int64_t, int32_t> directed;  // edge (x, y) -> the face that runs it
+    directed.reserve(size_t(3 * b.num_faces));
+    auto key = [&](int32_t x, int32_t y) { return int64_t(x) * b.num_vertices + y; };
+    for (int32_t f = 0; f < b.num_faces; ++f)
+      for (int k = 0; k < 3; ++k) directed[key(b.faces[3 * f + k], b.faces[3 * f + (k + 1) % 3])] = f;
+    // next[u]: ring vertex a -> the face (u, a, y) of u's fan.
+    std::vector<std::vector<std::pair<int32_t, int32_t>>> next(b.num_vertices);
+    for (int32_t f = 0; f < b.num_faces; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int32_t u = b.faces[3 * f + k], a = b.faces[3 * f + (k + 1) % 3];
+        auto it = directed.find(key(a, u));
+        across_[f][k] = it == directed.end() ? -1 : it->second;
+        next[u].push_back({a, f});
+      }
+    for (int32_t u = 0; u < b.num_vertices; ++u) {
+      auto& fs = next[u];
+      if (fs.empty()) continue;
+      std::sort(fs.begin(), fs.end());
+      auto face_from = [&](int32_t a) {
+        auto it = std::lower_bound(fs.begin(), fs.end(), std::make_pair(a, int32_t(-1)));
+        return it != fs.end() && it->first == a ? it->second : -1;
+      };
+      // An open fan starts at the face whose first ring vertex ends no face of u.
+      int32_t first = fs[0].second;
+      closed_[u] = 1;
+      for (const auto& [a, f] : fs)
+        if (!directed.count(key(a, u))) first = f, closed_[u] = 0;
+      for (int32_t f = first; f >= 0 && fan_[u].size() < fs.size();) {
+        fan_[u].push_back(f);
+        const Face t = face(f);
+        f = face_from(t[(corner_in(t, u) + 2) % 3]);
+        if (f == first) break;
+      }
+    }
+  }
+  Face face(int32_t f) const override { return {b_.faces[3 * f], b_.faces[3 * f + 1], b_.faces[3 * f + 2]}; }
+  Vec3 position(int32_t v) const override { return b_.vertex(v); }
+  int32_t across(int32_t f, int k) const override { return across_[f][k]; }
+  void fan(int32_t u, std::vector<int32_t>& faces, bool& closed) const override {
+    faces = fan_[u];
+    closed = closed_[u] != 0;
+  }
+
+ private:
+  const MeshView& b_;
+  std::vector<std::array<int32_t, 3>> across_;
+  std::vector<std::vector<int32_t>> fan_;
+  std::vector<uint8_t> closed_;
+};
+
+}  // namespace
+
+double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& corners, FoldLayout& layout) {
+  thread_local std::array<std::vector<int32_t>, 3> holders;
+  thread_local std::vector<int32_t> shared, fan;
+  std::array<Support, 3> s;
+  for (int i = 0; i < 3; ++i) {
+    if (corners[i].face < 0) return layout = FoldLayout::Unreached, NAN;
+    s[i] = support_of(base.face(corners[i].face), corners[i].bary);
+    holders_of(base, corners[i], s[i], holders[i]);
+  }
+  // One face holds all three corners: that face laid flat.
+  for (int32_t g : holders[0]) {
+    const Face t = base.face(g);
+    if (holds(t, s[1]) && holds(t, s[2])) {
+      layout = FoldLayout::OneFace;
+      const auto flat = flat_face(base, t);
+      return relative_orientation(place(t, flat, s[0]), place(t, flat, s[1]), place(t, flat, s[2]));
+    }
+  }
+  // Base vertices around which every corner has a face.
+  shared.clear();
+  for (int32_t g : holders[0]) {
+    const Face t = base.face(g);
+    shared.insert(shared.end(), t.begin(), t.end());
+  }
+  std::sort(shared.begin(), shared.end());
+  shared.erase(std::unique(shared.begin(), shared.end()), shared.end());
+  bool around_any = false;
+  double reading = std::numeric_limits<double>::infinity();
+  for (int32_t u : shared) {
+    std::array<int32_t, 3> in_face{-1, -1, -1};
+    for (int i = 0; i < 3; ++i)
+      for (int32_t g : holders[i])
+        if (corner_in(base.face(g), u) >= 0) {
+          in_face[i] = g;
+          break;
+        }
+    if (in_face[0] < 0 || in_face[1] < 0 || in_face[2] < 0) continue;
+    around_any = true;
+    double isometric, za;
+    // Folded when both layouts around some such u read it clearly negative:
+    // the base's own geometry and a chart the map is read in agree on it.
+    if (fan_readings(base, u, s, in_face, fan, isometric, za)) reading = std::min(reading, std::max(isometric, za));
+  }
+  if (around_any) {
+    layout = FoldLayout::AroundVertex;
+    return std::isfinite(reading) ? reading : (layout = FoldLayout::Unreached, NAN);
+  }
+  double orientation;
+  if (unfolded_reading(base, corners[0].face, s, holders, orientation)) return layout = FoldLayout::AcrossFaces, orientation;
+  return layout = FoldLayout::Unreached, NAN;
+}
+
+FoldCheck check_folds(const MeshView& original, const MeshView& base, const int32_t* vertex_face,
+                      const double* vertex_bary) {
+  FoldCheck out;
+  const CompactBase b(base);
+  for (int64_t f = 0; f < original.num_faces; ++f) {
+    const Face of = original.face(f);
+    std::array<ImageCorner, 3> c;
+    for (int i = 0; i < 3; ++i)
+      c[i] = {vertex_face[of[i]], Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(vertex_bary + 3 * int64_t(of[i])))};
+    FoldLayout layout;
+    const double reading = image_reading(b, c, layout);
+    switch (layout) {
+      case FoldLayout::OneFace: ++out.in_one_face; break;
+      case FoldLayout::AroundVertex: ++out.around_vertex; break;
+      case FoldLayout::AcrossFaces: ++out.across_faces; break;
+      case FoldLayout::Unreached: ++out.unreached; continue;
+    }
+    out.worst = std::min(out.worst, reading);
+    if (reading < -kFoldTolerance) ++out.folded, out.folded_faces.push_back(int32_t(f));
+  }
+  return out;
+}
+
+}  // namespace ecmaps
