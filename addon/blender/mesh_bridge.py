@@ -2,6 +2,8 @@
 Nothing here modifies the source mesh."""
 import numpy as np
 
+from . import props
+
 
 def triangles(me):
     """(V (n,3) float64 in object space, F (m,3) int32, loop index of each
@@ -17,38 +19,123 @@ def triangles(me):
     return V.reshape(-1, 3), F.reshape(-1, 3), L.reshape(-1, 3)
 
 
-def seam_edges(me):
-    """(k,2) vertex pairs of the edges marked as seams: the feature edges."""
-    seams = np.zeros(len(me.edges), dtype=bool)
-    me.edges.foreach_get("use_seam", seams)
+def _edge_pairs(me, flags):
     E = np.empty(2 * len(me.edges), dtype=np.int32)
     me.edges.foreach_get("vertices", E)
-    return E.reshape(-1, 2)[seams]
+    return E.reshape(-1, 2)[flags]
 
 
-def active_uvs(me):
-    """(loops, 2) of the active UV map, or None."""
-    layer = me.uv_layers.active
-    if layer is None:
-        return None
-    uv = np.empty(2 * len(me.loops), dtype=np.float64)
-    layer.data.foreach_get("uv", uv)
-    return uv.reshape(-1, 2)
+def edge_flags(me, kind):
+    """(edges,) bool: the edges marked as seams, sharp, or in the ecmaps_feature attribute."""
+    flags = np.zeros(len(me.edges), dtype=bool)
+    if kind == "SEAM":
+        me.edges.foreach_get("use_seam", flags)
+    elif kind == "SHARP":
+        me.edges.foreach_get("use_edge_sharp", flags)
+    elif kind == "ATTRIBUTE":
+        a = me.attributes.get(props.FEATURE_ATTRIBUTE)
+        if a is not None and a.domain == "EDGE" and a.data_type == "BOOLEAN":
+            a.data.foreach_get("value", flags)
+    return flags
 
 
-def fingerprint(me):
-    """A digest of the geometry and seams, to know when a cached map is stale."""
-    import hashlib
+def set_edge_flags(me, kind, flags):
+    if kind == "SEAM":
+        me.edges.foreach_set("use_seam", flags)
+    elif kind == "SHARP":
+        me.edges.foreach_set("use_edge_sharp", flags)
+    else:
+        a = me.attributes.get(props.FEATURE_ATTRIBUTE)
+        if a is not None and (a.domain != "EDGE" or a.data_type != "BOOLEAN"):
+            me.attributes.remove(a)
+            a = None
+        if a is None:
+            a = me.attributes.new(props.FEATURE_ATTRIBUTE, "BOOLEAN", "EDGE")
+        a.data.foreach_set("value", flags)
+    me.update()
 
-    V, F, _ = triangles(me)
-    h = hashlib.sha1(V.tobytes())
-    h.update(F.tobytes())
-    h.update(seam_edges(me).tobytes())
-    return h.hexdigest()
+
+def seam_edges(me):
+    """(k,2) vertex pairs of the edges marked as seams."""
+    return _edge_pairs(me, edge_flags(me, "SEAM"))
 
 
-def new_mesh_object(context, name, V, F, like):
-    """A new object with mesh (V, F) beside `like`, with its transform."""
+def uv_maps(me):
+    """{name: (loops, 2) float64} for every UV map, and the active one's name."""
+    maps = {}
+    for layer in me.uv_layers:
+        uv = np.empty(2 * len(me.loops), dtype=np.float64)
+        layer.data.foreach_get("uv", uv)
+        maps[layer.name] = uv.reshape(-1, 2)
+    active = me.uv_layers.active.name if me.uv_layers.active is not None else None
+    return maps, active
+
+
+class Source:
+    """Everything a run needs from a source object, read in the main thread:
+    arrays only, no bpy reference survives the read."""
+
+    def __init__(self, context, ob, features, feature_angle, evaluated):
+        import math
+
+        self.name = ob.name
+        self.notes = []
+        if ob.mode == "EDIT":
+            ob.update_from_editmode()  # the edit in progress, not the mesh as it was on entering Edit Mode
+        if evaluated:
+            depsgraph = context.evaluated_depsgraph_get()
+            ob_eval = ob.evaluated_get(depsgraph)
+            me = ob_eval.to_mesh()
+            try:
+                self._read(me, features, feature_angle)
+            finally:
+                ob_eval.to_mesh_clear()
+        else:
+            self._read(ob.data, features, feature_angle)
+            if ob.data.shape_keys is not None and len(ob.data.shape_keys.key_blocks) > 1:
+                self.notes.append("%s has shape keys: its Basis shape is used (tick Evaluated mesh for the "
+                                  "shape as shown)" % ob.name)
+            if any(m.show_viewport for m in ob.modifiers):
+                self.notes.append("%s's modifiers are not applied (tick Evaluated mesh to apply them)" % ob.name)
+        # Names, not the materials: a run's plan outlives undo steps.
+        self.materials = [slot.material.name if slot.material is not None else None for slot in ob.material_slots]
+        self.matrix = [list(row) for row in ob.matrix_world]
+        d = ob.dimensions
+        self.size = math.sqrt(d.x * d.x + d.y * d.y + d.z * d.z) or 1.0
+        self.fingerprint = _fingerprint(self.V, self.F, self.E, self.core_angle)
+
+    def _read(self, me, features, feature_angle):
+        import math
+
+        self.V, self.F, self.L = triangles(me)
+        self.num_polygons = len(me.polygons)
+        tri_poly = np.empty(len(me.loop_triangles), dtype=np.int32)
+        me.loop_triangles.foreach_get("polygon_index", tri_poly)
+        self.tri_poly = tri_poly
+        mat = np.zeros(len(me.polygons), dtype=np.int32)
+        me.polygons.foreach_get("material_index", mat)
+        smooth = np.zeros(len(me.polygons), dtype=bool)
+        me.polygons.foreach_get("use_smooth", smooth)
+        self.tri_material, self.tri_smooth = mat[tri_poly], smooth[tri_poly]
+        self.auto_smooth = (me.use_auto_smooth, me.auto_smooth_angle) if hasattr(me, "use_auto_smooth") else None
+        self.uv, self.active_uv = uv_maps(me)
+        self.core_angle = None
+        if features is None:
+            self.E = None
+        elif features == "ANGLE":
+            self.E, self.core_angle = None, math.degrees(feature_angle)
+        else:
+            self.E = _edge_pairs(me, edge_flags(me, features))
+
+
+def _fingerprint(V, F, E, angle):
+    from . import storage
+
+    return storage.fingerprint(V, F, E, angle)
+
+
+def build_mesh(name, V, F):
+    """A new mesh datablock of triangles (V, F)."""
     import bpy
 
     me = bpy.data.meshes.new(name)
@@ -61,20 +148,30 @@ def new_mesh_object(context, name, V, F, like):
     me.polygons.foreach_set("loop_total", np.full(len(F), 3, dtype=np.int32))
     me.update()
     me.validate()
-    ob = bpy.data.objects.new(name, me)
-    ob.matrix_world = like.matrix_world.copy()
-    collection = like.users_collection[0] if like.users_collection else context.scene.collection
-    collection.objects.link(ob)
-    return ob
+    return me
 
 
-def replace_object(name):
-    """Removes an earlier result of the same name, so a rerun replaces it."""
+def give_look(me, src, tri, corner_uv=None):
+    """The source's look on mesh me: its materials (each face the one of the
+    source triangle `tri` it maps to; tri -1: unknown), its smooth or flat
+    shading, and every UV map (corner_uv: {name: (faces, 3, 2)})."""
     import bpy
 
-    old = bpy.data.objects.get(name)
-    if old is not None:
-        data, kind = old.data, old.type  # read before the object is gone
-        bpy.data.objects.remove(old, do_unlink=True)
-        if data is not None and data.users == 0:
-            (bpy.data.meshes if kind == "MESH" else bpy.data.curves).remove(data)
+    for name in src.materials:
+        me.materials.append(bpy.data.materials.get(name) if name is not None else None)
+    tri = np.asarray(tri)
+    known = tri >= 0
+    if len(me.polygons) and len(tri) == len(me.polygons) and known.any():
+        safe = np.where(known, tri, 0)
+        me.polygons.foreach_set("material_index", np.where(known, src.tri_material[safe], 0).astype(np.int32))
+        me.polygons.foreach_set("use_smooth", np.where(known, src.tri_smooth[safe], bool(src.tri_smooth.any())))
+    if src.auto_smooth is not None:
+        me.use_auto_smooth, me.auto_smooth_angle = src.auto_smooth
+    for name, uv in (corner_uv or {}).items():
+        layer = me.uv_layers.new(name=name)
+        layer.data.foreach_set("uv", np.asarray(uv, dtype=np.float32).ravel())
+    if corner_uv and src.active_uv in corner_uv:
+        me.uv_layers.active = me.uv_layers[src.active_uv]
+        if hasattr(me.uv_layers[src.active_uv], "active_render"):
+            me.uv_layers[src.active_uv].active_render = True
+    me.update()

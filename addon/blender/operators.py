@@ -1,29 +1,36 @@
-"""The EC-MAPS operators. Each reads the active mesh object and adds results
-beside it (<name>.base, <name>.remesh, <name>.patches, <name>.curves); only
-mark_features changes the source (its seams), and only when asked.
+"""The EC-MAPS operators. Build Base Domain, Show Patches and Remesh read each
+selected mesh object (a result of ours stands for its source) and add their
+results beside it (<name>.base, <name>.remesh, <name>.patches,
+<name>.curves, see results.py); only Mark Features changes the source (the
+marks of the chosen kind, added to the user's own).
 
-Native work runs in a worker thread that never touches bpy, behind a modal
-operator that shows progress and cancels on ESC; under --background it runs
-synchronously and prints progress lines. Errors are reported, never raised."""
+The base object carries its map (storage.py): Remesh and Show Patches use
+the base that is shown, after save and reload too, and build one from the
+panel's settings only when there is none.
+
+execute() always finishes synchronously: scripts, the redo panel (Adjust
+Last Operation) and Repeat Last call it. invoke() (a click, F3, a menu) runs
+the native work in a worker thread that never touches bpy, behind a modal
+handler that shows progress, cancels on Esc and passes every other event
+through. Between modal steps only names and arrays are kept, never a bpy
+object, and every object is looked up again by name when the work is done.
+Errors are reported, never raised."""
 import json
 import math
-import time
+import textwrap
 import threading
+import time
 
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
-from . import mesh_bridge, props
+from . import mesh_bridge, props, results, storage
 from .. import api
 
-# Parameterizations already built, by (object, mesh fingerprint, settings).
-_cache = {}
+BUILD_OPTIONS = ("target_faces", "ratio", "use_ratio", "use_seams", "feature_source", "feature_angle",
+                 "shape_weight", "repair", "use_corner_angle", "corner_angle", "use_evaluated")
 
-
-def _settings_key(s):
-    return (s.use_ratio, s.target_faces, round(s.ratio, 9), s.use_seams, round(s.shape_weight, 9), s.repair,
-            s.use_corner_angle, round(s.corner_angle, 9))
+_busy = set()  # bl_idnames of the operators with a background job running
 
 
 def _from_scene(op, context, names):
@@ -35,13 +42,50 @@ def _from_scene(op, context, names):
             setattr(op, name, getattr(settings, name))
 
 
-def _active_mesh(context):
+def _settings(s):
+    """The build settings of s (operator or panel), JSON-able, to store with the base."""
+    return {name: getattr(s, name) for name in BUILD_OPTIONS}
+
+
+def _core_options(st, src):
+    options = dict(feature_edges=src.E, feature_angle=src.core_angle, shape_weight=st["shape_weight"],
+                   repair=st["repair"],
+                   corner_angle=math.degrees(st["corner_angle"]) if st["use_corner_angle"] else None)
+    if st["use_ratio"]:
+        options["ratio"] = st["ratio"]
+    else:
+        options["target_faces"] = st["target_faces"]
+    return options
+
+
+def _read(context, ob, st):
+    features = st["feature_source"] if st["use_seams"] else None
+    return mesh_bridge.Source(context, ob, features, st["feature_angle"], st["use_evaluated"])
+
+
+def _subject(context):
+    """The object a single-object action is about: the active one, or the
+    source of the active result of ours (in Object Mode)."""
     ob = context.active_object
-    if ob is None or ob.type != "MESH":
-        return None, "select a mesh object first"
-    if len(ob.data.polygons) == 0:
-        return None, "empty mesh: %s has no faces" % ob.name
-    return ob, None
+    if ob is not None and ob.mode == "OBJECT" and results.role(ob):
+        return bpy.data.objects.get(results.source_name(ob)) or ob
+    return ob
+
+
+def _candidates(context):
+    """Objects the multi-object actions take: the active one first, then the other selected ones."""
+    active = context.active_object
+    obs = [active] if active is not None else []
+    obs += [o for o in getattr(context, "selected_objects", None) or [] if o != active]
+    return [o for o in obs if o.type == "MESH"]
+
+
+def _tag_redraw(context):
+    wm = context.window_manager
+    for window in wm.windows if wm is not None else []:
+        for area in window.screen.areas:
+            if area.type == "VIEW_3D":
+                area.tag_redraw()
 
 
 class _Worker:
@@ -63,85 +107,258 @@ class _Worker:
             self.error = e
 
 
+def _compute_all(jobs, progress):
+    """Every job's compute in turn; a refused mesh is that job's outcome, a cancel stops all."""
+    out = []
+    for i, job in enumerate(jobs):
+        def part(stage, fraction, i=i):
+            return progress(stage, (i + fraction) / len(jobs))
+
+        try:
+            out.append(job["compute"](part))
+        except api.CancelledError:
+            raise
+        except Exception as e:  # noqa: BLE001 - reported per object
+            out.append(e)
+    return out
+
+
 class _LongRunning:
-    """Mixin: compute(progress) off the main thread, then finish(context, result)."""
+    """Mixin: plan(context) -> jobs {"name", "compute"(progress), "finish"(context, result) -> names}."""
+
+    OPTIONS = ()
+
+    @classmethod
+    def poll(cls, context):
+        if _busy:  # one job at a time: two could share a cached map
+            cls.poll_message_set("EC-MAPS is still working (Esc cancels)")
+            return False
+        if not _candidates(context):
+            cls.poll_message_set("select a mesh object")
+            return False
+        return True
+
+    def draw(self, context):  # the redo panel: what the Sidebar shows, in its order
+        layout = self.layout
+        layout.use_property_split = True
+        for name in self.OPTIONS:
+            if (name == "target_faces" and self.use_ratio) or (name == "ratio" and not self.use_ratio):
+                continue
+            if name == "feature_angle" and getattr(self, "feature_source", "") != "ANGLE":
+                continue
+            if name == "corner_angle" and not self.use_corner_angle:
+                continue
+            if name == "smooth_levels" and self.smooth != "REFINE":
+                continue
+            layout.prop(self, name)
+        for name in ("rebuild",):
+            if hasattr(self, name):
+                layout.prop(self, name)
+
+    def _start(self, context):
+        _from_scene(self, context, self.OPTIONS)
+        self._notes = []
+        jobs = self.plan(context)
+        if not jobs:
+            return None
+        return jobs
 
     def execute(self, context):
-        prepared = self.prepare(context)
-        if prepared is not None:
-            return prepared
-        if bpy.app.background or not context.window_manager.windows:
-            shown = {"stage": None, "at": 0.0}
+        jobs = self._start(context)
+        if jobs is None:
+            return {"CANCELLED"}
+        wm = context.window_manager
+        ui = not bpy.app.background and wm is not None and bool(wm.windows)
+        shown = {"stage": None, "at": 0.0}
 
-            def progress(stage, fraction):  # a line per stage and at most two a second
-                now = time.monotonic()
-                if stage != shown["stage"] or now - shown["at"] > 0.5:
-                    print("ecmaps: %-10s %3.0f%%" % (stage, 100 * fraction))
-                    shown.update(stage=stage, at=now)
+        def progress(stage, fraction):
+            if ui:  # the cursor's progress counter: all a synchronous run can show
+                wm.progress_update(int(100 * fraction))
                 return True
+            now = time.monotonic()  # a line per stage and at most two a second
+            if stage != shown["stage"] or now - shown["at"] > 0.5:
+                print("ecmaps: %-10s %3.0f%%" % (stage, 100 * fraction))
+                shown.update(stage=stage, at=now)
+            return True
 
-            try:
-                result = self.compute(progress)
-            except Exception as e:  # noqa: BLE001 - reported, never raised into Blender
-                return self._fail(e)
-            return self._finish(context, result)
-        self._worker = _Worker(self.compute)
+        if ui:
+            wm.progress_begin(0, 100)
+        try:
+            outcomes = _compute_all(jobs, progress)
+        except api.CancelledError as e:
+            return self._fail(context, e, None)
+        finally:
+            if ui:
+                wm.progress_end()
+        return self._finish_all(context, jobs, outcomes)
+
+    def invoke(self, context, event):
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        jobs = self._start(context)
+        if jobs is None:
+            return {"CANCELLED"}
+        self._jobs = jobs
+        self._worker = _Worker(lambda progress: _compute_all(jobs, progress))
         self._worker.thread.start()
         wm = context.window_manager
         self._timer = wm.event_timer_add(0.1, window=context.window)
         wm.progress_begin(0, 100)
         wm.modal_handler_add(self)
+        _busy.add(self.bl_idname)
         return {"RUNNING_MODAL"}
+
+    def _stop(self, context):
+        _busy.discard(self.bl_idname)
+        wm = context.window_manager
+        if getattr(self, "_timer", None) is not None:
+            wm.event_timer_remove(self._timer)
+            self._timer = None
+        wm.progress_end()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
 
     def modal(self, context, event):
         w = self._worker
-        if event.type == "ESC":
+        if event.type == "ESC" and event.value == "PRESS":
             w.cancel = True
+            return {"RUNNING_MODAL"}
         if event.type != "TIMER":
-            return {"RUNNING_MODAL"}
-        context.window_manager.progress_update(int(100 * w.fraction))
-        context.workspace.status_text_set("EC-MAPS: %s %d%% (Esc to cancel)" % (w.stage, 100 * w.fraction))
+            return {"PASS_THROUGH"}  # the viewport, menus and shortcuts keep working
         if w.thread.is_alive():
-            return {"RUNNING_MODAL"}
-        context.window_manager.event_timer_remove(self._timer)
-        context.window_manager.progress_end()
-        context.workspace.status_text_set(None)
+            context.window_manager.progress_update(int(100 * w.fraction))
+            if context.workspace is not None:
+                context.workspace.status_text_set("EC-MAPS: %s %d%% (Esc to cancel)" % (w.stage, 100 * w.fraction))
+            return {"PASS_THROUGH"}
+        self._stop(context)
         if w.error is not None:
-            return self._fail(w.error)
-        return self._finish(context, w.result)
+            return self._fail(context, w.error, None)
+        return self._finish_all(context, self._jobs, w.result)
 
-    def _finish(self, context, result):
-        try:
-            done = self.finish(context, result)
-            context.scene.ecmaps.last_error = ""
-            return done
-        except Exception as e:  # noqa: BLE001 - a bug of ours must not become a traceback in Blender
-            return self._fail(e)
+    def cancel(self, context):  # Blender ends the modal run (file loaded, window closed)
+        self._worker.cancel = True
+        self._stop(context)
 
-    def _fail(self, e):
+    def _finish_all(self, context, jobs, outcomes):
+        made, active_made = [], None
+        for i, (job, outcome) in enumerate(zip(jobs, outcomes)):
+            if isinstance(outcome, Exception):
+                self._fail(context, outcome, job["name"])
+                continue
+            try:
+                names = job["finish"](context, outcome)
+            except Exception as e:  # noqa: BLE001 - a bug of ours must not become a traceback in Blender
+                self._fail(context, e, job["name"])
+                continue
+            if context.scene.ecmaps.last_error_object == job["name"]:
+                context.scene.ecmaps.last_error = context.scene.ecmaps.last_error_object = ""
+            made += names
+            if i == 0 and names:
+                active_made = names[0]
+        for note in self._notes:
+            self.report({"WARNING"}, "EC-MAPS: " + note)
+        _tag_redraw(context)
+        if not made:
+            return {"CANCELLED"}
+        _select(context, made, active_made, [job["name"] for job in jobs])
+        return {"FINISHED"}
+
+    def _fail(self, context, e, name):
         if isinstance(e, api.CancelledError):
             self.report({"WARNING"}, "EC-MAPS: cancelled; nothing was created")
         elif isinstance(e, ValueError):
-            self.report({"ERROR"}, "EC-MAPS refused the mesh: %s" % e)
+            self.report({"ERROR"}, "EC-MAPS refused %s: %s" % (name or "the mesh", e))
             # The panel offers to select what is wrong (ECMAPS_OT_select_defects).
-            bpy.context.scene.ecmaps.last_error = str(e)
+            context.scene.ecmaps.last_error = str(e)
+            context.scene.ecmaps.last_error_object = name or ""
         else:
             self.report({"ERROR"}, "EC-MAPS internal error: %s: %s" % (type(e).__name__, e))
+        _tag_redraw(context)
         return {"CANCELLED"}
 
+    # -- planning, shared by the three ---------------------------------------------------------------
 
-def _parameterize_job(ob, settings):
-    """What the worker needs, read from bpy in the main thread."""
-    V, F, L = mesh_bridge.triangles(ob.data)
-    seams = mesh_bridge.seam_edges(ob.data) if settings.use_seams else None
-    key = (ob.name, mesh_bridge.fingerprint(ob.data), _settings_key(settings))
-    options = dict(feature_edges=seams, shape_weight=settings.shape_weight, repair=settings.repair,
-                   corner_angle=math.degrees(settings.corner_angle) if settings.use_corner_angle else None)
-    if settings.use_ratio:
-        options["ratio"] = settings.ratio
-    else:
-        options["target_faces"] = settings.target_faces
-    return V, F, L, key, options
+    def _sources(self, context):
+        """(source name, source object or None, base object or None) per object to process."""
+        out, seen = [], set()
+        for ob in _candidates(context):
+            name = results.source_name(ob)
+            if name in seen:
+                continue
+            seen.add(name)
+            src = bpy.data.objects.get(name)
+            base = ob if results.role(ob) == "base" and storage.has_map(ob.data) else results.find(name, "base")
+            if base is not None and not storage.has_map(base.data):
+                base = None
+            if src is not None and src.type != "MESH":
+                src = None
+            if src is None and base is None:
+                self._notes.append("%s: its source %s is gone" % (ob.name, name))
+                continue
+            out.append((name, src, base))
+        return out
+
+    def _check(self, src_ob):
+        if len(src_ob.data.polygons) == 0 and src_ob.mode != "EDIT":
+            self.report({"ERROR"}, "EC-MAPS: empty mesh: %s has no faces" % src_ob.name)
+            return False
+        return True
+
+    def _base_plan(self, context, name, src_ob, base, rebuild):
+        """(p or None, settings, source read or None, build: bool) for the base of `name`."""
+        if base is not None:
+            meta = storage.meta(base.data)
+            st = meta["settings"]
+            src = _read(context, src_ob, st) if src_ob is not None else None
+            self._notes += src.notes if src is not None else []
+            stale = src is not None and src.fingerprint != meta["fingerprint"]
+            if stale and rebuild:
+                return None, st, src, True
+            if stale:
+                self._notes.append("%s changed since %s was built: the base as built is used (Build Base Domain "
+                                   "again, or tick Rebuild stale base, to follow the change)" % (name, base.name))
+            if src is not None and len(src.F) != meta["input_triangles"]:
+                src = None  # its faces no longer match the map's: no materials or UVs from it
+                self._notes.append("%s's faces no longer match %s: materials and UVs are not carried over"
+                                   % (name, base.name))
+            return storage.load(base.data), st, src, False
+        st = _settings(context.scene.ecmaps)
+        src = _read(context, src_ob, st)
+        self._notes += src.notes
+        return None, st, src, True
+
+
+def _base_face_tris(p):
+    """The source triangle each base face's centroid lies in."""
+    nb = len(p.base_faces)
+    of, _ = p.locate_on_surface(np.arange(nb), np.full((nb, 3), 1.0 / 3.0))
+    return p.source_face[of]
+
+
+def _remesh_face_tris(p, r):
+    """The source triangle each remesh face's centroid maps to (r with parameter points)."""
+    per_base = 4 ** r.levels  # remesh() emits each base face's 4^levels faces in turn
+    g = np.arange(len(r.faces)) // per_base
+    BF = p.base_faces
+    ids = BF[r.vertex_face[r.faces]]  # (k, 3 corners, 3)
+    w = r.vertex_bary[r.faces]
+    bary = ((BF[g][:, None, :, None] == ids[:, :, None, :]) * w[:, :, None, :]).sum(axis=3)  # in g's order
+    of, _ = p.locate_on_surface(g, bary.mean(axis=1))
+    return p.source_face[of]
+
+
+def _parameterize(src, st, progress):
+    p = api.parameterize(src.V, src.F, progress=progress, **_core_options(st, src))
+    p._inverse_map(progress)  # built now, in the worker: Remesh and Show Patches then start at once
+    return p, _base_face_tris(p)
+
+
+def _make_base(context, src, st, p, tris):
+    me = mesh_bridge.build_mesh(src.name + ".base", p.base_vertices, p.base_faces)
+    mesh_bridge.give_look(me, src, tris)
+    storage.store(me, p, {"source": src.name, "fingerprint": src.fingerprint, "settings": st,
+                          "input_triangles": int(len(src.F)), "input_polygons": int(src.num_polygons)})
+    return results.put(context, src.name, "base", me, src.matrix)
 
 
 def _record(context, p):
@@ -152,149 +369,240 @@ def _record(context, p):
         "min_angle_mean": round(s["base_quality"]["min_angle_mean"], 1), "warnings": s["warnings"]})
 
 
+def _gone(name):
+    return bpy.data.objects.get(name) is None
+
+
+def _select(context, made, active, sources):
+    """The results selected and the first active; the sources hidden when the panel asks."""
+    layer = context.view_layer
+    editing = context.active_object is not None and context.active_object.mode != "OBJECT"
+    if not editing:
+        for ob in context.selected_objects:
+            ob.select_set(False)
+    for name in made:
+        ob = bpy.data.objects.get(name)
+        if ob is not None and ob.name in layer.objects:
+            ob.select_set(True)
+    if not editing and active is not None and active in layer.objects:
+        layer.objects.active = bpy.data.objects[active]
+    if context.scene.ecmaps.hide_source and not editing:
+        for name in sources:
+            src = bpy.data.objects.get(name)
+            if src is not None and name not in made and src.name in layer.objects:
+                src.hide_set(True)
+
+
 class ECMAPS_OT_build_base_domain(_LongRunning, bpy.types.Operator):
-    """Build the base domain of the active mesh by edge collapse (its seams are features)"""
+    """Build the base domain of each selected mesh by edge collapse; the base object keeps the map"""
     bl_idname = "ecmaps.build_base_domain"
     bl_label = "Build Base Domain"
     bl_options = {"REGISTER", "UNDO"}
+    OPTIONS = BUILD_OPTIONS
 
     target_faces: props.target_faces()
     ratio: props.ratio()
     use_ratio: props.use_ratio()
-    use_seams: BoolProperty(name="Seams as features", default=True)
+    use_seams: props.use_seams()
+    feature_source: props.feature_source()
+    feature_angle: props.feature_angle()
     shape_weight: props.shape_weight()
     repair: props.repair()
     use_corner_angle: props.use_corner_angle()
     corner_angle: props.corner_angle()
+    use_evaluated: props.use_evaluated()
 
-    def prepare(self, context):
-        _from_scene(self, context, ("target_faces", "ratio", "use_ratio", "use_seams", "shape_weight", "repair",
-                                    "use_corner_angle", "corner_angle"))
-        ob, why = _active_mesh(context)
-        if ob is None:
-            self.report({"ERROR"}, "EC-MAPS: " + why)
-            return {"CANCELLED"}
-        self._ob = ob
-        V, F, L, self._key, options = _parameterize_job(ob, self)
-        self.compute = lambda progress: api.parameterize(V, F, progress=progress, **options)
-        return None
+    def plan(self, context):
+        st = _settings(self)
+        jobs = []
+        for name, src_ob, _base in self._sources(context):
+            if src_ob is None:
+                self.report({"ERROR"}, "EC-MAPS: the source %s of the base is gone; nothing to build from" % name)
+                continue
+            if not self._check(src_ob):
+                continue
+            src = _read(context, src_ob, st)
+            self._notes += src.notes
+            jobs.append({"name": name, "compute": lambda progress, src=src: _parameterize(src, st, progress),
+                         "finish": lambda context, out, src=src: self._finish(context, src, st, *out)})
+        return jobs
 
-    def finish(self, context, p):
-        _cache[self._key] = p
-        mesh_bridge.replace_object(self._ob.name + ".base")
-        mesh_bridge.new_mesh_object(context, self._ob.name + ".base", p.base_vertices, p.base_faces, self._ob)
+    def _finish(self, context, src, st, p, tris):
+        if _gone(src.name):
+            self.report({"WARNING"}, "EC-MAPS: %s is gone; nothing created" % src.name)
+            return []
+        name = _make_base(context, src, st, p, tris)
         _record(context, p)
         for w in p.stats["warnings"]:
             self.report({"WARNING"}, "EC-MAPS: " + w)
-        self.report({"INFO"}, "EC-MAPS: %d faces -> %d base faces" % (len(p.faces), len(p.base_faces)))
-        return {"FINISHED"}
+        self.report({"INFO"}, "EC-MAPS: %s: %d faces -> %d base faces" % (src.name, len(p.faces),
+                                                                          len(p.base_faces)))
+        return [name]
 
 
 class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
-    """Add a remesh with subdivision connectivity on the active mesh's surface"""
+    """Add a remesh with subdivision connectivity on each selected mesh's surface, over its base domain"""
     bl_idname = "ecmaps.remesh"
     bl_label = "Remesh"
     bl_options = {"REGISTER", "UNDO"}
+    OPTIONS = ("levels", "smooth", "smooth_levels", "transfer_uv")
 
     levels: props.levels()
     smooth: props.smooth()
     smooth_levels: props.smooth_levels()
-    transfer_uv: BoolProperty(name="Carry UVs over", default=True)
+    transfer_uv: props.transfer_uv()
+    rebuild: props.rebuild()
 
-    def prepare(self, context):
-        _from_scene(self, context, ("levels", "smooth", "smooth_levels", "transfer_uv"))
-        ob, why = _active_mesh(context)
-        if ob is None:
-            self.report({"ERROR"}, "EC-MAPS: " + why)
-            return {"CANCELLED"}
-        self._ob = ob
-        settings = context.scene.ecmaps
-        V, F, L, self._key, options = _parameterize_job(ob, settings)
-        uv = mesh_bridge.active_uvs(ob.data) if self.transfer_uv else None
-        cached = _cache.get(self._key)
+    def plan(self, context):
+        jobs = []
         levels, smooth, smooth_levels = self.levels, self.smooth.lower(), self.smooth_levels
+        for name, src_ob, base in self._sources(context):
+            if src_ob is not None and base is None and not self._check(src_ob):
+                continue
+            p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild)
+            uv = src.uv if (src is not None and self.transfer_uv) else {}
+            if uv and smooth == "refine":
+                self._notes.append("Loop refine cannot carry UVs over (its new vertices have no parameter "
+                                   "points): use Loop limit for UVs")
+                uv = {}
+            matrix = src.matrix if src is not None else [list(r) for r in base.matrix_world]
 
-        def compute(progress):
-            p = cached or api.parameterize(V, F, progress=progress, **options)
-            progress("remesh", 0.0)
-            r = api.remesh(p, levels=levels, smooth=smooth, smooth_levels=smooth_levels, progress=progress)
-            corner_uv = None
-            if uv is not None and smooth != "refine":
-                # Per face corner, so that UV seams stay seams: each original
-                # triangle's corner UVs (through the repair's corners, if any).
-                loops = L[p.source_face[:, None], p.source_corner]
-                corner_uv = api.transfer_corners(p, r, uv[loops])
-            return p, r, corner_uv
+            def compute(progress, p=p, st=st, src=src, build=build, uv=uv):
+                tris = None
+                if build:
+                    p, tris = _parameterize(src, st, progress)
+                progress("remesh", 0.0)
+                r = api.remesh(p, levels=levels, smooth=smooth, smooth_levels=smooth_levels, progress=progress)
+                plain = r if smooth != "refine" else api.remesh(p, levels=levels, smooth="none")
+                face_tris = np.repeat(_remesh_face_tris(p, plain), len(r.faces) // max(1, len(plain.faces)))
+                corner_uv = {}
+                if uv:
+                    loops = src.L[p.source_face[:, None], p.source_corner]  # (m, 3) loops of each map corner
+                    names = list(uv)
+                    stacked = np.concatenate([uv[n][loops] for n in names], axis=2)  # (m, 3, 2 * maps)
+                    moved = api.transfer_corners(p, r, stacked)
+                    corner_uv = {n: moved[:, :, 2 * i:2 * i + 2] for i, n in enumerate(names)}
+                return p, tris, r, face_tris, corner_uv
 
-        self.compute = compute
-        return None
+            jobs.append({"name": name, "compute": compute,
+                         "finish": lambda context, out, name=name, src=src, st=st, base=base and base.name,
+                         matrix=matrix: self._finish(context, name, src, st, base, matrix, *out)})
+        return jobs
 
-    def finish(self, context, result):
-        p, r, corner_uv = result
-        _cache[self._key] = p
-        name = self._ob.name + ".remesh"
-        mesh_bridge.replace_object(name)
-        ob = mesh_bridge.new_mesh_object(context, name, r.vertices, r.faces, self._ob)
-        if corner_uv is not None:
-            layer = ob.data.uv_layers.new(name=self._ob.data.uv_layers.active.name)
-            layer.data.foreach_set("uv", corner_uv.astype(np.float32).ravel())
-        self.report({"INFO"}, "EC-MAPS: remesh with %d faces" % len(r.faces))
-        return {"FINISHED"}
+    def _finish(self, context, name, src, st, base, matrix, p, tris, r, face_tris, corner_uv):
+        if src is not None and _gone(src.name) or src is None and (base is None or _gone(base)):
+            self.report({"WARNING"}, "EC-MAPS: %s is gone; nothing created" % name)
+            return []
+        made = []
+        if tris is not None:  # no base yet (or a stale one, on request): built now, with its map
+            made.append(_make_base(context, src, st, p, tris))
+            _record(context, p)
+        me = mesh_bridge.build_mesh(name + ".remesh", r.vertices, r.faces)
+        if src is not None:
+            mesh_bridge.give_look(me, src, face_tris, corner_uv)
+        made.insert(0, results.put(context, name, "remesh", me, matrix, collection_of=base if src is None else None))
+        self.report({"INFO"}, "EC-MAPS: %s: remesh with %d faces over %d base faces" % (name, len(r.faces),
+                                                                                       len(p.base_faces)))
+        return made
+
+
+def _patch_material():
+    """A material that shows the patch colours (the ecmaps_patch attribute) when rendered or in Material Preview."""
+    mat = bpy.data.materials.get("ECMAPS patches")
+    if mat is None:
+        mat = bpy.data.materials.new("ECMAPS patches")
+        mat.use_nodes = True
+        nodes = mat.node_tree.nodes
+        bsdf = next((n for n in nodes if n.type == "BSDF_PRINCIPLED"), None)
+        attr = nodes.new("ShaderNodeAttribute")
+        attr.attribute_name = "ecmaps_patch"
+        if bsdf is not None:
+            mat.node_tree.links.new(attr.outputs["Color"], bsdf.inputs["Base Color"])
+    return mat
+
+
+def _show_colours(context):
+    """Solid views that colour by material switch to colour by attribute, which shows the patches."""
+    switched = 0
+    wm = context.window_manager
+    for window in wm.windows if wm is not None else []:
+        for area in window.screen.areas:
+            if area.type != "VIEW_3D":
+                continue
+            shading = area.spaces.active.shading
+            if shading.type == "SOLID" and shading.color_type == "MATERIAL":
+                shading.color_type = "VERTEX"
+                switched += 1
+    return switched
 
 
 class ECMAPS_OT_show_patches(_LongRunning, bpy.types.Operator):
-    """Colour a copy of the mesh by base triangle and draw the base edges on it"""
+    """Colour a copy of each selected mesh by base triangle and draw the base edges on it as curves"""
     bl_idname = "ecmaps.show_patches"
     bl_label = "Show Patches"
     bl_options = {"REGISTER", "UNDO"}
 
-    def prepare(self, context):
-        ob, why = _active_mesh(context)
-        if ob is None:
-            self.report({"ERROR"}, "EC-MAPS: " + why)
-            return {"CANCELLED"}
-        self._ob = ob
-        V, F, L, self._key, options = _parameterize_job(ob, context.scene.ecmaps)
-        cached = _cache.get(self._key)
-        self._V, self._F = V, F
+    rebuild: props.rebuild()
 
-        def compute(progress):
-            p = cached or api.parameterize(V, F, progress=progress, **options)
-            p._inverse_map(progress)
-            return p, p.patch_of_face, p.base_edge_curves()
+    def plan(self, context):
+        jobs = []
+        for name, src_ob, base in self._sources(context):
+            if src_ob is not None and base is None and not self._check(src_ob):
+                continue
+            p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild)
+            matrix = src.matrix if src is not None else [list(r) for r in base.matrix_world]
 
-        self.compute = compute
-        return None
+            def compute(progress, p=p, st=st, src=src, build=build):
+                tris = None
+                if build:
+                    p, tris = _parameterize(src, st, progress)
+                p._inverse_map(progress)
+                return p, tris, p.patch_of_face, p.base_edge_curves()
 
-    def finish(self, context, result):
-        p, patch, curves = result
-        _cache[self._key] = p
-        name = self._ob.name
-        mesh_bridge.replace_object(name + ".patches")
-        mesh_bridge.replace_object(name + ".curves")
+            jobs.append({"name": name, "compute": compute,
+                         "finish": lambda context, out, name=name, src=src, st=st, base=base and base.name,
+                         matrix=matrix: self._finish(context, name, src, st, base, matrix, *out)})
+        return jobs
+
+    def _finish(self, context, name, src, st, base, matrix, p, tris, patch, curves):
+        from . import prefs
+
+        if src is not None and _gone(src.name) or src is None and (base is None or _gone(base)):
+            self.report({"WARNING"}, "EC-MAPS: %s is gone; nothing created" % name)
+            return []
+        made = []
+        if tris is not None:
+            made.append(_make_base(context, src, st, p, tris))
         # The mesh the map is of (the mended copy when Repair is on).
-        ob = mesh_bridge.new_mesh_object(context, name + ".patches", p.vertices, p.faces, self._ob)
+        me = mesh_bridge.build_mesh(name + ".patches", p.vertices, p.faces)
         rng = np.random.default_rng(7)
         palette = np.concatenate([rng.uniform(0.25, 1.0, (len(p.base_faces), 3)),
                                   np.ones((len(p.base_faces), 1))], axis=1)
         # Per corner (each triangle's three loops), which every Blender since 3.2 can display.
-        colors = ob.data.attributes.new("ecmaps_patch", "FLOAT_COLOR", "CORNER")
+        colors = me.attributes.new("ecmaps_patch", "FLOAT_COLOR", "CORNER")
         colors.data.foreach_set("color", np.repeat(palette[patch], 3, axis=0).astype(np.float32).ravel())
         try:  # shown in the viewport's attribute / vertex colour shading
-            ob.data.attributes.active_color = colors
+            me.attributes.active_color = colors
         except (AttributeError, TypeError):
             pass
+        me.materials.append(_patch_material())
         cu = bpy.data.curves.new(name + ".curves", "CURVE")
         cu.dimensions = "3D"
+        extent = np.ptp(p.vertices, axis=0) if len(p.vertices) else np.ones(3)
+        cu.bevel_depth = prefs.get("curve_bevel", props.CURVE_BEVEL) * float(np.linalg.norm(extent))
+        cu.bevel_resolution = 1
         for line in curves:
             spline = cu.splines.new("POLY")
             spline.points.add(len(line) - 1)
             spline.points.foreach_set("co", np.hstack([line, np.ones((len(line), 1))]).astype(np.float32).ravel())
-        cob = bpy.data.objects.new(name + ".curves", cu)
-        cob.matrix_world = self._ob.matrix_world.copy()
-        (self._ob.users_collection[0] if self._ob.users_collection else context.scene.collection).objects.link(cob)
-        self.report({"INFO"}, "EC-MAPS: %d patches" % len(p.base_faces))
-        return {"FINISHED"}
+        holder = base if src is None else None
+        made.insert(0, results.put(context, name, "patches", me, matrix, collection_of=holder))
+        made.insert(1, results.put(context, name, "curves", cu, matrix, collection_of=holder))
+        if _show_colours(context):
+            self.report({"INFO"}, "EC-MAPS: the viewport colours by attribute now, to show the patches "
+                                  "(Viewport Shading > Color)")
+        self.report({"INFO"}, "EC-MAPS: %s: %d patches" % (name, len(p.base_faces)))
+        return made
 
 
 class ECMAPS_OT_select_defects(bpy.types.Operator):
@@ -303,13 +611,20 @@ class ECMAPS_OT_select_defects(bpy.types.Operator):
     bl_label = "Select Offending Elements"
     bl_options = {"REGISTER", "UNDO"}
 
+    @classmethod
+    def poll(cls, context):
+        ob = _subject(context)
+        if ob is None or ob.type != "MESH":
+            cls.poll_message_set("select a mesh object")
+            return False
+        return True
+
     def execute(self, context):
-        ob, why = _active_mesh(context)
-        if ob is None:
-            self.report({"ERROR"}, "EC-MAPS: " + why)
-            return {"CANCELLED"}
+        ob = _subject(context)
         if ob.mode != "OBJECT":
             bpy.ops.object.mode_set(mode="OBJECT")  # edit-mode changes into the mesh data first
+        if context.view_layer.objects.active != ob:
+            context.view_layer.objects.active = ob
         me = ob.data
         V, F, _ = mesh_bridge.triangles(me)
         try:
@@ -318,7 +633,7 @@ class ECMAPS_OT_select_defects(bpy.types.Operator):
             self.report({"ERROR"}, "EC-MAPS: %s" % e)
             return {"CANCELLED"}
         if not found:
-            context.scene.ecmaps.last_error = ""
+            context.scene.ecmaps.last_error = context.scene.ecmaps.last_error_object = ""
             self.report({"INFO"}, "EC-MAPS: nothing to select, the mesh is valid")
             return {"FINISHED"}
         verts = np.zeros(len(V), dtype=bool)
@@ -347,46 +662,123 @@ class ECMAPS_OT_select_defects(bpy.types.Operator):
         return {"FINISHED"}
 
 
+def dihedral_edges(me, angle):
+    """(edges,) bool: the manifold edges whose two faces' normals differ by more than angle."""
+    n = np.empty(3 * len(me.polygons), dtype=np.float64)
+    me.polygons.foreach_get("normal", n)
+    n = n.reshape(-1, 3)
+    edge_of = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("edge_index", edge_of)
+    totals = np.empty(len(me.polygons), dtype=np.int64)
+    me.polygons.foreach_get("loop_total", totals)
+    face_of = np.repeat(np.arange(len(me.polygons)), totals)
+    order = np.argsort(edge_of, kind="stable")
+    counts = np.bincount(edge_of, minlength=len(me.edges))
+    starts = np.cumsum(counts) - counts
+    two = np.flatnonzero(counts == 2)
+    f0, f1 = face_of[order[starts[two]]], face_of[order[starts[two] + 1]]
+    marked = np.zeros(len(me.edges), dtype=bool)
+    marked[two] = (n[f0] * n[f1]).sum(axis=1) < math.cos(angle)
+    return marked
+
+
 class ECMAPS_OT_mark_features(bpy.types.Operator):
-    """Mark as seams the edges whose face normals differ by more than the angle"""
+    """Mark the edges whose faces meet at more than the angle, as seams, sharp edges or the ecmaps_feature \
+attribute (the panel's feature source), adding to the marks already there"""
     bl_idname = "ecmaps.mark_features"
     bl_label = "Mark Features"
     bl_options = {"REGISTER", "UNDO"}
 
-    angle: FloatProperty(name="Angle", default=math.radians(props.MARK_FEATURE_ANGLE), min=0.0, max=math.pi,
-                         subtype="ANGLE")
-    clear: BoolProperty(name="Clear seams first", default=True)
+    angle: props.feature_angle()
+    target: props.mark_target()
+    clear: props.clear_marks()
+
+    @classmethod
+    def poll(cls, context):
+        ob = _subject(context)
+        if ob is None or ob.type != "MESH":
+            cls.poll_message_set("select a mesh object")
+            return False
+        return True
 
     def execute(self, context):
-        ob, why = _active_mesh(context)
-        if ob is None:
-            self.report({"ERROR"}, "EC-MAPS: " + why)
+        settings = context.scene.ecmaps
+        if not self.properties.is_property_set("angle"):
+            self.angle = settings.feature_angle
+        if not self.properties.is_property_set("target"):
+            self.target = settings.feature_source if settings.feature_source != "ANGLE" else "ATTRIBUTE"
+        ob = _subject(context)
+        if len(ob.data.polygons) == 0 and ob.mode != "EDIT":
+            self.report({"ERROR"}, "EC-MAPS: empty mesh: %s has no faces" % ob.name)
             return {"CANCELLED"}
-        if ob.mode == "EDIT":
-            bpy.ops.object.mode_set(mode="OBJECT")
-        me = ob.data
-        n = np.empty(3 * len(me.polygons), dtype=np.float64)
-        me.polygons.foreach_get("normal", n)
-        n = n.reshape(-1, 3)
-        E = np.empty(2 * len(me.edges), dtype=np.int32)
-        me.edges.foreach_get("vertices", E)
-        key = {tuple(sorted(e)): i for i, e in enumerate(E.reshape(-1, 2).tolist())}
-        faces_of = [[] for _ in range(len(me.edges))]
-        for f, poly in enumerate(me.polygons):
-            for a, b in poly.edge_keys:
-                faces_of[key[(a, b)]].append(f)
-        seams = np.zeros(len(me.edges), dtype=bool)
-        if not self.clear:
-            me.edges.foreach_get("use_seam", seams)
-        cos = math.cos(self.angle)
-        for e, fs in enumerate(faces_of):
-            if len(fs) == 2 and float(n[fs[0]] @ n[fs[1]]) < cos:
-                seams[e] = True
-        me.edges.foreach_set("use_seam", seams)
-        me.update()
-        self.report({"INFO"}, "EC-MAPS: %d feature edges marked as seams" % int(seams.sum()))
+        mode = ob.mode
+        if mode == "EDIT":
+            bpy.ops.object.mode_set(mode="OBJECT")  # the edit into the mesh data, and the marks back after
+        try:
+            me = ob.data
+            marked = dihedral_edges(me, self.angle)
+            before = mesh_bridge.edge_flags(me, self.target)
+            flags = marked if self.clear else before | marked
+            mesh_bridge.set_edge_flags(me, self.target, flags)
+        finally:
+            if mode == "EDIT":
+                bpy.ops.object.mode_set(mode="EDIT")
+        what = dict((k, n) for k, n, _ in props.FEATURE_SOURCES)[self.target].lower()
+        self.report({"INFO"}, "EC-MAPS: %d feature edges marked as %s (%d new)"
+                    % (int(marked.sum()), what, int((marked & ~before).sum())))
         return {"FINISHED"}
 
 
+class ECMAPS_OT_toggle_source(bpy.types.Operator):
+    """Hide or show the object the active EC-MAPS result was made from"""
+    bl_idname = "ecmaps.toggle_source"
+    bl_label = "Hide / Show Source"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        ob = context.active_object
+        src = bpy.data.objects.get(results.source_name(ob)) if results.role(ob) else None
+        if src is None or src.name not in context.view_layer.objects:
+            cls.poll_message_set("make an EC-MAPS result active")
+            return False
+        return True
+
+    def execute(self, context):
+        src = bpy.data.objects[results.source_name(context.active_object)]
+        src.hide_set(not src.hide_get())
+        return {"FINISHED"}
+
+
+class ECMAPS_MT_menu(bpy.types.Menu):
+    """EC-MAPS: base domains, patches and remeshes"""
+    bl_idname = "ECMAPS_MT_menu"
+    bl_label = "EC-MAPS"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.operator_context = "INVOKE_DEFAULT"
+        layout.operator("ecmaps.mark_features")
+        layout.operator("ecmaps.build_base_domain")
+        layout.operator("ecmaps.show_patches")
+        layout.operator("ecmaps.remesh")
+        layout.separator()
+        layout.operator("ecmaps.select_defects")
+        layout.operator("ecmaps.toggle_source")
+
+
+def menu_entry(self, context):
+    self.layout.separator()
+    self.layout.menu(ECMAPS_MT_menu.bl_idname)
+
+
+def wrapped(text, context, indent=0):
+    """Lines of text that fit the region the panel is drawn in."""
+    width = getattr(getattr(context, "region", None), "width", 0) or 300
+    scale = getattr(getattr(context, "preferences", None), "system", None)
+    scale = getattr(scale, "ui_scale", 1.0) or 1.0
+    return textwrap.wrap(text, max(16, int(width / (6.5 * scale)) - indent)) or [""]
+
+
 classes = (ECMAPS_OT_build_base_domain, ECMAPS_OT_remesh, ECMAPS_OT_show_patches, ECMAPS_OT_mark_features,
-           ECMAPS_OT_select_defects)
+           ECMAPS_OT_select_defects, ECMAPS_OT_toggle_source, ECMAPS_MT_menu)

@@ -1,31 +1,39 @@
-"""View3D > Sidebar > EC-MAPS: the settings, the four actions, the last run."""
+"""View3D > Sidebar > EC-MAPS: the settings, the actions, the base in use,
+the last run."""
 import json
-import math
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+from bpy.props import StringProperty
 
-from . import props
+from . import props, results, storage
+from .operators import wrapped
 
 
 class ECMAPS_Settings(bpy.types.PropertyGroup):
     target_faces: props.target_faces()
     ratio: props.ratio()
     use_ratio: props.use_ratio()
-    use_seams: BoolProperty(name="Seams as features", default=True, description="keep seams as base edges")
+    use_seams: props.use_seams()
+    feature_source: props.feature_source()
+    feature_angle: props.feature_angle()
     shape_weight: props.shape_weight()
     repair: props.repair()
-    feature_angle: FloatProperty(name="Feature angle", default=math.radians(props.MARK_FEATURE_ANGLE), min=0.0,
-                                 max=math.pi, subtype="ANGLE",
-                                 description="Mark Features marks the edges whose faces meet at more than this")
     use_corner_angle: props.use_corner_angle()
     corner_angle: props.corner_angle()
+    use_evaluated: props.use_evaluated()
     levels: props.levels()
     smooth: props.smooth()
     smooth_levels: props.smooth_levels()
-    transfer_uv: BoolProperty(name="Carry UVs over", default=True)
-    last_stats: StringProperty(default="")
+    transfer_uv: props.transfer_uv()
+    hide_source: props.hide_source()
+    last_stats: StringProperty(default="", description="figures of the last base domain built (JSON)")
     last_error: StringProperty(default="", description="why EC-MAPS last refused a mesh")
+    last_error_object: StringProperty(default="", description="the object EC-MAPS last refused")
+
+
+def _lines(col, text, context, icon="NONE"):
+    for i, line in enumerate(wrapped(text, context, indent=4)):
+        col.label(text=line, icon=icon if i == 0 else "BLANK1")
 
 
 class VIEW3D_PT_ecmaps(bpy.types.Panel):
@@ -37,12 +45,22 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
     def draw(self, context):
         s = context.scene.ecmaps
         layout = self.layout
+        ob = context.active_object
+        name = results.source_name(ob) if ob is not None else None
+        src = bpy.data.objects.get(name) if name else None
+
         col = layout.column(align=True)
         col.label(text="Features")
-        col.prop(s, "feature_angle", text="Angle")
-        op = col.operator("ecmaps.mark_features", text="Mark Features as Seams")
-        op.angle = s.feature_angle
         col.prop(s, "use_seams")
+        sub = col.column(align=True)
+        sub.active = s.use_seams
+        sub.prop(s, "feature_source", text="From")
+        sub.prop(s, "feature_angle", text="Angle")
+        if s.feature_source != "ANGLE":
+            what = dict((k, n) for k, n, _ in props.FEATURE_SOURCES)[s.feature_source]
+            op = sub.operator("ecmaps.mark_features", text="Mark Features as " + what)
+            op.angle, op.target = s.feature_angle, s.feature_source
+
         col = layout.column(align=True)
         col.label(text="Base domain")
         col.prop(s, "use_ratio")
@@ -54,35 +72,61 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         sub.active = s.use_corner_angle
         sub.prop(s, "corner_angle")
         col.prop(s, "repair")
+        col.prop(s, "use_evaluated")
+        if not s.use_evaluated:
+            col.label(text="Mesh data as is: no modifiers", icon="INFO")
         col.operator("ecmaps.build_base_domain")
-        if s.last_error:
+        if s.last_error and s.last_error_object and s.last_error_object == name:
             box = col.box()
-            box.label(text="Refused: " + s.last_error.split(":")[0], icon="ERROR")
-            box.label(text=s.last_error.split(":", 1)[-1].strip()[:60])
+            head, _, rest = s.last_error.partition(":")
+            _lines(box, "%s refused: %s" % (s.last_error_object, head), context, icon="ERROR")
+            if rest.strip():
+                _lines(box, rest.strip(), context)
             box.operator("ecmaps.select_defects")
             box.label(text="or tick Repair to mend a copy")
+        base = results.find(name, "base") if name else None
+        if ob is not None and results.role(ob) == "base":
+            base = ob
+        if base is not None and storage.has_map(base.data):
+            meta = storage.meta(base.data)
+            box = col.box()
+            box.label(text="Uses %s: %d faces" % (base.name, len(base.data.polygons)), icon="MESH_ICOSPHERE")
+            if src is not None and src.mode == "OBJECT" and len(src.data.polygons) != meta.get("input_polygons"):
+                _lines(box, "%s changed since: Build Base Domain again, or tick Rebuild stale base" % src.name,
+                       context, icon="ERROR")
+        elif src is not None:
+            _lines(col, "No base yet: Show Patches and Remesh build one with these settings", context,
+                   icon="INFO")
         col.operator("ecmaps.show_patches")
+
         col = layout.column(align=True)
         col.label(text="Remesh")
         col.prop(s, "levels")
         col.prop(s, "smooth")
         if s.smooth == "REFINE":
             col.prop(s, "smooth_levels")
-        col.prop(s, "transfer_uv")
+        row = col.row()
+        row.active = s.smooth != "REFINE"
+        row.prop(s, "transfer_uv")
+        if s.smooth == "REFINE" and s.transfer_uv:
+            _lines(col, "Loop refine does not carry UVs over", context, icon="INFO")
         col.operator("ecmaps.remesh")
-        info = layout.column(align=True)
-        info.label(text="Modifiers are not applied:", icon="INFO")
-        info.label(text="the mesh data is used as is.")
+
+        col = layout.column(align=True)
+        col.prop(s, "hide_source")
+        if ob is not None and results.role(ob) and src is not None and src != ob:
+            col.operator("ecmaps.toggle_source", text="Show Source" if src.hide_get() else "Hide Source",
+                         icon="HIDE_OFF" if src.hide_get() else "HIDE_ON")
         if s.last_stats:
             st = json.loads(s.last_stats)
             box = layout.box()
-            box.label(text="Last run")
+            box.label(text="Last base")
             box.label(text="%d -> %d faces" % (st["input_faces"], st["base_faces"]))
             box.label(text="%d levels, %.2f s" % (st["levels"], st["seconds"]))
             box.label(text="%d refused collapses" % st["refused"])
             box.label(text="mean min angle %.1f" % st["min_angle_mean"])
             for w in st.get("warnings", []):
-                box.label(text=w[:80], icon="ERROR")
+                _lines(box, w, context, icon="ERROR")
 
 
 classes = (ECMAPS_Settings, VIEW3D_PT_ecmaps)

@@ -72,3 +72,66 @@ def smooth():
 def smooth_levels():
     return IntProperty(name="Loop levels", default=D["smooth_levels"], min=1, max=min(3, D["max_smooth_levels"]),
                        description="extra Loop levels of Loop refine")
+
+
+# Blender-side inputs and outputs (no core option behind them either).
+FEATURE_SOURCES = (
+    ("SEAM", "Seams", "the edges marked as seams (Edge > Mark Seam); UV seams are features too"),
+    ("SHARP", "Sharp edges", "the edges marked sharp (Edge > Mark Sharp)"),
+    ("ATTRIBUTE", "Attribute", "the boolean edge attribute ecmaps_feature (Mark Features writes it)"),
+    ("ANGLE", "Angle", "every edge whose faces meet at more than the feature angle (nothing is marked)"),
+)
+FEATURE_SOURCE_DEFAULT = "SEAM"  # seams as features, as the add-on always read them
+FEATURE_ATTRIBUTE = "ecmaps_feature"
+CURVE_BEVEL = 0.002  # the curves' bevel depth, as a fraction of the object's bounding-box diagonal
+MAPS_KEPT = 2  # parameterizations (with their inverse maps) held in memory
+
+
+def use_seams():
+    return BoolProperty(name="Use features", default=True,
+                        description="keep the feature edges (from the chosen source) as base edges; off: none")
+
+
+def feature_source():
+    return EnumProperty(name="Features from", items=FEATURE_SOURCES, default=FEATURE_SOURCE_DEFAULT,
+                        description="where the feature edges come from")
+
+
+def feature_angle():
+    return FloatProperty(name="Feature angle", default=math.radians(MARK_FEATURE_ANGLE), min=0.0, max=math.pi,
+                         subtype="ANGLE",
+                         description="edges whose faces meet at more than this are features (the Angle source) "
+                                     "or are marked by Mark Features")
+
+
+def mark_target():
+    return EnumProperty(name="Mark as", items=FEATURE_SOURCES[:3], default=FEATURE_SOURCE_DEFAULT,
+                        description="where Mark Features writes the edges it finds (the panel's feature source)")
+
+
+def clear_marks():
+    return BoolProperty(name="Clear first", default=False,
+                        description="unmark every edge of the chosen kind before marking (off: only adds marks)")
+
+
+def use_evaluated():
+    return BoolProperty(name="Evaluated mesh", default=False,
+                        description="build from the mesh as shown, modifiers and shape keys applied; off: the mesh "
+                                    "data as is (no modifiers, the Basis shape)")
+
+
+def transfer_uv():
+    return BoolProperty(name="Carry UVs over", default=True,
+                        description="every UV map of the source onto the remesh, per face corner (UV seams stay "
+                                    "seams); Loop refine cannot carry them")
+
+
+def rebuild():
+    return BoolProperty(name="Rebuild stale base", default=False,
+                        description="when the source mesh changed since its base was built, build the base again "
+                                    "(with the base's own settings) instead of using the one shown")
+
+
+def hide_source():
+    return BoolProperty(name="Hide source", default=False,
+                        description="hide the source object in the viewport once a result is made")

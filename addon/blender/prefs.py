@@ -1,0 +1,37 @@
+"""Add-on preferences (Edit > Preferences > Add-ons > EC-MAPS): the settings
+that hold for every file, not one scene."""
+import bpy
+from bpy.props import FloatProperty, IntProperty
+
+from . import props
+
+# The add-on's module: "ecmaps", or "bl_ext.<repo>.ecmaps" as an extension.
+ADDON = __package__.rsplit(".", 1)[0]
+
+
+class ECMAPS_AddonPreferences(bpy.types.AddonPreferences):
+    bl_idname = ADDON
+
+    maps_kept: IntProperty(name="Maps in memory", default=props.MAPS_KEPT, min=0, max=16,
+                           description="base-domain maps kept ready in memory (with their inverse maps) for fast "
+                                       "Remesh and Show Patches; the map itself is stored on each base object")
+    curve_bevel: FloatProperty(name="Curve bevel", default=props.CURVE_BEVEL, min=0.0, max=0.05, precision=4,
+                               description="bevel depth of the base-edge curves of Show Patches, as a fraction of "
+                                           "the object's size")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.prop(self, "maps_kept")
+        layout.prop(self, "curve_bevel")
+
+
+def get(name, default):
+    """A preference value; default when the add-on's preferences are not there."""
+    try:
+        addon = bpy.context.preferences.addons.get(ADDON)
+        return getattr(addon.preferences, name) if addon is not None and addon.preferences else default
+    except (AttributeError, RuntimeError):
+        return default
+
+
+classes = (ECMAPS_AddonPreferences,)
