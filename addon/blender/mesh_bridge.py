@@ -78,6 +78,8 @@ class Source:
     def __init__(self, context, ob, features, feature_angle, evaluated):
         import math
 
+        import bpy
+
         self.name = ob.name
         self.notes = []
         if ob.mode == "EDIT":
@@ -90,8 +92,15 @@ class Source:
                 self._read(me, features, feature_angle)
             finally:
                 ob_eval.to_mesh_clear()
+        elif ob.mode == "EDIT":  # a copy: in Edit Mode the mesh's layers (UVs) are not readable
+            me = ob.data.copy()
+            try:
+                self._read(me, features, feature_angle)
+            finally:
+                bpy.data.meshes.remove(me)
         else:
             self._read(ob.data, features, feature_angle)
+        if not evaluated:
             if ob.data.shape_keys is not None and len(ob.data.shape_keys.key_blocks) > 1:
                 self.notes.append("%s has shape keys: its Basis shape is used (tick Evaluated mesh for the "
                                   "shape as shown)" % ob.name)

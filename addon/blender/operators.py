@@ -156,10 +156,16 @@ class _LongRunning:
                 layout.prop(self, name)
 
     def _start(self, context):
+        set_ = self.properties.is_property_set
+        if "use_ratio" in self.OPTIONS and not set_("use_ratio"):  # a target given is the target meant
+            if set_("target_faces") != set_("ratio"):
+                self.use_ratio = set_("ratio")
         _from_scene(self, context, self.OPTIONS)
         self._notes = []
         jobs = self.plan(context)
         if not jobs:
+            if self._notes:  # nothing to do, and why
+                self.report({"ERROR"}, "EC-MAPS: " + "; ".join(self._notes))
             return None
         return jobs
 
@@ -417,7 +423,7 @@ class ECMAPS_OT_build_base_domain(_LongRunning, bpy.types.Operator):
         jobs = []
         for name, src_ob, _base in self._sources(context):
             if src_ob is None:
-                self.report({"ERROR"}, "EC-MAPS: the source %s of the base is gone; nothing to build from" % name)
+                self._notes.append("the source %s of its base is gone: nothing to build it from" % name)
                 continue
             if not self._check(src_ob):
                 continue

@@ -310,6 +310,343 @@ def test_panel_and_operator_defaults_are_the_cores():
         assert props["smooth"].default == D["smooth"].upper()
         assert props["smooth_levels"].default == D["smooth_levels"]
 
+# --- #13: the base carries its map, results are the add-on's own, the look is kept ---------------------------
+
+
+def _module(name):
+    import importlib
+
+    return importlib.import_module(MODULE + name)
+
+
+def _faces(name):
+    return len(bpy.data.objects[name].data.polygons)
+
+
+def _results(source, role):
+    return [o for o in bpy.data.objects if o.get("ecmaps_role") == role and o.get("ecmaps_source") == source]
+
+
+def test_remesh_uses_the_base_that_was_built():
+    """build_base_domain(target_faces=60) then remesh(levels=1): 4 x the base's faces,
+    whichever of the source and its base is active; Show Patches colours that base."""
+    fresh_scene()
+    ob = add_torus()
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    base = _results(ob.name, "base")[0]
+    nb = len(base.data.polygons)
+    assert 55 <= nb <= 60, nb
+    assert bpy.context.active_object == base and base.select_get() and not ob.select_get()
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert _faces(ob.name + ".remesh") == 4 * nb
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(levels=2) == {"FINISHED"}
+    assert _faces(ob.name + ".remesh") == 16 * nb
+    assert bpy.ops.ecmaps.show_patches() == {"FINISHED"}
+    patches = bpy.data.objects[ob.name + ".patches"]
+    colours = np.empty(4 * len(patches.data.loops), dtype=np.float32)
+    patches.data.attributes["ecmaps_patch"].data.foreach_get("color", colours)
+    assert len(np.unique(colours.reshape(-1, 4), axis=0)) == nb
+    assert patches.data.materials[0] is not None, "no material shows the patch colours"
+    assert bpy.data.objects[ob.name + ".curves"].data.bevel_depth > 0
+    # Repeat Last's way: the same operator again with a result active.
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert _faces(ob.name + ".remesh") == 4 * nb
+    assert len(_results(ob.name, "remesh")) == 1 and len(_results(ob.name, "base")) == 1
+
+
+def test_the_map_survives_save_and_reload():
+    import os
+    import tempfile
+
+    fresh_scene()
+    ob = add_torus()
+    name = ob.name
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    nb = _faces(name + ".base")
+    path = os.path.join(tempfile.mkdtemp(), "saved.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    assert _module(".blender.storage").cached_count() == 0, "maps of the closed file are still held"
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces = False, 200  # the panel's target changed: the base shown still counts
+    assert bpy.context.active_object.name == name + ".base"
+    assert bpy.ops.ecmaps.remesh(levels=2) == {"FINISHED"}
+    assert _faces(name + ".remesh") == 16 * nb
+    activate(bpy.data.objects[name])
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert _faces(name + ".remesh") == 4 * nb
+    assert bpy.ops.ecmaps.show_patches() == {"FINISHED"}
+    curves = bpy.data.objects[name + ".curves"]
+    assert len(curves.data.splines) >= nb  # a curve per base edge: 3/2 per face on a closed mesh
+
+
+def test_a_changed_source_is_said_and_rebuilt_only_on_request():
+    fresh_scene()
+    ob = add_torus()
+    name = ob.name
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    first = bpy.data.objects[name + ".base"].data["ecmaps_map"]["id"]
+    nb = _faces(name + ".base")
+    ob.data.vertices[0].co.z += 0.05
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert bpy.data.objects[name + ".base"].data["ecmaps_map"]["id"] == first, "rebuilt without being asked"
+    assert _faces(name + ".remesh") == 4 * nb
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces = False, 200
+    assert bpy.ops.ecmaps.remesh(levels=1, rebuild=True) == {"FINISHED"}
+    assert bpy.data.objects[name + ".base"].data["ecmaps_map"]["id"] != first
+    assert _faces(name + ".base") == nb, "a rebuild keeps the base's own settings"
+
+
+def test_maps_held_in_memory_are_bounded_and_released():
+    storage = _module(".blender.storage")
+    fresh_scene()
+    names = []
+    for i in range(4):
+        ob = add_torus()
+        ob.location.x = 3 * i
+        names.append(ob.name)
+        assert bpy.ops.ecmaps.build_base_domain(target_faces=50 + i) == {"FINISHED"}
+        assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    prefs = bpy.context.preferences.addons[MODULE].preferences
+    assert storage.cached_count() <= prefs.maps_kept, storage.cached_count()
+    for ob in [o for o in bpy.data.objects if o.get("ecmaps_role") == "base"]:
+        bpy.data.objects.remove(ob)
+    for me in [m for m in bpy.data.meshes if m.users == 0]:
+        bpy.data.meshes.remove(me)
+    storage.prune()
+    assert storage.cached_count() == 0
+
+
+def test_mark_features_keeps_the_users_seams_and_reads_the_panel():
+    fresh_scene()
+    bpy.ops.mesh.primitive_cube_add()
+    ob = bpy.context.active_object
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.subdivide(number_cuts=5)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    me = ob.data
+    flat = [e.index for e in me.edges
+            if abs(me.vertices[e.vertices[0]].co.z - 1) < 1e-6 and abs(me.vertices[e.vertices[1]].co.z - 1) < 1e-6
+            and max(max(abs(me.vertices[v].co.x), abs(me.vertices[v].co.y)) for v in e.vertices) < 0.9][:3]
+    for e in flat:  # the user's own UV seams on the flat top
+        me.edges[e].use_seam = True
+    s = bpy.context.scene.ecmaps
+    s.feature_angle = math.radians(100)  # the cube's edges (90 degrees) are not features at this angle
+    assert bpy.ops.ecmaps.mark_features() == {"FINISHED"}
+    assert sum(e.use_seam for e in me.edges) == len(flat), "the panel's angle was not used"
+    s.feature_angle = math.radians(40)
+    assert bpy.ops.ecmaps.mark_features() == {"FINISHED"}
+    assert all(me.edges[e].use_seam for e in flat), "the user's seams were erased"
+    assert sum(e.use_seam for e in me.edges) == 72 + len(flat)
+    # Marks of their own: the attribute, seams untouched.
+    s.feature_source = "ATTRIBUTE"
+    for e in me.edges:
+        e.use_seam = e.index in flat
+    assert bpy.ops.ecmaps.mark_features() == {"FINISHED"}
+    assert sum(e.use_seam for e in me.edges) == len(flat)
+    attr = me.attributes["ecmaps_feature"]
+    assert attr.domain == "EDGE" and sum(d.value for d in attr.data) == 72
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=40) == {"FINISHED"}
+    base = bpy.data.objects[ob.name + ".base"]
+    meta = __import__("json").loads(base.data["ecmaps_map"]["meta"])
+    assert meta["settings"]["feature_source"] == "ATTRIBUTE"
+    # Sharp edges as the home.
+    s.feature_source = "SHARP"
+    activate(ob)
+    assert bpy.ops.ecmaps.mark_features() == {"FINISHED"}
+    assert sum(e.use_edge_sharp for e in me.edges) == 72
+
+
+def test_objects_the_addon_did_not_make_are_never_touched():
+    fresh_scene()
+    ob = add_torus()
+    name = ob.name
+    theirs = {}
+    for role in ("base", "remesh", "patches"):
+        mine = bpy.data.objects.new(name + "." + role, bpy.data.meshes.new("user_" + role))
+        mine.data.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [], [(0, 1, 2)])
+        bpy.context.scene.collection.objects.link(mine)
+        theirs[role] = mine.data.name
+    activate(ob)
+    for _ in range(2):  # a rerun replaces the add-on's results only
+        assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+        assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+        assert bpy.ops.ecmaps.show_patches() == {"FINISHED"}
+        activate(ob)
+    for role, data in theirs.items():
+        kept = bpy.data.objects.get(name + "." + role)
+        assert kept is not None and kept.data.name == data and len(kept.data.polygons) == 1, role
+        ours = _results(name, role)
+        assert len(ours) == 1 and ours[0].name != name + "." + role, (role, [o.name for o in ours])
+    # A result the user moved keeps its place on a rerun.
+    remesh = _results(name, "remesh")[0]
+    remesh.location.x += 5
+    bpy.context.view_layer.update()
+    moved = np.array(remesh.matrix_world)
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(levels=2) == {"FINISHED"}
+    assert np.allclose(np.array(_results(name, "remesh")[0].matrix_world), moved)
+    assert len(_results(name, "remesh")[0].data.polygons) == 16 * len(_results(name, "base")[0].data.polygons)
+    # Long names (the result's name is cut at 63 bytes): a rerun still finds its own result.
+    for o in bpy.context.selected_objects:
+        o.select_set(False)
+    ob = add_torus()
+    ob.name = "L" * 60
+    activate(ob)
+    for _ in range(3):
+        assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+        activate(ob)
+    assert len(_results(ob.name, "base")) == 1, [o.name for o in bpy.data.objects]
+
+
+def test_the_remesh_keeps_the_look():
+    """Materials per face, smooth shading and two UV maps reach the base and the remesh."""
+    fresh_scene()
+    ob = add_torus()
+    me = ob.data
+    for n in ("red", "blue"):
+        mat = bpy.data.materials.new(n)
+        me.materials.append(mat)
+    centres = np.array([p.center.z for p in me.polygons])
+    mat_index = (centres > 0).astype(np.int32)
+    me.polygons.foreach_set("material_index", mat_index)
+    me.polygons.foreach_set("use_smooth", np.ones(len(me.polygons), dtype=bool))
+    first = np.empty(2 * len(me.loops), dtype=np.float32)
+    me.uv_layers.active.data.foreach_get("uv", first)
+    second = me.uv_layers.new(name="Second")
+    second.data.foreach_set("uv", 0.5 * first)
+    me.uv_layers.active = me.uv_layers[0]
+    me.update()
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces, s.levels, s.smooth = False, 100, 2, "NONE"
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    for suffix in (".base", ".remesh"):
+        rm = bpy.data.objects[ob.name + suffix]
+        assert [m.name for m in rm.data.materials] == ["red", "blue"], suffix
+        idx = np.empty(len(rm.data.polygons), dtype=np.int32)
+        rm.data.polygons.foreach_get("material_index", idx)
+        assert 0.3 < idx.mean() < 0.7, (suffix, idx.mean())
+        assert all(p.use_smooth for p in rm.data.polygons), suffix
+    rm = bpy.data.objects[ob.name + ".remesh"]
+    assert bpy.context.active_object == rm and rm.select_get()
+    # Each remesh face's material is the one of the source face its centre lies on.
+    idx = np.empty(len(rm.data.polygons), dtype=np.int32)
+    rm.data.polygons.foreach_get("material_index", idx)
+    z = np.array([p.center.z for p in rm.data.polygons])
+    assert ((z > 0.02) == (idx == 1))[np.abs(z) > 0.02].mean() > 0.98
+    names = [l.name for l in rm.data.uv_layers]
+    assert names == [me.uv_layers[0].name, "Second"], names
+    a = np.empty(2 * len(rm.data.loops), dtype=np.float32)
+    b = np.empty(2 * len(rm.data.loops), dtype=np.float32)
+    rm.data.uv_layers[0].data.foreach_get("uv", a)
+    rm.data.uv_layers["Second"].data.foreach_get("uv", b)
+    assert np.allclose(b, 0.5 * a, atol=1e-5) and np.ptp(a) > 0.5
+    # Flat in, flat out.
+    me.polygons.foreach_set("use_smooth", np.zeros(len(me.polygons), dtype=bool))
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert not any(p.use_smooth for p in bpy.data.objects[ob.name + ".remesh"].data.polygons)
+
+
+def test_an_edit_mode_edit_is_used_and_the_mode_kept():
+    import bmesh
+
+    fresh_scene()
+    ob = add_torus()
+    bpy.ops.object.mode_set(mode="EDIT")
+    bm = bmesh.from_edit_mesh(ob.data)
+    for v in bm.verts:
+        v.co *= 2.0
+    bmesh.update_edit_mesh(ob.data)
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    assert ob.mode == "EDIT" and bpy.context.active_object == ob
+    base = bpy.data.objects[ob.name + ".base"]
+    co = np.empty(3 * len(base.data.vertices))
+    base.data.vertices.foreach_get("co", co)
+    assert np.abs(co).max() > 2.0, "the edit in progress was not read"  # the torus reaches 1.25, scaled 2.5
+    assert bpy.ops.ecmaps.mark_features(angle=math.radians(10)) == {"FINISHED"}
+    assert ob.mode == "EDIT", "Mark Features left Edit Mode"
+    bpy.ops.object.mode_set(mode="OBJECT")
+    assert sum(e.use_seam for e in ob.data.edges) > 0
+
+
+def test_several_selected_objects_are_each_processed():
+    fresh_scene()
+    a = add_torus()
+    b = add_torus()
+    b.location.x += 4
+    a.select_set(True)
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    assert len(_results(a.name, "base")) == 1 and len(_results(b.name, "base")) == 1
+    assert bpy.context.active_object == _results(b.name, "base")[0]
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}  # the two bases selected: both remeshed
+    assert len(_results(a.name, "remesh")) == 1 and len(_results(b.name, "remesh")) == 1
+
+
+def test_the_evaluated_mesh_on_request():
+    fresh_scene()
+    ob = add_torus()
+    ob.modifiers.new("sub", "SUBSURF").levels = 1
+    import json
+
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    meta = json.loads(bpy.data.objects[ob.name + ".base"].data["ecmaps_map"]["meta"])
+    assert meta["input_triangles"] == 2 * len(ob.data.polygons)  # the data as is
+    activate(ob)
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60, use_evaluated=True) == {"FINISHED"}
+    meta = json.loads(bpy.data.objects[ob.name + ".base"].data["ecmaps_map"]["meta"])
+    assert meta["input_triangles"] == 8 * len(ob.data.polygons)  # subdivided once: 4 quads, 8 triangles each
+
+
+def test_findable_poll_menus_descriptions_preferences():
+    fresh_scene()
+    cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
+    bpy.context.scene.collection.objects.link(cam)
+    activate(cam)
+    for op in (bpy.ops.ecmaps.build_base_domain, bpy.ops.ecmaps.remesh, bpy.ops.ecmaps.show_patches,
+               bpy.ops.ecmaps.mark_features, bpy.ops.ecmaps.select_defects, bpy.ops.ecmaps.toggle_source):
+        assert not op.poll(), op
+    add_torus()
+    assert bpy.ops.ecmaps.build_base_domain.poll() and bpy.ops.ecmaps.mark_features.poll()
+    for menu in ("VIEW3D_MT_object", "VIEW3D_MT_edit_mesh"):
+        drawn = getattr(bpy.types, menu)._dyn_ui_initialize()
+        assert any(getattr(f, "__name__", "") == "menu_entry" for f in drawn), menu
+    assert hasattr(bpy.types, "ECMAPS_MT_menu")
+    for op in ("build_base_domain", "remesh", "show_patches", "mark_features", "select_defects", "toggle_source"):
+        rna = getattr(bpy.ops.ecmaps, op).get_rna_type()
+        assert rna.description, op
+        for p in rna.properties:
+            if p.identifier != "rna_type":
+                assert p.description, (op, p.identifier)
+    for p in bpy.context.scene.ecmaps.bl_rna.properties:
+        if p.identifier not in ("rna_type", "name"):
+            assert p.description, p.identifier
+    prefs = bpy.context.preferences.addons[MODULE].preferences
+    assert prefs is not None and prefs.maps_kept >= 1 and prefs.curve_bevel > 0
+
+
+def test_the_refusal_is_about_its_object():
+    fresh_scene()
+    me = bpy.data.meshes.new("fin")
+    me.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1)], [],
+                   [(0, 1, 2), (1, 0, 3), (0, 1, 4)])
+    fin = bpy.data.objects.new("fin", me)
+    bpy.context.scene.collection.objects.link(fin)
+    activate(fin)
+    refused(bpy.ops.ecmaps.build_base_domain, "non-manifold edge")
+    s = bpy.context.scene.ecmaps
+    assert s.last_error_object == "fin"
+    ob = add_torus()  # another object: its run does not clear fin's refusal, fin's fixed run does
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    assert s.last_error_object == "fin"
+    activate(fin)
+    assert bpy.ops.ecmaps.build_base_domain(repair=True, target_faces=4) == {"FINISHED"}
+    assert s.last_error == "" and s.last_error_object == ""
+    assert ob.name + ".base" in bpy.data.objects
+
 
 def main():
     install()
