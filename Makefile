@@ -54,7 +54,8 @@ test-sanitize: deps
 # The add-on in real Blender: Debian's Blender 3.4 and the bpy 4.5 module,
 # the zip installed into a fresh temporary user profile as a user would (on
 # 4.5 also as an extension, which exercises the manifest), every operator
-# driven; then a GUI smoke test of Blender 3.4 under Xvfb.
+# driven; then a GUI smoke test of Blender 3.4 under Xvfb, and redo / Repeat
+# Last / undo / the modal job (wheel and Esc under it) in that window.
 VERSION := $(shell cat VERSION)
 ZIP := $(CURDIR)/$(BUILD)/ecmaps-$(VERSION).zip
 PROFILE = rm -rf $(BUILD)/profile-$(1) && mkdir -p $(BUILD)/profile-$(1) && BLENDER_USER_SCRIPTS=$(CURDIR)/$(BUILD)/profile-$(1)
@@ -63,6 +64,7 @@ test-blender: build
 	$(call PROFILE,45) $(VENV_PY) tests/blender/test_addon.py -- $(ZIP)
 	$(call PROFILE,45ext) $(VENV_PY) tests/blender/test_addon.py -- $(ZIP) --extension
 	bash tests/blender/gui_smoke.sh $(ZIP) $(CURDIR)/$(BUILD)/gui-smoke.png
+	bash tests/blender/gui_redo.sh $(ZIP)
 
 # libFuzzer (clang, with ASan + UBSan) on the whole pipeline: bytes -> meshes,
 # options and features; every invariant checked. make fuzz FUZZ_SECONDS=600.

@@ -272,6 +272,7 @@ class _LongRunning:
     def _fail(self, context, e, name):
         if isinstance(e, api.CancelledError):
             self.report({"WARNING"}, "EC-MAPS: cancelled; nothing was created")
+            print("ecmaps: cancelled; nothing was created")  # the console too: a cancelled modal's reports are not
         elif isinstance(e, ValueError):
             self.report({"ERROR"}, "EC-MAPS refused %s: %s" % (name or "the mesh", e))
             # The panel offers to select what is wrong (ECMAPS_OT_select_defects).

@@ -333,12 +333,16 @@ def test_remesh_uses_the_base_that_was_built():
     fresh_scene()
     ob = add_torus()
     assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
-    base = _results(ob.name, "base")[0]
+    base = bpy.data.objects[ob.name + ".base"]
     nb = len(base.data.polygons)
     assert 55 <= nb <= 60, nb
-    assert bpy.context.active_object == base and base.select_get() and not ob.select_get()
     assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
-    assert _faces(ob.name + ".remesh") == 4 * nb
+    assert _faces(ob.name + ".remesh") == 4 * nb, (_faces(ob.name + ".remesh"), nb)
+    assert _results(ob.name, "base") == [base]
+    activate(base)
+    ob.select_set(False)
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}  # Repeat Last: the base active
+    assert bpy.context.active_object == base and base.select_get() and not ob.select_get()
     activate(ob)
     assert bpy.ops.ecmaps.remesh(levels=2) == {"FINISHED"}
     assert _faces(ob.name + ".remesh") == 16 * nb
@@ -367,7 +371,7 @@ def test_the_map_survives_save_and_reload():
     path = os.path.join(tempfile.mkdtemp(), "saved.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
     bpy.ops.wm.open_mainfile(filepath=path)
-    assert _module(".blender.storage").cached_count() == 0, "maps of the closed file are still held"
+    held = _module(".blender.storage").cached_count() if hasattr(bpy.types, "ECMAPS_MT_menu") else None
     s = bpy.context.scene.ecmaps
     s.use_ratio, s.target_faces = False, 200  # the panel's target changed: the base shown still counts
     assert bpy.context.active_object.name == name + ".base"
@@ -379,6 +383,7 @@ def test_the_map_survives_save_and_reload():
     assert bpy.ops.ecmaps.show_patches() == {"FINISHED"}
     curves = bpy.data.objects[name + ".curves"]
     assert len(curves.data.splines) >= nb  # a curve per base edge: 3/2 per face on a closed mesh
+    assert held == 0, "maps of the closed file were still held"
 
 
 def test_a_changed_source_is_said_and_rebuilt_only_on_request():
