@@ -781,10 +781,11 @@ def menu_entry(self, context):
 
 def wrapped(text, context, indent=0):
     """Lines of text that fit the region the panel is drawn in."""
-    width = getattr(getattr(context, "region", None), "width", 0) or 300
+    width = getattr(getattr(context, "region", None), "width", 0) or 240
     scale = getattr(getattr(context, "preferences", None), "system", None)
     scale = getattr(scale, "ui_scale", 1.0) or 1.0
-    return textwrap.wrap(text, max(16, int(width / (6.5 * scale)) - indent)) or [""]
+    # About 7 pixels a character at scale 1, less the panel's margins and an icon.
+    return textwrap.wrap(text, max(16, int((width - 40 * scale) / (7.0 * scale)) - indent)) or [""]
 
 
 classes = (ECMAPS_OT_build_base_domain, ECMAPS_OT_remesh, ECMAPS_OT_show_patches, ECMAPS_OT_mark_features,

@@ -32,7 +32,7 @@ class ECMAPS_Settings(bpy.types.PropertyGroup):
 
 
 def _lines(col, text, context, icon="NONE"):
-    for i, line in enumerate(wrapped(text, context, indent=4)):
+    for i, line in enumerate(wrapped(text, context, indent=3)):
         col.label(text=line, icon=icon if i == 0 else "BLANK1")
 
 
@@ -74,7 +74,7 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         col.prop(s, "repair")
         col.prop(s, "use_evaluated")
         if not s.use_evaluated:
-            col.label(text="Mesh data as is: no modifiers", icon="INFO")
+            _lines(col, "The mesh data as is: no modifiers, the Basis shape", context, icon="INFO")
         col.operator("ecmaps.build_base_domain")
         if s.last_error and s.last_error_object and s.last_error_object == name:
             box = col.box()
@@ -90,7 +90,8 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         if base is not None and storage.has_map(base.data):
             meta = storage.meta(base.data)
             box = col.box()
-            box.label(text="Uses %s: %d faces" % (base.name, len(base.data.polygons)), icon="MESH_ICOSPHERE")
+            _lines(box, "Remesh and Show Patches use %s (%d faces)" % (base.name, len(base.data.polygons)),
+                   context, icon="MESH_ICOSPHERE")
             if src is not None and src.mode == "OBJECT" and len(src.data.polygons) != meta.get("input_polygons"):
                 _lines(box, "%s changed since: Build Base Domain again, or tick Rebuild stale base" % src.name,
                        context, icon="ERROR")
