@@ -38,6 +38,9 @@ def run(op, **kw):
 def demo(ob, target):
     from ecmaps import meshio
 
+    for other in bpy.context.selected_objects:  # the operators take every selected mesh: this one only
+        other.select_set(False)
+    ob.select_set(True)
     bpy.context.view_layer.objects.active = ob
     s = bpy.context.scene.ecmaps
     s.use_ratio, s.target_faces = False, target
