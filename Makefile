@@ -4,6 +4,8 @@
 # Each does its own setup on a fresh Debian 12 machine (as root).
 
 VENV_PY := $(CURDIR)/.venv/bin/python
+VENV313_PY := $(CURDIR)/.venv313/bin/python
+VENV310_PY := $(CURDIR)/.venv310/bin/python
 BUILD   := build
 JOBS    ?= 2
 
@@ -14,9 +16,19 @@ all: build
 deps:
 	bash scripts/install-deps.sh
 
+# build/ecmaps/ (the package for CPython 3.11, PYTHONPATH=build), then what
+# users install: a repaired wheel per CPython in build/dist/, the Blender 4.2+
+# extension zip and the Blender 3.x legacy add-on zip (scripts/dist.py). The
+# wheels link build/'s core (ECMAPS_CORE_DIR) instead of compiling it again.
+VERSION := $(shell cat VERSION)
+EXT_ZIP := $(CURDIR)/$(BUILD)/ecmaps-$(VERSION)-extension.zip
+LEGACY_ZIP := $(CURDIR)/$(BUILD)/ecmaps-$(VERSION)-legacy.zip
 build: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DECMAPS_TESTS=OFF -DPython_EXECUTABLE=$(VENV_PY)
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DECMAPS_TESTS=OFF -DPython_EXECUTABLE=$(VENV_PY) \
+	      -DECMAPS_PYTHON_VERSION=3.11
 	cmake --build $(BUILD) -j$(JOBS)
+	$(VENV_PY) scripts/dist.py $(BUILD) --jobs $(JOBS) --core-dir $(BUILD) \
+	      --python 3.10=$(VENV310_PY) --python 3.11=$(VENV_PY) --python 3.13=$(VENV313_PY)
 
 # The C++ core alone, as a C++ user builds it: no Python and no pybind11 may be
 # looked for (CMake is told to fail any such search). The GoogleTest suite,
@@ -51,18 +63,29 @@ test-sanitize: deps
 	      tests/python/test_validate.py tests/python/test_inverse_map.py tests/python/test_edge_classification.py \
 	      tests/python/test_cli.py "tests/python/test_remesh.py::test_counts_watertight_and_topology"
 
-# The add-on in real Blender: Debian's Blender 3.4 and the bpy 4.5 module,
-# the zip installed into a fresh temporary user profile as a user would (on
-# 4.5 also as an extension, which exercises the manifest), every operator
-# driven; then a GUI smoke test of Blender 3.4 under Xvfb.
-VERSION := $(shell cat VERSION)
-ZIP := $(CURDIR)/$(BUILD)/ecmaps-$(VERSION).zip
-PROFILE = rm -rf $(BUILD)/profile-$(1) && mkdir -p $(BUILD)/profile-$(1) && BLENDER_USER_SCRIPTS=$(CURDIR)/$(BUILD)/profile-$(1)
+# The add-on in real Blender, each installed into a fresh temporary profile as
+# a user would and every operator driven (tests/blender/test_addon.py): the
+# extension zip in bpy 5.2 LTS (CPython 3.13) and bpy 4.5 LTS (3.11); the
+# legacy zip in Debian's Blender 3.4.1 and in bpy 4.5 (as a legacy add-on).
+# test_install.py then proves, in each of the three, that the installed _core
+# loads its OpenSubdiv and libgomp from the zip, never from the system, and
+# runs the README's headless script. test_legacy_py310.py loads the legacy
+# zip's cp310 module in plain CPython 3.10 (no Blender 3.6 here). Last, a GUI
+# smoke test of Blender 3.4 under Xvfb.
+PROFILE = rm -rf $(BUILD)/profile-$(1) && mkdir -p $(BUILD)/profile-$(1) && \
+	BLENDER_USER_SCRIPTS=$(CURDIR)/$(BUILD)/profile-$(1) BLENDER_USER_RESOURCES=$(CURDIR)/$(BUILD)/profile-$(1) \
+	BLENDER_USER_EXTENSIONS=$(CURDIR)/$(BUILD)/profile-$(1)/extensions
+BLENDER34 := blender -b --factory-startup --python-exit-code 1 --python
 test-blender: build
-	$(call PROFILE,34) blender -b --factory-startup --python-exit-code 1 --python tests/blender/test_addon.py -- $(ZIP)
-	$(call PROFILE,45) $(VENV_PY) tests/blender/test_addon.py -- $(ZIP)
-	$(call PROFILE,45ext) $(VENV_PY) tests/blender/test_addon.py -- $(ZIP) --extension
-	bash tests/blender/gui_smoke.sh $(ZIP) $(CURDIR)/$(BUILD)/gui-smoke.png
+	$(call PROFILE,52ext) $(VENV313_PY) tests/blender/test_addon.py -- $(EXT_ZIP) --extension
+	$(call PROFILE,52inst) $(VENV313_PY) tests/blender/test_install.py -- $(EXT_ZIP) --extension
+	$(call PROFILE,45ext) $(VENV_PY) tests/blender/test_addon.py -- $(EXT_ZIP) --extension
+	$(call PROFILE,45inst) $(VENV_PY) tests/blender/test_install.py -- $(EXT_ZIP) --extension
+	$(call PROFILE,45) $(VENV_PY) tests/blender/test_addon.py -- $(LEGACY_ZIP)
+	$(call PROFILE,34) $(BLENDER34) tests/blender/test_addon.py -- $(LEGACY_ZIP)
+	$(call PROFILE,34inst) $(BLENDER34) tests/blender/test_install.py -- $(LEGACY_ZIP)
+	$(VENV310_PY) tests/blender/test_legacy_py310.py $(LEGACY_ZIP)
+	bash tests/blender/gui_smoke.sh $(LEGACY_ZIP) $(CURDIR)/$(BUILD)/gui-smoke.png
 
 # libFuzzer (clang, with ASan + UBSan) on the whole pipeline: bytes -> meshes,
 # options and features; every invariant checked. make fuzz FUZZ_SECONDS=600.
@@ -89,7 +112,7 @@ test: test-native test-python test-sanitize test-blender test-fuzz
 demo: build
 	PYTHONPATH=$(BUILD) $(VENV_PY) scripts/demo.py out
 	$(call PROFILE,demo) xvfb-run -a -s "-screen 0 1280x1024x24" blender -b --factory-startup \
-	      --python-exit-code 1 --python scripts/blender_demo.py -- $(ZIP) $(CURDIR)/out
+	      --python-exit-code 1 --python scripts/blender_demo.py -- $(LEGACY_ZIP) $(CURDIR)/out
 
 bench: build
 	PYTHONPATH=$(BUILD) $(VENV_PY) scripts/bench_compare.py
