@@ -9,7 +9,7 @@ VENV310_PY := $(CURDIR)/.venv310/bin/python
 BUILD   := build
 JOBS    ?= 2
 
-.PHONY: all deps build test test-native test-python test-sanitize test-blender fuzz test-fuzz demo bench clean
+.PHONY: all deps build test test-native test-python test-sanitize test-packaging test-blender fuzz test-fuzz demo bench clean
 
 all: build
 
@@ -69,9 +69,8 @@ test-sanitize: deps
 # legacy zip in Debian's Blender 3.4.1 and in bpy 4.5 (as a legacy add-on).
 # test_install.py then proves, in each of the three, that the installed _core
 # loads its OpenSubdiv and libgomp from the zip, never from the system, and
-# runs the README's headless script. test_legacy_py310.py loads the legacy
-# zip's cp310 module in plain CPython 3.10 (no Blender 3.6 here). Last, a GUI
-# smoke test of Blender 3.4 under Xvfb.
+# runs the README's headless script. Last, a GUI smoke test of Blender 3.4
+# under Xvfb.
 PROFILE = rm -rf $(BUILD)/profile-$(1) && mkdir -p $(BUILD)/profile-$(1) && \
 	BLENDER_USER_SCRIPTS=$(CURDIR)/$(BUILD)/profile-$(1) BLENDER_USER_RESOURCES=$(CURDIR)/$(BUILD)/profile-$(1) \
 	BLENDER_USER_EXTENSIONS=$(CURDIR)/$(BUILD)/profile-$(1)/extensions
@@ -84,8 +83,15 @@ test-blender: build
 	$(call PROFILE,45) $(VENV_PY) tests/blender/test_addon.py -- $(LEGACY_ZIP)
 	$(call PROFILE,34) $(BLENDER34) tests/blender/test_addon.py -- $(LEGACY_ZIP)
 	$(call PROFILE,34inst) $(BLENDER34) tests/blender/test_install.py -- $(LEGACY_ZIP)
-	$(VENV310_PY) tests/blender/test_legacy_py310.py $(LEGACY_ZIP)
 	bash tests/blender/gui_smoke.sh $(LEGACY_ZIP) $(CURDIR)/$(BUILD)/gui-smoke.png
+
+# What make build wrote, outside Blender: auditwheel show of each wheel, the
+# zips' layout and manifest, and each wheel pip-installed and each of the
+# legacy zip's cores imported and run by its CPython (3.10 too, which no
+# Blender here runs), with the vendored libraries proven in use.
+test-packaging: build
+	$(VENV_PY) tests/packaging/test_dist.py $(BUILD) \
+	      --python 3.10=$(VENV310_PY) --python 3.11=$(VENV_PY) --python 3.13=$(VENV313_PY)
 
 # libFuzzer (clang, with ASan + UBSan) on the whole pipeline: bytes -> meshes,
 # options and features; every invariant checked. make fuzz FUZZ_SECONDS=600.
@@ -104,7 +110,7 @@ fuzz: build-fuzz/ecmaps_fuzz
 test-fuzz:
 	$(MAKE) fuzz FUZZ_SECONDS=60 FUZZ_SEED=1
 
-test: test-native test-python test-sanitize test-blender test-fuzz
+test: test-native test-python test-sanitize test-packaging test-blender test-fuzz
 
 # The CLI on a generated torus, fandisk and an open mesh, then the add-on in
 # headless Blender 3.4 (Xvfb for the Workbench renders): out/demo.blend, OBJ

@@ -1,0 +1,142 @@
+"""Runs inside real Blender (make test), in a fresh user profile:
+
+    bpy 4.5 / 5.2:  python tests/blender/test_install.py -- build/ecmaps-<v>-extension.zip --extension
+    Blender 3.4:    blender -b --factory-startup --python-exit-code 1 \\
+                        --python tests/blender/test_install.py -- build/ecmaps-<v>-legacy.zip
+
+Installs the zip as a user would and proves what users cannot see:
+- the compiled core Blender loaded is the installed one, and every library it
+  loads resolves inside the installation (the extension's site-packages, or
+  the legacy add-on's folder) or is a system C/C++ runtime library; a system
+  OpenSubdiv or libgomp fails (tests/packaging/vendoring.py: ldd and
+  /proc/self/maps);
+- as an extension, bl_ext.user_default.ecmaps and the wheel's top-level
+  package ecmaps are one package (the same api module, the same core);
+- the README's headless script, taken from README.md between its markers,
+  runs as written on a saved .blend with Suzanne, and its output file holds
+  the base and the remesh.
+"""
+import os
+import re
+import sys
+import tempfile
+import traceback
+
+import bpy
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "tests", "packaging"))
+import vendoring  # noqa: E402
+
+ARGS = sys.argv[sys.argv.index("--") + 1:]
+ZIP = os.path.abspath(ARGS[0])
+AS_EXTENSION = "--extension" in ARGS
+MODULE = "bl_ext.user_default.ecmaps" if AS_EXTENSION else "ecmaps"
+MAPPED_BEFORE = vendoring.mapped_files()  # Blender's own libraries (Debian's Blender maps the system's libosdCPU)
+
+
+def install():
+    if AS_EXTENSION:
+        bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default", enable_on_install=True)
+    else:
+        bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
+        bpy.ops.preferences.addon_enable(module=MODULE)
+    assert MODULE in bpy.context.preferences.addons, "the add-on did not enable as %s" % MODULE
+
+
+def installed_root():
+    """Where the installation put the package and its libraries."""
+    if AS_EXTENSION:
+        return os.path.join(bpy.utils.user_resource("EXTENSIONS"), ".local", "lib",
+                            "python%d.%d" % sys.version_info[:2], "site-packages")
+    return os.path.join(bpy.utils.user_resource("SCRIPTS", path="addons"), "ecmaps")
+
+
+def test_core_is_the_installed_one_and_self_contained():
+    root = installed_root()
+    package = sys.modules["ecmaps"]  # the wheel's package (extension) or the add-on itself (legacy)
+    assert package.core_import_error() is None, package.core_import_error()
+    core = sys.modules["ecmaps._core"].__file__
+    tag = "cpython-%d%d" % sys.version_info[:2]
+    assert tag in os.path.basename(core), (core, tag)
+    for line in vendoring.check(core, root, MAPPED_BEFORE):
+        print("ecmaps install test: " + line)
+
+
+def test_extension_and_wheel_package_are_one():
+    import importlib
+
+    ext = sys.modules[MODULE]
+    import ecmaps
+
+    real = os.path.realpath
+    site = real(installed_root())
+    assert real(ecmaps.__file__).startswith(site + os.sep), \
+        "import ecmaps found %s, not the wheel in %s" % (ecmaps.__file__, site)
+    assert importlib.import_module(MODULE + ".api") is ecmaps.api
+    assert ext.parameterize is ecmaps.parameterize and ext.remesh is ecmaps.remesh
+    assert ext.__version__ == ecmaps.__version__
+    repo = real(os.path.join(bpy.utils.user_resource("EXTENSIONS"), "user_default"))
+    assert real(ext.__file__).startswith(repo + os.sep), (ext.__file__, repo)
+    # Disabling and enabling again (what Preferences does) re-registers the same operators.
+    bpy.ops.preferences.addon_disable(module=MODULE)
+    assert not hasattr(bpy.types.Scene, "ecmaps")
+    bpy.ops.preferences.addon_enable(module=MODULE)
+    assert hasattr(bpy.types.Scene, "ecmaps") and hasattr(bpy.ops.ecmaps, "remesh")
+
+
+def readme_script():
+    """The Python block of README.md between the headless-script markers."""
+    with open(os.path.join(ROOT, "README.md")) as f:
+        text = f.read()
+    m = re.search(r"<!-- headless-script -->(.*?)<!-- /headless-script -->", text, re.S)
+    assert m, "README.md has no <!-- headless-script --> ... <!-- /headless-script --> section"
+    blocks = re.findall(r"```python\n(.*?)```", m.group(1), re.S)
+    assert len(blocks) == 1, "expected one python block between the markers, found %d" % len(blocks)
+    return blocks[0]
+
+
+def test_readme_headless_script_runs_as_written():
+    code = readme_script()
+    with tempfile.TemporaryDirectory() as tmp:
+        # my.blend with Suzanne, as the README's command line opens it.
+        for ob in list(bpy.data.objects):
+            bpy.data.objects.remove(ob)
+        bpy.ops.mesh.primitive_monkey_add()
+        assert bpy.context.active_object.name == "Suzanne"
+        my_blend = os.path.join(tmp, "my.blend")
+        bpy.ops.wm.save_as_mainfile(filepath=my_blend)
+        bpy.ops.wm.open_mainfile(filepath=my_blend)
+        exec(compile(code, "README.md headless script", "exec"), {"__name__": "__main__"})
+        out = os.path.join(tmp, "remeshed.blend")
+        assert os.path.isfile(out), "the README's script wrote no %s" % out
+        bpy.ops.wm.open_mainfile(filepath=out)
+        base = bpy.data.objects["Suzanne.base"].data
+        remesh = bpy.data.objects["Suzanne.remesh"].data
+        assert 0 < len(base.polygons) <= 200, len(base.polygons)
+        assert len(remesh.polygons) == 64 * len(base.polygons), (len(remesh.polygons), len(base.polygons))
+        bpy.ops.wm.read_homefile(use_empty=True)
+
+
+def main():
+    print("ecmaps install test: Blender %s, Python %d.%d, %s" % (
+        bpy.app.version_string, sys.version_info[0], sys.version_info[1], ZIP))
+    install()
+    tests = [test_core_is_the_installed_one_and_self_contained] + \
+        ([test_extension_and_wheel_package_are_one] if AS_EXTENSION else []) + \
+        [test_readme_headless_script_runs_as_written]
+    failed = 0
+    for t in tests:
+        try:
+            t()
+            print("ecmaps install test: PASS %s" % t.__name__)
+        except Exception:  # noqa: BLE001
+            failed += 1
+            print("ecmaps install test: FAIL %s\n%s" % (t.__name__, traceback.format_exc()))
+    print("%d passed, %d failed" % (len(tests) - failed, failed))
+    if failed:
+        sys.exit(1)
+
+
+main()
