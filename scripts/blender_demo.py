@@ -2,7 +2,7 @@
 (Workbench needs an OpenGL context):
 
     BLENDER_USER_SCRIPTS=<tmp> xvfb-run -a blender -b --factory-startup \\
-        --python scripts/blender_demo.py -- build/ecmaps-<version>.zip out/
+        --python scripts/blender_demo.py -- build/ecmaps-<version>-legacy.zip out/
 
 Three embedded defaults, each through the add-on's operators: a torus (the
 paper's Fig. 11), Suzanne subdivided twice (open boundaries, several parts),

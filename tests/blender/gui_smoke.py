@@ -1,7 +1,7 @@
 """GUI smoke test, in a real Blender window under Xvfb (make test):
 
     BLENDER_USER_SCRIPTS=<tmp> xvfb-run -a blender --factory-startup \\
-        --python tests/blender/gui_smoke.py -- build/ecmaps-<version>.zip OUT.png
+        --python tests/blender/gui_smoke.py -- build/ecmaps-<version>-legacy.zip OUT.png
 
 Installs and enables the add-on, builds a base domain of a torus, opens the
 Sidebar (gui_smoke.sh clicks its EC-MAPS tab: Blender 3.4 has no API for

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # GUI smoke test of the add-on in Blender 3.4 under Xvfb (make test).
-#   tests/blender/gui_smoke.sh ZIP OUT.png
+#   tests/blender/gui_smoke.sh build/ecmaps-<version>-legacy.zip OUT.png
 # Fails when Blender logs a Python error or writes no screenshot.
 set -euo pipefail
 ZIP=$1 OUT=$2

@@ -1,7 +1,8 @@
 """Runs inside real Blender (make test):
 
     BLENDER_USER_SCRIPTS=<tmp> blender -b --factory-startup --python-exit-code 1 \\
-        --python tests/blender/test_addon.py -- build/ecmaps-<version>.zip
+        --python tests/blender/test_addon.py -- build/ecmaps-<version>-legacy.zip
+    <python with bpy 4.5 or 5.2> tests/blender/test_addon.py -- build/ecmaps-<version>-extension.zip --extension
 
 Installs the zip as a user would, enables it, and drives every operator. Each
 test asserts names, face counts and transforms of what is created, that the
