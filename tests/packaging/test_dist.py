@@ -7,7 +7,8 @@
 - the legacy zip: one folder ecmaps/ with a _core per CPython (3.10, 3.11) and
   the vendored libraries in ecmaps/libs/, nothing from the system;
 - each wheel installed with pip (--target) and the legacy zip unpacked, then
-  imported and run by each interpreter (tests/packaging/check_import.py).
+  imported and run by each interpreter (tests/packaging/check_import.py);
+- that check failing on build/ecmaps/, which links the system's libraries.
 
     python tests/packaging/test_dist.py BUILD --python 3.10=PY --python 3.11=PY --python 3.13=PY
 """
@@ -107,6 +108,12 @@ def main():
         subprocess.run([pythons[v], check, target, v], check=True)
     for v in ("3.10", "3.11"):  # the legacy zip's folder, by each Python it carries a core for
         subprocess.run([pythons[v], check, unpack, v], check=True)
+    # The check can fail: build/ecmaps/ (the developers' CMake build, not
+    # repaired) links the system's OpenSubdiv and libgomp, and must be caught.
+    bad = subprocess.run([pythons["3.11"], check, build, "3.11"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "resolves to the system's" in bad.stderr and "libosdCPU" in bad.stderr, \
+        "check_import.py passed a core that links the system's OpenSubdiv:\n" + bad.stdout + bad.stderr
+    print("test_dist: check_import.py refuses build/ecmaps/_core (system OpenSubdiv and libgomp), as it must")
     print("test_dist: ok")
 
 
