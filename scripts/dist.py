@@ -159,6 +159,10 @@ def main():
     patchelf = shutil.which("patchelf", path=tools_env(args.jobs)["PATH"])
     extension_zip(os.path.join(build, "ecmaps-%s-extension.zip" % version), [wheels[v] for v in EXTENSION_PYTHONS])
     legacy_zip(os.path.join(build, "ecmaps-%s-legacy.zip" % version), [wheels[v] for v in LEGACY_PYTHONS], patchelf)
+    stale = os.path.join(build, "ecmaps-%s.zip" % version)  # what CMake packed before: CPython 3.11 only, not vendored
+    if os.path.exists(stale):
+        os.remove(stale)
+        print("dist: removed %s (replaced by the -extension and -legacy zips)" % stale)
 
 
 if __name__ == "__main__":
