@@ -44,14 +44,16 @@ def core_import_error():
     return _import_error
 
 
-def register():
+def register(addon_module=None):
+    """addon_module: the add-on's module name when it is not this package's
+    (the extension shim passes bl_ext.<repo>.ecmaps), for its preferences."""
     if _import_error is not None:
         from .api_guard import core_missing_message
 
         raise RuntimeError(core_missing_message(_import_error))
     from . import blender
 
-    blender.register()
+    blender.register(addon_module)
 
 
 def unregister():

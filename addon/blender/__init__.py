@@ -14,7 +14,10 @@ def _on_load(*_args):
     storage.clear()  # the maps of the file that was open
 
 
-def register():
+def register(addon_module=None):
+    # Blender finds an add-on's preferences by its module name.
+    prefs.ADDON = addon_module or prefs.ADDON
+    prefs.ECMAPS_AddonPreferences.bl_idname = prefs.ADDON
     _register()
     bpy.types.Scene.ecmaps = bpy.props.PointerProperty(type=panel.ECMAPS_Settings)
     for menu in _MENUS:

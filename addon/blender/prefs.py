@@ -5,7 +5,8 @@ from bpy.props import FloatProperty, IntProperty
 
 from . import props
 
-# The add-on's module: "ecmaps", or "bl_ext.<repo>.ecmaps" as an extension.
+# The add-on's module: "ecmaps" as a legacy add-on; as an extension,
+# "bl_ext.<repo>.ecmaps", which the extension's shim passes to register().
 ADDON = __package__.rsplit(".", 1)[0]
 
 
