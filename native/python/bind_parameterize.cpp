@@ -26,7 +26,6 @@ py::dict stats_dict(const ParameterizeStats& s) {
   d["relax_moves"] = s.relax_moves, d["relax_refused"] = s.relax_refused;
   d["orientation_checks"] = s.orientation_checks;
   d["orientation_unplaced"] = s.orientation_unplaced;
-  d["exact_fold_refusals"] = s.exact_fold_refusals;
   d["inverted_images"] = s.inverted_images, d["unplaced_images"] = s.unplaced_images;
   py::dict folds;
   folds["in_one_face"] = s.folds.in_one_face, folds["around_vertex"] = s.folds.around_vertex;

@@ -1,5 +1,6 @@
 // Python binding of the validate and repair stages.
 #include "bindings.h"
+#include "ecmaps/fold_check.h"
 #include "ecmaps/metrics.h"
 #include "ecmaps/repair.h"
 #include "ecmaps/validate.h"
@@ -7,6 +8,32 @@
 namespace ecmaps::py_bind {
 
 void bind_validate(py::module_& m) {
+  m.def(
+      "fold_check",
+      [](VerticesRef V, FacesRef F, VerticesRef BV, FacesRef BF,
+         Eigen::Ref<const Eigen::Matrix<int32_t, Eigen::Dynamic, 1>> vertex_face, VerticesRef vertex_bary) {
+        if (vertex_face.rows() != V.rows() || vertex_bary.rows() != V.rows())
+          throw py::value_error("fold_check: one base face and one barycentric row per vertex");
+        for (Eigen::Index i = 0; i < vertex_face.rows(); ++i)
+          if (vertex_face(i) < -1 || vertex_face(i) >= BF.rows()) throw py::value_error("fold_check: vertex_face out of range");
+        for (Eigen::Index i = 0; i < F.size(); ++i)
+          if (F.data()[i] < 0 || F.data()[i] >= V.rows()) throw py::value_error("fold_check: bad faces");
+        for (Eigen::Index i = 0; i < BF.size(); ++i)
+          if (BF.data()[i] < 0 || BF.data()[i] >= BV.rows()) throw py::value_error("fold_check: bad base faces");
+        FoldCheck c;
+        {
+          py::gil_scoped_release release;
+          c = check_folds(view_of(V, F), view_of(BV, BF), vertex_face.data(), vertex_bary.data());
+        }
+        py::dict d;
+        d["in_one_face"] = c.in_one_face, d["around_vertex"] = c.around_vertex, d["across_faces"] = c.across_faces;
+        d["unreached"] = c.unreached, d["folded"] = c.folded, d["worst"] = c.worst;
+        d["folded_faces"] = c.folded_faces;
+        return d;
+      },
+      py::arg("V").noconvert(), py::arg("F").noconvert(), py::arg("BV").noconvert(), py::arg("BF").noconvert(),
+      py::arg("vertex_face").noconvert(), py::arg("vertex_bary").noconvert(),
+      "The exact fold check (fold_check.h) of any map's arrays: what stats['fold_check'] reports.");
   m.def(
       "validate",
       [](VerticesRef V, FacesRef F) {

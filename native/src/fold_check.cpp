@@ -44,21 +44,44 @@ bool holds(const Face& t, const Support& s) {
   return true;
 }
 
-// The faces that hold a corner: its face, the one across its edge, or its vertex's fan.
-void holders_of(const FoldBase& base, const ImageCorner& c, const Support& s, std::vector<int32_t>& out) {
-  out.clear();
+// The faces that hold a corner: its face, the one across its edge, or (a
+// corner at a base vertex) that vertex's faces, borrowed from the base.
+struct Holders {
+  const std::vector<int32_t>* list = nullptr;
+  std::vector<int32_t> own;
+  const std::vector<int32_t>& faces() const { return *list; }
+};
+
+void holders_of(const FoldBase& base, const ImageCorner& c, const Support& s, Holders& out) {
+  out.own.clear();
+  out.list = &out.own;
   if (s.n == 3) {
-    out.push_back(c.face);
+    out.own.push_back(c.face);
   } else if (s.n == 2) {
-    out.push_back(c.face);
+    out.own.push_back(c.face);
     const Face t = base.face(c.face);
     const int k = corner_in(t, s.v[0]), j = corner_in(t, s.v[1]);
     const int32_t g = base.across(c.face, (k + 1) % 3 == j ? k : j);
-    if (g >= 0) out.push_back(g);
+    if (g >= 0) out.own.push_back(g);
   } else if (s.n == 1) {
-    bool closed;
-    base.fan(s.v[0], out, closed);
+    out.list = &base.faces_around(s.v[0]);
   }
+}
+
+// A face that holds corner s and has u as a vertex, or -1.
+int32_t holder_around(const FoldBase& base, const Support& s, const Holders& h, int32_t u) {
+  if (s.n == 1 && s.v[0] != u) {
+    // Faces joining the corner's vertex and u: look among the smaller star.
+    const auto& a = base.faces_around(s.v[0]);
+    const auto& b = base.faces_around(u);
+    const int32_t other = a.size() <= b.size() ? u : s.v[0];
+    for (int32_t g : a.size() <= b.size() ? a : b)
+      if (corner_in(base.face(g), other) >= 0) return g;
+    return -1;
+  }
+  for (int32_t g : h.faces())
+    if (corner_in(base.face(g), u) >= 0) return g;
+  return -1;
 }
 
 // The determinant of three points over their longest side squared (0 for a
@@ -73,68 +96,117 @@ double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b
 // Face t laid out isometrically: its corners in the plane, in its own order.
 std::array<Vec2, 3> flat_face(const FoldBase& base, const Face& t) {
   const Vec3 A = base.position(t[0]), B = base.position(t[1]), C = base.position(t[2]);
-  const double ab = (B - A).norm(), ac = (C - A).norm(), angle = angle_between(B - A, C - A);
-  return {Vec2(0, 0), Vec2(ab, 0), Vec2(ac * std::cos(angle), ac * std::sin(angle))};
+  const Vec3 ab = B - A, ac = C - A;
+  const double len = ab.norm();
+  if (!(len > 0)) return {Vec2(0, 0), Vec2(0, 0), Vec2(ac.norm(), 0)};
+  return {Vec2(0, 0), Vec2(len, 0), Vec2(ab.dot(ac) / len, ab.cross(ac).norm() / len)};
+}
+
+// The face across edge k of a laid-out face, laid out beside it: the shared
+// corners where they are, the third on the other side of that edge.
+std::array<Vec2, 3> unfold_across(const FoldBase& base, const Face& t, const std::array<Vec2, 3>& at, int k,
+                                  const Face& g) {
+  const int32_t va = t[k], vb = t[(k + 1) % 3];
+  const int ga = corner_in(g, va), gb = corner_in(g, vb), gc = 3 - ga - gb;
+  const Vec2 A = at[k], B = at[(k + 1) % 3];
+  const Vec3 PA = base.position(va), ab3 = base.position(vb) - PA, ac3 = base.position(g[gc]) - PA;
+  std::array<Vec2, 3> out;
+  out[ga] = A, out[gb] = B;
+  const double len = ab3.norm();
+  const Vec2 x = (B - A) / std::max((B - A).norm(), 1e-300), y(x.y(), -x.x());  // g lies right of A -> B
+  out[gc] = len > 0 ? A + (ab3.dot(ac3) / len) * x + (ab3.cross(ac3).norm() / len) * y : A;
+  return out;
 }
 
 Vec2 place(const Face& t, const std::array<Vec2, 3>& layout, const Support& s) {
   return s.weight_of(t[0]) * layout[0] + s.weight_of(t[1]) * layout[1] + s.weight_of(t[2]) * layout[2];
 }
 
+}  // namespace
+
+// u's fan: per fan face k = (u, a_k, a_k+1), the angle theta_k at u, the radii
+// |u a_k| and |u a_k+1|, and phi_k, the angle of a_k around u from the fan's start.
+struct FoldBase::FanLayout {
+  std::vector<int32_t> faces;
+  bool closed = false;
+  std::vector<Face> t;
+  std::vector<int> cu;  // u's corner in t[k]
+  std::vector<double> theta, phi, ra, rb;
+  std::unordered_map<int32_t, int> slot;  // face -> k
+};
+
+FoldBase::FoldBase() = default;
+FoldBase::~FoldBase() = default;
+
+const FoldBase::FanLayout& FoldBase::fan_layout(int32_t u) const {
+  auto& cached = fans_[u];
+  if (cached) return *cached;
+  cached = std::make_unique<FanLayout>();
+  FanLayout& l = *cached;
+  fan(u, l.faces, l.closed);
+  const int n = int(l.faces.size());
+  const Vec3 U = position(u);
+  l.t.resize(n), l.cu.resize(n), l.theta.resize(n), l.phi.assign(n + 1, 0.0), l.ra.resize(n), l.rb.resize(n);
+  for (int k = 0; k < n; ++k) {
+    l.t[k] = face(l.faces[k]);
+    l.cu[k] = corner_in(l.t[k], u);
+    const Vec3 a = position(l.t[k][(l.cu[k] + 1) % 3]) - U, b = position(l.t[k][(l.cu[k] + 2) % 3]) - U;
+    l.theta[k] = angle_between(a, b);
+    l.phi[k + 1] = l.phi[k] + l.theta[k];
+    l.ra[k] = a.norm(), l.rb[k] = b.norm();
+    l.slot[l.faces[k]] = k;
+  }
+  return l;
+}
+
+namespace {
+
 // The orientation in u's fan, isometric and z^a (fold_check.h), each corner in
 // the fan face in_face[i]; false when the corners leave no ring edge to cut at.
 bool fan_readings(const FoldBase& base, int32_t u, const std::array<Support, 3>& s,
-                  const std::array<int32_t, 3>& in_face, std::vector<int32_t>& fan, double& isometric, double& za) {
-  bool closed;
-  base.fan(u, fan, closed);
-  const int n = int(fan.size());
-  const Vec3 U = base.position(u);
-  // Per fan face k = (u, a_k, a_k+1): the angle at u, the radii, and phi_k,
-  // the angle of a_k around u from the start of the fan.
-  std::vector<double> theta(n), phi(n + 1, 0.0), ra(n), rb(n);
-  std::vector<Face> t(n);
-  std::vector<int> cu(n);
-  for (int k = 0; k < n; ++k) {
-    t[k] = base.face(fan[k]);
-    cu[k] = corner_in(t[k], u);
-    const Vec3 a = base.position(t[k][(cu[k] + 1) % 3]) - U, b = base.position(t[k][(cu[k] + 2) % 3]) - U;
-    theta[k] = angle_between(a, b);
-    phi[k + 1] = phi[k] + theta[k];
-    ra[k] = a.norm(), rb[k] = b.norm();
-  }
-  const double total = phi[n];
+                  const std::array<int32_t, 3>& in_face, double& isometric, double& za) {
+  const FoldBase::FanLayout& l = base.fan_layout(u);
+  const int n = int(l.faces.size());
+  const double total = n ? l.phi[n] : 0.0;
   if (!(total > 0)) return false;
+  const bool closed = l.closed;
   // Each corner around u in polar form, within its face's wedge.
-  std::array<double, 3> r{}, angle{};
+  std::array<double, 3> r{}, angle{}, wa{}, wb{};
   std::array<int, 3> slot{};
-  std::array<double, 3> wa{}, wb{};
   for (int i = 0; i < 3; ++i) {
-    const int k = int(std::find(fan.begin(), fan.end(), in_face[i]) - fan.begin());
-    if (k == n) return false;
-    slot[i] = k;
-    wa[i] = s[i].weight_of(t[k][(cu[k] + 1) % 3]), wb[i] = s[i].weight_of(t[k][(cu[k] + 2) % 3]);
-    const Vec2 p = wa[i] * Vec2(ra[k], 0) + wb[i] * rb[k] * Vec2(std::cos(theta[k]), std::sin(theta[k]));
+    auto it = l.slot.find(in_face[i]);
+    if (it == l.slot.end()) return false;
+    const int k = slot[i] = it->second;
+    wa[i] = s[i].weight_of(l.t[k][(l.cu[k] + 1) % 3]), wb[i] = s[i].weight_of(l.t[k][(l.cu[k] + 2) % 3]);
+    const Vec2 p = wa[i] * Vec2(l.ra[k], 0) + wb[i] * l.rb[k] * Vec2(std::cos(l.theta[k]), std::sin(l.theta[k]));
     r[i] = p.norm();
-    angle[i] = phi[k] + (r[i] > 0 ? std::atan2(p.y(), p.x()) : 0.0);
+    angle[i] = l.phi[k] + (r[i] > 0 ? std::atan2(p.y(), p.x()) : 0.0);
   }
   // A closed fan is cut at the ring edge nearest the middle of the largest
   // angular gap between the corners that holds one (an open fan at its boundary).
   double cut = 0.0;
   if (closed) {
-    std::vector<double> around;
+    std::array<double, 3> around{};
+    int m = 0;
     for (int i = 0; i < 3; ++i)
-      if (r[i] > 0) around.push_back(angle[i]);
-    if (around.empty()) return isometric = za = 0, true;  // every corner at u
-    std::sort(around.begin(), around.end());
+      if (r[i] > 0) around[m++] = angle[i];
+    if (m == 0) return isometric = za = 0, true;  // every corner at u
+    std::sort(around.begin(), around.begin() + m);
     double best_gap = -1;
-    for (size_t g = 0; g < around.size(); ++g) {
-      const double from = around[g], to = g + 1 < around.size() ? around[g + 1] : around[0] + total;
+    for (int g = 0; g < m; ++g) {
+      const double from = around[g], to = g + 1 < m ? around[g + 1] : around[0] + total;
       if (to - from <= best_gap) continue;
+      // The ring edges inside (from, to): phi is increasing, so search it.
       const double middle = 0.5 * (from + to);
       double pick = -1;
-      for (int m = 0; m < n; ++m)
-        for (double ring : {phi[m], phi[m] + total})
-          if (ring > from && ring < to && (pick < 0 || std::abs(ring - middle) < std::abs(pick - middle))) pick = ring;
+      for (double shift : {0.0, total}) {
+        auto lo = std::upper_bound(l.phi.begin(), l.phi.begin() + n, from - shift);
+        for (auto it = lo; it != l.phi.begin() + n && *it + shift < to; ++it) {
+          const double ring = *it + shift;
+          if (pick < 0 || std::abs(ring - middle) < std::abs(pick - middle)) pick = ring;
+          if (ring > middle) break;  // later ones are farther from the middle
+        }
+      }
       if (pick >= 0) best_gap = to - from, cut = std::fmod(pick, total);
     }
     if (best_gap < 0) return false;  // no ring edge between the corners to cut at
@@ -145,22 +217,23 @@ bool fan_readings(const FoldBase& base, int32_t u, const std::array<Support, 3>&
   for (int i = 0; i < 3; ++i) {
     const double psi = unrolled(angle[i]);
     iso[i] = r[i] * Vec2(std::cos(psi), std::sin(psi));
+  }
+  isometric = relative_orientation(iso[0], iso[1], iso[2]);
+  for (int i = 0; i < 3; ++i) {
     // z^a: linear in the face's corners' z^a images, laid from the cut on
     // (the cut is at a ring edge, so no face straddles it).
     const int k = slot[i];
-    const double s0 = a * unrolled(phi[k]), s1 = s0 + a * theta[k];
-    chart[i] = wa[i] * std::pow(ra[k], a) * Vec2(std::cos(s0), std::sin(s0)) +
-               wb[i] * std::pow(rb[k], a) * Vec2(std::cos(s1), std::sin(s1));
+    const double s0 = a * unrolled(l.phi[k]), s1 = s0 + a * l.theta[k];
+    chart[i] = wa[i] * std::pow(l.ra[k], a) * Vec2(std::cos(s0), std::sin(s0)) +
+               wb[i] * std::pow(l.rb[k], a) * Vec2(std::cos(s1), std::sin(s1));
   }
-  isometric = relative_orientation(iso[0], iso[1], iso[2]);
   za = relative_orientation(chart[0], chart[1], chart[2]);
   return true;
 }
 
 // The faces from corner 0's face to the others' unfolded into one plane along
 // a breadth-first tree across base edges; false when they are too far apart.
-bool unfolded_reading(const FoldBase& base, int32_t root, const std::array<Support, 3>& s,
-                      const std::array<std::vector<int32_t>, 3>& holders, double& orientation) {
+bool unfolded_reading(const FoldBase& base, int32_t root, const std::array<Support, 3>& s, double& orientation) {
   struct Laid {
     int32_t face;
     Face t;
@@ -173,7 +246,6 @@ bool unfolded_reading(const FoldBase& base, int32_t root, const std::array<Suppo
   laid.push_back({root, root_t, flat_face(base, root_t), 0});
   index[root] = 0;
   std::array<int, 3> found = {0, -1, -1};
-  auto held = [&](int i, int32_t f) { return std::find(holders[i].begin(), holders[i].end(), f) != holders[i].end(); };
   std::queue<int> todo;
   todo.push(0);
   while (!todo.empty() && (found[1] < 0 || found[2] < 0)) {
@@ -183,26 +255,15 @@ bool unfolded_reading(const FoldBase& base, int32_t root, const std::array<Suppo
     for (int k = 0; k < 3; ++k) {
       const int32_t g = base.across(cur.face, k);
       if (g < 0 || index.count(g)) continue;
-      // g shares the edge (a, b) = (t[k], t[k+1]) and runs it the other way:
-      // it lies to the right of A -> B in the plane.
-      const int32_t va = cur.t[k], vb = cur.t[(k + 1) % 3];
+      // g shares the edge (t[k], t[k+1]) and runs it the other way.
       const Face gt = base.face(g);
-      const int ga = corner_in(gt, va), gb = corner_in(gt, vb), gc = 3 - ga - gb;
-      if (ga < 0 || gb < 0) continue;
-      const Vec2 A = cur.at[k], B = cur.at[(k + 1) % 3];
-      const Vec3 PA = base.position(va), PB = base.position(vb), PC = base.position(gt[gc]);
-      const double ab = (B - A).norm();
-      if (!(ab > 0)) continue;
-      const double turn = angle_between(PB - PA, PC - PA);
-      const Vec2 x = (B - A) / ab, y(x.y(), -x.x());
-      Laid next{g, gt, {}, cur.depth + 1};
-      next.at[ga] = A, next.at[gb] = B;
-      next.at[gc] = A + (PC - PA).norm() * (std::cos(turn) * x + std::sin(turn) * y);
+      if (corner_in(gt, cur.t[k]) < 0 || corner_in(gt, cur.t[(k + 1) % 3]) < 0) continue;
+      Laid next{g, gt, unfold_across(base, cur.t, cur.at, k, gt), cur.depth + 1};
       index[g] = int(laid.size());
       laid.push_back(next);
       todo.push(int(laid.size()) - 1);
       for (int i = 1; i < 3; ++i)
-        if (found[i] < 0 && held(i, g)) found[i] = int(laid.size()) - 1;
+        if (found[i] < 0 && holds(gt, s[i])) found[i] = int(laid.size()) - 1;
     }
   }
   if (found[1] < 0 || found[2] < 0) return false;
@@ -254,6 +315,7 @@ class CompactBase : public FoldBase {
   Face face(int32_t f) const override { return {b_.faces[3 * f], b_.faces[3 * f + 1], b_.faces[3 * f + 2]}; }
   Vec3 position(int32_t v) const override { return b_.vertex(v); }
   int32_t across(int32_t f, int k) const override { return across_[f][k]; }
+  const std::vector<int32_t>& faces_around(int32_t u) const override { return fan_[u]; }
   void fan(int32_t u, std::vector<int32_t>& faces, bool& closed) const override {
     faces = fan_[u];
     closed = closed_[u] != 0;
@@ -269,18 +331,23 @@ class CompactBase : public FoldBase {
 }  // namespace
 
 double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& corners, FoldLayout& layout) {
-  thread_local std::array<std::vector<int32_t>, 3> holders;
-  thread_local std::vector<int32_t> shared, fan;
+  thread_local std::array<Holders, 3> holders;
+  thread_local std::vector<int32_t> shared;
   std::array<Support, 3> s;
   for (int i = 0; i < 3; ++i) {
     if (corners[i].face < 0) return layout = FoldLayout::Unreached, NAN;
     s[i] = support_of(base.face(corners[i].face), corners[i].bary);
     holders_of(base, corners[i], s[i], holders[i]);
   }
+  // Candidates come from the corner with the fewest holders (a corner at a
+  // vertex of high valence would make every step slow).
+  int m = 0;
+  for (int i = 1; i < 3; ++i)
+    if (holders[i].faces().size() < holders[m].faces().size()) m = i;
   // One face holds all three corners: that face laid flat.
-  for (int32_t g : holders[0]) {
+  for (int32_t g : holders[m].faces()) {
     const Face t = base.face(g);
-    if (holds(t, s[1]) && holds(t, s[2])) {
+    if (holds(t, s[0]) && holds(t, s[1]) && holds(t, s[2])) {
       layout = FoldLayout::OneFace;
       const auto flat = flat_face(base, t);
       return relative_orientation(place(t, flat, s[0]), place(t, flat, s[1]), place(t, flat, s[2]));
@@ -288,7 +355,7 @@ double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& cor
   }
   // Base vertices around which every corner has a face.
   shared.clear();
-  for (int32_t g : holders[0]) {
+  for (int32_t g : holders[m].faces()) {
     const Face t = base.face(g);
     shared.insert(shared.end(), t.begin(), t.end());
   }
@@ -297,26 +364,22 @@ double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& cor
   bool around_any = false;
   double reading = std::numeric_limits<double>::infinity();
   for (int32_t u : shared) {
-    std::array<int32_t, 3> in_face{-1, -1, -1};
-    for (int i = 0; i < 3; ++i)
-      for (int32_t g : holders[i])
-        if (corner_in(base.face(g), u) >= 0) {
-          in_face[i] = g;
-          break;
-        }
-    if (in_face[0] < 0 || in_face[1] < 0 || in_face[2] < 0) continue;
+    std::array<int32_t, 3> in_face{};
+    bool around = true;
+    for (int i = 0; i < 3 && around; ++i) around = (in_face[i] = holder_around(base, s[i], holders[i], u)) >= 0;
+    if (!around) continue;
     around_any = true;
     double isometric, za;
     // Folded when both layouts around some such u read it clearly negative:
     // the base's own geometry and a chart the map is read in agree on it.
-    if (fan_readings(base, u, s, in_face, fan, isometric, za)) reading = std::min(reading, std::max(isometric, za));
+    if (fan_readings(base, u, s, in_face, isometric, za)) reading = std::min(reading, std::max(isometric, za));
   }
   if (around_any) {
     layout = FoldLayout::AroundVertex;
     return std::isfinite(reading) ? reading : (layout = FoldLayout::Unreached, NAN);
   }
   double orientation;
-  if (unfolded_reading(base, corners[0].face, s, holders, orientation)) return layout = FoldLayout::AcrossFaces, orientation;
+  if (unfolded_reading(base, corners[0].face, s, orientation)) return layout = FoldLayout::AcrossFaces, orientation;
   return layout = FoldLayout::Unreached, NAN;
 }
 

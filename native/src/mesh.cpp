@@ -40,19 +40,29 @@ bool CollapseMesh::ring(int32_t v, Ring& out) const {
   out.faces.clear();
   if (n == 0) return false;
   // Each face (v, x, y) links x -> y. Start at an x that is nobody's y (an
-  // open fan) or, when the fan is closed, at the first face.
+  // open fan) or, when the fan is closed, at the first face. The links are
+  // sorted by x (then by their place in fs), so that the walk finds each next
+  // face by search: O(n log n) for a vertex of valence n.
+  thread_local std::vector<std::array<int32_t, 3>> links;  // (x, place in fs, y)
+  thread_local std::vector<int32_t> ys;
+  links.clear();
+  ys.clear();
+  for (size_t i = 0; i < n; ++i) {
+    const Face& f = faces_[fs[i]];
+    const int c = corner_of(f, v);
+    links.push_back({f[(c + 1) % 3], int32_t(i), f[(c + 2) % 3]});
+    ys.push_back(f[(c + 2) % 3]);
+  }
+  std::sort(ys.begin(), ys.end());
   size_t start = 0;
   bool open = false;
-  for (size_t i = 0; i < n && !open; ++i) {
-    const Face& f = faces_[fs[i]];
-    int32_t x = f[(corner_of(f, v) + 1) % 3];
-    bool is_target = false;
-    for (size_t j = 0; j < n && !is_target; ++j) {
-      const Face& g = faces_[fs[j]];
-      is_target = g[(corner_of(g, v) + 2) % 3] == x;
-    }
-    if (!is_target) start = i, open = true;
-  }
+  for (size_t i = 0; i < n && !open; ++i)
+    if (!std::binary_search(ys.begin(), ys.end(), links[i][0])) start = i, open = true;
+  std::sort(links.begin(), links.end());
+  auto first_link_from = [&](int32_t x) {  // the face with the lowest place in fs that starts at x
+    auto it = std::lower_bound(links.begin(), links.end(), std::array<int32_t, 3>{x, -1, -1});
+    return it != links.end() && (*it)[0] == x ? fs[(*it)[1]] : -1;
+  };
   int32_t face = fs[start];
   for (size_t step = 0; step < n; ++step) {
     const Face& f = faces_[face];
@@ -65,14 +75,7 @@ bool CollapseMesh::ring(int32_t v, Ring& out) const {
     out.faces.push_back(face);
     out.verts.push_back(y);
     if (step + 1 == n) break;
-    face = -1;
-    for (int32_t g : fs) {
-      const Face& gf = faces_[g];
-      if (gf[(corner_of(gf, v) + 1) % 3] == y) {
-        face = g;
-        break;
-      }
-    }
+    face = first_link_from(y);
     if (face < 0) return false;
   }
   out.closed = !open;

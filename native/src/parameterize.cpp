@@ -102,7 +102,6 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.released_turn_corners = h.released_turn_corners;
   st.orientation_checks = map.orientation_checks;
   st.orientation_unplaced = map.orientation_unplaced;
-  st.exact_fold_refusals = map.exact_fold_refusals;
   st.snapped_points = map.snapped_points;
   st.two_chart_collapses = map.two_chart_collapses;
   st.joint_chart_collapses = map.joint_chart_collapses;

@@ -1,8 +1,6 @@
 // surface_map: the atomic mapping of one collapse (paper §2.3). See surface_map.h.
 #include "ecmaps/surface_map.h"
 
-#include "ecmaps/fold_check.h"
-
 #include <algorithm>
 #include <functional>
 #include <cmath>
@@ -412,10 +410,7 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
     ++orientation_checks;
     double area = image_orientation(mesh, f);
     if (std::isnan(area)) ++orientation_unplaced;
-    if (!(area > kOrientationTolerance)) return false;
-    // The exact check the final map is judged by (fold_check.h), on the working mesh.
-    if (exact_reading(mesh, f) < -kFoldTolerance) return ++exact_fold_refusals, false;
-    return true;
+    return area > kOrientationTolerance;
   };
   for (size_t i = 0; i < moved.size(); ++i) {
     moved_stamp_[moved[i].point] = stamp_now_;
@@ -710,50 +705,6 @@ double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const
   const double rlen = reference.norm();
   if (!(rlen > kMinReferenceNormal)) return NAN;
   return e1.cross(e2).dot(reference / rlen) / longest;
-}
-
-namespace {
-
-// The working mesh as fold_check reads a base.
-class WorkingBase : public FoldBase {
- public:
-  explicit WorkingBase(const CollapseMesh& mesh) : mesh_(mesh) {}
-  Face face(int32_t f) const override { return mesh_.face(f); }
-  Vec3 position(int32_t v) const override { return mesh_.position(v); }
-  int32_t across(int32_t f, int k) const override {
-    const Face& t = mesh_.face(f);
-    int32_t both[2];
-    const int n = mesh_.shared_faces(t[k], t[(k + 1) % 3], both);
-    return n == 2 ? (both[0] == f ? both[1] : both[0]) : -1;
-  }
-  void fan(int32_t u, std::vector<int32_t>& faces, bool& closed) const override {
-    thread_local Ring ring;
-    faces.clear();
-    closed = false;
-    if (mesh_.ring(u, ring)) faces = ring.faces, closed = ring.closed;
-  }
-
- private:
-  const CollapseMesh& mesh_;
-};
-
-}  // namespace
-
-double SurfaceMap::exact_reading(const CollapseMesh& mesh, int64_t of) const {
-  const Face tri = original_.face(of);
-  std::array<ImageCorner, 3> c;
-  for (int i = 0; i < 3; ++i) {
-    const int32_t q = tri[i];
-    if (point_face_[q] >= 0) {
-      c[i] = {point_face_[q], point_bary_[q]};
-    } else {  // still a working vertex: a corner of any of its faces
-      const int32_t v = vertex_of_[q], f = mesh.vertex_faces(v).front();
-      c[i] = {f, Eigen::Vector3d::Zero()};
-      c[i].bary[corner_of(mesh.face(f), v)] = 1.0;
-    }
-  }
-  FoldLayout layout;
-  return image_reading(WorkingBase(mesh), c, layout);
 }
 
 int64_t SurfaceMap::count_inverted_images(const CollapseMesh& mesh, int64_t& unplaced) const {

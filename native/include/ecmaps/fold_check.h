@@ -20,9 +20,13 @@
 // longest side squared, so round-off and images squashed flat at a base vertex
 // are not counted. parameterize() reports the count as stats.inverted_images;
 // tests/python/invariants.py checks it again with code of its own. The
-// collapses (surface_map) read the same image_reading() on the working mesh,
-// so that a collapse that would fold an image by this check is refused.
+// interface FoldBase lets the same reading run on another mesh than the
+// compact base (the working mesh, for a collapse's check: not done yet, as
+// it doubled the hierarchy's time; docs/DESIGN.md decision 1).
 #pragma once
+
+#include <memory>
+#include <unordered_map>
 
 #include "ecmaps/common.h"
 
@@ -36,12 +40,19 @@ constexpr double kBaryZero = 1e-12;
 // mesh of the hierarchy (surface_map).
 class FoldBase {
  public:
-  virtual ~FoldBase() = default;
+  struct FanLayout;  // a vertex's fan laid out around it, built once per vertex (fold_check.cpp)
+  FoldBase();
+  virtual ~FoldBase();
+  const FanLayout& fan_layout(int32_t u) const;
   virtual Face face(int32_t f) const = 0;
   virtual Vec3 position(int32_t v) const = 0;
   virtual int32_t across(int32_t f, int k) const = 0;  // the face across edge (f[k], f[k+1]), or -1
+  virtual const std::vector<int32_t>& faces_around(int32_t u) const = 0;  // in any order
   // u's faces counter-clockwise, and whether they close around it.
   virtual void fan(int32_t u, std::vector<int32_t>& faces, bool& closed) const = 0;
+
+ private:
+  mutable std::unordered_map<int32_t, std::unique_ptr<FanLayout>> fans_;
 };
 
 // One corner of an image: a base face holding it and its barycentrics there.

@@ -53,7 +53,6 @@ struct ParameterizeStats {
   bool released_turn_corners = false;  // sharp chain turns were given up to reach the target
   int64_t relax_moves = 0, relax_refused = 0;  // relax.h
   int64_t orientation_checks = 0, orientation_unplaced = 0, snapped_points = 0;
-  int64_t exact_fold_refusals = 0;  // collapses and moves refused because an image would fold (fold_check.h)
   // The exact check of the final map (fold_check.h): original triangles whose
   // image folds where it is laid out, and those whose corners are too far
   // apart on the base to lay out (both 0 for a bijective map).

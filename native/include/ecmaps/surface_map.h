@@ -93,17 +93,12 @@ class SurfaceMap {
   // edge squared. NaN where those normals cancel (a knife-thin fold).
   double image_orientation(const CollapseMesh& mesh, int64_t f) const;
 
-  // The exact reading of original face f's image on the working mesh
-  // (fold_check.h image_reading): below -kFoldTolerance it is folded.
-  double exact_reading(const CollapseMesh& mesh, int64_t f) const;
-
   // Images over all original faces that are inverted or degenerate (and, in
   // unplaced, the ones without a reliable outside).
   int64_t count_inverted_images(const CollapseMesh& mesh, int64_t& unplaced) const;
 
   int64_t orientation_checks = 0;         // original triangles checked after collapses
   int64_t orientation_unplaced = 0;       // refusals because an image had no reliable outside
-  int64_t exact_fold_refusals = 0;        // refusals because an image folds by the exact check
   int64_t snapped_points = 0;             // chain points snapped onto their chain edge
   int64_t two_chart_collapses = 0;        // mapped through the z^a charts of both ends (the paper)
   int64_t joint_chart_collapses = 0;      // mapped through one z^a chart of the merged ring (fallback)
