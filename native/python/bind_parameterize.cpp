@@ -27,12 +27,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
   d["orientation_checks"] = s.orientation_checks;
   d["orientation_unplaced"] = s.orientation_unplaced;
   d["inverted_images"] = s.inverted_images, d["unplaced_images"] = s.unplaced_images;
-  py::dict folds;
-  folds["in_one_face"] = s.folds.in_one_face, folds["around_vertex"] = s.folds.around_vertex;
-  folds["across_faces"] = s.folds.across_faces, folds["unreached"] = s.folds.unreached;
-  folds["folded"] = s.folds.folded, folds["worst"] = s.folds.worst;
-  folds["folded_faces"] = s.folds.folded_faces;
-  d["fold_check"] = folds;
+  d["fold_check"] = fold_check_dict(s.folds);
   d["images_against_normals"] = s.images_against_normals, d["images_without_normal"] = s.images_without_normal;
   d["snapped_points"] = s.snapped_points;
   d["two_chart_collapses"] = s.two_chart_collapses, d["joint_chart_collapses"] = s.joint_chart_collapses;

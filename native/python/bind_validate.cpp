@@ -7,6 +7,14 @@
 
 namespace ecmaps::py_bind {
 
+py::dict fold_check_dict(const FoldCheck& c) {
+  py::dict d;
+  d["in_one_face"] = c.in_one_face, d["around_vertex"] = c.around_vertex, d["across_faces"] = c.across_faces;
+  d["unreached"] = c.unreached, d["folded"] = c.folded, d["worst"] = c.worst;
+  d["folded_faces"] = c.folded_faces;
+  return d;
+}
+
 void bind_validate(py::module_& m) {
   m.def(
       "fold_check",
@@ -25,11 +33,7 @@ void bind_validate(py::module_& m) {
           py::gil_scoped_release release;
           c = check_folds(view_of(V, F), view_of(BV, BF), vertex_face.data(), vertex_bary.data());
         }
-        py::dict d;
-        d["in_one_face"] = c.in_one_face, d["around_vertex"] = c.around_vertex, d["across_faces"] = c.across_faces;
-        d["unreached"] = c.unreached, d["folded"] = c.folded, d["worst"] = c.worst;
-        d["folded_faces"] = c.folded_faces;
-        return d;
+        return fold_check_dict(c);
       },
       py::arg("V").noconvert(), py::arg("F").noconvert(), py::arg("BV").noconvert(), py::arg("BF").noconvert(),
       py::arg("vertex_face").noconvert(), py::arg("vertex_bary").noconvert(),

@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 
 #include "ecmaps/common.h"
+#include "ecmaps/fold_check.h"
 
 namespace ecmaps::py_bind {
 
@@ -76,6 +77,8 @@ struct PythonProgress {
   }
 };
 
+// The exact fold check's report as a dict (stats["fold_check"], _core.fold_check).
+py::dict fold_check_dict(const FoldCheck& c);
 void bind_validate(py::module_& m);
 void bind_parameterize(py::module_& m);
 void bind_loop_smooth(py::module_& m);
