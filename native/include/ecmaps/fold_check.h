@@ -36,8 +36,8 @@ constexpr double kFoldTolerance = 1e-3;
 // The bary weight at or below which a corner is not in a base face's vertex.
 constexpr double kBaryZero = 1e-12;
 
-// What the check reads of a base: the compact base domain, or the working
-// mesh of the hierarchy (surface_map).
+// What the check reads of a base: the compact base domain (and, once the
+// collapses use it, the working mesh of the hierarchy).
 class FoldBase {
  public:
   struct FanLayout;  // a vertex's fan laid out around it, built once per vertex (fold_check.cpp)
