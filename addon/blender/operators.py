@@ -24,7 +24,7 @@ import time
 import bpy
 import numpy as np
 
-from . import mesh_bridge, props, results, storage
+from . import mesh_bridge, multires, props, results, storage
 from .. import api
 
 BUILD_OPTIONS = ("target_faces", "ratio", "use_ratio", "use_seams", "feature_source", "feature_angle",
@@ -311,8 +311,9 @@ class _LongRunning:
             return False
         return True
 
-    def _base_plan(self, context, name, src_ob, base, rebuild):
-        """(p or None, settings, source read or None, build: bool) for the base of `name`."""
+    def _base_plan(self, context, name, src_ob, base, rebuild, settings=None):
+        """(p or None, settings, source read or None, build: bool) for the base of `name`; a base
+        built now takes `settings` (the panel's when None)."""
         if base is not None:
             meta = storage.meta(base.data)
             st = meta["settings"]
@@ -329,7 +330,7 @@ class _LongRunning:
                 self._notes.append("%s's faces no longer match %s: materials and UVs are not carried over"
                                    % (name, base.name))
             return storage.load(base.data), st, src, False
-        st = _settings(context.scene.ecmaps)
+        st = settings or _settings(context.scene.ecmaps)
         src = _read(context, src_ob, st)
         self._notes += src.notes
         return None, st, src, True
@@ -510,6 +511,76 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
         made.insert(0, results.put(context, name, "remesh", me, matrix, collection_of=base if src is None else None))
         self.report({"INFO"}, "EC-MAPS: %s: remesh with %d faces over %d base faces" % (name, len(r.faces),
                                                                                        len(p.base_faces)))
+        return made
+
+
+class ECMAPS_OT_multires(_LongRunning, bpy.types.Operator):
+    """Add the base domain of each selected mesh with a Multires modifier whose top level reproduces the \
+original surface through the map and whose lower levels are its smooth coarser versions (for sculpting, baking)"""
+    bl_idname = "ecmaps.multires"
+    bl_label = "Make Multires"
+    bl_options = {"REGISTER", "UNDO"}
+    OPTIONS = BUILD_OPTIONS  # used when there is no base yet (or a stale one is rebuilt)
+
+    levels: props.multires_levels()
+    target_faces: props.target_faces()
+    ratio: props.ratio()
+    use_ratio: props.use_ratio()
+    use_seams: props.use_seams()
+    feature_source: props.feature_source()
+    feature_angle: props.feature_angle()
+    shape_weight: props.shape_weight()
+    repair: props.repair()
+    use_corner_angle: props.use_corner_angle()
+    corner_angle: props.corner_angle()
+    use_evaluated: props.use_evaluated()
+    rebuild: props.rebuild()
+
+    def draw(self, context):
+        self.layout.use_property_split = True
+        self.layout.prop(self, "levels")
+        super().draw(context)
+
+    def plan(self, context):
+        if not self.properties.is_property_set("levels"):
+            self.levels = context.scene.ecmaps.multires_levels
+        jobs = []
+        for name, src_ob, base in self._sources(context):
+            if src_ob is not None and base is None and not self._check(src_ob):
+                continue
+            p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild, _settings(self))
+            matrix = src.matrix if src is not None else [list(r) for r in base.matrix_world]
+
+            def compute(progress, p=p, st=st, src=src, build=build):
+                tris = None
+                if build:
+                    p, tris = _parameterize(src, st, progress)
+                p._inverse_map(progress)
+                progress("multires", 1.0)
+                return p, tris, tris if tris is not None else _base_face_tris(p)
+
+            jobs.append({"name": name, "compute": compute,
+                         "finish": lambda context, out, name=name, src=src, st=st, base=base and base.name,
+                         matrix=matrix: self._finish(context, name, src, st, base, matrix, *out)})
+        return jobs
+
+    def _finish(self, context, name, src, st, base, matrix, p, tris, face_tris):
+        if src is not None and _gone(src.name) or src is None and (base is None or _gone(base)):
+            self.report({"WARNING"}, "EC-MAPS: %s is gone; nothing created" % name)
+            return []
+        made = []
+        if tris is not None:  # no base yet (or a stale one, on request): built now, with its map
+            made.append(_make_base(context, src, st, p, tris))
+            _record(context, p)
+        me = mesh_bridge.build_mesh(name + ".multires", p.base_vertices, p.base_faces)
+        if src is not None:
+            mesh_bridge.give_look(me, src, face_tris)
+        made.insert(0, results.put(context, name, "multires", me, matrix,
+                                   collection_of=base if src is None else None))
+        ob = bpy.data.objects[made[0]]
+        creased = multires.build(context, ob, p, self.levels)
+        self.report({"INFO"}, "EC-MAPS: %s: Multires of %d levels over %d base faces (%d creased edges)"
+                    % (name, self.levels, len(p.base_faces), creased))
         return made
 
 
@@ -769,6 +840,7 @@ class ECMAPS_MT_menu(bpy.types.Menu):
         layout.operator("ecmaps.build_base_domain")
         layout.operator("ecmaps.show_patches")
         layout.operator("ecmaps.remesh")
+        layout.operator("ecmaps.multires")
         layout.separator()
         layout.operator("ecmaps.select_defects")
         layout.operator("ecmaps.toggle_source")
@@ -788,5 +860,5 @@ def wrapped(text, context, indent=0):
     return textwrap.wrap(text, max(16, int((width - 40 * scale) / (7.0 * scale)) - indent)) or [""]
 
 
-classes = (ECMAPS_OT_build_base_domain, ECMAPS_OT_remesh, ECMAPS_OT_show_patches, ECMAPS_OT_mark_features,
+classes = (ECMAPS_OT_build_base_domain, ECMAPS_OT_remesh, ECMAPS_OT_multires, ECMAPS_OT_show_patches, ECMAPS_OT_mark_features,
            ECMAPS_OT_select_defects, ECMAPS_OT_toggle_source, ECMAPS_MT_menu)

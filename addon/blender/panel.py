@@ -25,6 +25,7 @@ class ECMAPS_Settings(bpy.types.PropertyGroup):
     smooth: props.smooth()
     smooth_levels: props.smooth_levels()
     transfer_uv: props.transfer_uv()
+    multires_levels: props.multires_levels()
     hide_source: props.hide_source()
     last_stats: StringProperty(default="", description="figures of the last base domain built (JSON)")
     last_error: StringProperty(default="", description="why EC-MAPS last refused a mesh")
@@ -112,6 +113,11 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         if s.smooth == "REFINE" and s.transfer_uv:
             _lines(col, "Loop refine does not carry UVs over", context, icon="INFO")
         col.operator("ecmaps.remesh")
+
+        col = layout.column(align=True)
+        col.label(text="Multires")
+        col.prop(s, "multires_levels")
+        col.operator("ecmaps.multires")
 
         col = layout.column(align=True)
         col.prop(s, "hide_source")

@@ -14,6 +14,7 @@ D = api.DEFAULTS
 # Blender-only settings (no core option behind them):
 MARK_FEATURE_ANGLE = 40.0  # degrees: Mark Features marks edges whose faces meet at more
 TARGET_FACES_SHOWN = 500   # the absolute target's initial value; the default target is the ratio
+MULTIRES_LEVELS = 3  # Make Multires' levels
 ANGLE_SHOWN_WHEN_OFF = 90.0  # degrees shown (greyed) when an angle option is off by default
 
 
@@ -71,6 +72,12 @@ def corner_angle():
 def levels():
     return IntProperty(name="Levels", default=D["levels"], min=0, max=6,
                        description="1:4 splits of every base triangle (each level multiplies the faces by 4)")
+
+
+def multires_levels():
+    return IntProperty(name="Levels", default=MULTIRES_LEVELS, min=1, max=6,
+                       description="Multires levels (each splits every quad in four; the top level lies on "
+                                   "the original surface)")
 
 
 def smooth():

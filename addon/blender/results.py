@@ -1,6 +1,6 @@
 """The add-on's own objects. Each result carries custom properties:
 
-    ob["ecmaps_role"]    "base", "remesh", "patches" or "curves"
+    ob["ecmaps_role"]    "base", "remesh", "multires", "patches" or "curves"
     ob["ecmaps_source"]  the name of the object it was made from
     ob["ecmaps_name"]    the name it was given (renamed: it is the user's now)
     ob["ecmaps_placed"]  the transform it was given (moved: the user's choice)
@@ -12,7 +12,7 @@ takes a free name beside it."""
 import bpy
 
 ROLE, SOURCE, NAME, PLACED = "ecmaps_role", "ecmaps_source", "ecmaps_name", "ecmaps_placed"
-ROLES = ("base", "remesh", "patches", "curves")
+ROLES = ("base", "remesh", "multires", "patches", "curves")
 
 
 def role(ob):
