@@ -69,9 +69,10 @@ test-sanitize: deps
 # legacy zip in Debian's Blender 3.4.1 and in bpy 4.5 (as a legacy add-on).
 # test_install.py then proves, in each of the three, that the installed _core
 # loads its OpenSubdiv and libgomp from the zip, never from the system, and
-# runs the README's headless script. Last, under Xvfb in Blender 3.4, a GUI
-# smoke test and redo / Repeat Last / undo / the modal job (wheel and Esc
-# under it) in that window.
+# runs the README's headless script, and test_multires.py that Make Multires
+# reproduces the original at its top level and keeps features sharp below.
+# Last, under Xvfb in Blender 3.4, a GUI smoke test and redo / Repeat Last /
+# undo / the modal job (wheel and Esc under it) in that window.
 PROFILE = rm -rf $(BUILD)/profile-$(1) && mkdir -p $(BUILD)/profile-$(1) && \
 	BLENDER_USER_SCRIPTS=$(CURDIR)/$(BUILD)/profile-$(1) BLENDER_USER_RESOURCES=$(CURDIR)/$(BUILD)/profile-$(1) \
 	BLENDER_USER_EXTENSIONS=$(CURDIR)/$(BUILD)/profile-$(1)/extensions
@@ -79,11 +80,14 @@ BLENDER34 := blender -b --factory-startup --python-exit-code 1 --python
 test-blender: build
 	$(call PROFILE,52ext) $(VENV313_PY) tests/blender/test_addon.py -- $(EXT_ZIP) --extension
 	$(call PROFILE,52inst) $(VENV313_PY) tests/blender/test_install.py -- $(EXT_ZIP) --extension
+	$(call PROFILE,52mr) $(VENV313_PY) tests/blender/test_multires.py -- $(EXT_ZIP) --extension
 	$(call PROFILE,45ext) $(VENV_PY) tests/blender/test_addon.py -- $(EXT_ZIP) --extension
 	$(call PROFILE,45inst) $(VENV_PY) tests/blender/test_install.py -- $(EXT_ZIP) --extension
 	$(call PROFILE,45) $(VENV_PY) tests/blender/test_addon.py -- $(LEGACY_ZIP)
+	$(call PROFILE,45mr) $(VENV_PY) tests/blender/test_multires.py -- $(LEGACY_ZIP)
 	$(call PROFILE,34) $(BLENDER34) tests/blender/test_addon.py -- $(LEGACY_ZIP)
 	$(call PROFILE,34inst) $(BLENDER34) tests/blender/test_install.py -- $(LEGACY_ZIP)
+	$(call PROFILE,34mr) $(BLENDER34) tests/blender/test_multires.py -- $(LEGACY_ZIP)
 	bash tests/blender/gui_smoke.sh $(LEGACY_ZIP) $(CURDIR)/$(BUILD)/gui-smoke.png
 	bash tests/blender/gui_redo.sh $(LEGACY_ZIP)
 
