@@ -8,7 +8,8 @@ Each step runs from a timer with a window context, as a click would:
 Build Base Domain and Remesh invoked ('INVOKE_DEFAULT': the modal job),
 Repeat Last (Shift+R), a changed value in the redo panel (the last
 operator's properties, then ed.undo_redo, which is what Adjust Last
-Operation does on a change), Undo and Redo; then a large mesh whose job the
+Operation does on a change), Undo and Redo; Make Multires invoked, redone
+with other levels, undone and redone; then a large mesh whose job the
 shell zooms the viewport under (mouse wheel: the modal must pass it
 through) and cancels (Esc). Prints "gui redo: PASS" when every check held;
 a crash prints nothing more.
@@ -138,6 +139,54 @@ def steps():
         assert bpy.ops.ecmaps.remesh("EXEC_DEFAULT", True, levels=1) == {"FINISHED"}
     assert faces("Torus.remesh") == 4 * faces("Torus.base")
     say("undo/redo: alive")
+    yield 0.3
+
+    # Make Multires by click (the modal job; its Multires is built when the job is done), a redo-panel
+    # level change, then Undo (the object goes) and Redo (it comes back with its displacements).
+    def top_level(name):
+        import numpy as np
+
+        ob = bpy.data.objects[name]
+        dg = bpy.context.evaluated_depsgraph_get()
+        me = ob.evaluated_get(dg).to_mesh()
+        co = np.empty(3 * len(me.vertices))
+        me.vertices.foreach_get("co", co)
+        n = len(me.polygons)
+        ob.evaluated_get(dg).to_mesh_clear()
+        return n, co
+
+    def multires_levels(name):
+        return [m.total_levels for m in bpy.data.objects[name].modifiers if m.type == "MULTIRES"]
+
+    bpy.context.scene.ecmaps.multires_levels = 2  # the scene afresh: an undo reloads it, `s` is stale
+    with ctx():
+        bpy.context.view_layer.objects.active = bpy.data.objects["Torus"]
+        assert bpy.ops.ecmaps.multires("INVOKE_DEFAULT") == {"RUNNING_MODAL"}
+    while busy("Torus.multires"):
+        yield 0.1
+    yield 0.3
+    nb = faces("Torus.base")
+    assert faces("Torus.multires") == nb and multires_levels("Torus.multires") == [2]
+    assert top_level("Torus.multires")[0] == 3 * 4 * nb
+    assert wm.operators[-1].bl_idname == "ECMAPS_OT_multires", wm.operators[-1].bl_idname
+    wm.operators[-1].properties.levels = 3
+    with ctx():
+        assert bpy.ops.ed.undo_redo("EXEC_DEFAULT", True) == {"FINISHED"}
+    assert multires_levels("Torus.multires") == [3] and len(ours("multires")) == 1
+    n, co = top_level("Torus.multires")
+    assert n == 3 * 16 * nb, (n, nb)
+    with ctx():
+        bpy.ops.ed.undo()
+    yield 0.3
+    assert "Torus.multires" not in bpy.data.objects, "Undo left the multires"
+    with ctx():
+        bpy.ops.ed.redo()
+    yield 0.3
+    import numpy as np
+
+    again = top_level("Torus.multires")
+    assert again[0] == n and np.allclose(again[1], co, atol=1e-6), "Redo lost the displacements"
+    say("multires, redo levels 3, undo/redo:", n)
     yield 0.3
 
     # A long job: the viewport zooms under it (events pass through) and Esc cancels it.
