@@ -1,12 +1,15 @@
-"""The EC-MAPS operators. Build Base Domain, Show Patches and Remesh read each
-selected mesh object (a result of ours stands for its source) and add their
-results beside it (<name>.base, <name>.remesh, <name>.patches,
-<name>.curves, see results.py); only Mark Features changes the source (the
-marks of the chosen kind, added to the user's own).
+"""The EC-MAPS operators. Build Base Domain, Show Patches, Remesh and Make
+Multires read each selected mesh object (a result of ours stands for its
+source) and add their results beside it (<name>.base, <name>.remesh,
+<name>.multires, <name>.patches, <name>.curves, see results.py); only
+Mark Features changes the source (the marks of the chosen kind, added to
+the user's own).
 
-The base object carries its map (storage.py): Remesh and Show Patches use
-the base that is shown, after save and reload too, and build one from the
-panel's settings only when there is none.
+The base object carries its map (storage.py): Remesh, Make Multires and
+Show Patches use the base that is shown, after save and reload too, and
+build one from the panel's settings only when there is none. Make
+Multires's bpy work (multires.py) runs in the main thread once the job's
+map is there.
 
 execute() always finishes synchronously: scripts, the redo panel (Adjust
 Last Operation) and Repeat Last call it. invoke() (a click, F3, a menu) runs

@@ -91,13 +91,13 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         if base is not None and storage.has_map(base.data):
             meta = storage.meta(base.data)
             box = col.box()
-            _lines(box, "Remesh and Show Patches use %s (%d faces)" % (base.name, len(base.data.polygons)),
+            _lines(box, "Show Patches, Remesh and Make Multires use %s (%d faces)" % (base.name, len(base.data.polygons)),
                    context, icon="MESH_ICOSPHERE")
             if src is not None and src.mode == "OBJECT" and len(src.data.polygons) != meta.get("input_polygons"):
                 _lines(box, "%s changed since: Build Base Domain again, or tick Rebuild stale base" % src.name,
                        context, icon="ERROR")
         elif src is not None:
-            _lines(col, "No base yet: Show Patches and Remesh build one with these settings", context,
+            _lines(col, "No base yet: Show Patches, Remesh and Make Multires build one with these settings", context,
                    icon="INFO")
         col.operator("ecmaps.show_patches")
 

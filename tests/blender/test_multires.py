@@ -250,6 +250,37 @@ def test_fandisk_feature_edges_stay_sharp_at_level_1():
     assert soft.min() < 30.0, soft.min()
 
 
+def test_a_refused_mesh_creates_nothing():
+    fresh_scene()
+    me = bpy.data.meshes.new("fin")  # three faces on one edge: non-manifold
+    me.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1)], [],
+                   [(0, 1, 2), (1, 0, 3), (0, 1, 4)])
+    fin = bpy.data.objects.new("fin", me)
+    bpy.context.scene.collection.objects.link(fin)
+    activate(fin)
+    try:
+        bpy.ops.ecmaps.multires()
+    except RuntimeError as e:
+        assert "non-manifold edge" in str(e), str(e)
+    else:
+        raise AssertionError("the non-manifold mesh was not refused")
+    assert [o.name for o in bpy.data.objects] == ["fin"]
+
+
+def test_the_base_that_is_built_is_used():
+    fresh_scene()
+    bpy.ops.mesh.primitive_torus_add(major_segments=48, minor_segments=16)
+    ob = bpy.context.active_object
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    base = bpy.data.objects[ob.name + ".base"]
+    nb, map_id = len(base.data.polygons), base.data["ecmaps_map"]["id"]
+    activate(ob)
+    assert bpy.ops.ecmaps.multires(levels=1, target_faces=200) == {"FINISHED"}  # the target is for a new base
+    mr = bpy.data.objects[ob.name + ".multires"]
+    assert len(mr.data.polygons) == nb and base.data["ecmaps_map"]["id"] == map_id
+    assert len([o for o in bpy.data.objects if o.get("ecmaps_role") == "base"]) == 1
+
+
 def test_multires_is_in_the_menu_and_described():
     fresh_scene()
     rna = bpy.ops.ecmaps.multires.get_rna_type()
