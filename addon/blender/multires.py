@@ -119,12 +119,18 @@ def top_level_parameter_points(context, me, levels):
     return top, face, bary
 
 
+def drop(ob):
+    """Removes ob's Multires modifiers (ob may be None): a rerun gives the object a new mesh, and a
+    Multires left over the old mesh's displacements must not meet the new one."""
+    for mod in [m for m in ob.modifiers if m.type == "MULTIRES"] if ob is not None else []:
+        ob.modifiers.remove(mod)
+
+
 def build(context, ob, p, levels):
     """Gives ob (the base mesh, linked in the scene) a Multires of `levels`
     levels whose top level lies on p's original surface. Returns the number
     of creased edges."""
-    for mod in [m for m in ob.modifiers if m.type == "MULTIRES"]:
-        ob.modifiers.remove(mod)  # a rerun into the same object: a fresh one
+    drop(ob)  # a rerun into the same object: a fresh one
     creased = set_creases(ob.data, p.base_constraint_edges)
     top, face, bary = top_level_parameter_points(context, ob.data, levels)
     target = bpy.data.objects.new("ecmaps.multires.target", top)
@@ -137,7 +143,7 @@ def build(context, ob, p, levels):
         if len(ob.modifiers) > 1 and ob.modifiers[0] != mod:  # Multires first: it reads the mesh data
             with _override(context, ob):
                 bpy.ops.object.modifier_move_to_index(modifier=mod.name, index=0)
-        context.view_layer.update()
+        context.evaluated_depsgraph_get().update()
         with _override(context, ob, [target]):
             if bpy.ops.object.multires_reshape(modifier=mod.name) != {"FINISHED"}:
                 raise RuntimeError("Multires reshape failed")

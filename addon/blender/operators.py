@@ -551,6 +551,10 @@ original surface through the map and whose lower levels are its smooth coarser v
         for name, src_ob, base in self._sources(context):
             if src_ob is not None and base is None and not self._check(src_ob):
                 continue
+            old = results.find(name, "multires")
+            if old is not None and old.mode != "OBJECT":  # Multires cannot be rebuilt under Edit or Sculpt Mode
+                self._notes.append("%s is in %s Mode: leave it for Object Mode first" % (old.name, old.mode.title()))
+                continue
             p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild, _settings(self))
             matrix = src.matrix if src is not None else [list(r) for r in base.matrix_world]
 
@@ -575,9 +579,14 @@ original surface through the map and whose lower levels are its smooth coarser v
         if tris is not None:  # no base yet (or a stale one, on request): built now, with its map
             made.append(_make_base(context, src, st, p, tris))
             _record(context, p)
+        old = results.find(name, "multires")
+        if old is not None and old.mode != "OBJECT":
+            self.report({"WARNING"}, "EC-MAPS: %s is in %s Mode; nothing created" % (old.name, old.mode.title()))
+            return []
         me = mesh_bridge.build_mesh(name + ".multires", p.base_vertices, p.base_faces)
         if src is not None:
             mesh_bridge.give_look(me, src, face_tris)
+        multires.drop(results.find(name, "multires"))  # before its mesh (the displacements) is swapped out
         made.insert(0, results.put(context, name, "multires", me, matrix,
                                    collection_of=base if src is None else None))
         ob = bpy.data.objects[made[0]]

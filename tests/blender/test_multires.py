@@ -281,6 +281,33 @@ def test_the_base_that_is_built_is_used():
     assert len([o for o in bpy.data.objects if o.get("ecmaps_role") == "base"]) == 1
 
 
+def test_edit_mode():
+    """From the source in Edit Mode it works and Edit Mode stays; with the multires itself in Edit Mode
+    (both selected when Tab was pressed) the rerun is refused, not crashed, and runs once it is left."""
+    fresh_scene()
+    bpy.ops.mesh.primitive_monkey_add()
+    ob = bpy.context.active_object
+    bpy.ops.object.mode_set(mode="EDIT")
+    assert bpy.ops.ecmaps.multires(levels=2, target_faces=200) == {"FINISHED"}
+    assert bpy.context.active_object == ob and ob.mode == "EDIT"
+    bpy.ops.object.mode_set(mode="OBJECT")
+    mr = bpy.data.objects[ob.name + ".multires"]
+    mr.select_set(True)
+    activate(ob)
+    mr.select_set(True)
+    bpy.ops.object.mode_set(mode="EDIT")
+    assert mr.mode == "EDIT"
+    try:
+        bpy.ops.ecmaps.multires(levels=3)
+    except RuntimeError as e:
+        assert "Edit Mode" in str(e), str(e)
+    else:
+        raise AssertionError("the rerun into a multires in Edit Mode was not refused")
+    bpy.ops.object.mode_set(mode="OBJECT")
+    assert bpy.ops.ecmaps.multires(levels=3) == {"FINISHED"}
+    assert [m.total_levels for m in mr.modifiers if m.type == "MULTIRES"] == [3]
+
+
 def test_multires_is_in_the_menu_and_described():
     fresh_scene()
     rna = bpy.ops.ecmaps.multires.get_rna_type()
