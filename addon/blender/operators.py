@@ -575,22 +575,28 @@ original surface through the map and whose lower levels are its smooth coarser v
         if src is not None and _gone(src.name) or src is None and (base is None or _gone(base)):
             self.report({"WARNING"}, "EC-MAPS: %s is gone; nothing created" % name)
             return []
+        old = results.find(name, "multires")
+        if old is not None and old.mode != "OBJECT":  # entered meanwhile (a modal job)
+            self.report({"WARNING"}, "EC-MAPS: %s is in %s Mode; nothing created" % (old.name, old.mode.title()))
+            return []
         made = []
         if tris is not None:  # no base yet (or a stale one, on request): built now, with its map
             made.append(_make_base(context, src, st, p, tris))
             _record(context, p)
-        old = results.find(name, "multires")
-        if old is not None and old.mode != "OBJECT":
-            self.report({"WARNING"}, "EC-MAPS: %s is in %s Mode; nothing created" % (old.name, old.mode.title()))
-            return []
         me = mesh_bridge.build_mesh(name + ".multires", p.base_vertices, p.base_faces)
         if src is not None:
             mesh_bridge.give_look(me, src, face_tris)
-        multires.drop(results.find(name, "multires"))  # before its mesh (the displacements) is swapped out
+        multires.drop(old)  # before its mesh (the displacements) is swapped out
         made.insert(0, results.put(context, name, "multires", me, matrix,
                                    collection_of=base if src is None else None))
         ob = bpy.data.objects[made[0]]
-        creased = multires.build(context, ob, p, self.levels)
+        try:
+            creased = multires.build(context, ob, p, self.levels)
+        except Exception:
+            if old is None:  # not left half made: a plain base under the multires name
+                bpy.data.objects.remove(ob)
+                bpy.data.meshes.remove(me)
+            raise
         self.report({"INFO"}, "EC-MAPS: %s: Multires of %d levels over %d base faces (%d creased edges)"
                     % (name, self.levels, len(p.base_faces), creased))
         return made
