@@ -25,6 +25,7 @@ class ECMAPS_Settings(bpy.types.PropertyGroup):
     smooth: props.smooth()
     smooth_levels: props.smooth_levels()
     transfer_uv: props.transfer_uv()
+    multires_levels: props.multires_levels()
     hide_source: props.hide_source()
     last_stats: StringProperty(default="", description="figures of the last base domain built (JSON)")
     last_error: StringProperty(default="", description="why EC-MAPS last refused a mesh")
@@ -90,13 +91,13 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         if base is not None and storage.has_map(base.data):
             meta = storage.meta(base.data)
             box = col.box()
-            _lines(box, "Remesh and Show Patches use %s (%d faces)" % (base.name, len(base.data.polygons)),
+            _lines(box, "Show Patches, Remesh and Make Multires use %s (%d faces)" % (base.name, len(base.data.polygons)),
                    context, icon="MESH_ICOSPHERE")
             if src is not None and src.mode == "OBJECT" and len(src.data.polygons) != meta.get("input_polygons"):
                 _lines(box, "%s changed since: Build Base Domain again, or tick Rebuild stale base" % src.name,
                        context, icon="ERROR")
         elif src is not None:
-            _lines(col, "No base yet: Show Patches and Remesh build one with these settings", context,
+            _lines(col, "No base yet: Show Patches, Remesh and Make Multires build one with these settings", context,
                    icon="INFO")
         col.operator("ecmaps.show_patches")
 
@@ -112,6 +113,11 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         if s.smooth == "REFINE" and s.transfer_uv:
             _lines(col, "Loop refine does not carry UVs over", context, icon="INFO")
         col.operator("ecmaps.remesh")
+
+        col = layout.column(align=True)
+        col.label(text="Multires")
+        col.prop(s, "multires_levels")
+        col.operator("ecmaps.multires")
 
         col = layout.column(align=True)
         col.prop(s, "hide_source")
