@@ -9,31 +9,14 @@ test asserts names, face counts and transforms of what is created, that the
 source mesh is byte-identical afterwards, and that bad meshes create nothing.
 """
 import math
+import os
 import sys
-import traceback
 
 import bpy
 import numpy as np
 
-ARGS = sys.argv[sys.argv.index("--") + 1:]
-ZIP = ARGS[0]
-AS_EXTENSION = "--extension" in ARGS  # Blender 4.2+: install the zip as an extension
-MODULE = "bl_ext.user_default.ecmaps" if AS_EXTENSION else "ecmaps"
-
-
-def install():
-    if AS_EXTENSION:
-        bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default", enable_on_install=True)
-    else:
-        bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
-        bpy.ops.preferences.addon_enable(module=MODULE)
-    assert MODULE in bpy.context.preferences.addons, "the add-on did not enable as %s" % MODULE
-    assert hasattr(bpy.types.Scene, "ecmaps")
-
-
-def fresh_scene():
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    bpy.ops.preferences.addon_enable(module=MODULE)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import AS_EXTENSION, MODULE, ZIP, fresh_scene, install, run  # noqa: E402
 
 
 def snapshot(ob):
@@ -673,18 +656,8 @@ def test_the_refusal_is_about_its_object():
 
 def main():
     install()
-    tests = [v for k, v in sorted(globals().items()) if k.startswith("test_")]
-    failed = 0
-    for t in tests:
-        try:
-            t()
-            print("ecmaps blender test: PASS %s" % t.__name__)
-        except Exception:  # noqa: BLE001
-            failed += 1
-            print("ecmaps blender test: FAIL %s\n%s" % (t.__name__, traceback.format_exc()))
-    print("%d passed, %d failed" % (len(tests) - failed, failed))
-    if failed:
-        sys.exit(1)
+    assert hasattr(bpy.types.Scene, "ecmaps")
+    run([v for k, v in sorted(globals().items()) if k.startswith("test_")], "blender")
 
 
 main()

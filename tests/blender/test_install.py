@@ -20,7 +20,6 @@ import os
 import re
 import sys
 import tempfile
-import traceback
 
 import bpy
 
@@ -29,20 +28,9 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(ROOT, "tests", "packaging"))
 import vendoring  # noqa: E402
 
-ARGS = sys.argv[sys.argv.index("--") + 1:]
-ZIP = os.path.abspath(ARGS[0])
-AS_EXTENSION = "--extension" in ARGS
-MODULE = "bl_ext.user_default.ecmaps" if AS_EXTENSION else "ecmaps"
+sys.path.insert(0, HERE)
+from harness import AS_EXTENSION, MODULE, ZIP, install, run  # noqa: E402
 MAPPED_BEFORE = vendoring.mapped_files()  # Blender's own libraries (Debian's Blender maps the system's libosdCPU)
-
-
-def install():
-    if AS_EXTENSION:
-        bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default", enable_on_install=True)
-    else:
-        bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
-        bpy.ops.preferences.addon_enable(module=MODULE)
-    assert MODULE in bpy.context.preferences.addons, "the add-on did not enable as %s" % MODULE
 
 
 def installed_root():
@@ -126,17 +114,7 @@ def main():
     tests = [test_core_is_the_installed_one_and_self_contained] + \
         ([test_extension_and_wheel_package_are_one] if AS_EXTENSION else []) + \
         [test_readme_headless_script_runs_as_written]
-    failed = 0
-    for t in tests:
-        try:
-            t()
-            print("ecmaps install test: PASS %s" % t.__name__)
-        except Exception:  # noqa: BLE001
-            failed += 1
-            print("ecmaps install test: FAIL %s\n%s" % (t.__name__, traceback.format_exc()))
-    print("%d passed, %d failed" % (len(tests) - failed, failed))
-    if failed:
-        sys.exit(1)
+    run(tests, "install")
 
 
 main()

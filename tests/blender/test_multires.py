@@ -11,7 +11,6 @@ and the same mesh without creases does not."""
 import math
 import os
 import sys
-import traceback
 
 import bpy
 import numpy as np
@@ -19,25 +18,9 @@ from mathutils import Vector
 from mathutils.bvhtree import BVHTree
 from mathutils.kdtree import KDTree
 
-ARGS = sys.argv[sys.argv.index("--") + 1:]
-ZIP = ARGS[0]
-AS_EXTENSION = "--extension" in ARGS
-MODULE = "bl_ext.user_default.ecmaps" if AS_EXTENSION else "ecmaps"
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import AS_EXTENSION, MODULE, ZIP, fresh_scene, install, run  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-
-def install():
-    if AS_EXTENSION:
-        bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default", enable_on_install=True)
-    else:
-        bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
-        bpy.ops.preferences.addon_enable(module=MODULE)
-    assert MODULE in bpy.context.preferences.addons, "the add-on did not enable as %s" % MODULE
-
-
-def fresh_scene():
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    bpy.ops.preferences.addon_enable(module=MODULE)
 
 
 def activate(ob):
@@ -321,18 +304,7 @@ def test_multires_is_in_the_menu_and_described():
 
 def main():
     install()
-    tests = [v for k, v in sorted(globals().items()) if k.startswith("test_")]
-    failed = 0
-    for t in tests:
-        try:
-            t()
-            print("ecmaps blender test: PASS %s" % t.__name__)
-        except Exception:  # noqa: BLE001
-            failed += 1
-            print("ecmaps blender test: FAIL %s\n%s" % (t.__name__, traceback.format_exc()))
-    print("%d passed, %d failed" % (len(tests) - failed, failed))
-    if failed:
-        sys.exit(1)
+    run([v for k, v in sorted(globals().items()) if k.startswith("test_")], "blender")
 
 
 main()
