@@ -61,6 +61,9 @@ class LevelBuilder {
       m.target = pa + m.t * (pb - pa);
       double quality;
       if (!mesh_.collapsed_triangles_ok(m.a, m.b, m.target, options_.min_normal_cos, quality)) continue;
+      // Still true when the move is tried: an edge whose ends are unlocked has
+      // the faces and positions around it that it had when ranked.
+      m.checked_in_space = true;
       Quadric q = quadrics_[m.a];
       q += quadrics_[m.b];
       const double length = (pb - pa).norm();
@@ -174,6 +177,7 @@ class LevelBuilder {
                                      : CollapseMove{m.b, m.a, 0.0, mesh_.position(m.b)};
         double quality;
         if (!mesh_.collapsed_triangles_ok(half.a, half.b, half.target, options_.min_normal_cos, quality)) continue;
+        half.checked_in_space = true;
         if (map_.try_collapse(mesh_, half, options_.min_normal_cos) == Refusal::None) {
           r = Refusal::None;
           done = half;

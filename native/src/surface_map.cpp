@@ -13,6 +13,9 @@ namespace {
 // A point may sit this far outside a collapsed triangle (in barycentric terms,
 // rounding only) and still be located in it.
 constexpr double kLocateTolerance = 1e-9;
+// A point this far inside a collapsed triangle (barycentric) is in no other
+// triangle of the fan, whatever the rounding: the search for it stops there.
+constexpr double kClearlyInside = 1e-6;
 // Signed image area, relative to the longest image edge squared, that an image
 // must exceed. Zero is refused too: a triangle with two edges on one chain (an
 // ear on a boundary) whose corners all land on one straight base edge has a
@@ -56,11 +59,14 @@ struct SurfaceMap::Chart {
   Vec2 vstar = Vec2::Zero();
   std::vector<int> kept;  // ring face indices that survive the collapse
 
+  // Where barycentric w of ring face i (the face's own corner order) lies.
+  Vec2 position_at(const CollapseMesh& mesh, int i, const Eigen::Vector3d& w) const {
+    const int c = corner_of(mesh.face(ring.faces[i]), centre);
+    const int next = i + 1 == int(ring.verts.size()) ? 0 : i + 1;
+    return w[c == 2 ? 0 : c + 1] * z[i] + w[c == 0 ? 2 : c - 1] * z[next];
+  }
   Vec2 position(const CollapseMesh& mesh, int32_t face, const Eigen::Vector3d& w) const {
-    int i = int(std::find(ring.faces.begin(), ring.faces.end(), face) - ring.faces.begin());
-    int c = corner_of(mesh.face(face), centre);
-    int n = int(ring.verts.size());
-    return w[(c + 1) % 3] * z[i] + w[(c + 2) % 3] * z[(i + 1) % n];
+    return position_at(mesh, int(std::find(ring.faces.begin(), ring.faces.end(), face) - ring.faces.begin()), w);
   }
 };
 
@@ -77,7 +83,9 @@ SurfaceMap::SurfaceMap(const MeshView& original, const FeatureGraph& features)
       moved_stamp_(original.num_vertices, 0),
       moved_slot_(original.num_vertices, 0),
       normal_cache_(original.num_vertices),
-      normal_stamp_(original.num_vertices, 0) {
+      face_normal_cache_(original.num_faces),
+      normal_stamp_(original.num_vertices, 0),
+      face_normal_stamp_(original.num_faces, 0) {
   for (int64_t v = 0; v < original.num_vertices; ++v) vertex_of_[v] = origin_[v] = int32_t(v);
   vf_start_.assign(original.num_vertices + 1, 0);
   for (int64_t i = 0; i < 3 * original.num_faces; ++i) ++vf_start_[original.faces[i] + 1];
@@ -125,7 +133,8 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
     if (is_constraint_edge(a, c)) return Refusal::Topology;
   }
   double quality;
-  if (!mesh.collapsed_triangles_ok(a, b, m.target, min_normal_cos, quality)) return Refusal::Flip3D;
+  if (!m.checked_in_space && !mesh.collapsed_triangles_ok(a, b, m.target, min_normal_cos, quality))
+    return Refusal::Flip3D;
 
   // The related faces R_f as they are before the collapse, for the joint chart.
   Collapse c;
@@ -202,6 +211,7 @@ void SurfaceMap::commit(CollapseMesh& mesh, Collapse& c) {
   c.constraint_before.push_back({b, constraint_[b]});
   c.deleted.clear();
   mesh.collapse(a, b, c.move.target, c.deleted, &c.undo);
+  forget_normals(c.old_faces);  // every face of a and b, with their corners before
   if (constraint_[b].size() == 2 && is_constraint_edge(a, b)) {  // the chain a-b-c becomes a-c
     int32_t n = constraint_[b][0] == a ? constraint_[b][1] : constraint_[b][0];
     std::replace(constraint_[a].begin(), constraint_[a].end(), b, n);
@@ -212,6 +222,7 @@ void SurfaceMap::commit(CollapseMesh& mesh, Collapse& c) {
 
 void SurfaceMap::rollback(CollapseMesh& mesh, const Collapse& c) {
   mesh.undo(c.undo);
+  forget_normals(c.old_faces);
   for (const auto& [v, l] : c.constraint_before) constraint_[v] = l;
 }
 
@@ -345,6 +356,9 @@ bool SurfaceMap::locate_in_fan(const CollapseMesh& mesh, const Chart& chart, int
       int c = corner_of(mesh.face(f), chart.centre);
       placed.face = f;
       placed.bary[c] = w[0], placed.bary[(c + 1) % 3] = w[1], placed.bary[(c + 2) % 3] = w[2];
+      // Clearly inside: the fan's triangles do not overlap (fan_oriented), so
+      // no other one can hold the point better.
+      if (score > kClearlyInside) break;
     }
   }
   if (best < -kLocateTolerance) return false;
@@ -367,7 +381,8 @@ Refusal SurfaceMap::locate_all(const CollapseMesh& mesh, const CollapseMove& m, 
   const Chart* charts[2] = {side_a, &side_b};
   for (const Chart* chart : charts) {
     if (!chart) continue;
-    for (int32_t f : chart->ring.faces) {
+    for (int i = 0; i < int(chart->ring.faces.size()); ++i) {
+      const int32_t f = chart->ring.faces[i];
       const Face& t = mesh.face(f);
       const bool shared = corner_of(t, a) >= 0 && corner_of(t, b) >= 0;
       if (shared && chart == &side_b && side_a) continue;  // done with side a
@@ -379,7 +394,8 @@ Refusal SurfaceMap::locate_all(const CollapseMesh& mesh, const CollapseMove& m, 
           double wa = w[corner_of(t, a)], wb = w[corner_of(t, b)];
           use = (wa + wb <= 0 || wb <= m.t * (wa + wb)) ? side_a : &side_b;
         }
-        if (!locate(point, *use, use->position(mesh, f, w))) return Refusal::Unlocated;
+        const Vec2 at = use == chart ? use->position_at(mesh, i, w) : use->position(mesh, f, w);
+        if (!locate(point, *use, at)) return Refusal::Unlocated;
       }
     }
   }
@@ -403,7 +419,6 @@ SurfaceMap::Snap SurfaceMap::snap_to_chain(const CollapseMesh& mesh, Placement& 
 bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<int32_t>& changed,
                                   const std::vector<Placement>& moved) {
   ++stamp_now_;  // each original triangle is checked once per collapse
-  ++normal_generation_;
   auto oriented = [&](int32_t f) {
     if (stamp_[f] == stamp_now_) return true;
     stamp_[f] = stamp_now_;
@@ -514,7 +529,10 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
   std::vector<std::pair<int32_t, std::vector<int32_t>>> constraint_before;
   for (int32_t x : chain) constraint_before.push_back({x, constraint_[x]});
   constraint_before.push_back({v, constraint_[v]});
+  std::vector<std::pair<int32_t, Face>> old_faces;  // v's faces: the slots and corners that change
+  for (int32_t f : ring.faces) old_faces.push_back({f, mesh.face(f)});
   mesh.remove_vertex(v, fill, created, deleted, &undo);
+  forget_normals(old_faces);
   if (chain.size() == 2) {
     std::replace(constraint_[chain[0]].begin(), constraint_[chain[0]].end(), v, chain[1]);
     std::replace(constraint_[chain[1]].begin(), constraint_[chain[1]].end(), v, chain[0]);
@@ -522,6 +540,7 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
   }
   auto take_back = [&] {
     mesh.undo(undo);
+    forget_normals(old_faces);
     for (const auto& [x, l] : constraint_before) constraint_[x] = l;
   };
   for (auto& p : moved) p.face = created[p.face];  // the new triangle's slot; its corners are fill's order
@@ -639,13 +658,16 @@ Refusal SurfaceMap::try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, d
   if (!locate_ring_points(mesh, v, ring, [&](int32_t x) { return at(x, Vec2::Zero()); }, to, ring.faces, moved))
     return Refusal::Unlocated;
   const Vec3 old_position = mesh.position(v);
+  std::vector<std::pair<int32_t, Face>> old_faces;  // v's faces change shape
+  for (int32_t f : ring.faces) old_faces.push_back({f, mesh.face(f)});
   mesh.move_vertex(v, P);
+  forget_normals(old_faces);
   std::vector<int32_t> changed = ring.verts;
   changed.push_back(v);
   const Refusal r = settle(mesh, moved, changed, ring.faces);
   if (r != Refusal::None) {
     mesh.move_vertex(v, old_position);
-    ++normal_generation_;  // the cached normals saw v at P
+    forget_normals(old_faces);  // the cached normals saw v at P
     return r;
   }
   origin_[v] = -1;
@@ -667,8 +689,8 @@ Vec3 unit(const Vec3& v) {
 
 }  // namespace
 
-// The unit area-weighted normal of a working vertex, cached until the mesh
-// changes (normal_generation_ moves on with every check of a collapse).
+// The unit area-weighted normal of a working vertex, cached until a mesh
+// change forgets it.
 const Vec3& SurfaceMap::vertex_normal(const CollapseMesh& mesh, int32_t v) const {
   if (normal_stamp_[v] != normal_generation_) {
     Vec3 n = Vec3::Zero();
@@ -677,6 +699,23 @@ const Vec3& SurfaceMap::vertex_normal(const CollapseMesh& mesh, int32_t v) const
     normal_stamp_[v] = normal_generation_;
   }
   return normal_cache_[v];
+}
+
+const Vec3& SurfaceMap::face_unit_normal(const CollapseMesh& mesh, int32_t f) const {
+  if (face_normal_stamp_[f] != normal_generation_) {
+    face_normal_cache_[f] = unit(face_normal(mesh, f));
+    face_normal_stamp_[f] = normal_generation_;
+  }
+  return face_normal_cache_[f];
+}
+
+// A face's normal depends on its corners' positions; a vertex's on its faces'.
+// So a change of these faces' corners or shape touches these entries only.
+void SurfaceMap::forget_normals(const std::vector<std::pair<int32_t, Face>>& faces) {
+  for (const auto& [f, t] : faces) {
+    face_normal_stamp_[f] = 0;
+    for (int32_t w : t) normal_stamp_[w] = 0;
+  }
 }
 
 double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const {
@@ -692,7 +731,7 @@ double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const
       const Face& t = mesh.face(f);
       const auto& w = point_bary_[q];
       p[c] = w[0] * mesh.position(t[0]) + w[1] * mesh.position(t[1]) + w[2] * mesh.position(t[2]);
-      reference += unit(face_normal(mesh, f));
+      reference += face_unit_normal(mesh, f);
     } else {
       const int32_t v = vertex_of_[q];
       p[c] = mesh.position(v);

@@ -43,6 +43,10 @@ struct CollapseMove {
   int32_t a = -1, b = -1;
   double t = 0;  // 0 for a half-edge collapse into a
   Vec3 target = Vec3::Zero();
+  // The caller has run CollapseMesh::collapsed_triangles_ok on this move, with
+  // the same min_normal_cos, and the mesh around a and b has not changed since
+  // (the hierarchy's locks guarantee it): try_collapse does not run it again.
+  bool checked_in_space = false;
 };
 
 class SurfaceMap {
@@ -168,9 +172,16 @@ class SurfaceMap {
   std::vector<int32_t> stamp_;                     // scratch marks for the orientation check
   std::vector<int32_t> moved_stamp_, moved_slot_;  // original vertex -> its placement in this collapse
   int32_t stamp_now_ = 0;
+  // Unit normals of working vertices (area weighted) and faces, cached for the
+  // orientation check. Every mesh change forgets the entries it touches
+  // (forget_normals), so a cached normal is always the one the mesh has now:
+  // a collapse recomputes a few dozen normals, not every one it reads.
   const Vec3& vertex_normal(const CollapseMesh& mesh, int32_t v) const;
-  mutable std::vector<Vec3> normal_cache_;
-  mutable std::vector<int32_t> normal_stamp_;
+  const Vec3& face_unit_normal(const CollapseMesh& mesh, int32_t f) const;
+  // The faces given (their slots, and every corner listed) changed shape.
+  void forget_normals(const std::vector<std::pair<int32_t, Face>>& faces);
+  mutable std::vector<Vec3> normal_cache_, face_normal_cache_;
+  mutable std::vector<int32_t> normal_stamp_, face_normal_stamp_;  // valid when == normal_generation_
   mutable int32_t normal_generation_ = 1;
 };
 
