@@ -265,7 +265,7 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
                  constraint_weight=DEFAULTS["constraint_weight"], max_normal_turn=DEFAULTS["max_normal_turn"],
                  progress=None, debug_checks=False, repair=False, repair_tolerance=DEFAULTS["repair_tolerance"],
                  max_valence=DEFAULTS["max_valence"], corner_angle=DEFAULTS["corner_angle"],
-                 relax=None) -> Parameterization:
+                 relax=None, threads=DEFAULTS["threads"]) -> Parameterization:
     """Builds the base domain of (V, F) by edge collapse and maps every original
     vertex onto it.
 
@@ -286,6 +286,8 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
     scheme: "edge_collapse" (the paper) or "vertex_removal" (the MAPS/GSP
     baseline: remove a vertex, rate every triangulation of its hole up to
     max_valence, greedy ears above), in the same framework, for comparison.
+    threads: threads for the collapse hierarchy (0, the default: every core);
+    the base and the map are the same for any number.
     progress(stage, fraction) -> bool: called from time to time; False cancels.
     repair: mend the input first (see repair(); off by default); the result's
     vertices/faces are then the mended mesh, source_vertex/source_face lead
@@ -321,7 +323,7 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
         max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=progress,
         scheme=scheme, max_valence=int(max_valence),
         corner_angle=None if corner_angle is None else float(corner_angle),
-        relax_passes=None if relax is None else int(relax))
+        relax_passes=None if relax is None else int(relax), threads=int(threads))
     stats = out.pop("stats")
     out["vertices"], out["faces"] = V, F
     if mended is not None:

@@ -71,6 +71,9 @@ def _parser(defaults=None):
                         % (relax.get("edge_collapse"), relax.get("vertex_removal")))
     p.add_argument("--shape-weight", type=float, default=d.get("shape_weight"),
                    help="weight of the triangle-shape term (default %s)" % d.get("shape_weight"))
+    p.add_argument("--threads", type=int, metavar="N", default=d.get("threads"),
+                   help="threads for the collapse hierarchy (default %(default)s: every core); "
+                        "the result is the same for any number")
     p.add_argument("--scheme", choices=("edge_collapse", "vertex_removal"), default=d.get("scheme"),
                    help="edge_collapse (the paper) or vertex_removal (the MAPS baseline, for comparison); "
                         "default %s" % d.get("scheme"))
@@ -164,7 +167,8 @@ def run(args) -> int:
     p = api.parameterize(V, F, feature_edges=features, feature_angle=args.feature_angle,
                          target_faces=args.faces, ratio=args.ratio, shape_weight=args.shape_weight,
                          progress=progress, repair=args.repair, repair_tolerance=args.repair_tolerance,
-                         scheme=args.scheme, relax=args.relax, corner_angle=args.corner_angle)
+                         scheme=args.scheme, relax=args.relax, corner_angle=args.corner_angle,
+                         threads=args.threads)
     s = p.stats
     if "repair" in s and not args.quiet:
         done = ", ".join("%s %d" % (k.replace("_", " "), v) for k, v in s["repair"].items()

@@ -55,6 +55,8 @@ py::dict stats_dict(const ParameterizeStats& s) {
     ld["candidates"] = l.candidates, ld["collapses"] = l.collapses, ld["half_collapses"] = l.half_collapses;
     ld["removals"] = l.removals;
     ld["half_collapse_retries"] = l.half_collapse_retries;
+    ld["deferred"] = l.deferred;
+    ld["part_collapses"] = l.part_collapses;
     ld["triangulations_rated"] = l.triangulations_rated, ld["greedy_holes"] = l.greedy_holes;
     ld["seconds"] = l.seconds;
     py::dict rd;
@@ -97,6 +99,7 @@ py::dict parameterize_defaults() {
   out["constraint_weight"] = d.constraint_weight;
   out["max_normal_turn"] = d.max_normal_turn_degrees;
   out["max_valence"] = d.max_valence;
+  out["threads"] = d.threads;
   out["scheme"] = scheme_name(d.scheme);
   out["repair_tolerance"] = r.merge_tolerance;
   return out;
@@ -115,8 +118,10 @@ void bind_parameterize(py::module_& m) {
          std::optional<double> feature_angle, int64_t target_faces, double ratio, double shape_weight,
          double constraint_weight, double max_normal_turn, bool debug_checks, py::object progress,
          const std::string& scheme, int max_valence, std::optional<double> corner_angle,
-         std::optional<int> relax_passes) {
+         std::optional<int> relax_passes, int threads) {
         ParameterizeOptions o;
+        if (threads < 0) throw py::value_error("threads must be 0 (every core) or a positive number");
+        o.threads = threads;
         o.target_faces = target_faces;
         o.ratio = ratio;
         o.shape_weight = shape_weight;
@@ -157,6 +162,7 @@ void bind_parameterize(py::module_& m) {
       py::arg("max_normal_turn") = d.max_normal_turn_degrees, py::arg("debug_checks") = d.debug_checks,
       py::arg("progress") = py::none(), py::arg("scheme") = scheme_name(d.scheme), py::arg("max_valence") = d.max_valence,
       py::arg("corner_angle") = d.corner_angle_degrees, py::arg("relax_passes") = py::none(),
+      py::arg("threads") = d.threads,
       "Builds the base domain and the map of every original vertex onto it (paper §2).");
 }
 

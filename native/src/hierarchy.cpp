@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <sstream>
 #include <thread>
 
@@ -18,6 +19,45 @@ struct Candidate {
   double priority = 0;
   CollapseMove move;
 };
+
+// Runs work(0) here and work(1 .. n-1) on threads of their own. Only this
+// thread polls progress: a cancel (or any exception) sets stop, which the
+// others watch, and is rethrown here once they have ended; an exception on
+// another thread (out of memory) is carried here, never terminate().
+void run_on_threads(int n, const std::function<void(int)>& work, std::atomic<bool>& stop, const Progress& progress) {
+  if (n <= 1) {
+    work(0);
+    return;
+  }
+  std::atomic<int> finished{0};
+  std::vector<std::exception_ptr> failed(n);
+  std::vector<std::thread> threads;
+  for (int w = 1; w < n; ++w)
+    threads.emplace_back([&, w] {
+      try {
+        work(w);
+      } catch (...) {
+        failed[w] = std::current_exception();
+        stop = true;
+      }
+      ++finished;
+    });
+  try {
+    work(0);
+    // The others may still be at work: wait polling, not blocked in join().
+    while (finished.load() < n - 1) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      progress.tick("hierarchy");
+    }
+  } catch (...) {
+    stop = true;
+    for (auto& t : threads) t.join();
+    throw;
+  }
+  for (auto& t : threads) t.join();
+  for (const auto& e : failed)
+    if (e) std::rethrow_exception(e);
+}
 
 class LevelBuilder {
  public:
@@ -85,28 +125,29 @@ class LevelBuilder {
     LevelStats stats;
     auto start = std::chrono::steady_clock::now();
     stats.faces_before = mesh_.num_alive_faces();
-    // Every edge once: its sorted pair packed in 64 bits, sorted, deduplicated.
+    // Every edge once, as (u, v) with u < v, in order: per vertex u, its
+    // neighbours above it, sorted (no sort of the whole edge list).
     std::vector<uint64_t> edges;
-    edges.reserve(3 * size_t(mesh_.num_alive_faces()));
-    for (int32_t f = 0; f < mesh_.num_face_slots(); ++f) {
+    edges.reserve(3 * size_t(mesh_.num_alive_faces()) / 2 + 16);
+    std::vector<int32_t> above;
+    for (int32_t u = 0; u < mesh_.num_vertices(); ++u) {
       progress.poll("hierarchy");
-      if (!mesh_.face_alive(f)) continue;
-      const Face& t = mesh_.face(f);
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t u = uint32_t(std::min(t[k], t[(k + 1) % 3])), v = uint32_t(std::max(t[k], t[(k + 1) % 3]));
-        edges.push_back(uint64_t(u) << 32 | v);
-      }
+      above.clear();
+      for (int32_t f : mesh_.vertex_faces(u))
+        for (int32_t w : mesh_.face(f))
+          if (w > u) above.push_back(w);
+      std::sort(above.begin(), above.end());
+      above.erase(std::unique(above.begin(), above.end()), above.end());
+      for (int32_t w : above) edges.push_back(uint64_t(uint32_t(u)) << 32 | uint32_t(w));
     }
-    sort_polled(edges, progress, "hierarchy");
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
     // Rank on every core: plan() only reads, and each part keeps its order, so
     // the result does not depend on the thread count.
-    const size_t parts = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 8);
+    const size_t parts = edges.size() < 4096 ? 1 : size_t(std::clamp(options_.threads, 1, 8));
     std::vector<std::vector<Candidate>> part_ranked(parts);
     std::vector<LevelStats> part_stats(parts);
-    // Part 0 runs here and polls; a cancel stops the other parts too.
     std::atomic<bool> stop{false};
-    auto rank_part = [&](size_t p) {
+    auto rank_part = [&](int worker) {
+      const size_t p = size_t(worker);
       const size_t begin = edges.size() * p / parts, end = edges.size() * (p + 1) / parts;
       for (size_t i = begin; i < end && !stop.load(std::memory_order_relaxed); ++i) {
         if (p == 0) progress.poll("hierarchy");
@@ -118,37 +159,7 @@ class LevelBuilder {
           ++part_stats[p].refusals[int(why)];
       }
     };
-    if (parts == 1 || edges.size() < 4096) {
-      for (size_t p = 0; p < parts; ++p) rank_part(p);
-    } else {
-      std::atomic<size_t> finished{0};
-      std::vector<std::exception_ptr> failed(parts);
-      std::vector<std::thread> workers;
-      for (size_t p = 1; p < parts; ++p)
-        workers.emplace_back([&, p] {
-          try {
-            rank_part(p);
-          } catch (...) {  // (out of memory) carried to this thread, never terminate()
-            failed[p] = std::current_exception();
-          }
-          ++finished;
-        });
-      try {
-        rank_part(0);
-        // The others may still be at work: wait polling, not blocked in join().
-        while (finished.load() < parts - 1) {
-          std::this_thread::sleep_for(std::chrono::milliseconds(2));
-          progress.tick("hierarchy");
-        }
-      } catch (...) {
-        stop = true;
-        for (auto& w : workers) w.join();
-        throw;
-      }
-      for (auto& w : workers) w.join();
-      for (const auto& e : failed)
-        if (e) std::rethrow_exception(e);
-    }
+    run_on_threads(int(parts), rank_part, stop, progress);
     std::vector<Candidate> ranked;
     ranked.reserve(edges.size());
     for (size_t p = 0; p < parts; ++p) {
@@ -157,53 +168,179 @@ class LevelBuilder {
     }
     stats.candidates = int64_t(edges.size());
     // Deterministic order: priority, then the edge's vertex ids.
-    sort_polled(ranked, progress, "hierarchy", [](const Candidate& x, const Candidate& y) {
-      if (x.priority != y.priority) return x.priority < y.priority;
-      if (x.move.a != y.move.a) return x.move.a < y.move.a;
-      return x.move.b < y.move.b;
-    });
+    sort_polled(
+        ranked, progress, "hierarchy",
+        [](const Candidate& x, const Candidate& y) {
+          if (x.priority != y.priority) return x.priority < y.priority;
+          if (x.move.a != y.move.a) return x.move.a < y.move.a;
+          return x.move.b < y.move.b;
+        },
+        options_.threads);
     const int32_t lock = level + 1;
-    Ring ring;
-    for (size_t i = 0; i < ranked.size() && mesh_.num_alive_faces() > target; ++i) {
-      const CollapseMove& m = ranked[i].move;
+    // Perform. A big level runs in parts, on every core (decision 14); what a
+    // part could not decide alone, and every edge between parts, follows in
+    // priority order on one thread, as a small level does entirely.
+    std::vector<uint32_t> rest;  // indices into ranked, in priority order
+    if (parts_allowed(target)) {
+      rest = perform_in_parts(ranked, lock, stats, progress, euler);
+    } else {
+      rest.resize(ranked.size());
+      for (size_t i = 0; i < rest.size(); ++i) rest[i] = uint32_t(i);
+    }
+    for (size_t k = 0; k < rest.size() && mesh_.num_alive_faces() > target; ++k) {
       progress.poll("hierarchy");
-      if (locked_[m.a] == lock || locked_[m.b] == lock) continue;
-      Refusal r = map_.try_collapse(mesh_, m, options_.min_normal_cos);
-      // A full collapse whose V* folds the map may still go through with V* at
-      // either end (a half-edge collapse of the same edge).
-      CollapseMove done = m;
-      for (int end = 0; r != Refusal::None && r != Refusal::Topology && m.t > 0 && end < 2; ++end) {
-        CollapseMove half = end == 0 ? CollapseMove{m.a, m.b, 0.0, mesh_.position(m.a)}
-                                     : CollapseMove{m.b, m.a, 0.0, mesh_.position(m.b)};
-        double quality;
-        if (!mesh_.collapsed_triangles_ok(half.a, half.b, half.target, options_.min_normal_cos, quality)) continue;
-        half.checked_in_space = true;
-        if (map_.try_collapse(mesh_, half, options_.min_normal_cos) == Refusal::None) {
-          r = Refusal::None;
-          done = half;
-          ++stats.half_collapse_retries;
-        }
-      }
-      if (r != Refusal::None) {
-        ++stats.refusals[int(r)];
-        continue;
-      }
-      ++stats.collapses;
-      stats.half_collapses += done.t == 0.0;
-      quadrics_[done.a] += quadrics_[done.b];
-      // R_e: every edge with an end in the closed 1-ring of V* waits for the next level.
-      locked_[done.a] = lock;
-      for (int32_t f : mesh_.vertex_faces(done.a))
-        for (int32_t w : mesh_.face(f)) locked_[w] = lock;
-      if (options_.debug_checks) check_invariants(mesh_, map_, euler);
-
+      perform(ranked[rest[k]].move, lock, stats, nullptr, euler);
     }
     stats.faces_after = mesh_.num_alive_faces();
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return stats;
   }
 
+  enum class Outcome { Skipped, Collapsed, Refused, Deferred };
+
+  // One candidate: skipped when an end is locked (R_e); otherwise the
+  // collapse, and a full collapse refused for its V* retried at either end.
+  // On success Q(V*) = Q(a) + Q(b) and the closed 1-ring of V* is locked.
+  Outcome perform(const CollapseMove& m, int32_t lock, LevelStats& stats, PartWork* part, int64_t euler) {
+    if (locked_[m.a] == lock || locked_[m.b] == lock) return Outcome::Skipped;
+    Refusal r = map_.try_collapse(mesh_, m, options_.min_normal_cos, part);
+    if (part && part->deferred) return Outcome::Deferred;
+    CollapseMove done = m;
+    for (int end = 0; r != Refusal::None && r != Refusal::Topology && m.t > 0 && end < 2; ++end) {
+      CollapseMove half = end == 0 ? CollapseMove{m.a, m.b, 0.0, mesh_.position(m.a)}
+                                   : CollapseMove{m.b, m.a, 0.0, mesh_.position(m.b)};
+      double quality;
+      if (!mesh_.collapsed_triangles_ok(half.a, half.b, half.target, options_.min_normal_cos, quality)) continue;
+      half.checked_in_space = true;
+      const Refusal h = map_.try_collapse(mesh_, half, options_.min_normal_cos, part);
+      if (part && part->deferred) return Outcome::Deferred;
+      if (h == Refusal::None) {
+        r = Refusal::None;
+        done = half;
+        ++stats.half_collapse_retries;
+      }
+    }
+    if (r != Refusal::None) {
+      ++stats.refusals[int(r)];
+      return Outcome::Refused;
+    }
+    ++stats.collapses;
+    stats.half_collapses += done.t == 0.0;
+    quadrics_[done.a] += quadrics_[done.b];
+    // R_e: every edge with an end in the closed 1-ring of V* waits for the next level.
+    locked_[done.a] = lock;
+    for (int32_t f : mesh_.vertex_faces(done.a))
+      for (int32_t w : mesh_.face(f)) locked_[w] = lock;
+    if (options_.debug_checks) check_invariants(mesh_, map_, euler);
+    return Outcome::Collapsed;
+  }
+
+  // Parts only where they cannot change where the level stops: a level
+  // removes at most one face per vertex (a collapse takes two unlocked
+  // vertices and removes two faces), so this one cannot reach the target.
+  bool parts_allowed(int64_t target) const {
+    const int64_t faces = mesh_.num_alive_faces();
+    if (faces < kPartsMinFaces) return false;
+    int64_t vertices = 0;
+    for (int32_t v = 0; v < mesh_.num_vertices(); ++v) vertices += mesh_.vertex_alive(v);
+    return faces - vertices > target;
+  }
+
+  // The parts: the alive vertices split at the median of the longest side of
+  // their box, three times (recursive coordinate bisection), so each part is
+  // one region and its border is short. It depends on the mesh alone.
+  std::vector<uint8_t> partition() const {
+    std::vector<int32_t> ids;
+    for (int32_t v = 0; v < mesh_.num_vertices(); ++v)
+      if (mesh_.vertex_alive(v)) ids.push_back(v);
+    std::vector<uint8_t> part(mesh_.num_vertices(), PartWork::kMixed);
+    std::function<void(size_t, size_t, int, uint8_t)> split = [&](size_t lo, size_t hi, int depth, uint8_t id) {
+      if (depth == 0 || hi - lo < 2) {
+        for (size_t i = lo; i < hi; ++i) part[ids[i]] = id;
+        return;
+      }
+      Vec3 bmin = Vec3::Constant(INFINITY), bmax = Vec3::Constant(-INFINITY);
+      for (size_t i = lo; i < hi; ++i) {
+        bmin = bmin.cwiseMin(mesh_.position(ids[i]));
+        bmax = bmax.cwiseMax(mesh_.position(ids[i]));
+      }
+      int axis;
+      (bmax - bmin).maxCoeff(&axis);
+      const size_t mid = lo + (hi - lo) / 2;
+      std::nth_element(ids.begin() + lo, ids.begin() + mid, ids.begin() + hi, [&](int32_t x, int32_t y) {
+        const double px = mesh_.position(x)[axis], py = mesh_.position(y)[axis];
+        return px < py || (px == py && x < y);
+      });
+      split(lo, mid, depth - 1, uint8_t(2 * id));
+      split(mid, hi, depth - 1, uint8_t(2 * id + 1));
+    };
+    split(0, ids.size(), kPartDepth, 0);
+    return part;
+  }
+
+  // The parallel phase: each part's candidates (both ends homed in it) in
+  // priority order, the parts spread over the threads. A part reads and writes
+  // its own faces, vertices and points only, so the outcome does not depend on
+  // the number of threads or their timing. Returns the candidates left for
+  // the sequential pass: those between parts and those a part deferred.
+  std::vector<uint32_t> perform_in_parts(const std::vector<Candidate>& ranked, int32_t lock, LevelStats& stats,
+                                         const Progress& progress, int64_t euler) {
+    const std::vector<uint8_t> part = partition();
+    std::vector<uint8_t> vhome(part), fhome(mesh_.num_face_slots(), PartWork::kMixed);
+    for (int32_t f = 0; f < mesh_.num_face_slots(); ++f) {
+      if (!mesh_.face_alive(f)) continue;
+      const Face& t = mesh_.face(f);
+      if (part[t[0]] == part[t[1]] && part[t[1]] == part[t[2]]) {
+        fhome[f] = part[t[0]];
+      } else {
+        for (int32_t w : t) vhome[w] = PartWork::kMixed;
+      }
+    }
+    constexpr int kParts = 1 << kPartDepth;
+    std::vector<std::vector<uint32_t>> todo(kParts), deferred(kParts);
+    std::vector<uint32_t> rest;
+    for (size_t i = 0; i < ranked.size(); ++i) {
+      const CollapseMove& m = ranked[i].move;
+      const uint8_t h = vhome[m.a];
+      if (h != PartWork::kMixed && vhome[m.b] == h)
+        todo[h].push_back(uint32_t(i));
+      else
+        rest.push_back(uint32_t(i));
+    }
+    const int workers = options_.debug_checks ? 1 : std::clamp(options_.threads, 1, kParts);
+    map_.begin_parts(workers, vhome, fhome);
+    std::vector<LevelStats> part_stats(kParts);
+    std::atomic<int> next{0};
+    std::atomic<bool> stop{false};
+    auto work = [&](int worker) {
+      for (int p; !stop.load(std::memory_order_relaxed) && (p = next++) < kParts;) {
+        PartWork pw;
+        pw.worker = worker, pw.part = uint8_t(p);
+        for (uint32_t i : todo[p]) {
+          if (stop.load(std::memory_order_relaxed)) return;
+          if (worker == 0) progress.poll("hierarchy");
+          pw.deferred = false;
+          if (perform(ranked[i].move, lock, part_stats[p], &pw, euler) == Outcome::Deferred) deferred[p].push_back(i);
+        }
+      }
+    };
+    run_on_threads(workers, work, stop, progress);
+    map_.end_parts();
+    for (int p = 0; p < kParts; ++p) {
+      rest.insert(rest.end(), deferred[p].begin(), deferred[p].end());
+      stats.collapses += part_stats[p].collapses, stats.half_collapses += part_stats[p].half_collapses;
+      stats.part_collapses += part_stats[p].collapses;
+      stats.half_collapse_retries += part_stats[p].half_collapse_retries;
+      for (int r = 0; r < int(Refusal::Count); ++r) stats.refusals[r] += part_stats[p].refusals[r];
+    }
+    std::sort(rest.begin(), rest.end());
+    stats.deferred = int64_t(rest.size());
+    return rest;
+  }
+
  private:
+  static constexpr int kPartDepth = 3;            // 8 parts, whatever the number of threads
+  static constexpr int64_t kPartsMinFaces = 8192;  // smaller levels, in priority order alone, give the base its shape
   CollapseMesh& mesh_;
   SurfaceMap& map_;
   std::vector<Quadric>& quadrics_;

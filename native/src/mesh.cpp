@@ -18,7 +18,7 @@ CollapseMesh::CollapseMesh(const MeshView& in)
     faces_[f] = in.face(f);
     for (int32_t v : faces_[f]) vfaces_[v].push_back(int32_t(f));
   }
-  alive_faces_ = in.num_faces;
+  alive_faces_.value = in.num_faces;
   // Boundary status is fixed from here on: the hierarchy only collapses
   // boundary vertices along the boundary and into boundary vertices.
   boundary_.assign(in.num_vertices, 0);
@@ -115,8 +115,7 @@ bool CollapseMesh::can_collapse(int32_t a, int32_t b) const {
   for (int i = 0; i < ns; ++i)
     for (int32_t w : faces_[shared[i]])
       if (w != a && w != b) opposite[i] = w;
-  std::vector<int32_t>& na = scratch_a_;
-  std::vector<int32_t>& nb = scratch_b_;
+  thread_local std::vector<int32_t> na, nb;  // the neighbour lists, kept between calls
   na.clear();
   nb.clear();
   for (int32_t f : vfaces_[a])
@@ -171,7 +170,7 @@ void CollapseMesh::collapse(int32_t a, int32_t b, const Vec3& p, std::vector<int
     if (corner_of(t, a) >= 0) {
       for (int32_t w : t) drop(w, f);
       face_alive_[f] = 0;
-      --alive_faces_;
+      alive_faces_.add(-1);
       deleted.push_back(f);
     } else {
       t[corner_of(t, b)] = a;
@@ -185,7 +184,7 @@ void CollapseMesh::collapse(int32_t a, int32_t b, const Vec3& p, std::vector<int
 void CollapseMesh::undo(const Undo& u) {
   pos_[u.a] = u.position;
   for (const auto& [f, t] : u.faces) {
-    if (!face_alive_[f]) ++alive_faces_;
+    if (!face_alive_[f]) alive_faces_.add(1);
     faces_[f] = t;
     face_alive_[f] = 1;
   }
@@ -260,7 +259,7 @@ void CollapseMesh::remove_vertex(int32_t v, const std::vector<Face>& fill, std::
       created.push_back(f);
     } else {
       face_alive_[f] = 0;
-      --alive_faces_;
+      alive_faces_.add(-1);
       deleted.push_back(f);
     }
   }

@@ -75,6 +75,7 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   ho.shape_weight = options.shape_weight;
   ho.min_normal_cos = std::cos(std::clamp(options.max_normal_turn_degrees, 0.0, 180.0) * M_PI / 180.0);
   ho.debug_checks = options.debug_checks;
+  ho.threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   ho.scheme = options.scheme;
   ho.max_valence = options.max_valence;
   ho.corner_turn_cos = is_off(options.corner_angle_degrees)
@@ -100,13 +101,14 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.levels = h.levels;
   st.target_reached = h.target_reached;
   st.released_turn_corners = h.released_turn_corners;
-  st.orientation_checks = map.orientation_checks;
-  st.orientation_unplaced = map.orientation_unplaced;
-  st.snapped_points = map.snapped_points;
-  st.two_chart_collapses = map.two_chart_collapses;
-  st.joint_chart_collapses = map.joint_chart_collapses;
-  st.projected_chart_collapses = map.projected_chart_collapses;
-  st.removals = map.removals;
+  const MapCounters counted = map.counters();
+  st.orientation_checks = counted.orientation_checks;
+  st.orientation_unplaced = counted.orientation_unplaced;
+  st.snapped_points = counted.snapped_points;
+  st.two_chart_collapses = counted.two_chart_collapses;
+  st.joint_chart_collapses = counted.joint_chart_collapses;
+  st.projected_chart_collapses = counted.projected_chart_collapses;
+  st.removals = counted.removals;
   st.relax_moves = relaxed.moves, st.relax_refused = relaxed.refused;
   clock.lap("relax");
   st.images_against_normals = map.count_inverted_images(working, st.images_without_normal);

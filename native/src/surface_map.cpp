@@ -79,13 +79,15 @@ SurfaceMap::SurfaceMap(const MeshView& original, const FeatureGraph& features)
       origin_(original.num_vertices),
       face_points_(original.num_faces),
       constraint_(features.constraint_neighbours),
-      stamp_(original.num_faces, 0),
-      moved_stamp_(original.num_vertices, 0),
-      moved_slot_(original.num_vertices, 0),
+      workers_(1),
       normal_cache_(original.num_vertices),
       face_normal_cache_(original.num_faces),
       normal_stamp_(original.num_vertices, 0),
       face_normal_stamp_(original.num_faces, 0) {
+  Worker& w = workers_[0];
+  w.stamp.assign(original.num_faces, 0);
+  w.moved_stamp.assign(original.num_vertices, 0);
+  w.moved_slot.assign(original.num_vertices, 0);
   for (int64_t v = 0; v < original.num_vertices; ++v) vertex_of_[v] = origin_[v] = int32_t(v);
   vf_start_.assign(original.num_vertices + 1, 0);
   for (int64_t i = 0; i < 3 * original.num_faces; ++i) ++vf_start_[original.faces[i] + 1];
@@ -124,7 +126,39 @@ bool SurfaceMap::build_chart(const CollapseMesh& mesh, int32_t centre, int32_t o
   return true;
 }
 
-Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, double min_normal_cos) {
+void MapCounters::add(const MapCounters& o) {
+  orientation_checks += o.orientation_checks, orientation_unplaced += o.orientation_unplaced;
+  snapped_points += o.snapped_points, two_chart_collapses += o.two_chart_collapses;
+  joint_chart_collapses += o.joint_chart_collapses, projected_chart_collapses += o.projected_chart_collapses;
+  removals += o.removals, relocations += o.relocations;
+}
+
+MapCounters SurfaceMap::counters() const {
+  MapCounters sum;
+  for (const Worker& w : workers_) sum.add(w.counters);
+  return sum;
+}
+
+void SurfaceMap::begin_parts(int workers, const std::vector<uint8_t>& vertex_home,
+                             const std::vector<uint8_t>& face_home) {
+  while (int(workers_.size()) < workers) {
+    Worker w;
+    w.stamp.assign(original_.num_faces, 0);
+    w.moved_stamp.assign(original_.num_vertices, 0);
+    w.moved_slot.assign(original_.num_vertices, 0);
+    workers_.push_back(std::move(w));
+  }
+  point_home_.resize(point_face_.size());
+  for (size_t q = 0; q < point_face_.size(); ++q)
+    point_home_[q] = point_face_[q] >= 0 ? face_home[point_face_[q]] : vertex_home[vertex_of_[q]];
+}
+
+void SurfaceMap::end_parts() {
+  point_home_.clear();
+  point_home_.shrink_to_fit();
+}
+
+Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, double min_normal_cos, PartWork* part) {
   const int32_t a = m.a, b = m.b;
   if (!mesh.can_collapse(a, b)) return Refusal::Topology;
   // A chain collapse b -> a must not close a constraint loop of length < 3.
@@ -149,10 +183,18 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
   std::vector<Placement> moved;
   Refusal first = two_chart_placements(mesh, m, moved, c.sources);
   commit(mesh, c);
-  if (first == Refusal::None && apply_if_oriented(mesh, c, moved)) {
-    ++two_chart_collapses;
+  Worker& worker = workers_[part ? part->worker : 0];
+  if (first == Refusal::None && apply_if_oriented(mesh, c, moved, part)) {
+    ++worker.counters.two_chart_collapses;
     return Refusal::None;
   }
+  // The check needed an image outside this part: nothing is decided here.
+  auto deferred = [&] {
+    if (!part || !part->deferred) return false;
+    rollback(mesh, c);
+    return true;
+  };
+  if (deferred()) return Refusal::None;
   // Paths 2 and 3 (docs/DESIGN.md decision 1): one chart of the merged ring around V*,
   // by z^a, then projected along the star's normal.
   for (bool projected : {false, true}) {
@@ -161,10 +203,11 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
     if (projected && !c.constraint_before.back().second.empty()) break;
     moved.clear();
     c.sources.clear();
-    if (joint_chart_placements(mesh, c, moved, projected) == Refusal::None && apply_if_oriented(mesh, c, moved)) {
-      ++(projected ? projected_chart_collapses : joint_chart_collapses);
+    if (joint_chart_placements(mesh, c, moved, projected) == Refusal::None && apply_if_oriented(mesh, c, moved, part)) {
+      ++(projected ? worker.counters.projected_chart_collapses : worker.counters.joint_chart_collapses);
       return Refusal::None;
     }
+    if (deferred()) return Refusal::None;
   }
   rollback(mesh, c);
   return first != Refusal::None ? first : Refusal::Orientation;
@@ -226,14 +269,16 @@ void SurfaceMap::rollback(CollapseMesh& mesh, const Collapse& c) {
   for (const auto& [v, l] : c.constraint_before) constraint_[v] = l;
 }
 
-bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved) {
+bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved,
+                                   PartWork* part) {
+  Worker& worker = workers_[part ? part->worker : 0];
   struct Before {
     int32_t vertex, face;
     Eigen::Vector3d bary;
   };
   std::vector<Before> before(moved.size());
   for (auto& p : moved) {
-    Snap snap = snap_to_chain(mesh, p);
+    Snap snap = snap_to_chain(mesh, p, worker);
     if (snap == Snap::Lost) return false;  // a feature vertex would leave its chain
     // A snapped point moved off its affine image: its triangles are checked.
     p.from_face = snap == Snap::Snapped ? -1 : point_face_[p.point];
@@ -245,7 +290,7 @@ bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, 
     point_bary_[q] = moved[i].bary;
     vertex_of_[q] = -1;
   }
-  if (!orientation_kept(mesh, c.move.a, moved)) {
+  if (!orientation_kept(mesh, c.move.a, moved, part)) {
     for (size_t i = 0; i < moved.size(); ++i) {
       const int32_t q = moved[i].point;
       vertex_of_[q] = before[i].vertex, point_face_[q] = before[i].face, point_bary_[q] = before[i].bary;
@@ -402,7 +447,7 @@ Refusal SurfaceMap::locate_all(const CollapseMesh& mesh, const CollapseMove& m, 
   return Refusal::None;
 }
 
-SurfaceMap::Snap SurfaceMap::snap_to_chain(const CollapseMesh& mesh, Placement& p) {
+SurfaceMap::Snap SurfaceMap::snap_to_chain(const CollapseMesh& mesh, Placement& p, Worker& w) {
   if (original_kind_[p.point] == VertexKind::Interior) return Snap::NotOnChain;
   const Face& t = mesh.face(p.face);
   int best = -1;
@@ -412,24 +457,35 @@ SurfaceMap::Snap SurfaceMap::snap_to_chain(const CollapseMesh& mesh, Placement& 
   if (p.bary[best] == 0.0) return Snap::OnChain;
   p.bary[best] = 0.0;
   p.bary /= p.bary.sum();
-  ++snapped_points;
+  ++w.counters.snapped_points;
   return Snap::Snapped;
 }
 
 bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<int32_t>& changed,
-                                  const std::vector<Placement>& moved) {
-  ++stamp_now_;  // each original triangle is checked once per collapse
+                                  const std::vector<Placement>& moved, PartWork* part) {
+  Worker& w = workers_[part ? part->worker : 0];
+  auto& stamp = w.stamp;
+  auto& moved_stamp = w.moved_stamp;
+  const int32_t now = ++w.stamp_now;  // each original triangle is checked once per collapse
   auto oriented = [&](int32_t f) {
-    if (stamp_[f] == stamp_now_) return true;
-    stamp_[f] = stamp_now_;
-    ++orientation_checks;
+    if (stamp[f] == now) return true;
+    stamp[f] = now;
+    if (part) {  // a part's collapse reads images of its own part only
+      const Face t = original_.face(f);
+      for (int32_t q : t)
+        if (point_home_[q] != part->part) {
+          part->deferred = true;
+          return false;
+        }
+    }
+    ++w.counters.orientation_checks;
     double area = image_orientation(mesh, f);
-    if (std::isnan(area)) ++orientation_unplaced;
+    if (std::isnan(area)) ++w.counters.orientation_unplaced;
     return area > kOrientationTolerance;
   };
   for (size_t i = 0; i < moved.size(); ++i) {
-    moved_stamp_[moved[i].point] = stamp_now_;
-    moved_slot_[moved[i].point] = int32_t(i);
+    moved_stamp[moved[i].point] = now;
+    w.moved_slot[moved[i].point] = int32_t(i);
   }
   // A triangle whose corners were all in one face, went through one chart and
   // landed in one face was mapped by a composition of orientation-preserving
@@ -437,8 +493,8 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
   auto affinely_mapped = [&](const Face& t) {
     const Placement* p[3];
     for (int c = 0; c < 3; ++c) {
-      if (moved_stamp_[t[c]] != stamp_now_) return false;
-      p[c] = &moved[moved_slot_[t[c]]];
+      if (moved_stamp[t[c]] != now) return false;
+      p[c] = &moved[w.moved_slot[t[c]]];
     }
     for (int c = 1; c < 3; ++c)
       if (p[c]->from_face != p[0]->from_face || p[c]->chart != p[0]->chart || p[c]->face != p[0]->face) return false;
@@ -447,9 +503,9 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
   for (const auto& p : moved)
     for (int64_t k = vf_start_[p.point]; k < vf_start_[p.point + 1]; ++k) {
       const int32_t f = vf_faces_[k];
-      if (stamp_[f] == stamp_now_) continue;
+      if (stamp[f] == now) continue;
       if (affinely_mapped(original_.face(f))) {
-        stamp_[f] = stamp_now_;
+        stamp[f] = now;
         continue;
       }
       if (!oriented(f)) return false;
@@ -463,12 +519,13 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
   return true;
 }
 
-bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved) {
+bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved,
+                                  PartWork* part) {
   // A collapse changes the faces of V* and of its ring.
   Ring ring;
   if (!mesh.ring(vstar, ring)) return false;
   ring.verts.push_back(vstar);
-  return orientation_kept(mesh, ring.verts, moved);
+  return orientation_kept(mesh, ring.verts, moved, part);
 }
 
 bool SurfaceMap::removal_chart(const CollapseMesh& mesh, int32_t v, Ring& ring, std::vector<Vec2>& z) const {
@@ -550,7 +607,7 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
     return r;
   }
   origin_[v] = -1;
-  ++removals;
+  ++workers_[0].counters.removals;
   return Refusal::None;
 }
 
@@ -586,7 +643,7 @@ bool SurfaceMap::locate_ring_points(const CollapseMesh& mesh, int32_t v, const R
 Refusal SurfaceMap::settle(const CollapseMesh& mesh, std::vector<Placement>& moved, const std::vector<int32_t>& changed,
                            const std::vector<int32_t>& old_faces) {
   for (auto& p : moved) {
-    const Snap snap = snap_to_chain(mesh, p);
+    const Snap snap = snap_to_chain(mesh, p, workers_[0]);
     if (snap == Snap::Lost) return Refusal::Unlocated;
     if (snap == Snap::Snapped) p.from_face = -1;  // moved off its affine image: checked
   }
@@ -600,7 +657,7 @@ Refusal SurfaceMap::settle(const CollapseMesh& mesh, std::vector<Placement>& mov
     before[i] = {vertex_of_[q], point_face_[q], point_bary_[q]};
     point_face_[q] = moved[i].face, point_bary_[q] = moved[i].bary, vertex_of_[q] = -1;
   }
-  if (!orientation_kept(mesh, changed, moved)) {
+  if (!orientation_kept(mesh, changed, moved, nullptr)) {
     for (size_t i = 0; i < moved.size(); ++i) {
       const int32_t q = moved[i].point;
       vertex_of_[q] = before[i].vertex, point_face_[q] = before[i].face, point_bary_[q] = before[i].bary;
@@ -671,7 +728,7 @@ Refusal SurfaceMap::try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, d
     return r;
   }
   origin_[v] = -1;
-  ++relocations;
+  ++workers_[0].counters.relocations;
   return Refusal::None;
 }
 

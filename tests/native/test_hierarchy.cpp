@@ -79,3 +79,48 @@ TEST(Hierarchy, OctahedronFeaturesKeepAllCorners) {
   Parameterization p = run(octahedron(), 4, 60.0);
   EXPECT_EQ(p.stats.base_faces, 8);
 }
+
+namespace {
+
+// A level above kPartsMinFaces runs in parts on several threads (docs/DESIGN.md
+// decision 14); the base and the map must not depend on the thread count.
+Parameterization run_threads(const OwnedMesh& m, int threads, double angle) {
+  ParameterizeOptions o;
+  o.target_faces = 400;
+  o.threads = threads;
+  o.features.angle_degrees = angle;
+  return parameterize(m.view(), o);
+}
+
+void expect_same(const Parameterization& x, const Parameterization& y) {
+  EXPECT_EQ(x.base_vertices, y.base_vertices);
+  EXPECT_EQ(x.base_faces, y.base_faces);
+  EXPECT_EQ(x.base_vertex_origin, y.base_vertex_origin);
+  EXPECT_EQ(x.base_constraint_edges, y.base_constraint_edges);
+  EXPECT_EQ(x.vertex_face, y.vertex_face);
+  EXPECT_EQ(x.vertex_bary, y.vertex_bary);
+  EXPECT_EQ(x.stats.orientation_checks, y.stats.orientation_checks);
+}
+
+}  // namespace
+
+TEST(Hierarchy, TheSameBaseAndMapForAnyNumberOfThreads) {
+  // A torus (closed), and a cylinder with features at its rims (boundary chains).
+  for (const auto& [mesh, angle] : {std::pair{torus(160, 80), -1.0}, std::pair{cylinder(160, 60), 30.0}}) {
+    const Parameterization one = run_threads(mesh, 1, angle);
+    ASSERT_GT(one.stats.levels.front().part_collapses, one.stats.levels.front().collapses / 2)
+        << "the first level should run mostly in parts";
+    for (int threads : {2, 3, 8}) expect_same(one, run_threads(mesh, threads, angle));
+  }
+}
+
+TEST(Hierarchy, PartsKeepEveryInvariant) {
+  // debug_checks checks every invariant after every collapse, in parts too.
+  ParameterizeOptions o;
+  o.target_faces = 2000;
+  o.debug_checks = true;
+  Parameterization p = parameterize(torus(96, 48).view(), o);
+  EXPECT_GT(p.stats.levels.front().part_collapses, 0);
+  EXPECT_TRUE(p.stats.target_reached);
+  EXPECT_EQ(p.stats.base_topology.genus, 1);
+}

@@ -41,7 +41,7 @@ def test_api_signature_defaults_match():
     D = api.DEFAULTS
     sig = inspect.signature(api.parameterize).parameters
     for name in ("feature_angle", "scheme", "shape_weight", "constraint_weight", "max_normal_turn",
-                 "repair_tolerance", "max_valence", "corner_angle"):
+                 "repair_tolerance", "max_valence", "corner_angle", "threads"):
         assert sig[name].default == D[name], (name, sig[name].default, D[name])
     assert inspect.signature(api.repair).parameters["tolerance"].default == D["repair_tolerance"]
     rs = inspect.signature(api.remesh).parameters
@@ -56,6 +56,7 @@ def test_cli_defaults_match():
     assert args.shape_weight == D["shape_weight"] and args.scheme == D["scheme"]
     assert args.levels == D["levels"] and args.smooth == D["smooth"] and args.smooth_levels == D["smooth_levels"]
     assert args.repair_tolerance == D["repair_tolerance"]
+    assert args.threads == D["threads"] == 0  # every core
     assert args.relax is None  # the scheme's own default, D["relax"][scheme], chosen by the core
     off = cli._parser(D).parse_args(["mesh.off", "--faces", "10", "--corner-angle", "off"])
     assert off.corner_angle is None
@@ -90,3 +91,10 @@ def test_negative_angle_is_refused_with_the_off_spelling():
         else:
             raise AssertionError("a negative %s was accepted" % name)
     assert np.isfinite(V).all()
+
+
+def test_threads_must_not_be_negative():
+    import pytest
+    V, F = torus(16, 8)
+    with pytest.raises(ValueError, match="threads"):
+        ecmaps.parameterize(V, F, target_faces=50, threads=-1)

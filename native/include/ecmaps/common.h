@@ -12,6 +12,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace ecmaps {
@@ -87,20 +88,37 @@ struct Progress {
 
 // std::sort in pieces, polling between them, so that sorting millions of
 // items does not hold a cancel back: runs of 2^16 sorted, then merged in
-// passes (the last merge, one pass over the data, is the longest wait).
+// passes (the last merge, one pass over the data, is the longest wait). With
+// threads > 1 the runs, and the merges of each pass, are shared out; `less`
+// must be a total order, so the result is the same for any thread count.
 template <typename T, typename Less = std::less<T>>
-void sort_polled(std::vector<T>& v, const Progress& progress, const char* stage, Less less = Less()) {
+void sort_polled(std::vector<T>& v, const Progress& progress, const char* stage, Less less = Less(),
+                 int threads = 1) {
   constexpr size_t kRun = size_t(1) << 16;
   const size_t n = v.size();
-  for (size_t i = 0; i < n; i += kRun) {
-    std::sort(v.begin() + i, v.begin() + std::min(n, i + kRun), less);
-    progress.tick(stage);
-  }
-  for (size_t width = kRun; width < n; width *= 2)
-    for (size_t i = 0; i + width < n; i += 2 * width) {
-      std::inplace_merge(v.begin() + i, v.begin() + i + width, v.begin() + std::min(n, i + 2 * width), less);
+  // Calls piece(i) for i in [0, count), piece 0, threads, 2 threads ... here.
+  auto share = [&](size_t count, const std::function<void(size_t)>& piece) {
+    const size_t t = std::min<size_t>(std::max(threads, 1), std::max<size_t>(count, 1));
+    std::vector<std::thread> others;
+    for (size_t w = 1; w < t; ++w)
+      others.emplace_back([&, w] {
+        for (size_t i = w; i < count; i += t) piece(i);
+      });
+    for (size_t i = 0; i < count; i += t) {
+      piece(i);
       progress.tick(stage);
     }
+    for (auto& o : others) o.join();  // std::sort and inplace_merge do not throw
+    progress.tick(stage);
+  };
+  share((n + kRun - 1) / kRun,
+        [&](size_t r) { std::sort(v.begin() + r * kRun, v.begin() + std::min(n, (r + 1) * kRun), less); });
+  for (size_t width = kRun; width < n; width *= 2)
+    share((n + 2 * width - 1) / (2 * width), [&](size_t k) {
+      const size_t i = k * 2 * width;
+      if (i + width < n)
+        std::inplace_merge(v.begin() + i, v.begin() + i + width, v.begin() + std::min(n, i + 2 * width), less);
+    });
 }
 
 }  // namespace ecmaps

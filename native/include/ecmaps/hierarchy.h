@@ -41,7 +41,8 @@ struct HierarchyOptions {
   // Measured at the current level's scale, so the zigzag of a ragged boundary
   // (sharp only between neighbouring original vertices) goes.
   double corner_turn_cos = kNoTurnRule;
-  bool debug_checks = false;    // check every invariant after every collapse (slow; for tests)
+  bool debug_checks = false;    // check every invariant after every collapse (slow; for tests; one thread)
+  int threads = 1;              // for ranking and for the parts of a level (the result does not depend on it)
   int max_levels = 1000;        // a safety bound; real meshes need a few dozen
 };
 
@@ -51,6 +52,8 @@ struct LevelStats {
   int64_t collapses = 0, half_collapses = 0;  // edge collapses (half-edge ones among them)
   int64_t removals = 0;                        // vertex removals (scheme VertexRemoval)
   int64_t half_collapse_retries = 0;  // full collapses refused, then done as half-edge collapses
+  int64_t part_collapses = 0;  // collapses done in the level's parallel phase (docs/DESIGN.md decision 14)
+  int64_t deferred = 0;  // candidates left to the level's sequential pass (between parts, or deferred by one)
   int64_t triangulations_rated = 0;   // vertex removal: hole triangulations scored
   int64_t greedy_holes = 0;           // vertex removal: holes above the valence cap, cut greedily
   std::array<int64_t, int(Refusal::Count)> refusals{};

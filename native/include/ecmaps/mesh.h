@@ -9,6 +9,8 @@
 //   remove_vertex(v, T): v's faces replaced by T, a triangulation of its ring
 #pragma once
 
+#include <atomic>
+
 #include "ecmaps/common.h"
 
 namespace ecmaps {
@@ -27,7 +29,7 @@ class CollapseMesh {
   explicit CollapseMesh(const MeshView& input);
 
   int64_t num_vertices() const { return int64_t(pos_.size()); }
-  int64_t num_alive_faces() const { return alive_faces_; }
+  int64_t num_alive_faces() const { return alive_faces_.value.load(std::memory_order_relaxed); }
   int64_t num_face_slots() const { return int64_t(faces_.size()); }
   bool vertex_alive(int32_t v) const { return !vfaces_[v].empty(); }
   bool face_alive(int32_t f) const { return face_alive_[f] != 0; }
@@ -77,8 +79,19 @@ class CollapseMesh {
   std::vector<char> face_alive_;
   std::vector<std::vector<int32_t>> vfaces_;
   std::vector<char> boundary_;  // fixed at construction (see the constructor)
-  int64_t alive_faces_ = 0;
-  mutable std::vector<int32_t> scratch_a_, scratch_b_;  // can_collapse's neighbour lists
+  // Collapses in disjoint parts of the mesh run on several threads at once
+  // (hierarchy.cpp): they share only this count.
+  struct Count {
+    std::atomic<int64_t> value{0};
+    Count() = default;
+    Count(const Count& o) : value(o.value.load()) {}
+    Count& operator=(const Count& o) {
+      value.store(o.value.load());
+      return *this;
+    }
+    void add(int64_t d) { value.fetch_add(d, std::memory_order_relaxed); }
+  };
+  Count alive_faces_;
 };
 
 // Index of v in face f (0..2), or -1.

@@ -36,6 +36,7 @@ struct ParameterizeOptions {
   bool debug_checks = false;              // check all invariants after every collapse (tests only)
   Scheme scheme = Scheme::EdgeCollapse;   // or the MAPS baseline, VertexRemoval (vertex_removal.h)
   int max_valence = 12;                   // vertex removal: holes up to this size rate every triangulation
+  int threads = 0;  // threads for the hierarchy; 0: every core. The base and map are the same for any number.
 
   int relax_passes_for_scheme() const {
     if (relax_passes != kSchemeDefault) return relax_passes;

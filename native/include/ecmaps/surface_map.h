@@ -49,6 +49,33 @@ struct CollapseMove {
   bool checked_in_space = false;
 };
 
+// What the map did, summed over its workers (counters()).
+struct MapCounters {
+  int64_t orientation_checks = 0;         // original triangles checked after collapses
+  int64_t orientation_unplaced = 0;       // refusals because an image had no reliable outside
+  int64_t snapped_points = 0;             // chain points snapped onto their chain edge
+  int64_t two_chart_collapses = 0;        // mapped through the z^a charts of both ends (the paper)
+  int64_t joint_chart_collapses = 0;      // mapped through one z^a chart of the merged ring (fallback)
+  int64_t projected_chart_collapses = 0;  // ... or that ring projected along its normal (last resort)
+  int64_t removals = 0;                   // vertex removals (the MAPS baseline scheme)
+  int64_t relocations = 0;                // base vertices moved by relax.h
+  void add(const MapCounters& o);
+};
+
+// The collapses of one part of a level, run beside those of other parts
+// (hierarchy.cpp, docs/DESIGN.md decision 14). Each working vertex belongs to
+// one part; its *home* is that part when its whole 1-ring does too, else
+// kMixed. A face's home is its corners' common part. A collapse in part P
+// writes only P-homed faces, vertices and the points in them; when its check
+// would read an image corner homed elsewhere, it is taken back and `deferred`
+// is set: the level tries it again after all parts, alone.
+struct PartWork {
+  static constexpr uint8_t kMixed = 255;
+  int worker = 0;    // which scratch space (0 .. workers - 1)
+  uint8_t part = 0;  // the part this worker is in
+  bool deferred = false;
+};
+
 class SurfaceMap {
  public:
   // original_faces: the input, for the per-collapse orientation check.
@@ -57,8 +84,15 @@ class SurfaceMap {
   // Tries the collapse on mesh; on success it is applied to mesh, the map and
   // the constraint graph. On refusal nothing changes.
   // min_normal_cos: the least cosine between a collapsed triangle's normal
-  // before and after.
-  Refusal try_collapse(CollapseMesh& mesh, const CollapseMove& move, double min_normal_cos);
+  // before and after. With `part`, it runs as a part's collapse (PartWork).
+  Refusal try_collapse(CollapseMesh& mesh, const CollapseMove& move, double min_normal_cos, PartWork* part = nullptr);
+
+  // The parallel phase of a level: scratch space for `workers` threads, and the
+  // homes of the points from those of the working vertices and faces (as
+  // PartWork says), fixed until end_parts. Points move only within their home
+  // during the phase, so the homes stay true.
+  void begin_parts(int workers, const std::vector<uint8_t>& vertex_home, const std::vector<uint8_t>& face_home);
+  void end_parts();
 
   // Vertex removal (vertex_removal.h): v's faces give way to fill, a
   // triangulation of its ring; every point of v's faces (and v itself) is
@@ -101,16 +135,16 @@ class SurfaceMap {
   // unplaced, the ones without a reliable outside).
   int64_t count_inverted_images(const CollapseMesh& mesh, int64_t& unplaced) const;
 
-  int64_t orientation_checks = 0;         // original triangles checked after collapses
-  int64_t orientation_unplaced = 0;       // refusals because an image had no reliable outside
-  int64_t snapped_points = 0;             // chain points snapped onto their chain edge
-  int64_t two_chart_collapses = 0;        // mapped through the z^a charts of both ends (the paper)
-  int64_t joint_chart_collapses = 0;      // mapped through one z^a chart of the merged ring (fallback)
-  int64_t projected_chart_collapses = 0;  // ... or that ring projected along its normal (last resort)
-  int64_t removals = 0;                   // vertex removals (the MAPS baseline scheme)
-  int64_t relocations = 0;                // base vertices moved by relax.h
+  MapCounters counters() const;
 
  private:
+  // One thread's scratch marks and counters.
+  struct Worker {
+    std::vector<int32_t> stamp;                    // original face -> checked in this collapse
+    std::vector<int32_t> moved_stamp, moved_slot;  // original vertex -> its placement in this collapse
+    int32_t stamp_now = 0;
+    MapCounters counters;
+  };
   struct Chart;
   struct Placement {
     int32_t point, face;
@@ -151,14 +185,14 @@ class SurfaceMap {
   Refusal settle(const CollapseMesh& mesh, std::vector<Placement>& moved, const std::vector<int32_t>& changed,
                  const std::vector<int32_t>& old_faces);
   void rollback(CollapseMesh& mesh, const Collapse& c);
-  bool apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved);
-  bool orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved);
+  bool apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved, PartWork* part);
+  bool orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved, PartWork* part);
   // The same, with the working vertices whose faces changed given directly.
   bool orientation_kept(const CollapseMesh& mesh, const std::vector<int32_t>& changed,
-                        const std::vector<Placement>& moved);
+                        const std::vector<Placement>& moved, PartWork* part);
   enum class Snap { NotOnChain, OnChain, Snapped, Lost };
   // Puts a point of a feature chain or boundary exactly onto the chain's edge.
-  Snap snap_to_chain(const CollapseMesh& mesh, Placement& p);
+  Snap snap_to_chain(const CollapseMesh& mesh, Placement& p, Worker& w);
 
   const MeshView original_;
   std::vector<VertexKind> original_kind_;
@@ -169,9 +203,8 @@ class SurfaceMap {
   std::vector<int32_t> vertex_of_, origin_;
   std::vector<std::vector<int32_t>> face_points_;
   std::vector<std::vector<int32_t>> constraint_;
-  std::vector<int32_t> stamp_;                     // scratch marks for the orientation check
-  std::vector<int32_t> moved_stamp_, moved_slot_;  // original vertex -> its placement in this collapse
-  int32_t stamp_now_ = 0;
+  std::vector<Worker> workers_;     // workers_[0] serves every call without a PartWork
+  std::vector<uint8_t> point_home_;  // original vertex -> the part it may be read from (begin_parts)
   // Unit normals of working vertices (area weighted) and faces, cached for the
   // orientation check. Every mesh change forgets the entries it touches
   // (forget_normals), so a cached normal is always the one the mesh has now:
