@@ -55,6 +55,7 @@ else()
     native/src/metrics.cpp
     native/src/parameterize.cpp
     native/src/loop_smooth.cpp
+    native/src/forward_map.cpp
     native/src/backmap.cpp
     native/src/inverse_map.cpp
     native/src/edge_classification.cpp

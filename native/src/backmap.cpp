@@ -7,17 +7,6 @@
 
 namespace ecmaps {
 
-std::vector<Vec3> base_points_of_vertices(const ForwardMap& m) {
-  std::vector<Vec3> out(m.original.num_vertices, Vec3::Constant(NAN));
-  for (int64_t i = 0; i < m.original.num_vertices; ++i) {
-    const int32_t g = m.vertex_face[i];
-    if (g < 0) continue;
-    out[i] = Vec3::Zero();
-    for (int c = 0; c < 3; ++c) out[i] += m.vertex_bary[3 * i + c] * m.base.vertex(m.base.faces[3 * g + c]);
-  }
-  return out;
-}
-
 SurfacePoint nearest_image(const ForwardMap& m, const std::vector<Vec3>& base_point, const Vec3& P) {
   SurfacePoint best;
   double best_d = INFINITY;
@@ -72,17 +61,19 @@ AreaTestStats area_test_backmap(const ForwardMap& m, const EdgeClassification& e
     return size_t(std::lower_bound(ec.edges.begin(), ec.edges.end(), key) - ec.edges.begin());
   };
   std::vector<int32_t> claimed_face(m.base.num_vertices, -1);
-  // An original vertex mapped exactly onto a new base vertex: the area test
-  // cannot see it (every set is cut at it), but it is that vertex's place.
+  // An original vertex mapped onto a new base vertex (on_vertex, the
+  // inverse map's own test): the area test cannot see it (every set is cut
+  // at it), but it is that vertex's place.
   for (int64_t f = 0; f < m.original.num_faces; ++f)
     for (int k = 0; k < 3; ++k) {
-      const int32_t v = m.original.faces[3 * f + k], g = m.vertex_face[v];
-      for (int c = 0; g >= 0 && c < 3; ++c) {
-        const int32_t b = m.base.faces[3 * g + c];
-        if (m.vertex_bary[3 * v + c] == 1.0 && m.base_vertex_origin[b] < 0 && claimed_face[b] < 0) {
-          claimed_face[b] = int32_t(f);
-          ++st.claims;
-        }
+      const int32_t v = m.original.faces[3 * f + k];
+      const SurfacePoint image = m.image(v);
+      const int c = image.face >= 0 ? image.on_vertex() : -1;
+      if (c < 0) continue;
+      const int32_t b = m.base.faces[3 * image.face + c];
+      if (m.base_vertex_origin[b] < 0 && claimed_face[b] < 0) {
+        claimed_face[b] = int32_t(f);
+        ++st.claims;
       }
     }
   for (int64_t f = 0; f < m.original.num_faces; ++f) {
@@ -116,9 +107,9 @@ AreaTestStats area_test_backmap(const ForwardMap& m, const EdgeClassification& e
       const int32_t* gv = m.base.faces + 3 * g;
       auto has = [&](int32_t v) { return gv[0] == v || gv[1] == v || gv[2] == v; };
       if (it.corner < 0) return has(it.base_u) && has(it.base_v);
-      const int32_t f0 = m.vertex_face[it.corner];
+      const SurfacePoint image = m.image(it.corner);
       for (int c = 0; c < 3; ++c)  // every base vertex carrying weight must be g's
-        if (m.vertex_bary[3 * it.corner + c] > 0 && !has(m.base.faces[3 * f0 + c])) return false;
+        if (image.weighs(c) && !has(m.base.faces[3 * image.face + c])) return false;
       return true;
     };
     // The intersection set of each base face crossed: the boundary points in
@@ -165,7 +156,7 @@ AreaTestStats area_test_backmap(const ForwardMap& m, const EdgeClassification& e
     bool same = true;
     for (int k = 0; k < 3; ++k) {
       const int32_t v = m.original.faces[3 * exact[j].face + k];
-      if (exact[j].bary[k] > 0) same &= claimed[0] == v || claimed[1] == v || claimed[2] == v;
+      if (exact[j].weighs(k)) same &= claimed[0] == v || claimed[1] == v || claimed[2] == v;
     }
     (same ? st.agree : st.disagree)++;
   }

@@ -99,13 +99,12 @@ class Classifier {
   Classifier(const ForwardMap& m, const Base& b) : m_(m), b_(b) {}
 
   // The base face an original vertex is taken in: its own, unless it sits on a
-  // base vertex, where the face around that vertex closest to `toward` is used.
+  // base vertex (SurfacePoint::on_vertex), where the face around that vertex
+  // closest to `toward` is used.
   int32_t face_of(int32_t i, int32_t toward_face) const {
-    const int32_t f = m_.vertex_face[i];
-    const double* w = m_.vertex_bary + 3 * i;
-    int corner = -1;
-    for (int k = 0; k < 3; ++k)
-      if (w[k] == 1.0) corner = k;
+    const SurfacePoint image = m_.image(i);
+    const int32_t f = image.face;
+    const int corner = image.on_vertex();
     if (corner < 0 || toward_face < 0) return f;
     const int32_t v = b_.face(f)[corner];
     int32_t best = f, best_case = 9;
@@ -137,17 +136,14 @@ class Classifier {
   // of v's ring (f is i's face, or one around the base vertex i sits on).
   Vec2 in_chart(int32_t i, int32_t f, int32_t v, const Ring& ring, const std::vector<Vec2>& z) const {
     const Face& t = b_.face(f);
+    const SurfacePoint image = m_.image(i);
+    // Off its own face, i sits on a base vertex of f (on_vertex): all its weight there.
+    const int on_corner = f == image.face ? -1 : image.on_vertex();
+    const int32_t on = on_corner >= 0 ? b_.face(image.face)[on_corner] : -1;
     Vec2 out = Vec2::Zero();
     for (int k = 0; k < 3; ++k) {
-      int32_t corner = t[k];
-      double w = 0;
-      if (f == m_.vertex_face[i]) {
-        w = m_.vertex_bary[3 * i + k];
-      } else {  // i sits on a base vertex of f: find which
-        const Face& own = b_.face(m_.vertex_face[i]);
-        for (int c = 0; c < 3; ++c)
-          if (m_.vertex_bary[3 * i + c] == 1.0 && own[c] == corner) w = 1.0;
-      }
+      const int32_t corner = t[k];
+      const double w = f == image.face ? image.bary[k] : corner == on ? 1.0 : 0.0;
       if (corner != v && w != 0) out += w * z[ring.index_of(corner)];
     }
     return out;
@@ -274,9 +270,7 @@ class Classifier {
       const Vec3 o = b_.mesh.position(t[0]);
       const Vec3 e1 = b_.mesh.position(t[1]) - o, e2 = b_.mesh.position(t[2]) - o;
       const Vec3 x = e1.normalized(), y = e1.cross(e2).cross(e1).normalized();
-      Vec3 target = Vec3::Zero();
-      const int32_t jf = m_.vertex_face[j];
-      for (int c = 0; c < 3; ++c) target += m_.vertex_bary[3 * j + c] * b_.mesh.position(b_.face(jf)[c]);
+      const Vec3 target = m_.image(j).position(b_.view);
       // g's frame in the unfolding: map its local frame onto the unfolded corners.
       const std::array<Vec2, 3>& zg = u.z.back();
       const Vec2 local(target.dot(x) - o.dot(x), target.dot(y) - o.dot(y));
@@ -384,11 +378,7 @@ EdgeClassification classify_edges(const ForwardMap& m) {
 
 std::vector<BaseEdgeCurve> base_edge_curves(const ForwardMap& m, const EdgeClassification& ec,
                                             const std::vector<SurfacePoint>& base_points) {
-  auto surface = [&](const SurfacePoint& s) {
-    Vec3 p = Vec3::Zero();
-    for (int k = 0; k < 3; ++k) p += s.bary[k] * m.original.vertex(m.original.faces[3 * s.face + k]);
-    return p;
-  };
+  auto surface = [&](const SurfacePoint& s) { return s.position(m.original); };
   std::vector<BaseEdgeCurve> curves;
   std::vector<std::pair<std::pair<int32_t, int32_t>, size_t>> keyed;  // base edge -> cross point
   for (size_t c = 0; c < ec.cross_points.size(); ++c)

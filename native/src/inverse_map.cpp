@@ -462,7 +462,9 @@ struct InverseMap::Impl {
   SurfacePoint locate(int32_t f, Eigen::Vector3d w) const {
     w = w.cwiseMax(0.0);
     w /= w.sum();
-    if (w.maxCoeff() >= 1.0 - 1e-12) return base_points[chart_vertex(f, w)];  // on a base vertex
+    const SurfacePoint point{f, w};
+    // On a base vertex (the one corner with all the weight): its point.
+    if (const int k = point.on_vertex(); k >= 0) return base_points[map.base.faces[3 * f + k]];
     {  // The common case: inside an image that lies in f itself.
       const FlatImages& fi = flat[f];
       if (!fi.images.empty()) {
@@ -476,8 +478,7 @@ struct InverseMap::Impl {
         }
       }
     }
-    Vec3 P = Vec3::Zero();
-    for (int c = 0; c < 3; ++c) P += w[c] * map.base.vertex(map.base.faces[3 * f + c]);
+    const Vec3 P = point.position(map.base);
     SurfacePoint best;
     double distance = INFINITY, score = -INFINITY;
     InChart in_chart;
@@ -564,10 +565,7 @@ SurfacePoint InverseMap::locate(int32_t f, const Eigen::Vector3d& w) const {
 Vec3 InverseMap::to_surface(int32_t f, const Eigen::Vector3d& w) const {
   SurfacePoint s = impl_->locate(f, w);
   if (s.face < 0) return Vec3::Constant(NAN);
-  const MeshView& o = impl_->map.original;
-  Vec3 p = Vec3::Zero();
-  for (int k = 0; k < 3; ++k) p += s.bary[k] * o.vertex(o.faces[3 * s.face + k]);
-  return p;
+  return s.position(impl_->map.original);
 }
 
 const SurfacePoint& InverseMap::base_vertex_point(int32_t j) const {

@@ -31,8 +31,6 @@ struct BackmapStats {
 
 std::vector<SurfacePoint> backmap(const ForwardMap& map, BackmapStats& stats);
 
-// Each original vertex's point on the base, in space (NaN for unused vertices).
-std::vector<Vec3> base_points_of_vertices(const ForwardMap& map);
 // The last resort of point location, when no chart holds an image near P
 // (original triangles as large as the base faces): over all original
 // triangles, the one whose image in space lies nearest to P, at its closest

@@ -16,7 +16,7 @@
 //     (how far that lies from the exact crossing is measured)
 #pragma once
 
-#include "ecmaps/inverse_map.h"
+#include "ecmaps/forward_map.h"
 
 namespace ecmaps {
 

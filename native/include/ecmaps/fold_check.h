@@ -28,13 +28,15 @@
 #include <memory>
 #include <unordered_map>
 
-#include "ecmaps/common.h"
+#include "ecmaps/forward_map.h"
 
 namespace ecmaps {
 
 constexpr double kFoldTolerance = 1e-3;
-// The bary weight at or below which a corner is not in a base face's vertex.
-constexpr double kBaryZero = 1e-12;
+// The bary weight at or below which a corner is not in a base face's vertex:
+// the one tolerance of forward_map.h, so that the check and the inverse side
+// agree on which points sit on a base vertex or edge.
+constexpr double kBaryZero = kBaryTolerance;
 
 // What the check reads of a base: the compact base domain (and, once the
 // collapses use it, the working mesh of the hierarchy).
@@ -55,11 +57,9 @@ class FoldBase {
   mutable std::unordered_map<int32_t, std::unique_ptr<FanLayout>> fans_;
 };
 
-// One corner of an image: a base face holding it and its barycentrics there.
-struct ImageCorner {
-  int32_t face = -1;
-  Eigen::Vector3d bary;
-};
+// One corner of an image: a base face holding it and its barycentrics there
+// (a point of the base, forward_map.h).
+using ImageCorner = SurfacePoint;
 
 enum class FoldLayout { OneFace, AroundVertex, AcrossFaces, Unreached };
 

@@ -15,28 +15,15 @@
 //       barycentrics there
 //
 // A point on a shared base edge picks the same vertex, hence the same chart,
-// from both faces; a point on a base vertex is that vertex's back-mapped
+// from both faces; a point on a base vertex (SurfacePoint::on_vertex) is that vertex's back-mapped
 // position (backmap, the same chart's origin).
 #pragma once
 
 #include <memory>
 
-#include "ecmaps/common.h"
+#include "ecmaps/forward_map.h"
 
 namespace ecmaps {
-
-struct ForwardMap {
-  MeshView original;                  // #V by 3, #F by 3
-  MeshView base;                      // #Vb by 3, #Fb by 3
-  const int32_t* vertex_face;         // #V: base face of each original vertex (-1: unused)
-  const double* vertex_bary;          // #V by 3
-  const int32_t* base_vertex_origin;  // #Vb: the original vertex a base vertex is, or -1
-};
-
-struct SurfacePoint {
-  int32_t face = -1;  // original face
-  Eigen::Vector3d bary = Eigen::Vector3d::Zero();
-};
 
 struct BackmapStats;  // backmap.h
 
