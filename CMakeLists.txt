@@ -56,6 +56,7 @@ else()
     native/src/parameterize.cpp
     native/src/loop_smooth.cpp
     native/src/forward_map.cpp
+    native/src/base_charts.cpp
     native/src/backmap.cpp
     native/src/inverse_map.cpp
     native/src/edge_classification.cpp

@@ -1,6 +1,7 @@
 // Python binding of the inverse map and the base-vertex back-mapping (§3).
 #include "bindings.h"
 #include "ecmaps/backmap.h"
+#include "ecmaps/base_charts.h"
 #include "ecmaps/edge_classification.h"
 #include "ecmaps/inverse_map.h"
 #include "ecmaps/remesh.h"
@@ -21,7 +22,8 @@ struct PyInverseMap {
   const EdgeClassification& classified() {
     if (!classification) {
       py::gil_scoped_release release;
-      classification = std::make_unique<EdgeClassification>(classify_edges(forward));
+      // In the inverse map's own charts: the classification's sides are the images'.
+      classification = std::make_unique<EdgeClassification>(classify_edges(forward, map->base_charts()));
     }
     return *classification;
   }

@@ -4,10 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
 
+#include "ecmaps/base_charts.h"
 #include "ecmaps/flatten.h"
-#include "ecmaps/mesh.h"
 
 namespace ecmaps {
 namespace {
@@ -15,31 +14,9 @@ namespace {
 constexpr int kMaxTraceSteps = 256;
 constexpr double kOnEdge = 1e-9;  // slack for a crossing to count as within a base edge
 
-// The base mesh with the few adjacency queries classification needs.
-struct Base {
-  const MeshView& view;
-  CollapseMesh mesh;
-  explicit Base(const MeshView& v) : view(v), mesh(v) {}
-  const Face& face(int32_t f) const { return mesh.face(f); }
-  int32_t across(int32_t f, int32_t u, int32_t v) const {
-    for (int32_t g : mesh.vertex_faces(u))
-      if (g != f && corner_of(mesh.face(g), v) >= 0) return g;
-    return -1;
-  }
-  int shared(int32_t f, int32_t g, int32_t out[3]) const {
-    int n = 0;
-    for (int32_t v : mesh.face(f))
-      if (corner_of(mesh.face(g), v) >= 0) out[n++] = v;
-    return n;
-  }
-  double angle(int32_t f, int32_t v) const {
-    const Face& t = mesh.face(f);
-    const int c = corner_of(t, v);
-    const Vec3 a = mesh.position(t[(c + 1) % 3]) - mesh.position(v),
-               b = mesh.position(t[(c + 2) % 3]) - mesh.position(v);
-    return std::atan2(a.cross(b).norm(), a.dot(b));
-  }
-};
+// The base's adjacency and its vertices' z^a charts: base_charts.h, the very
+// charts the inverse map places its images in.
+using Base = BaseCharts;
 
 // Faces laid out in one plane: the first in its own frame, each next one
 // unfolded across the edge it shares with the previous (the hinge map).
@@ -49,7 +26,7 @@ struct Unfolding {
 
   void start(const Base& b, int32_t f) {
     const Face& t = b.face(f);
-    const Vec3 &p0 = b.mesh.position(t[0]), &p1 = b.mesh.position(t[1]), &p2 = b.mesh.position(t[2]);
+    const Vec3 &p0 = b.position(t[0]), &p1 = b.position(t[1]), &p2 = b.position(t[2]);
     const Vec3 e1 = p1 - p0, e2 = p2 - p0;
     const Vec3 x = e1.normalized(), y = e1.cross(e2).cross(e1).normalized();
     faces = {f};
@@ -63,8 +40,8 @@ struct Unfolding {
     const Vec2 pu = z.back()[corner_of(tf, s[0])], pv = z.back()[corner_of(tf, s[1])];
     const int far = 3 - corner_of(tg, s[0]) - corner_of(tg, s[1]);
     const double d = (pv - pu).norm();
-    const double lu = (b.mesh.position(tg[far]) - b.mesh.position(s[0])).norm();
-    const double lv = (b.mesh.position(tg[far]) - b.mesh.position(s[1])).norm();
+    const double lu = (b.position(tg[far]) - b.position(s[0])).norm();
+    const double lv = (b.position(tg[far]) - b.position(s[1])).norm();
     const double along = (lu * lu - lv * lv + d * d) / (2 * d);
     const double height = std::sqrt(std::max(lu * lu - along * along, 0.0));
     const Vec2 ex = (pv - pu) / d, ey(-ex.y(), ex.x());
@@ -108,7 +85,7 @@ class Classifier {
     if (corner < 0 || toward_face < 0) return f;
     const int32_t v = b_.face(f)[corner];
     int32_t best = f, best_case = 9;
-    for (int32_t g : b_.mesh.vertex_faces(v)) {
+    for (int32_t g : b_.mesh().vertex_faces(v)) {
       int c = relation(g, toward_face);
       if (c < best_case) best = g, best_case = c;
     }
@@ -121,32 +98,17 @@ class Classifier {
     return n == 2 ? 2 : n == 1 ? 3 : 4;
   }
 
-  // The z^a chart of base vertex v's 1-ring, as the inverse map builds it
-  // (inverse_map.cpp), made once per vertex; empty when it cannot be made.
-  const std::vector<Vec2>& chart(int32_t v, const Ring& ring) const {
-    auto [it, made] = charts_.try_emplace(v);
-    if (made) {
-      std::vector<Vec3> pos;
-      for (int32_t r : ring.verts) pos.push_back(b_.mesh.position(r));
-      if (!za_flatten(b_.mesh.position(v), pos, ring.closed, {-1, -1}, it->second, true)) it->second.clear();
-    }
-    return it->second;
-  }
   // Original vertex i's point in the chart of base vertex v, taken in face f
   // of v's ring (f is i's face, or one around the base vertex i sits on).
-  Vec2 in_chart(int32_t i, int32_t f, int32_t v, const Ring& ring, const std::vector<Vec2>& z) const {
-    const Face& t = b_.face(f);
+  Vec2 in_chart(int32_t i, int32_t f, int32_t v, const BaseChart& chart) const {
     const SurfacePoint image = m_.image(i);
-    // Off its own face, i sits on a base vertex of f (on_vertex): all its weight there.
-    const int on_corner = f == image.face ? -1 : image.on_vertex();
-    const int32_t on = on_corner >= 0 ? b_.face(image.face)[on_corner] : -1;
-    Vec2 out = Vec2::Zero();
-    for (int k = 0; k < 3; ++k) {
-      const int32_t corner = t[k];
-      const double w = f == image.face ? image.bary[k] : corner == on ? 1.0 : 0.0;
-      if (corner != v && w != 0) out += w * z[ring.index_of(corner)];
-    }
-    return out;
+    if (f == image.face) return chart.point(b_.face(f), v, image.bary.data());
+    // i sits on a base vertex of f: all its weight on that corner of f.
+    const int c = image.on_vertex();
+    const int32_t on = c >= 0 ? b_.face(image.face)[c] : -1;
+    double w[3];
+    for (int k = 0; k < 3; ++k) w[k] = b_.face(f)[k] == on ? 1.0 : 0.0;
+    return chart.point(b_.face(f), v, w);
   }
 
   // The faces from fi to fj around their common vertex v, the way the
@@ -157,8 +119,9 @@ class Classifier {
   // images lie, so the area test finds the same original face as exact
   // location. The angle sums decide only when the chart cannot.
   bool way_around(int32_t v, int32_t i, int32_t j, int32_t fi, int32_t fj, std::vector<int32_t>& seq) const {
-    Ring ring;
-    if (!b_.mesh.ring(v, ring)) return false;
+    const BaseChart& chart = b_.chart(v);
+    const Ring& ring = chart.ring;
+    if (ring.faces.empty()) return false;  // v's faces are not one fan
     const int nf = int(ring.faces.size());
     const int a = int(std::find(ring.faces.begin(), ring.faces.end(), fi) - ring.faces.begin());
     const int e = int(std::find(ring.faces.begin(), ring.faces.end(), fj) - ring.faces.begin());
@@ -180,9 +143,8 @@ class Classifier {
       }
     }
     int pick = sum[0] <= sum[1] ? 0 : 1;
-    const std::vector<Vec2>& z = chart(v, ring);
-    if (!z.empty() && std::isfinite(sum[0]) && std::isfinite(sum[1])) {
-      const double turn = orient2d(Vec2::Zero(), in_chart(i, fi, v, ring, z), in_chart(j, fj, v, ring, z));
+    if (chart.flattened && std::isfinite(sum[0]) && std::isfinite(sum[1])) {
+      const double turn = orient2d(Vec2::Zero(), in_chart(i, fi, v, chart), in_chart(j, fj, v, chart));
       if (turn != 0) pick = turn > 0 ? 0 : 1;
     }
     if (!std::isfinite(sum[pick])) return false;
@@ -193,13 +155,11 @@ class Classifier {
   // In v's chart, whether segment i -> j crosses the base edge from v to w in
   // its half nearer v.
   bool crosses_spoke(int32_t v, int32_t w, int32_t i, int32_t j, int32_t fi, int32_t fj) const {
-    Ring ring;
-    if (!b_.mesh.ring(v, ring)) return false;
-    const std::vector<Vec2>& z = chart(v, ring);
-    const int k = ring.index_of(w);
-    if (z.empty() || k < 0) return false;
+    const BaseChart& chart = b_.chart(v);
+    const int k = chart.ring.index_of(w);
+    if (!chart.flattened || k < 0) return false;
     double t, s;
-    return intersect(in_chart(i, fi, v, ring, z), in_chart(j, fj, v, ring, z), Vec2::Zero(), z[k], t, s) &&
+    return intersect(in_chart(i, fi, v, chart), in_chart(j, fj, v, chart), Vec2::Zero(), chart.z[k], t, s) &&
            t >= 0 && t <= 1 && s >= 0 && s <= 0.5;
   }
 
@@ -267,10 +227,10 @@ class Classifier {
       }
       const Face& t = b_.face(g);
       // Direction: towards j's point in space, through g's plane.
-      const Vec3 o = b_.mesh.position(t[0]);
-      const Vec3 e1 = b_.mesh.position(t[1]) - o, e2 = b_.mesh.position(t[2]) - o;
+      const Vec3 o = b_.position(t[0]);
+      const Vec3 e1 = b_.position(t[1]) - o, e2 = b_.position(t[2]) - o;
       const Vec3 x = e1.normalized(), y = e1.cross(e2).cross(e1).normalized();
-      const Vec3 target = m_.image(j).position(b_.view);
+      const Vec3 target = m_.image(j).position(b_.view());
       // g's frame in the unfolding: map its local frame onto the unfolded corners.
       const std::array<Vec2, 3>& zg = u.z.back();
       const Vec2 local(target.dot(x) - o.dot(x), target.dot(y) - o.dot(y));
@@ -331,7 +291,6 @@ class Classifier {
  private:
   const ForwardMap& m_;
   const Base& b_;
-  mutable std::unordered_map<int32_t, std::vector<Vec2>> charts_;
 
  public:
   mutable int64_t rerouted = 0;  // case-2 edges sent round a vertex by its chart
@@ -340,8 +299,11 @@ class Classifier {
 }  // namespace
 
 EdgeClassification classify_edges(const ForwardMap& m) {
+  return classify_edges(m, BaseCharts(m.base));
+}
+
+EdgeClassification classify_edges(const ForwardMap& m, const BaseCharts& base) {
   EdgeClassification out;
-  Base base(m.base);
   Classifier classifier(m, base);
   for (int64_t f = 0; f < m.original.num_faces; ++f)
     for (int k = 0; k < 3; ++k) {

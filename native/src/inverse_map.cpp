@@ -7,8 +7,8 @@
 #include <cmath>
 
 #include "ecmaps/backmap.h"
+#include "ecmaps/base_charts.h"
 #include "ecmaps/flatten.h"
-#include "ecmaps/mesh.h"
 
 namespace ecmaps {
 namespace {
@@ -97,13 +97,14 @@ void bucket_images(std::vector<Image>& images, int grid, CellOf cell, std::vecto
   }
 }
 
-// The z^a map of a base vertex's 1-ring (closed exactly: no seam), the faces
-// just outside the ring unfolded across its outer edges, the images of the
-// original triangles whose corners all lie in those faces, and a uniform grid
-// over the images' box.
+// The z^a map of a base vertex's 1-ring (closed exactly: no seam; shared with
+// the edge classification, base_charts.h), the faces just outside the ring
+// unfolded across its outer edges, the images of the original triangles whose
+// corners all lie in those faces, and a uniform grid over the images' box.
 struct VertexChart {
-  Ring ring;
-  std::vector<Vec2> z;
+  const BaseChart* base_chart = nullptr;
+  const Ring& ring() const { return base_chart->ring; }
+  const std::vector<Vec2>& z() const { return base_chart->z; }
   // Outside each outer edge (ring i, ring i+1): the base face there and its
   // corners' chart positions (corner order), the apex unfolded by the
   // similarity that takes the edge onto its chart edge. An original triangle
@@ -117,6 +118,8 @@ struct VertexChart {
   std::vector<int32_t> cell_start, cell_items;
 
   void unfold_outer_faces(const CollapseMesh& base, int32_t centre) {
+    const Ring& ring = this->ring();
+    const std::vector<Vec2>& z = this->z();
     const int n = int(ring.verts.size());
     for (int i = 0; i + (ring.closed ? 0 : 1) < n; ++i) {
       const int32_t a = ring.verts[i], b = ring.verts[(i + 1) % n];
@@ -149,6 +152,7 @@ struct VertexChart {
   // just outside it, or false.
   bool position(const MeshView& base, int32_t centre, int32_t f, const double* w, Vec2& out,
                 bool* outer = nullptr) const {
+    const Ring& ring = this->ring();
     auto it = std::find(ring.faces.begin(), ring.faces.end(), f);
     out = Vec2::Zero();
     if (it == ring.faces.end()) {
@@ -159,10 +163,7 @@ struct VertexChart {
       for (int k = 0; k < 3; ++k) out += w[k] * c[k];
       return true;
     }
-    for (int k = 0; k < 3; ++k) {
-      const int32_t v = base.faces[3 * f + k];
-      if (v != centre) out += w[k] * z[ring.index_of(v)];
-    }
+    out = base_chart->point(base.face(f), centre, w);
     return true;
   }
   std::array<int, 2> cell(const Vec2& p) const {
@@ -205,9 +206,10 @@ struct FlatImages {
 
 struct InverseMap::Impl {
   ForwardMap map;
-  CollapseMesh base;
+  BaseCharts base_charts;   // the base's adjacency and z^a charts (base_charts.h)
+  const CollapseMesh& base;  // base_charts' mesh
   std::vector<SurfacePoint> base_points;
-  std::vector<VertexChart> charts;  // one per base vertex
+  std::vector<VertexChart> charts;  // one per base vertex, on base_charts' chart
   std::vector<Vec3> base_point;     // each original vertex's point on the base, in space
   std::vector<FlatImages> flat;     // per base face
   // For base face f and its corner k: f's three corners in corner k's chart.
@@ -216,8 +218,13 @@ struct InverseMap::Impl {
 
   BackmapStats backmap_stats;
 
-  Impl(const ForwardMap& m, const Progress& progress) : map(m), base(m.base) {
+  // The stage begins before the charts are built (they tick under it).
+  static const MeshView& started(const ForwardMap& m, const Progress& progress) {
     progress.report("inverse map", 0.0);
+    return m.base;
+  }
+  Impl(const ForwardMap& m, const Progress& progress)
+      : map(m), base_charts(started(m, progress), progress, "inverse map"), base(base_charts.mesh()) {
     build(progress);
     locate_base_vertices(progress);
     progress.report("inverse map", 1.0);
@@ -274,16 +281,13 @@ struct InverseMap::Impl {
       if (map.vertex_face[i] >= 0) points_in[map.vertex_face[i]].push_back(int32_t(i));
     charts.resize(nb);
     std::vector<int32_t> seen(map.original.num_faces, -1);
-    std::vector<Vec3> ring_pos;
     for (int32_t u = 0; u < nb; ++u) {
       progress.tick("inverse map");
       VertexChart& chart = charts[u];
-      if (!base.vertex_alive(u) || !base.ring(u, chart.ring)) continue;
-      ring_pos.clear();
-      for (int32_t r : chart.ring.verts) ring_pos.push_back(base.position(r));
-      if (!za_flatten(base.position(u), ring_pos, chart.ring.closed, {-1, -1}, chart.z, true)) continue;
+      chart.base_chart = &base_charts.chart(u);
+      if (!chart.base_chart->flattened) continue;  // no fan, or a degenerate ring: no images
       chart.unfold_outer_faces(base, u);
-      for (int32_t g : chart.ring.faces)
+      for (int32_t g : chart.ring().faces)
         for (int32_t q : points_in[g])
           for (int32_t t : faces_of[q]) {
             if (seen[t] == u) continue;
@@ -592,12 +596,14 @@ std::vector<int32_t> InverseMap::patch_of_face() const {
       c += p / 3.0;
     }
     if (!placed) continue;
-    const int n = int(chart.ring.verts.size());
+    const Ring& ring = chart.ring();
+    const std::vector<Vec2>& z = chart.z();
+    const int n = int(ring.verts.size());
     double best = -INFINITY;
-    for (size_t i = 0; i < chart.ring.faces.size(); ++i) {
+    for (size_t i = 0; i < ring.faces.size(); ++i) {
       Eigen::Vector3d b;
-      if (barycentric(c, Vec2::Zero(), chart.z[i], chart.z[(i + 1) % n], b) && b.minCoeff() > best)
-        best = b.minCoeff(), patch[t] = chart.ring.faces[i];
+      if (barycentric(c, Vec2::Zero(), z[i], z[(i + 1) % n], b) && b.minCoeff() > best)
+        best = b.minCoeff(), patch[t] = ring.faces[i];
     }
   }
   return patch;
@@ -605,6 +611,10 @@ std::vector<int32_t> InverseMap::patch_of_face() const {
 
 const BackmapStats& InverseMap::backmap_stats() const {
   return impl_->backmap_stats;
+}
+
+const BaseCharts& InverseMap::base_charts() const {
+  return impl_->base_charts;
 }
 
 int64_t InverseMap::fallbacks() const {

@@ -9,8 +9,9 @@
 //     4. no common vertex                 -> (Fi, F1, F2, Fj), F1 ~ Fi, F2 ~ Fj,
 //                                            F1 and F2 adjacent
 //     none of these                       -> traced through the unfolded faces
-//   (the side of a vertex is taken in its z^a chart, as the inverse map's
-//    images lie, so cases 2 and 3 may go round it the other way)
+//   (the side of a vertex is taken in its z^a chart, base_charts.h, the one
+//    the inverse map's images lie in, so cases 2 and 3 may go round it the
+//    other way)
 //   cross points: where E meets the base edge between consecutive faces;
 //     n = 2: from the hinge map of the two faces; n > 2: E divided equally
 //     (how far that lies from the exact crossing is measured)
@@ -19,6 +20,8 @@
 #include "ecmaps/forward_map.h"
 
 namespace ecmaps {
+
+class BaseCharts;  // base_charts.h
 
 enum class CrossCase : uint8_t {
   SameFace = 1,
@@ -53,10 +56,12 @@ struct EdgeClassification {
 };
 
 EdgeClassification classify_edges(const ForwardMap& map);
+// The same in charts already built for map.base (an InverseMap's base_charts()).
+EdgeClassification classify_edges(const ForwardMap& map, const BaseCharts& charts);
 
 // One polyline per base edge drawn on the original surface: from the base
 // vertex's back-mapped point, through the cross points on that edge in order,
-// to the other end. base_points: backmap() of the same map.
+// to the other end. base_points: backmap() of the same map's inverse map.
 struct BaseEdgeCurve {
   int32_t u, v;
   std::vector<Vec3> points;

@@ -3,8 +3,8 @@
 // every parameter point (base face, barycentric) gets its point on the
 // original surface:
 //
-//   for each base vertex u: the z^a map of its 1-ring (it closes exactly, so it
-//       has no seam), and the images of the original triangles whose corners
+//   for each base vertex u: the z^a map of its 1-ring (base_charts.h; it closes
+//       exactly, so it has no seam), and the images of the original triangles whose corners
 //       all lie in the ring's faces, bucketed in a uniform grid
 //   to_surface(f, w): an image lying flat in f that holds w, if any; else in
 //       the chart of f's corner with the largest weight (ties: the smaller
@@ -24,6 +24,8 @@
 #include "ecmaps/forward_map.h"
 
 namespace ecmaps {
+
+class BaseCharts;  // base_charts.h
 
 struct BackmapStats;  // backmap.h
 
@@ -46,6 +48,7 @@ class InverseMap {
 
   // How the base vertices were located (see backmap.h).
   const BackmapStats& backmap_stats() const;
+  const BaseCharts& base_charts() const;  // the charts it reads points in (the edge classification's too)
   int64_t fallbacks() const;  // lookups that found no image and took the nearest
   int64_t images() const;     // triangle images stored over all base faces
 
