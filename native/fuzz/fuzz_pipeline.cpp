@@ -97,7 +97,7 @@ void pipeline(const ecmaps::MeshView& mesh, const ecmaps::ParameterizeOptions& o
   EdgeClassification ec = classify_edges(fm);
   base_edge_curves(fm, ec, [&] {
     BackmapStats bs;
-    return backmap(fm, bs);
+    return backmap(inverse, bs);
   }());
   Remesh rm = remesh(fm, inverse, 1 + r.byte() % 2, p.base_constraint_edges.data(),
                      int64_t(p.base_constraint_edges.size() / 2));

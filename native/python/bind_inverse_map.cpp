@@ -37,9 +37,11 @@ struct PyInverseMap {
     }
     return *area;
   }
-  std::vector<SurfacePoint> base_points() const {
-    std::vector<SurfacePoint> out;
-    for (int64_t j = 0; j < forward.base.num_vertices; ++j) out.push_back(map->base_vertex_point(int32_t(j)));
+  // The back-map, read from the inverse map (backmap.h).
+  std::vector<SurfacePoint> base_points(BackmapStats* stats = nullptr) const {
+    BackmapStats counts;
+    std::vector<SurfacePoint> out = backmap(*map, counts);
+    if (stats) *stats = counts;
     return out;
   }
 };
@@ -166,7 +168,8 @@ void bind_inverse_map(py::module_& m) {
              a["new_base_vertices"] = at.new_vertices, a["found"] = at.found, a["agree"] = at.agree;
              a["disagree"] = at.disagree, a["claims"] = at.claims;
              d["area_test"] = a;
-             const BackmapStats& bs = self.map->backmap_stats();
+             BackmapStats bs;
+             self.base_points(&bs);
              py::dict b;
              b["original_vertices"] = bs.original_vertices, b["located"] = bs.located;
              b["nearest"] = bs.nearest, b["anywhere"] = bs.anywhere;

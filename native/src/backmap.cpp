@@ -4,49 +4,21 @@
 #include <algorithm>
 #include <cmath>
 
-
 namespace ecmaps {
 
-SurfacePoint nearest_image(const ForwardMap& m, const std::vector<Vec3>& base_point, const Vec3& P) {
-  SurfacePoint best;
-  double best_d = INFINITY;
-  for (int64_t t = 0; t < m.original.num_faces; ++t) {
-    const int32_t* tv = m.original.faces + 3 * t;
-    if (m.vertex_face[tv[0]] < 0 || m.vertex_face[tv[1]] < 0 || m.vertex_face[tv[2]] < 0) continue;
-    const Vec3 q[3] = {base_point[tv[0]], base_point[tv[1]], base_point[tv[2]]};
-    // Inside the triangle's plane projection: the distance to the plane.
-    const Vec3 v0 = q[1] - q[0], v1 = q[2] - q[0], v2 = P - q[0];
-    const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
-    const double denom = d00 * d11 - d01 * d01;
-    if (denom > 0) {
-      const double b1 = (d11 * d20 - d01 * d21) / denom, b2 = (d00 * d21 - d01 * d20) / denom;
-      if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) {
-        const double d = (v2 - b1 * v0 - b2 * v1).norm();
-        if (d < best_d) best_d = d, best = {int32_t(t), Eigen::Vector3d(1 - b1 - b2, b1, b2)};
-        continue;
-      }
-    }
-    for (int k = 0; k < 3; ++k) {  // else the closest point on each edge
-      const Vec3 e = q[(k + 1) % 3] - q[k];
-      const double len2 = e.squaredNorm();
-      const double s = len2 > 0 ? std::clamp((P - q[k]).dot(e) / len2, 0.0, 1.0) : 0.0;
-      const double d = (P - (q[k] + s * e)).norm();
-      if (d < best_d) {
-        best_d = d;
-        best.face = int32_t(t);
-        best.bary = Eigen::Vector3d::Zero();
-        best.bary[k] = 1.0 - s, best.bary[(k + 1) % 3] = s;
-      }
+std::vector<SurfacePoint> backmap(const InverseMap& inverse, BackmapStats& stats) {
+  stats = BackmapStats();
+  const int64_t nb = inverse.forward_map().base.num_vertices;
+  std::vector<SurfacePoint> out(nb);
+  for (int32_t j = 0; j < nb; ++j) {
+    out[j] = inverse.base_vertex_point(j);
+    switch (inverse.base_vertex_location(j)) {
+      case BaseVertexLocation::Original: ++stats.original_vertices; break;
+      case BaseVertexLocation::InChart: ++stats.located; break;
+      case BaseVertexLocation::NearestInChart: ++stats.nearest; break;
+      case BaseVertexLocation::Anywhere: ++stats.anywhere; break;
     }
   }
-  return best;
-}
-
-std::vector<SurfacePoint> backmap(const ForwardMap& m, BackmapStats& stats) {
-  InverseMap inverse(m);
-  stats = inverse.backmap_stats();
-  std::vector<SurfacePoint> out(m.base.num_vertices);
-  for (int64_t j = 0; j < m.base.num_vertices; ++j) out[j] = inverse.base_vertex_point(int32_t(j));
   return out;
 }
 

@@ -6,7 +6,6 @@
 #include <atomic>
 #include <cmath>
 
-#include "ecmaps/backmap.h"
 #include "ecmaps/base_charts.h"
 #include "ecmaps/flatten.h"
 
@@ -208,15 +207,14 @@ struct InverseMap::Impl {
   ForwardMap map;
   BaseCharts base_charts;   // the base's adjacency and z^a charts (base_charts.h)
   const CollapseMesh& base;  // base_charts' mesh
-  std::vector<SurfacePoint> base_points;
+  std::vector<SurfacePoint> base_points;  // each base vertex on the original surface
+  std::vector<BaseVertexLocation> base_location;  // ... and how it was found
   std::vector<VertexChart> charts;  // one per base vertex, on base_charts' chart
   std::vector<Vec3> base_point;     // each original vertex's point on the base, in space
   std::vector<FlatImages> flat;     // per base face
   // For base face f and its corner k: f's three corners in corner k's chart.
   std::vector<std::array<std::array<Vec2, 3>, 3>> face_in_chart;
   mutable std::atomic<int64_t> fallbacks{0};
-
-  BackmapStats backmap_stats;
 
   // The stage begins before the charts are built (they tick under it).
   static const MeshView& started(const ForwardMap& m, const Progress& progress) {
@@ -230,21 +228,23 @@ struct InverseMap::Impl {
     progress.report("inverse map", 1.0);
   }
 
-  // Each base vertex on the original surface (backmap.h): an original vertex
-  // is itself; a new vertex is located at the origin of its own chart, among
-  // the images built there, else at the nearest image anywhere.
+  // Each base vertex on the original surface (inverse_map.h): an original
+  // vertex is itself; a new vertex is located at the origin of its own chart,
+  // among the images built there, else at the nearest image anywhere. The
+  // back-map (backmap.h) reads the result; locate() answers with it on a
+  // base vertex.
   void locate_base_vertices(const Progress& progress) {
     const int64_t nb = map.base.num_vertices;
     std::vector<int32_t> first_face(map.original.num_vertices, -1);
     for (int64_t t = map.original.num_faces - 1; t >= 0; --t)
       for (int k = 0; k < 3; ++k) first_face[map.original.faces[3 * t + k]] = int32_t(t);
     base_points.assign(nb, SurfacePoint());
+    base_location.assign(nb, BaseVertexLocation::Original);
     for (int32_t j = 0; j < nb; ++j) {
       progress.tick("inverse map");
       SurfacePoint& out = base_points[j];
       const int32_t o = map.base_vertex_origin[j];
       if (o >= 0) {
-        ++backmap_stats.original_vertices;
         out.face = first_face[o];
         for (int k = 0; k < 3; ++k) out.bary[k] = map.original.faces[3 * out.face + k] == o ? 1.0 : 0.0;
         continue;
@@ -262,10 +262,10 @@ struct InverseMap::Impl {
       }
       if (out.face < 0) {
         out = nearest_image(map, base_point, base.position(j));
-        ++backmap_stats.anywhere;
+        base_location[j] = BaseVertexLocation::Anywhere;
         continue;
       }
-      (best >= kInside ? backmap_stats.located : backmap_stats.nearest)++;
+      base_location[j] = best >= kInside ? BaseVertexLocation::InChart : BaseVertexLocation::NearestInChart;
       out.bary = out.bary.cwiseMax(0.0);
       out.bary /= out.bary.sum();
     }
@@ -557,6 +557,41 @@ struct InverseMap::Impl {
   }
 };
 
+SurfacePoint nearest_image(const ForwardMap& m, const std::vector<Vec3>& base_point, const Vec3& P) {
+  SurfacePoint best;
+  double best_d = INFINITY;
+  for (int64_t t = 0; t < m.original.num_faces; ++t) {
+    const int32_t* tv = m.original.faces + 3 * t;
+    if (m.vertex_face[tv[0]] < 0 || m.vertex_face[tv[1]] < 0 || m.vertex_face[tv[2]] < 0) continue;
+    const Vec3 q[3] = {base_point[tv[0]], base_point[tv[1]], base_point[tv[2]]};
+    // Inside the triangle's plane projection: the distance to the plane.
+    const Vec3 v0 = q[1] - q[0], v1 = q[2] - q[0], v2 = P - q[0];
+    const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
+    const double denom = d00 * d11 - d01 * d01;
+    if (denom > 0) {
+      const double b1 = (d11 * d20 - d01 * d21) / denom, b2 = (d00 * d21 - d01 * d20) / denom;
+      if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) {
+        const double d = (v2 - b1 * v0 - b2 * v1).norm();
+        if (d < best_d) best_d = d, best = {int32_t(t), Eigen::Vector3d(1 - b1 - b2, b1, b2)};
+        continue;
+      }
+    }
+    for (int k = 0; k < 3; ++k) {  // else the closest point on each edge
+      const Vec3 e = q[(k + 1) % 3] - q[k];
+      const double len2 = e.squaredNorm();
+      const double s = len2 > 0 ? std::clamp((P - q[k]).dot(e) / len2, 0.0, 1.0) : 0.0;
+      const double d = (P - (q[k] + s * e)).norm();
+      if (d < best_d) {
+        best_d = d;
+        best.face = int32_t(t);
+        best.bary = Eigen::Vector3d::Zero();
+        best.bary[k] = 1.0 - s, best.bary[(k + 1) % 3] = s;
+      }
+    }
+  }
+  return best;
+}
+
 InverseMap::InverseMap(const ForwardMap& map, const Progress& progress)
     : impl_(std::make_unique<Impl>(map, progress)) {}
 InverseMap::~InverseMap() = default;
@@ -609,8 +644,12 @@ std::vector<int32_t> InverseMap::patch_of_face() const {
   return patch;
 }
 
-const BackmapStats& InverseMap::backmap_stats() const {
-  return impl_->backmap_stats;
+BaseVertexLocation InverseMap::base_vertex_location(int32_t j) const {
+  return impl_->base_location[j];
+}
+
+const ForwardMap& InverseMap::forward_map() const {
+  return impl_->map;
 }
 
 const BaseCharts& InverseMap::base_charts() const {

@@ -1,9 +1,11 @@
 // inverse_map and base_charts on a base whose vertex has two fans: the charts
 // must leave that vertex without one (it had a partial ring and no chart
 // positions, which the inverse map read out of bounds: a crash through the
-// Python binding, which checks only index ranges).
+// Python binding, which checks only index ranges); and the back-map reading
+// the inverse map's base vertices.
 #include <gtest/gtest.h>
 
+#include "ecmaps/backmap.h"
 #include "ecmaps/base_charts.h"
 #include "ecmaps/inverse_map.h"
 
@@ -43,4 +45,21 @@ TEST(InverseMap, ABaseVertexWithTwoFansIsReadWithoutItsChart) {
   }
   EXPECT_EQ(inverse.base_vertex_point(0).face, 0);
   EXPECT_EQ(inverse.base_vertex_point(0).on_vertex(), 0);
+}
+
+TEST(Backmap, ReadsTheBaseVerticesTheInverseMapLocated) {
+  const Bowtie b;
+  const InverseMap inverse(b.map());
+  BackmapStats stats;
+  const std::vector<SurfacePoint> points = backmap(inverse, stats);
+  ASSERT_EQ(points.size(), 5u);
+  for (int32_t j = 0; j < 5; ++j) {
+    EXPECT_EQ(points[j].face, inverse.base_vertex_point(j).face);
+    EXPECT_EQ(points[j].bary, inverse.base_vertex_point(j).bary);
+    EXPECT_EQ(inverse.base_vertex_location(j), BaseVertexLocation::Original);
+    // Every base vertex is an original vertex here: it maps onto itself.
+    EXPECT_EQ(b.F[3 * points[j].face + points[j].on_vertex()], j);
+  }
+  EXPECT_EQ(stats.original_vertices, 5);
+  EXPECT_EQ(stats.located + stats.nearest + stats.anywhere, 0);
 }

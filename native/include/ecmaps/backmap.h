@@ -4,9 +4,14 @@
 //       to itself exactly
 //   any other (a new vertex V*): flatten its base 1-ring with z^a, place there
 //       every original triangle with a corner in the ring's faces, and locate
-//       the origin among them: that triangle and barycentrics. These are the
-//       charts of the inverse map, so backmap() builds an InverseMap and the
-//       inverse map locates its base vertices in its own charts.
+//       the origin among them: that triangle and barycentrics.
+//
+// Those are the inverse map's charts, and the inverse map needs the answer
+// itself (a parameter point on a base vertex is that vertex's point), so it
+// locates its base vertices as it is built (inverse_map.h). The back-map is a
+// reader of that result: backmap() takes an InverseMap and neither builds nor
+// changes one, and its counts (BackmapStats) are made here, from how the
+// inverse map says each vertex was found.
 //
 // area_test_backmap is the paper's own way (§3 steps 2-3): for each original
 // face F, the cross points on its edges cut F's boundary into runs, one per
@@ -29,13 +34,9 @@ struct BackmapStats {
   int64_t anywhere = 0;           // ... or, with none in their chart, the nearest anywhere
 };
 
-std::vector<SurfacePoint> backmap(const ForwardMap& map, BackmapStats& stats);
-
-// The last resort of point location, when no chart holds an image near P
-// (original triangles as large as the base faces): over all original
-// triangles, the one whose image in space lies nearest to P, at its closest
-// point. Always answers for a non-empty mesh.
-SurfacePoint nearest_image(const ForwardMap& map, const std::vector<Vec3>& base_point, const Vec3& P);
+// Each base vertex's point on the original surface, read from the inverse map
+// (which locates them as it is built; a caller without one builds it first).
+std::vector<SurfacePoint> backmap(const InverseMap& inverse, BackmapStats& stats);
 
 struct AreaTestStats {
   int64_t new_vertices = 0;  // base vertices that are not original vertices

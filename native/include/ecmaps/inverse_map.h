@@ -15,8 +15,17 @@
 //       barycentrics there
 //
 // A point on a shared base edge picks the same vertex, hence the same chart,
-// from both faces; a point on a base vertex (SurfacePoint::on_vertex) is that vertex's back-mapped
-// position (backmap, the same chart's origin).
+// from both faces; a point on a base vertex (SurfacePoint::on_vertex) is that
+// vertex's point on the original surface, found at construction:
+//
+//   a base vertex that is an original vertex: itself, exactly
+//   a new vertex V*: the image holding its own chart's origin (the ring's
+//       images before the outer ones), else the image nearest to the origin
+//       in that chart, else the nearest image in space anywhere
+//
+// The charts and the base adjacency are base_charts.h's, which the edge
+// classification reads too. The back-map (backmap.h) reads the base vertices'
+// points from here.
 #pragma once
 
 #include <memory>
@@ -27,7 +36,13 @@ namespace ecmaps {
 
 class BaseCharts;  // base_charts.h
 
-struct BackmapStats;  // backmap.h
+// How a base vertex was put on the original surface (see above).
+enum class BaseVertexLocation : uint8_t {
+  Original,        // it is an original vertex
+  InChart,         // a new vertex, inside an image of its chart
+  NearestInChart,  // ... outside them all: the image of its chart nearest to it
+  Anywhere,        // ... its chart holds no image: the nearest image in space
+};
 
 class InverseMap {
  public:
@@ -41,14 +56,14 @@ class InverseMap {
   SurfacePoint locate(int32_t base_face, const Eigen::Vector3d& w) const;
   Vec3 to_surface(int32_t base_face, const Eigen::Vector3d& w) const;
 
-  // Base vertex j on the original surface (exact location, see backmap.h).
+  // Base vertex j on the original surface (exact location, above), and how it was found.
   const SurfacePoint& base_vertex_point(int32_t j) const;
+  BaseVertexLocation base_vertex_location(int32_t j) const;
   // The base face each original face belongs to, by its centroid.
   std::vector<int32_t> patch_of_face() const;
 
-  // How the base vertices were located (see backmap.h).
-  const BackmapStats& backmap_stats() const;
-  const BaseCharts& base_charts() const;  // the charts it reads points in (the edge classification's too)
+  const ForwardMap& forward_map() const;  // the map it inverts (its arrays are borrowed)
+  const BaseCharts& base_charts() const;  // the charts it reads points in
   int64_t fallbacks() const;  // lookups that found no image and took the nearest
   int64_t images() const;     // triangle images stored over all base faces
 
@@ -56,5 +71,11 @@ class InverseMap {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The last resort of point location, when no chart holds an image near P
+// (original triangles as large as the base faces): over all original
+// triangles, the one whose image in space (base_point: base_points_of_vertices)
+// lies nearest to P, at its closest point. Always answers for a non-empty mesh.
+SurfacePoint nearest_image(const ForwardMap& map, const std::vector<Vec3>& base_point, const Vec3& P);
 
 }  // namespace ecmaps
