@@ -1,6 +1,7 @@
 // Python binding of the inverse map and the base-vertex back-mapping (§3).
 #include "bindings.h"
 #include "ecmaps/backmap.h"
+#include "ecmaps/base_charts.h"
 #include "ecmaps/edge_classification.h"
 #include "ecmaps/inverse_map.h"
 #include "ecmaps/remesh.h"
@@ -21,7 +22,8 @@ struct PyInverseMap {
   const EdgeClassification& classified() {
     if (!classification) {
       py::gil_scoped_release release;
-      classification = std::make_unique<EdgeClassification>(classify_edges(forward));
+      // In the inverse map's own charts: the classification's sides are the images'.
+      classification = std::make_unique<EdgeClassification>(classify_edges(forward, map->base_charts()));
     }
     return *classification;
   }
@@ -35,9 +37,11 @@ struct PyInverseMap {
     }
     return *area;
   }
-  std::vector<SurfacePoint> base_points() const {
-    std::vector<SurfacePoint> out;
-    for (int64_t j = 0; j < forward.base.num_vertices; ++j) out.push_back(map->base_vertex_point(int32_t(j)));
+  // The back-map, read from the inverse map (backmap.h).
+  std::vector<SurfacePoint> base_points(BackmapStats* stats = nullptr) const {
+    BackmapStats counts;
+    std::vector<SurfacePoint> out = backmap(*map, counts);
+    if (stats) *stats = counts;
     return out;
   }
 };
@@ -164,7 +168,8 @@ void bind_inverse_map(py::module_& m) {
              a["new_base_vertices"] = at.new_vertices, a["found"] = at.found, a["agree"] = at.agree;
              a["disagree"] = at.disagree, a["claims"] = at.claims;
              d["area_test"] = a;
-             const BackmapStats& bs = self.map->backmap_stats();
+             BackmapStats bs;
+             self.base_points(&bs);
              py::dict b;
              b["original_vertices"] = bs.original_vertices, b["located"] = bs.located;
              b["nearest"] = bs.nearest, b["anywhere"] = bs.anywhere;

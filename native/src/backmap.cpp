@@ -4,60 +4,21 @@
 #include <algorithm>
 #include <cmath>
 
-
 namespace ecmaps {
 
-std::vector<Vec3> base_points_of_vertices(const ForwardMap& m) {
-  std::vector<Vec3> out(m.original.num_vertices, Vec3::Constant(NAN));
-  for (int64_t i = 0; i < m.original.num_vertices; ++i) {
-    const int32_t g = m.vertex_face[i];
-    if (g < 0) continue;
-    out[i] = Vec3::Zero();
-    for (int c = 0; c < 3; ++c) out[i] += m.vertex_bary[3 * i + c] * m.base.vertex(m.base.faces[3 * g + c]);
-  }
-  return out;
-}
-
-SurfacePoint nearest_image(const ForwardMap& m, const std::vector<Vec3>& base_point, const Vec3& P) {
-  SurfacePoint best;
-  double best_d = INFINITY;
-  for (int64_t t = 0; t < m.original.num_faces; ++t) {
-    const int32_t* tv = m.original.faces + 3 * t;
-    if (m.vertex_face[tv[0]] < 0 || m.vertex_face[tv[1]] < 0 || m.vertex_face[tv[2]] < 0) continue;
-    const Vec3 q[3] = {base_point[tv[0]], base_point[tv[1]], base_point[tv[2]]};
-    // Inside the triangle's plane projection: the distance to the plane.
-    const Vec3 v0 = q[1] - q[0], v1 = q[2] - q[0], v2 = P - q[0];
-    const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
-    const double denom = d00 * d11 - d01 * d01;
-    if (denom > 0) {
-      const double b1 = (d11 * d20 - d01 * d21) / denom, b2 = (d00 * d21 - d01 * d20) / denom;
-      if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) {
-        const double d = (v2 - b1 * v0 - b2 * v1).norm();
-        if (d < best_d) best_d = d, best = {int32_t(t), Eigen::Vector3d(1 - b1 - b2, b1, b2)};
-        continue;
-      }
-    }
-    for (int k = 0; k < 3; ++k) {  // else the closest point on each edge
-      const Vec3 e = q[(k + 1) % 3] - q[k];
-      const double len2 = e.squaredNorm();
-      const double s = len2 > 0 ? std::clamp((P - q[k]).dot(e) / len2, 0.0, 1.0) : 0.0;
-      const double d = (P - (q[k] + s * e)).norm();
-      if (d < best_d) {
-        best_d = d;
-        best.face = int32_t(t);
-        best.bary = Eigen::Vector3d::Zero();
-        best.bary[k] = 1.0 - s, best.bary[(k + 1) % 3] = s;
-      }
+std::vector<SurfacePoint> backmap(const InverseMap& inverse, BackmapStats& stats) {
+  stats = BackmapStats();
+  const int64_t nb = inverse.forward_map().base.num_vertices;
+  std::vector<SurfacePoint> out(nb);
+  for (int32_t j = 0; j < nb; ++j) {
+    out[j] = inverse.base_vertex_point(j);
+    switch (inverse.base_vertex_location(j)) {
+      case BaseVertexLocation::Original: ++stats.original_vertices; break;
+      case BaseVertexLocation::InChart: ++stats.located; break;
+      case BaseVertexLocation::NearestInChart: ++stats.nearest; break;
+      case BaseVertexLocation::Anywhere: ++stats.anywhere; break;
     }
   }
-  return best;
-}
-
-std::vector<SurfacePoint> backmap(const ForwardMap& m, BackmapStats& stats) {
-  InverseMap inverse(m);
-  stats = inverse.backmap_stats();
-  std::vector<SurfacePoint> out(m.base.num_vertices);
-  for (int64_t j = 0; j < m.base.num_vertices; ++j) out[j] = inverse.base_vertex_point(int32_t(j));
   return out;
 }
 
@@ -72,17 +33,19 @@ AreaTestStats area_test_backmap(const ForwardMap& m, const EdgeClassification& e
     return size_t(std::lower_bound(ec.edges.begin(), ec.edges.end(), key) - ec.edges.begin());
   };
   std::vector<int32_t> claimed_face(m.base.num_vertices, -1);
-  // An original vertex mapped exactly onto a new base vertex: the area test
-  // cannot see it (every set is cut at it), but it is that vertex's place.
+  // An original vertex mapped onto a new base vertex (on_vertex, the
+  // inverse map's own test): the area test cannot see it (every set is cut
+  // at it), but it is that vertex's place.
   for (int64_t f = 0; f < m.original.num_faces; ++f)
     for (int k = 0; k < 3; ++k) {
-      const int32_t v = m.original.faces[3 * f + k], g = m.vertex_face[v];
-      for (int c = 0; g >= 0 && c < 3; ++c) {
-        const int32_t b = m.base.faces[3 * g + c];
-        if (m.vertex_bary[3 * v + c] == 1.0 && m.base_vertex_origin[b] < 0 && claimed_face[b] < 0) {
-          claimed_face[b] = int32_t(f);
-          ++st.claims;
-        }
+      const int32_t v = m.original.faces[3 * f + k];
+      const SurfacePoint image = m.image(v);
+      const int c = image.face >= 0 ? image.on_vertex() : -1;
+      if (c < 0) continue;
+      const int32_t b = m.base.faces[3 * image.face + c];
+      if (m.base_vertex_origin[b] < 0 && claimed_face[b] < 0) {
+        claimed_face[b] = int32_t(f);
+        ++st.claims;
       }
     }
   for (int64_t f = 0; f < m.original.num_faces; ++f) {
@@ -116,9 +79,9 @@ AreaTestStats area_test_backmap(const ForwardMap& m, const EdgeClassification& e
       const int32_t* gv = m.base.faces + 3 * g;
       auto has = [&](int32_t v) { return gv[0] == v || gv[1] == v || gv[2] == v; };
       if (it.corner < 0) return has(it.base_u) && has(it.base_v);
-      const int32_t f0 = m.vertex_face[it.corner];
+      const SurfacePoint image = m.image(it.corner);
       for (int c = 0; c < 3; ++c)  // every base vertex carrying weight must be g's
-        if (m.vertex_bary[3 * it.corner + c] > 0 && !has(m.base.faces[3 * f0 + c])) return false;
+        if (image.weighs(c) && !has(m.base.faces[3 * image.face + c])) return false;
       return true;
     };
     // The intersection set of each base face crossed: the boundary points in
@@ -165,7 +128,7 @@ AreaTestStats area_test_backmap(const ForwardMap& m, const EdgeClassification& e
     bool same = true;
     for (int k = 0; k < 3; ++k) {
       const int32_t v = m.original.faces[3 * exact[j].face + k];
-      if (exact[j].bary[k] > 0) same &= claimed[0] == v || claimed[1] == v || claimed[2] == v;
+      if (exact[j].weighs(k)) same &= claimed[0] == v || claimed[1] == v || claimed[2] == v;
     }
     (same ? st.agree : st.disagree)++;
   }

@@ -6,9 +6,8 @@
 #include <atomic>
 #include <cmath>
 
-#include "ecmaps/backmap.h"
+#include "ecmaps/base_charts.h"
 #include "ecmaps/flatten.h"
-#include "ecmaps/mesh.h"
 
 namespace ecmaps {
 namespace {
@@ -97,13 +96,14 @@ void bucket_images(std::vector<Image>& images, int grid, CellOf cell, std::vecto
   }
 }
 
-// The z^a map of a base vertex's 1-ring (closed exactly: no seam), the faces
-// just outside the ring unfolded across its outer edges, the images of the
-// original triangles whose corners all lie in those faces, and a uniform grid
-// over the images' box.
+// The z^a map of a base vertex's 1-ring (closed exactly: no seam; shared with
+// the edge classification, base_charts.h), the faces just outside the ring
+// unfolded across its outer edges, the images of the original triangles whose
+// corners all lie in those faces, and a uniform grid over the images' box.
 struct VertexChart {
-  Ring ring;
-  std::vector<Vec2> z;
+  const BaseChart* base_chart = nullptr;
+  const Ring& ring() const { return base_chart->ring; }
+  const std::vector<Vec2>& z() const { return base_chart->z; }
   // Outside each outer edge (ring i, ring i+1): the base face there and its
   // corners' chart positions (corner order), the apex unfolded by the
   // similarity that takes the edge onto its chart edge. An original triangle
@@ -117,6 +117,8 @@ struct VertexChart {
   std::vector<int32_t> cell_start, cell_items;
 
   void unfold_outer_faces(const CollapseMesh& base, int32_t centre) {
+    const Ring& ring = this->ring();
+    const std::vector<Vec2>& z = this->z();
     const int n = int(ring.verts.size());
     for (int i = 0; i + (ring.closed ? 0 : 1) < n; ++i) {
       const int32_t a = ring.verts[i], b = ring.verts[(i + 1) % n];
@@ -149,6 +151,7 @@ struct VertexChart {
   // just outside it, or false.
   bool position(const MeshView& base, int32_t centre, int32_t f, const double* w, Vec2& out,
                 bool* outer = nullptr) const {
+    const Ring& ring = this->ring();
     auto it = std::find(ring.faces.begin(), ring.faces.end(), f);
     out = Vec2::Zero();
     if (it == ring.faces.end()) {
@@ -159,10 +162,7 @@ struct VertexChart {
       for (int k = 0; k < 3; ++k) out += w[k] * c[k];
       return true;
     }
-    for (int k = 0; k < 3; ++k) {
-      const int32_t v = base.faces[3 * f + k];
-      if (v != centre) out += w[k] * z[ring.index_of(v)];
-    }
+    out = base_chart->point(base.face(f), centre, w);
     return true;
   }
   std::array<int, 2> cell(const Vec2& p) const {
@@ -205,39 +205,46 @@ struct FlatImages {
 
 struct InverseMap::Impl {
   ForwardMap map;
-  CollapseMesh base;
-  std::vector<SurfacePoint> base_points;
-  std::vector<VertexChart> charts;  // one per base vertex
+  BaseCharts base_charts;   // the base's adjacency and z^a charts (base_charts.h)
+  const CollapseMesh& base;  // base_charts' mesh
+  std::vector<SurfacePoint> base_points;  // each base vertex on the original surface
+  std::vector<BaseVertexLocation> base_location;  // ... and how it was found
+  std::vector<VertexChart> charts;  // one per base vertex, on base_charts' chart
   std::vector<Vec3> base_point;     // each original vertex's point on the base, in space
   std::vector<FlatImages> flat;     // per base face
   // For base face f and its corner k: f's three corners in corner k's chart.
   std::vector<std::array<std::array<Vec2, 3>, 3>> face_in_chart;
   mutable std::atomic<int64_t> fallbacks{0};
 
-  BackmapStats backmap_stats;
-
-  Impl(const ForwardMap& m, const Progress& progress) : map(m), base(m.base) {
+  // The stage begins before the charts are built (they tick under it).
+  static const MeshView& started(const ForwardMap& m, const Progress& progress) {
     progress.report("inverse map", 0.0);
+    return m.base;
+  }
+  Impl(const ForwardMap& m, const Progress& progress)
+      : map(m), base_charts(started(m, progress), progress, "inverse map"), base(base_charts.mesh()) {
     build(progress);
     locate_base_vertices(progress);
     progress.report("inverse map", 1.0);
   }
 
-  // Each base vertex on the original surface (backmap.h): an original vertex
-  // is itself; a new vertex is located at the origin of its own chart, among
-  // the images built there, else at the nearest image anywhere.
+  // Each base vertex on the original surface (inverse_map.h): an original
+  // vertex is itself; a new vertex is located at the origin of its own chart,
+  // among the images built there, else at the nearest image anywhere. The
+  // back-map (backmap.h) reads the result; locate() answers with it on a
+  // base vertex.
   void locate_base_vertices(const Progress& progress) {
     const int64_t nb = map.base.num_vertices;
     std::vector<int32_t> first_face(map.original.num_vertices, -1);
     for (int64_t t = map.original.num_faces - 1; t >= 0; --t)
       for (int k = 0; k < 3; ++k) first_face[map.original.faces[3 * t + k]] = int32_t(t);
     base_points.assign(nb, SurfacePoint());
+    base_location.assign(nb, BaseVertexLocation::Original);
     for (int32_t j = 0; j < nb; ++j) {
       progress.tick("inverse map");
       SurfacePoint& out = base_points[j];
       const int32_t o = map.base_vertex_origin[j];
       if (o >= 0) {
-        ++backmap_stats.original_vertices;
         out.face = first_face[o];
         for (int k = 0; k < 3; ++k) out.bary[k] = map.original.faces[3 * out.face + k] == o ? 1.0 : 0.0;
         continue;
@@ -255,10 +262,10 @@ struct InverseMap::Impl {
       }
       if (out.face < 0) {
         out = nearest_image(map, base_point, base.position(j));
-        ++backmap_stats.anywhere;
+        base_location[j] = BaseVertexLocation::Anywhere;
         continue;
       }
-      (best >= kInside ? backmap_stats.located : backmap_stats.nearest)++;
+      base_location[j] = best >= kInside ? BaseVertexLocation::InChart : BaseVertexLocation::NearestInChart;
       out.bary = out.bary.cwiseMax(0.0);
       out.bary /= out.bary.sum();
     }
@@ -274,16 +281,13 @@ struct InverseMap::Impl {
       if (map.vertex_face[i] >= 0) points_in[map.vertex_face[i]].push_back(int32_t(i));
     charts.resize(nb);
     std::vector<int32_t> seen(map.original.num_faces, -1);
-    std::vector<Vec3> ring_pos;
     for (int32_t u = 0; u < nb; ++u) {
       progress.tick("inverse map");
       VertexChart& chart = charts[u];
-      if (!base.vertex_alive(u) || !base.ring(u, chart.ring)) continue;
-      ring_pos.clear();
-      for (int32_t r : chart.ring.verts) ring_pos.push_back(base.position(r));
-      if (!za_flatten(base.position(u), ring_pos, chart.ring.closed, {-1, -1}, chart.z, true)) continue;
+      chart.base_chart = &base_charts.chart(u);
+      if (!chart.base_chart->flattened) continue;  // no fan, or a degenerate ring: no images
       chart.unfold_outer_faces(base, u);
-      for (int32_t g : chart.ring.faces)
+      for (int32_t g : chart.ring().faces)
         for (int32_t q : points_in[g])
           for (int32_t t : faces_of[q]) {
             if (seen[t] == u) continue;
@@ -462,7 +466,9 @@ struct InverseMap::Impl {
   SurfacePoint locate(int32_t f, Eigen::Vector3d w) const {
     w = w.cwiseMax(0.0);
     w /= w.sum();
-    if (w.maxCoeff() >= 1.0 - 1e-12) return base_points[chart_vertex(f, w)];  // on a base vertex
+    const SurfacePoint point{f, w};
+    // On a base vertex (the one corner with all the weight): its point.
+    if (const int k = point.on_vertex(); k >= 0) return base_points[map.base.faces[3 * f + k]];
     {  // The common case: inside an image that lies in f itself.
       const FlatImages& fi = flat[f];
       if (!fi.images.empty()) {
@@ -476,8 +482,7 @@ struct InverseMap::Impl {
         }
       }
     }
-    Vec3 P = Vec3::Zero();
-    for (int c = 0; c < 3; ++c) P += w[c] * map.base.vertex(map.base.faces[3 * f + c]);
+    const Vec3 P = point.position(map.base);
     SurfacePoint best;
     double distance = INFINITY, score = -INFINITY;
     InChart in_chart;
@@ -552,6 +557,41 @@ struct InverseMap::Impl {
   }
 };
 
+SurfacePoint nearest_image(const ForwardMap& m, const std::vector<Vec3>& base_point, const Vec3& P) {
+  SurfacePoint best;
+  double best_d = INFINITY;
+  for (int64_t t = 0; t < m.original.num_faces; ++t) {
+    const int32_t* tv = m.original.faces + 3 * t;
+    if (m.vertex_face[tv[0]] < 0 || m.vertex_face[tv[1]] < 0 || m.vertex_face[tv[2]] < 0) continue;
+    const Vec3 q[3] = {base_point[tv[0]], base_point[tv[1]], base_point[tv[2]]};
+    // Inside the triangle's plane projection: the distance to the plane.
+    const Vec3 v0 = q[1] - q[0], v1 = q[2] - q[0], v2 = P - q[0];
+    const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
+    const double denom = d00 * d11 - d01 * d01;
+    if (denom > 0) {
+      const double b1 = (d11 * d20 - d01 * d21) / denom, b2 = (d00 * d21 - d01 * d20) / denom;
+      if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) {
+        const double d = (v2 - b1 * v0 - b2 * v1).norm();
+        if (d < best_d) best_d = d, best = {int32_t(t), Eigen::Vector3d(1 - b1 - b2, b1, b2)};
+        continue;
+      }
+    }
+    for (int k = 0; k < 3; ++k) {  // else the closest point on each edge
+      const Vec3 e = q[(k + 1) % 3] - q[k];
+      const double len2 = e.squaredNorm();
+      const double s = len2 > 0 ? std::clamp((P - q[k]).dot(e) / len2, 0.0, 1.0) : 0.0;
+      const double d = (P - (q[k] + s * e)).norm();
+      if (d < best_d) {
+        best_d = d;
+        best.face = int32_t(t);
+        best.bary = Eigen::Vector3d::Zero();
+        best.bary[k] = 1.0 - s, best.bary[(k + 1) % 3] = s;
+      }
+    }
+  }
+  return best;
+}
+
 InverseMap::InverseMap(const ForwardMap& map, const Progress& progress)
     : impl_(std::make_unique<Impl>(map, progress)) {}
 InverseMap::~InverseMap() = default;
@@ -564,10 +604,7 @@ SurfacePoint InverseMap::locate(int32_t f, const Eigen::Vector3d& w) const {
 Vec3 InverseMap::to_surface(int32_t f, const Eigen::Vector3d& w) const {
   SurfacePoint s = impl_->locate(f, w);
   if (s.face < 0) return Vec3::Constant(NAN);
-  const MeshView& o = impl_->map.original;
-  Vec3 p = Vec3::Zero();
-  for (int k = 0; k < 3; ++k) p += s.bary[k] * o.vertex(o.faces[3 * s.face + k]);
-  return p;
+  return s.position(impl_->map.original);
 }
 
 const SurfacePoint& InverseMap::base_vertex_point(int32_t j) const {
@@ -594,19 +631,29 @@ std::vector<int32_t> InverseMap::patch_of_face() const {
       c += p / 3.0;
     }
     if (!placed) continue;
-    const int n = int(chart.ring.verts.size());
+    const Ring& ring = chart.ring();
+    const std::vector<Vec2>& z = chart.z();
+    const int n = int(ring.verts.size());
     double best = -INFINITY;
-    for (size_t i = 0; i < chart.ring.faces.size(); ++i) {
+    for (size_t i = 0; i < ring.faces.size(); ++i) {
       Eigen::Vector3d b;
-      if (barycentric(c, Vec2::Zero(), chart.z[i], chart.z[(i + 1) % n], b) && b.minCoeff() > best)
-        best = b.minCoeff(), patch[t] = chart.ring.faces[i];
+      if (barycentric(c, Vec2::Zero(), z[i], z[(i + 1) % n], b) && b.minCoeff() > best)
+        best = b.minCoeff(), patch[t] = ring.faces[i];
     }
   }
   return patch;
 }
 
-const BackmapStats& InverseMap::backmap_stats() const {
-  return impl_->backmap_stats;
+BaseVertexLocation InverseMap::base_vertex_location(int32_t j) const {
+  return impl_->base_location[j];
+}
+
+const ForwardMap& InverseMap::forward_map() const {
+  return impl_->map;
+}
+
+const BaseCharts& InverseMap::base_charts() const {
+  return impl_->base_charts;
 }
 
 int64_t InverseMap::fallbacks() const {

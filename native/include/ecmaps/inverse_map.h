@@ -3,8 +3,8 @@
 // every parameter point (base face, barycentric) gets its point on the
 // original surface:
 //
-//   for each base vertex u: the z^a map of its 1-ring (it closes exactly, so it
-//       has no seam), and the images of the original triangles whose corners
+//   for each base vertex u: the z^a map of its 1-ring (base_charts.h; it closes
+//       exactly, so it has no seam), and the images of the original triangles whose corners
 //       all lie in the ring's faces, bucketed in a uniform grid
 //   to_surface(f, w): an image lying flat in f that holds w, if any; else in
 //       the chart of f's corner with the largest weight (ties: the smaller
@@ -15,30 +15,34 @@
 //       barycentrics there
 //
 // A point on a shared base edge picks the same vertex, hence the same chart,
-// from both faces; a point on a base vertex is that vertex's back-mapped
-// position (backmap, the same chart's origin).
+// from both faces; a point on a base vertex (SurfacePoint::on_vertex) is that
+// vertex's point on the original surface, found at construction:
+//
+//   a base vertex that is an original vertex: itself, exactly
+//   a new vertex V*: the image holding its own chart's origin (the ring's
+//       images before the outer ones), else the image nearest to the origin
+//       in that chart, else the nearest image in space anywhere
+//
+// The charts and the base adjacency are base_charts.h's, which the edge
+// classification reads too. The back-map (backmap.h) reads the base vertices'
+// points from here.
 #pragma once
 
 #include <memory>
 
-#include "ecmaps/common.h"
+#include "ecmaps/forward_map.h"
 
 namespace ecmaps {
 
-struct ForwardMap {
-  MeshView original;                  // #V by 3, #F by 3
-  MeshView base;                      // #Vb by 3, #Fb by 3
-  const int32_t* vertex_face;         // #V: base face of each original vertex (-1: unused)
-  const double* vertex_bary;          // #V by 3
-  const int32_t* base_vertex_origin;  // #Vb: the original vertex a base vertex is, or -1
-};
+class BaseCharts;  // base_charts.h
 
-struct SurfacePoint {
-  int32_t face = -1;  // original face
-  Eigen::Vector3d bary = Eigen::Vector3d::Zero();
+// How a base vertex was put on the original surface (see above).
+enum class BaseVertexLocation : uint8_t {
+  Original,        // it is an original vertex
+  InChart,         // a new vertex, inside an image of its chart
+  NearestInChart,  // ... outside them all: the image of its chart nearest to it
+  Anywhere,        // ... its chart holds no image: the nearest image in space
 };
-
-struct BackmapStats;  // backmap.h
 
 class InverseMap {
  public:
@@ -52,13 +56,14 @@ class InverseMap {
   SurfacePoint locate(int32_t base_face, const Eigen::Vector3d& w) const;
   Vec3 to_surface(int32_t base_face, const Eigen::Vector3d& w) const;
 
-  // Base vertex j on the original surface (exact location, see backmap.h).
+  // Base vertex j on the original surface (exact location, above), and how it was found.
   const SurfacePoint& base_vertex_point(int32_t j) const;
+  BaseVertexLocation base_vertex_location(int32_t j) const;
   // The base face each original face belongs to, by its centroid.
   std::vector<int32_t> patch_of_face() const;
 
-  // How the base vertices were located (see backmap.h).
-  const BackmapStats& backmap_stats() const;
+  const ForwardMap& forward_map() const;  // the map it inverts (its arrays are borrowed)
+  const BaseCharts& base_charts() const;  // the charts it reads points in
   int64_t fallbacks() const;  // lookups that found no image and took the nearest
   int64_t images() const;     // triangle images stored over all base faces
 
@@ -66,5 +71,11 @@ class InverseMap {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The last resort of point location, when no chart holds an image near P
+// (original triangles as large as the base faces): over all original
+// triangles, the one whose image in space (base_point: base_points_of_vertices)
+// lies nearest to P, at its closest point. Always answers for a non-empty mesh.
+SurfacePoint nearest_image(const ForwardMap& map, const std::vector<Vec3>& base_point, const Vec3& P);
 
 }  // namespace ecmaps
