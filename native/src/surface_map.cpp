@@ -280,8 +280,8 @@ bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, 
   for (auto& p : moved) {
     Snap snap = snap_to_chain(mesh, p, worker);
     if (snap == Snap::Lost) return false;  // a feature vertex would leave its chain
-    // A snapped point moved off its affine image: its triangles are checked.
-    p.from_face = snap == Snap::Snapped ? -1 : point_face_[p.point];
+    // A snapped or clamped point moved off its affine image: its triangles are checked.
+    p.from_face = snap == Snap::Snapped || p.clamped ? -1 : point_face_[p.point];
   }
   for (size_t i = 0; i < moved.size(); ++i) {
     const int32_t q = moved[i].point;
@@ -407,6 +407,7 @@ bool SurfaceMap::locate_in_fan(const CollapseMesh& mesh, const Chart& chart, int
     }
   }
   if (best < -kLocateTolerance) return false;
+  placed.clamped = best < 0;
   placed.bary = placed.bary.cwiseMax(0.0);
   placed.bary /= placed.bary.sum();
   out.push_back(placed);
@@ -624,6 +625,7 @@ bool SurfaceMap::locate_ring_points(const CollapseMesh& mesh, int32_t v, const R
       if (w.minCoeff() > best) best = w.minCoeff(), placed.face = ids[i], placed.bary = w;
     }
     if (best < -kLocateTolerance) return false;
+    placed.clamped = best < 0;
     placed.bary = placed.bary.cwiseMax(0.0);
     placed.bary /= placed.bary.sum();
     moved.push_back(placed);
@@ -645,7 +647,7 @@ Refusal SurfaceMap::settle(const CollapseMesh& mesh, std::vector<Placement>& mov
   for (auto& p : moved) {
     const Snap snap = snap_to_chain(mesh, p, workers_[0]);
     if (snap == Snap::Lost) return Refusal::Unlocated;
-    if (snap == Snap::Snapped) p.from_face = -1;  // moved off its affine image: checked
+    if (snap == Snap::Snapped || p.clamped) p.from_face = -1;  // moved off its affine image: checked
   }
   struct Before {
     int32_t vertex, face;
@@ -780,18 +782,23 @@ double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const
   // outside there: the sum of the unit normals of the faces holding the
   // corners (for a corner that is a working vertex, of all its faces, area
   // weighted). tests/python/invariants.py computes the same from the arrays.
+  // Corners relative to a working vertex under the first one: far from the
+  // origin, absolute points would lose the digits a small image is made of.
   const Face tri = original_.face(of);
+  const Vec3 origin = point_face_[tri[0]] >= 0 ? mesh.position(mesh.face(point_face_[tri[0]])[0])
+                                                : mesh.position(vertex_of_[tri[0]]);
   Vec3 p[3], reference = Vec3::Zero();
   for (int c = 0; c < 3; ++c) {
     const int32_t q = tri[c], f = point_face_[q];
     if (f >= 0) {
       const Face& t = mesh.face(f);
       const auto& w = point_bary_[q];
-      p[c] = w[0] * mesh.position(t[0]) + w[1] * mesh.position(t[1]) + w[2] * mesh.position(t[2]);
+      p[c] = w[0] * (mesh.position(t[0]) - origin) + w[1] * (mesh.position(t[1]) - origin) +
+             w[2] * (mesh.position(t[2]) - origin);
       reference += face_unit_normal(mesh, f);
     } else {
       const int32_t v = vertex_of_[q];
-      p[c] = mesh.position(v);
+      p[c] = mesh.position(v) - origin;
       reference += vertex_normal(mesh, v);
     }
   }

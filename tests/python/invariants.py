@@ -72,15 +72,18 @@ def orientation_report(p, tolerance=1e-9, min_reference=1e-3, degenerate_below=1
         n = np.linalg.norm(x, axis=-1, keepdims=True)
         return np.divide(x, n, out=np.zeros_like(x), where=n > 0)
 
-    # Each original vertex: its point in space, and its reference normal.
-    point = np.einsum("ik,ikj->ij", w, BV[BF[vf]])
+    # Each original vertex's reference normal.
     # Original vertices that are still base vertices (kept by half-edge collapses).
     on_vertex = np.zeros(len(vf), dtype=bool)
     origin = np.asarray(p.base_vertex_origin)
     on_vertex[origin[origin >= 0]] = True
     corner = BF[vf, np.argmax(w, axis=1)]
     reference = np.where(on_vertex[:, None], unit(vn[corner]), unit(fn[vf]))
-    P = point[F]
+    # The corners relative to a base vertex under the first one: far from the
+    # origin (seven digits in an offset) absolute points would lose the digits
+    # an image's small area is made of.
+    origin_of = BV[BF[vf[F[:, 0]], 0]]
+    P = np.einsum("tck,tckj->tcj", w[F], BV[BF[vf[F]]] - origin_of[:, None, None, :])
     e1, e2, e3 = P[:, 1] - P[:, 0], P[:, 2] - P[:, 0], P[:, 2] - P[:, 1]
     longest = np.maximum.reduce([np.sum(e1 * e1, 1), np.sum(e2 * e2, 1), np.sum(e3 * e3, 1)])
     R = reference[F].sum(axis=1)

@@ -115,6 +115,27 @@ def test_far_from_the_origin(offset):
     assert len(p.base_faces) == int(0.05 * len(F))
 
 
+def test_far_from_the_origin_in_a_spatial_vertex_order():
+    """The same cow, its vertices renumbered along a Morton curve: a point that
+    lay just outside its collapsed triangle (within the location slack) was
+    moved onto it, and the triangles at it were taken as affinely mapped and not
+    checked; far from the origin three such corners landed on one base edge (7
+    degenerate images before the fix)."""
+    V, F = load_shared("cow")
+    lo, hi = V.min(0), V.max(0)
+    q = ((V - lo) / (hi - lo).max() * (2**21 - 1)).astype(np.uint64)
+    code = np.zeros(len(V), np.uint64)
+    for b in range(21):
+        for k in range(3):
+            code |= ((q[:, k] >> np.uint64(b)) & np.uint64(1)) << np.uint64(3 * b + k)
+    order = np.lexsort((np.arange(len(V)), code))
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    F2 = rank[F].astype(np.int32)
+    F2 = F2[np.argsort(F2.min(axis=1), kind="stable")]
+    check(ecmaps.parameterize(V[order] - 3e6, F2, ratio=0.05), V[order], F2)
+
+
 def test_extreme_scales_through_the_cli(tmp_path):
     V, F = load_shared("cow")
     for scale in (1e-30, 1e30):

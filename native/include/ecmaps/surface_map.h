@@ -151,6 +151,10 @@ class SurfaceMap {
     Eigen::Vector3d bary;
     int32_t from_face = -1;  // the working face it was in (-1: it was a vertex)
     int32_t chart = -1;      // the chart it went through (its centre vertex)
+    // It lay just outside its triangle (within the location slack) and was
+    // moved onto it: no longer the affine image of where it was, so the
+    // triangles at it are checked, never skipped as affinely mapped.
+    bool clamped = false;
   };
   // One collapse in progress: what it changed, so that it can be taken back.
   struct Collapse {
