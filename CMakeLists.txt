@@ -50,6 +50,7 @@ else()
     native/src/features.cpp
     native/src/quadric.cpp
     native/src/flatten.cpp
+    native/src/locality.cpp
     native/src/surface_map.cpp
     native/src/hierarchy.cpp
     native/src/metrics.cpp

@@ -15,9 +15,11 @@
 namespace ecmaps {
 namespace {
 
+// A ranked edge, kept small (a level ranks every edge): the move's V* is
+// a + t (b - a), computed again when it is tried (LevelBuilder::move_of).
 struct Candidate {
-  double priority = 0;
-  CollapseMove move;
+  double priority = 0, t = 0;
+  int32_t a = -1, b = -1;
 };
 
 // Runs work(0) here and work(1 .. n-1) on threads of their own. Only this
@@ -69,7 +71,10 @@ class LevelBuilder {
   bool plan(int32_t u, int32_t v, Candidate& out, Refusal& why) const {
     VertexKind ku = map_.kind(u), kv = map_.kind(v);
     bool along = map_.is_constraint_edge(u, v);
-    Candidate options[2];
+    struct Option {
+      double priority = 0;
+      CollapseMove move;
+    } options[2];
     int n = 0;
     if (ku == VertexKind::Interior && kv == VertexKind::Interior) {
       Quadric q = quadrics_[u];
@@ -101,9 +106,6 @@ class LevelBuilder {
       m.target = pa + m.t * (pb - pa);
       double quality;
       if (!mesh_.collapsed_triangles_ok(m.a, m.b, m.target, options_.min_normal_cos, quality)) continue;
-      // Still true when the move is tried: an edge whose ends are unlocked has
-      // the faces and positions around it that it had when ranked.
-      m.checked_in_space = true;
       Quadric q = quadrics_[m.a];
       q += quadrics_[m.b];
       const double length = (pb - pa).norm();
@@ -114,7 +116,7 @@ class LevelBuilder {
       // ties in flat regions in favour of short edges (even sizes).
       options[i].priority = std::sqrt(q.error(m.target)) / (diag_ * diag_) +
                             (options_.shape_weight * length * (1.0 - quality) + 1e-3 * length) / diag_;
-      if (!any || options[i].priority < out.priority) out = options[i];
+      if (!any || options[i].priority < out.priority) out = {options[i].priority, m.t, m.a, m.b};
       any = true;
     }
     if (!any) why = Refusal::Flip3D;
@@ -142,8 +144,11 @@ class LevelBuilder {
     }
     // Rank on every core: plan() only reads, and each part keeps its order, so
     // the result does not depend on the thread count.
+    // Each thread writes its own slice of one list (no copies to join), which
+    // is then compacted in place.
     const size_t parts = edges.size() < 4096 ? 1 : size_t(std::clamp(options_.threads, 1, 8));
-    std::vector<std::vector<Candidate>> part_ranked(parts);
+    std::vector<Candidate> ranked(edges.size());
+    std::vector<char> ranked_ok(edges.size(), 0);
     std::vector<LevelStats> part_stats(parts);
     std::atomic<bool> stop{false};
     auto rank_part = [&](int worker) {
@@ -151,29 +156,29 @@ class LevelBuilder {
       const size_t begin = edges.size() * p / parts, end = edges.size() * (p + 1) / parts;
       for (size_t i = begin; i < end && !stop.load(std::memory_order_relaxed); ++i) {
         if (p == 0) progress.poll("hierarchy");
-        Candidate c;
         Refusal why = Refusal::None;
-        if (plan(int32_t(edges[i] >> 32), int32_t(edges[i] & 0xffffffffu), c, why))
-          part_ranked[p].push_back(c);
+        if (plan(int32_t(edges[i] >> 32), int32_t(edges[i] & 0xffffffffu), ranked[i], why))
+          ranked_ok[i] = 1;
         else
           ++part_stats[p].refusals[int(why)];
       }
     };
     run_on_threads(int(parts), rank_part, stop, progress);
-    std::vector<Candidate> ranked;
-    ranked.reserve(edges.size());
-    for (size_t p = 0; p < parts; ++p) {
-      ranked.insert(ranked.end(), part_ranked[p].begin(), part_ranked[p].end());
+    size_t kept = 0;
+    for (size_t i = 0; i < ranked.size(); ++i)
+      if (ranked_ok[i]) ranked[kept++] = ranked[i];
+    ranked.resize(kept);
+    for (size_t p = 0; p < parts; ++p)
       for (int r = 0; r < int(Refusal::Count); ++r) stats.refusals[r] += part_stats[p].refusals[r];
-    }
     stats.candidates = int64_t(edges.size());
+    edges = {};  // ranked holds what is needed from here on
     // Deterministic order: priority, then the edge's vertex ids.
     sort_polled(
         ranked, progress, "hierarchy",
         [](const Candidate& x, const Candidate& y) {
           if (x.priority != y.priority) return x.priority < y.priority;
-          if (x.move.a != y.move.a) return x.move.a < y.move.a;
-          return x.move.b < y.move.b;
+          if (x.a != y.a) return x.a < y.a;
+          return x.b < y.b;
         },
         options_.threads);
     const int32_t lock = level + 1;
@@ -189,11 +194,22 @@ class LevelBuilder {
     }
     for (size_t k = 0; k < rest.size() && mesh_.num_alive_faces() > target; ++k) {
       progress.poll("hierarchy");
-      perform(ranked[rest[k]].move, lock, stats, nullptr, euler);
+      perform(move_of(ranked[rest[k]]), lock, stats, nullptr, euler);
     }
     stats.faces_after = mesh_.num_alive_faces();
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return stats;
+  }
+
+  // The move a ranked edge was planned as, V* exactly as plan() computed it.
+  // plan() ran collapsed_triangles_ok on it, and it still holds whenever the
+  // move is tried: an edge whose ends are unlocked has the faces and positions
+  // around it that it had when ranked.
+  CollapseMove move_of(const Candidate& c) const {
+    const Vec3 &pa = mesh_.position(c.a), &pb = mesh_.position(c.b);
+    CollapseMove m{c.a, c.b, c.t, pa + c.t * (pb - pa)};
+    m.checked_in_space = true;
+    return m;
   }
 
   enum class Outcome { Skipped, Collapsed, Refused, Deferred };
@@ -300,7 +316,7 @@ class LevelBuilder {
     std::vector<std::vector<uint32_t>> todo(kParts), deferred(kParts);
     std::vector<uint32_t> rest;
     for (size_t i = 0; i < ranked.size(); ++i) {
-      const CollapseMove& m = ranked[i].move;
+      const Candidate& m = ranked[i];
       const uint8_t h = vhome[m.a];
       if (h != PartWork::kMixed && vhome[m.b] == h)
         todo[h].push_back(uint32_t(i));
@@ -320,7 +336,8 @@ class LevelBuilder {
           if (stop.load(std::memory_order_relaxed)) return;
           if (worker == 0) progress.poll("hierarchy");
           pw.deferred = false;
-          if (perform(ranked[i].move, lock, part_stats[p], &pw, euler) == Outcome::Deferred) deferred[p].push_back(i);
+          if (perform(move_of(ranked[i]), lock, part_stats[p], &pw, euler) == Outcome::Deferred)
+            deferred[p].push_back(i);
         }
       }
     };

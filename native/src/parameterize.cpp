@@ -8,6 +8,7 @@
 #include <memory>
 #include <thread>
 
+#include "ecmaps/locality.h"
 #include "ecmaps/quadric.h"
 #include "ecmaps/relax.h"
 
@@ -55,19 +56,29 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.corners = features.corners;
   clock.lap("features");
 
+  // The hierarchy works on the mesh in a Morton order (locality.h) and every
+  // result below is mapped back to the caller's ids.
+  auto order_ptr = std::make_unique<SpatialOrder>(spatial_order(mesh));
+  const SpatialOrder& order = *order_ptr;
+  const MeshView local = order.view();
+  FeatureGraph local_features = reordered(features, order);
+  features.constraint_neighbours = {};  // only the kinds are read below, in the caller's ids
+  clock.lap("spatial_order");
+
   progress.report("quadric", 0.0);
-  std::vector<Quadric> quadrics = vertex_quadrics(mesh, features.constraint_neighbours, options.constraint_weight, progress);
+  std::vector<Quadric> quadrics =
+      vertex_quadrics(local, local_features.constraint_neighbours, options.constraint_weight, progress);
   clock.lap("quadric");
 
   st.target_faces = options.target_faces >= 0
                         ? options.target_faces
                         : int64_t(std::llround(std::max(0.0, options.ratio) * double(mesh.num_faces)));
   progress.report("hierarchy", 0.0);
-  auto working_ptr = std::make_unique<CollapseMesh>(mesh);
+  auto working_ptr = std::make_unique<CollapseMesh>(local);
   CollapseMesh& working = *working_ptr;
   clock.lap("working_mesh");
   progress.tick("hierarchy");
-  auto map_ptr = std::make_unique<SurfaceMap>(mesh, features);
+  auto map_ptr = std::make_unique<SurfaceMap>(local, local_features);
   SurfaceMap& map = *map_ptr;
   clock.lap("surface_map");
   HierarchyOptions ho;
@@ -92,9 +103,10 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
     // Freeing millions of small per-vertex lists takes longer than the 100 ms
     // a cancel may: it happens on a thread of its own, after the answer.
     std::thread([w = std::move(working_ptr), m = std::move(map_ptr), q = std::move(quadrics),
-                 f = std::move(features)]() mutable {
-      w.reset();
+                 f = std::move(local_features), o = std::move(order_ptr)]() mutable {
       m.reset();
+      w.reset();
+      o.reset();
     }).detach();
     throw;
   }
@@ -114,21 +126,27 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.images_against_normals = map.count_inverted_images(working, st.images_without_normal);
   clock.lap("verify");
 
-  // Compact the working mesh into the base domain.
+  // Compact the working mesh into the base domain, in the caller's order: a
+  // working vertex keeps the id of the original vertex it started as, a face
+  // its original face's (so a mesh at or below its target comes back as it is).
   std::vector<int32_t> base_id(working.num_vertices(), -1), face_id(working.num_face_slots(), -1);
-  for (int32_t v = 0; v < working.num_vertices(); ++v) {
+  for (int32_t i = 0; i < working.num_vertices(); ++i) {
+    const int32_t v = order.vertex_rank[i];
     if (!working.vertex_alive(v)) continue;
     base_id[v] = int32_t(out.base_vertex_origin.size());
-    out.base_vertex_origin.push_back(map.origin(v));
+    out.base_vertex_origin.push_back(map.origin(v) >= 0 ? order.vertex_order[map.origin(v)] : -1);
     const Vec3& p = working.position(v);
     out.base_vertices.insert(out.base_vertices.end(), {p.x(), p.y(), p.z()});
     for (int32_t w : map.constraint_neighbours(v))
-      if (w > v) out.base_constraint_edges.insert(out.base_constraint_edges.end(), {v, w});
+      if (order.vertex_order[w] > i) out.base_constraint_edges.insert(out.base_constraint_edges.end(), {v, w});
     if (map.kind(v) == VertexKind::Corner || sharp_chain_turn(working, map, v, ho.corner_turn_cos))
       out.base_corners.push_back(base_id[v]);
   }
   for (auto& e : out.base_constraint_edges) e = base_id[e];
-  for (int32_t f = 0; f < working.num_face_slots(); ++f) {
+  std::vector<int32_t> face_rank(order.face_order.size());
+  for (size_t j = 0; j < face_rank.size(); ++j) face_rank[order.face_order[j]] = int32_t(j);
+  for (int32_t g = 0; g < working.num_face_slots(); ++g) {
+    const int32_t f = face_rank[g];
     if (!working.face_alive(f)) continue;
     face_id[f] = int32_t(out.base_faces.size() / 3);
     for (int32_t v : working.face(f)) out.base_faces.push_back(base_id[v]);
@@ -139,10 +157,11 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   out.vertex_kind.resize(n);
   for (int64_t i = 0; i < n; ++i) {
     out.vertex_kind[i] = uint8_t(features.kind[i]);
-    int32_t f = map.point_face(i);
-    Eigen::Vector3d w = map.point_bary(i);
+    const int32_t k = order.vertex_rank[i];  // i in the hierarchy's order
+    int32_t f = map.point_face(k);
+    Eigen::Vector3d w = map.point_bary(k);
     if (f < 0) {
-      int32_t v = map.vertex_of(i);
+      int32_t v = map.vertex_of(k);
       if (v < 0 || !working.vertex_alive(v)) continue;  // unreferenced
       f = working.vertex_faces(v).front();
       w = Eigen::Vector3d::Zero();
@@ -151,6 +170,13 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
     out.vertex_face[i] = face_id[f];
     for (int k = 0; k < 3; ++k) out.vertex_bary[3 * i + k] = w[k];
   }
+  // The working state is not needed any more: freed before the checks and the
+  // copies into the caller's arrays, so that the peak is the hierarchy's.
+  map_ptr.reset();
+  working_ptr.reset();
+  order_ptr.reset();
+  quadrics = {};
+  local_features = {};
   st.base_faces = int64_t(out.base_faces.size() / 3);
   st.base_vertices = int64_t(out.base_vertex_origin.size());
   MeshView base{out.base_vertices.data(), st.base_vertices, out.base_faces.data(), st.base_faces};
