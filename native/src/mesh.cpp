@@ -1,6 +1,8 @@
 // mesh: the working mesh of the collapse hierarchy. See mesh.h.
 #include "ecmaps/mesh.h"
 
+#include "ecmaps/geometry.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -275,13 +277,13 @@ bool CollapseMesh::collapsed_triangles_ok(int32_t a, int32_t b, const Vec3& p, d
       int c = corner_of(t, end);
       const Vec3& q1 = pos_[t[(c + 1) % 3]];
       const Vec3& q2 = pos_[t[(c + 2) % 3]];
-      Vec3 before = (q1 - pos_[end]).cross(q2 - pos_[end]);
-      Vec3 after = (q1 - p).cross(q2 - p);
-      double edges2 = (q1 - p).squaredNorm() + (q2 - q1).squaredNorm() + (p - q2).squaredNorm();
-      double area2 = after.norm();
-      if (!(area2 > 1e-12 * edges2)) return false;
+      const Vec3 before = area_normal(pos_[end], q1, q2);
+      const Vec3 after = area_normal(p, q1, q2);
+      const double edges2 = squared_edges(p, q1, q2);
+      const double area2 = after.norm();
+      if (is_sliver(area2, edges2)) return false;
       if (after.dot(before) < min_normal_cos * area2 * before.norm()) return false;
-      min_quality = std::min(min_quality, 2.0 * std::sqrt(3.0) * area2 / edges2);
+      min_quality = std::min(min_quality, shape_quality(area2, edges2));
     }
   return true;
 }

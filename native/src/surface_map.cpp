@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "ecmaps/flatten.h"
+#include "ecmaps/geometry.h"
 
 namespace ecmaps {
 namespace {
@@ -553,13 +554,12 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
   Vec3 star = Vec3::Zero();
   for (int32_t f : ring.faces) {
     const Face& t = mesh.face(f);
-    star += (mesh.position(t[1]) - mesh.position(t[0])).cross(mesh.position(t[2]) - mesh.position(t[0]));
+    star += area_normal(mesh.position(t[0]), mesh.position(t[1]), mesh.position(t[2]));
   }
   for (const Face& t : fill) {
     const Vec3 &p0 = mesh.position(t[0]), &p1 = mesh.position(t[1]), &p2 = mesh.position(t[2]);
-    const Vec3 n = (p1 - p0).cross(p2 - p0);
-    const double edges2 = (p1 - p0).squaredNorm() + (p2 - p1).squaredNorm() + (p0 - p2).squaredNorm();
-    if (!(n.norm() > 1e-12 * edges2)) return Refusal::Flip3D;
+    const Vec3 n = area_normal(p0, p1, p2);
+    if (is_sliver(n.norm(), squared_edges(p0, p1, p2))) return Refusal::Flip3D;
     if (n.dot(star) < min_normal_cos * n.norm() * star.norm()) return Refusal::Flip3D;
   }
   // In the chart: the new triangles keep their orientation, and every point
@@ -701,11 +701,10 @@ Refusal SurfaceMap::try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, d
         !(orient2d(at(t[0], c), at(t[1], c), at(t[2], c)) > 0))
       return Refusal::Inverted2D;
     auto pos = [&](int32_t x) { return x == v ? P : mesh.position(x); };
-    const Vec3 before = (mesh.position(t[1]) - mesh.position(t[0])).cross(mesh.position(t[2]) - mesh.position(t[0]));
-    const Vec3 after = (pos(t[1]) - pos(t[0])).cross(pos(t[2]) - pos(t[0]));
-    const double edges2 =
-        (pos(t[1]) - pos(t[0])).squaredNorm() + (pos(t[2]) - pos(t[1])).squaredNorm() + (pos(t[0]) - pos(t[2])).squaredNorm();
-    if (!(after.norm() > 1e-12 * edges2) || after.dot(before) < min_normal_cos * after.norm() * before.norm())
+    const Vec3 before = area_normal(mesh.position(t[0]), mesh.position(t[1]), mesh.position(t[2]));
+    const Vec3 after = area_normal(pos(t[0]), pos(t[1]), pos(t[2]));
+    if (is_sliver(after.norm(), squared_edges(pos(t[0]), pos(t[1]), pos(t[2]))) ||
+        after.dot(before) < min_normal_cos * after.norm() * before.norm())
       return Refusal::Flip3D;
   }
   std::vector<std::array<Vec2, 3>> to;
@@ -738,7 +737,7 @@ namespace {
 
 Vec3 face_normal(const CollapseMesh& mesh, int32_t f) {
   const Face& t = mesh.face(f);
-  return (mesh.position(t[1]) - mesh.position(t[0])).cross(mesh.position(t[2]) - mesh.position(t[0]));
+  return area_normal(mesh.position(t[0]), mesh.position(t[1]), mesh.position(t[2]));
 }
 
 Vec3 unit(const Vec3& v) {

@@ -2,6 +2,8 @@
 // See vertex_removal.h.
 #include "ecmaps/vertex_removal.h"
 
+#include "ecmaps/geometry.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -94,8 +96,7 @@ namespace {
 // The triangle (a, b, c)'s shape: 4 sqrt(3) area / sum of squared edges, 1 for
 // an equilateral triangle.
 double quality(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const double edges2 = (b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm();
-  return edges2 > 0 ? 2.0 * std::sqrt(3.0) * (b - a).cross(c - a).norm() / edges2 : 0.0;
+  return shape_quality(area_normal(a, b, c).norm(), squared_edges(a, b, c));
 }
 
 // MAPS' priority terms of v: its star's area and its curvature (angle defect).
