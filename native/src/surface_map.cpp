@@ -272,36 +272,14 @@ void SurfaceMap::rollback(CollapseMesh& mesh, const Collapse& c) {
 
 bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved,
                                    PartWork* part) {
-  Worker& worker = workers_[part ? part->worker : 0];
-  struct Before {
-    int32_t vertex, face;
-    Eigen::Vector3d bary;
-  };
-  std::vector<Before> before(moved.size());
-  for (auto& p : moved) {
-    Snap snap = snap_to_chain(mesh, p, worker);
-    if (snap == Snap::Lost) return false;  // a feature vertex would leave its chain
-    // A snapped or clamped point moved off its affine image: its triangles are checked.
-    p.from_face = snap == Snap::Snapped || p.clamped ? -1 : point_face_[p.point];
-  }
-  for (size_t i = 0; i < moved.size(); ++i) {
-    const int32_t q = moved[i].point;
-    before[i] = {vertex_of_[q], point_face_[q], point_bary_[q]};
-    point_face_[q] = moved[i].face;
-    point_bary_[q] = moved[i].bary;
-    vertex_of_[q] = -1;
-  }
-  if (!orientation_kept(mesh, c.move.a, moved, part)) {
-    for (size_t i = 0; i < moved.size(); ++i) {
-      const int32_t q = moved[i].point;
-      vertex_of_[q] = before[i].vertex, point_face_[q] = before[i].face, point_bary_[q] = before[i].bary;
-    }
-    return false;
-  }
-  // The source faces lose their points, then every moved point lands anew.
-  for (int32_t f : c.sources) face_points_[f].clear();
-  for (int32_t f : c.deleted) face_points_[f].clear();
-  for (const auto& p : moved) face_points_[p.face].push_back(p.point);
+  // A collapse changes the faces of V* and of its ring; the faces of a and b
+  // before it give up their points.
+  Ring ring;
+  if (!mesh.ring(c.move.a, ring)) return false;
+  ring.verts.push_back(c.move.a);
+  std::vector<int32_t> emptied = c.sources;
+  emptied.insert(emptied.end(), c.deleted.begin(), c.deleted.end());
+  if (settle(mesh, moved, ring.verts, emptied, part) != Refusal::None) return false;
   if (origin_[c.move.b] >= 0) origin_[c.move.b] = -1;
   if (c.move.t > 0 && origin_[c.move.a] >= 0) origin_[c.move.a] = -1;
   return true;
@@ -521,15 +499,6 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
   return true;
 }
 
-bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved,
-                                  PartWork* part) {
-  // A collapse changes the faces of V* and of its ring.
-  Ring ring;
-  if (!mesh.ring(vstar, ring)) return false;
-  ring.verts.push_back(vstar);
-  return orientation_kept(mesh, ring.verts, moved, part);
-}
-
 bool SurfaceMap::removal_chart(const CollapseMesh& mesh, int32_t v, Ring& ring, std::vector<Vec2>& z) const {
   Chart chart;
   if (!build_chart(mesh, v, -1, chart)) return false;
@@ -602,7 +571,7 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
     for (const auto& [x, l] : constraint_before) constraint_[x] = l;
   };
   for (auto& p : moved) p.face = created[p.face];  // the new triangle's slot; its corners are fill's order
-  const Refusal r = settle(mesh, moved, ring.verts, ring.faces);
+  const Refusal r = settle(mesh, moved, ring.verts, ring.faces, nullptr);
   if (r != Refusal::None) {
     take_back();
     return r;
@@ -643,11 +612,13 @@ bool SurfaceMap::locate_ring_points(const CollapseMesh& mesh, int32_t v, const R
 }
 
 Refusal SurfaceMap::settle(const CollapseMesh& mesh, std::vector<Placement>& moved, const std::vector<int32_t>& changed,
-                           const std::vector<int32_t>& old_faces) {
+                           const std::vector<int32_t>& emptied, PartWork* part) {
+  Worker& worker = workers_[part ? part->worker : 0];
   for (auto& p : moved) {
-    const Snap snap = snap_to_chain(mesh, p, workers_[0]);
-    if (snap == Snap::Lost) return Refusal::Unlocated;
-    if (snap == Snap::Snapped || p.clamped) p.from_face = -1;  // moved off its affine image: checked
+    const Snap snap = snap_to_chain(mesh, p, worker);
+    if (snap == Snap::Lost) return Refusal::Unlocated;  // a feature vertex would leave its chain
+    // A snapped or clamped point moved off its affine image: its triangles are checked.
+    if (snap == Snap::Snapped || p.clamped) p.from_face = -1;
   }
   struct Before {
     int32_t vertex, face;
@@ -659,14 +630,15 @@ Refusal SurfaceMap::settle(const CollapseMesh& mesh, std::vector<Placement>& mov
     before[i] = {vertex_of_[q], point_face_[q], point_bary_[q]};
     point_face_[q] = moved[i].face, point_bary_[q] = moved[i].bary, vertex_of_[q] = -1;
   }
-  if (!orientation_kept(mesh, changed, moved, nullptr)) {
+  if (!orientation_kept(mesh, changed, moved, part)) {
     for (size_t i = 0; i < moved.size(); ++i) {
       const int32_t q = moved[i].point;
       vertex_of_[q] = before[i].vertex, point_face_[q] = before[i].face, point_bary_[q] = before[i].bary;
     }
     return Refusal::Orientation;
   }
-  for (int32_t f : old_faces) face_points_[f].clear();
+  // The emptied faces lose their points, then every moved point lands anew.
+  for (int32_t f : emptied) face_points_[f].clear();
   for (const auto& p : moved) face_points_[p.face].push_back(p.point);
   return Refusal::None;
 }
@@ -722,7 +694,7 @@ Refusal SurfaceMap::try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, d
   forget_normals(old_faces);
   std::vector<int32_t> changed = ring.verts;
   changed.push_back(v);
-  const Refusal r = settle(mesh, moved, changed, ring.faces);
+  const Refusal r = settle(mesh, moved, changed, ring.faces, nullptr);
   if (r != Refusal::None) {
     mesh.move_vertex(v, old_position);
     forget_normals(old_faces);  // the cached normals saw v at P

@@ -176,22 +176,23 @@ class SurfaceMap {
                      std::vector<Placement>& out) const;
   Refusal joint_chart_placements(const CollapseMesh& mesh, Collapse& c, std::vector<Placement>& moved, bool projected);
   void commit(CollapseMesh& mesh, Collapse& c);
-  // After the mesh changed (a removal or a relocation): snaps the moved points
-  // onto their chains, puts them in place and checks the images around
-  // `changed`; on refusal the points are as before and the caller takes its
-  // mesh change back. On success old_faces give their points to the new places.
   // Locates v's own original vertex (at the chart's origin) and every point of
   // v's faces (their old chart positions from old_at) among the triangles `to`
   // (chart corners in their face's corner order), as faces ids[i].
   bool locate_ring_points(const CollapseMesh& mesh, int32_t v, const Ring& ring,
                           const std::function<Vec2(int32_t)>& old_at, const std::vector<std::array<Vec2, 3>>& to,
                           const std::vector<int32_t>& ids, std::vector<Placement>& moved) const;
+  // After the mesh changed (a collapse, a removal or a relocation): snaps the
+  // moved points onto their chains, puts them in place and checks the images
+  // around `changed`; on refusal the points are as before and the caller takes
+  // its mesh change back. On success the faces `emptied` give their points to
+  // the new places.
   Refusal settle(const CollapseMesh& mesh, std::vector<Placement>& moved, const std::vector<int32_t>& changed,
-                 const std::vector<int32_t>& old_faces);
+                 const std::vector<int32_t>& emptied, PartWork* part);
   void rollback(CollapseMesh& mesh, const Collapse& c);
   bool apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved, PartWork* part);
-  bool orientation_kept(const CollapseMesh& mesh, int32_t vstar, const std::vector<Placement>& moved, PartWork* part);
-  // The same, with the working vertices whose faces changed given directly.
+  // The images of the original triangles at the moved points, and at the
+  // working vertices whose faces changed, still face the way the mesh does.
   bool orientation_kept(const CollapseMesh& mesh, const std::vector<int32_t>& changed,
                         const std::vector<Placement>& moved, PartWork* part);
   enum class Snap { NotOnChain, OnChain, Snapped, Lost };
