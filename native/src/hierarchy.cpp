@@ -61,6 +61,22 @@ void run_on_threads(int n, const std::function<void(int)>& work, std::atomic<boo
     if (e) std::rethrow_exception(e);
 }
 
+// The collapse rules by vertex kind (hierarchy.h; §2.5, docs/DESIGN.md
+// decision 7), indexed [kind of u][kind of v][edge (u, v) on a chain].
+enum class Rule : uint8_t {
+  Full,       // V* on the edge, at the quadric's best ratio
+  RemoveV,    // half-edge collapse of v into u
+  RemoveU,    // half-edge collapse of u into v
+  EitherEnd,  // along a chain: either chain end may go (the better one is ranked)
+  Refuse      // corners never move; chains only shorten along themselves
+};
+constexpr Rule kRules[3][3][2] = {
+    // v: Interior                 Chain                                Corner
+    {{Rule::Full, Rule::Full}, {Rule::RemoveU, Rule::RemoveU}, {Rule::RemoveU, Rule::RemoveU}},       // u Interior
+    {{Rule::RemoveV, Rule::RemoveV}, {Rule::Refuse, Rule::EitherEnd}, {Rule::Refuse, Rule::RemoveU}},  // u Chain
+    {{Rule::RemoveV, Rule::RemoveV}, {Rule::Refuse, Rule::RemoveV}, {Rule::Refuse, Rule::Refuse}},     // u Corner
+};
+
 class LevelBuilder {
  public:
   LevelBuilder(CollapseMesh& mesh, SurfaceMap& map, std::vector<Quadric>& q, const HierarchyOptions& o, double diag)
@@ -69,34 +85,26 @@ class LevelBuilder {
   // Plans the best collapse of edge (u, v) under the kind rules; false when the
   // rules or the geometry forbid every way of collapsing it.
   bool plan(int32_t u, int32_t v, Candidate& out, Refusal& why) const {
-    VertexKind ku = map_.kind(u), kv = map_.kind(v);
-    bool along = map_.is_constraint_edge(u, v);
+    const Rule rule = kRules[int(map_.kind(u))][int(map_.kind(v))][map_.is_constraint_edge(u, v)];
     struct Option {
       double priority = 0;
       CollapseMove move;
     } options[2];
     int n = 0;
-    if (ku == VertexKind::Interior && kv == VertexKind::Interior) {
+    if (rule == Rule::Full) {
       Quadric q = quadrics_[u];
       q += quadrics_[v];
-      double t = q.best_ratio(mesh_.position(u), mesh_.position(v));
-      options[n++].move = {u, v, t, Vec3::Zero()};
-    } else if (kv == VertexKind::Interior) {
-      options[n++].move = {u, v, 0.0, Vec3::Zero()};
-    } else if (ku == VertexKind::Interior) {
-      options[n++].move = {v, u, 0.0, Vec3::Zero()};
-    } else if (along && !(ku == VertexKind::Corner && kv == VertexKind::Corner)) {
-      // {a, b, 0} keeps a where it is and removes b.
-      if (kv == VertexKind::Chain && !sharp_chain_turn(mesh_, map_, v, options_.corner_turn_cos))
-        options[n++].move = {u, v, 0.0, Vec3::Zero()};
-      if (ku == VertexKind::Chain && !sharp_chain_turn(mesh_, map_, u, options_.corner_turn_cos))
-        options[n++].move = {v, u, 0.0, Vec3::Zero()};
-      if (n == 0) {
-        why = Refusal::SharpTurn;
-        return false;
-      }
-    } else {
-      why = Refusal::FeatureRule;
+      options[n++].move = {u, v, q.best_ratio(mesh_.position(u), mesh_.position(v)), Vec3::Zero()};
+    }
+    // {a, b, 0} keeps a where it is and removes b; a chain vertex that turns
+    // sharply stays (the sharp-turn rule).
+    auto sharp = [&](int32_t w) { return sharp_chain_turn(mesh_, map_, w, options_.corner_turn_cos); };
+    const bool sharp_u = (rule == Rule::RemoveU || rule == Rule::EitherEnd) && sharp(u);
+    const bool sharp_v = (rule == Rule::RemoveV || rule == Rule::EitherEnd) && sharp(v);
+    if ((rule == Rule::RemoveV || rule == Rule::EitherEnd) && !sharp_v) options[n++].move = {u, v, 0.0, Vec3::Zero()};
+    if ((rule == Rule::RemoveU || rule == Rule::EitherEnd) && !sharp_u) options[n++].move = {v, u, 0.0, Vec3::Zero()};
+    if (n == 0) {
+      why = rule == Rule::Refuse ? Refusal::FeatureRule : Refusal::SharpTurn;
       return false;
     }
     bool any = false;
