@@ -171,13 +171,13 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
   if (!m.checked_in_space && !mesh.collapsed_triangles_ok(a, b, m.target, min_normal_cos, quality))
     return Refusal::Flip3D;
 
-  // The related faces R_f as they are before the collapse, for the joint chart.
+  // The related faces R_f as they are before the collapse (also for the joint chart).
   Collapse c;
   c.move = m;
-  for (int32_t end : {a, b})
-    for (int32_t f : mesh.vertex_faces(end))
-      if (std::none_of(c.old_faces.begin(), c.old_faces.end(), [&](const auto& o) { return o.first == f; }))
-        c.old_faces.push_back({f, mesh.face(f)});
+  std::vector<int32_t> related = mesh.vertex_faces(a);
+  for (int32_t f : mesh.vertex_faces(b))
+    if (std::find(related.begin(), related.end(), f) == related.end()) related.push_back(f);
+  begin_edit(mesh, related, b, c.edit);
   c.old_a = mesh.position(a);
 
   // Path 1, the paper's: the z^a charts of both ends.
@@ -192,7 +192,7 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
   // The check needed an image outside this part: nothing is decided here.
   auto deferred = [&] {
     if (!part || !part->deferred) return false;
-    rollback(mesh, c);
+    take_back(mesh, c.edit);
     return true;
   };
   if (deferred()) return Refusal::None;
@@ -201,7 +201,7 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
   for (bool projected : {false, true}) {
     // Chains stay straight only in z^a: a chain vertex b (its list before the
     // collapse, kept in constraint_before) never takes the projected path.
-    if (projected && !c.constraint_before.back().second.empty()) break;
+    if (projected && !c.edit.constraint_before.back().second.empty()) break;
     moved.clear();
     c.sources.clear();
     if (joint_chart_placements(mesh, c, moved, projected) == Refusal::None && apply_if_oriented(mesh, c, moved, part)) {
@@ -210,7 +210,7 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
     }
     if (deferred()) return Refusal::None;
   }
-  rollback(mesh, c);
+  take_back(mesh, c.edit);
   return first != Refusal::None ? first : Refusal::Orientation;
 }
 
@@ -250,12 +250,9 @@ bool SurfaceMap::fan_oriented(const Chart& c, double max_turn) {
 
 void SurfaceMap::commit(CollapseMesh& mesh, Collapse& c) {
   const int32_t a = c.move.a, b = c.move.b;
-  c.constraint_before.clear();
-  for (int32_t v : constraint_[b]) c.constraint_before.push_back({v, constraint_[v]});
-  c.constraint_before.push_back({b, constraint_[b]});
   c.deleted.clear();
-  mesh.collapse(a, b, c.move.target, c.deleted, &c.undo);
-  forget_normals(c.old_faces);  // every face of a and b, with their corners before
+  mesh.collapse(a, b, c.move.target, c.deleted, &c.edit.undo);
+  forget_normals(c.edit.old_faces);  // every face of a and b, with their corners before
   if (constraint_[b].size() == 2 && is_constraint_edge(a, b)) {  // the chain a-b-c becomes a-c
     int32_t n = constraint_[b][0] == a ? constraint_[b][1] : constraint_[b][0];
     std::replace(constraint_[a].begin(), constraint_[a].end(), b, n);
@@ -264,10 +261,20 @@ void SurfaceMap::commit(CollapseMesh& mesh, Collapse& c) {
   }
 }
 
-void SurfaceMap::rollback(CollapseMesh& mesh, const Collapse& c) {
-  mesh.undo(c.undo);
-  forget_normals(c.old_faces);
-  for (const auto& [v, l] : c.constraint_before) constraint_[v] = l;
+void SurfaceMap::begin_edit(const CollapseMesh& mesh, const std::vector<int32_t>& faces, int32_t removed,
+                            Edit& e) const {
+  e.old_faces.clear();
+  for (int32_t f : faces) e.old_faces.push_back({f, mesh.face(f)});
+  e.constraint_before.clear();
+  if (removed < 0) return;
+  for (int32_t v : constraint_[removed]) e.constraint_before.push_back({v, constraint_[v]});
+  e.constraint_before.push_back({removed, constraint_[removed]});
+}
+
+void SurfaceMap::take_back(CollapseMesh& mesh, const Edit& e) {
+  mesh.undo(e.undo);
+  forget_normals(e.old_faces);
+  for (const auto& [v, l] : e.constraint_before) constraint_[v] = l;
 }
 
 bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved,
@@ -321,7 +328,7 @@ Refusal SurfaceMap::joint_chart_placements(const CollapseMesh& mesh, Collapse& c
   // least-squares Tutte position along one direction d: a = -t d, b = (1-t) d).
   Vec2 sum_a = Vec2::Zero(), sum_b = Vec2::Zero();
   int na = 0, nb = 0;
-  for (const auto& [f, t3] : c.old_faces)
+  for (const auto& [f, t3] : c.edit.old_faces)
     for (int32_t w : t3) {
       if (w == a || w == b) continue;
       const Vec2* z = ring_z(w);
@@ -330,7 +337,7 @@ Refusal SurfaceMap::joint_chart_placements(const CollapseMesh& mesh, Collapse& c
       if (corner_of(t3, b) >= 0) sum_b += *z, ++nb;
     }
   Vec2 pa, pb;
-  const auto& cb = c.constraint_before.back().second;  // b's constraint neighbours before
+  const auto& cb = c.edit.constraint_before.back().second;  // b's constraint neighbours before
   if (projected) {
     pa = project(c.old_a);
     pb = project(mesh.position(b));  // collapse() leaves b's position as it was
@@ -348,13 +355,13 @@ Refusal SurfaceMap::joint_chart_placements(const CollapseMesh& mesh, Collapse& c
   }
   auto old_position = [&](int32_t v) { return v == a ? pa : v == b ? pb : *ring_z(v); };
   // The old related faces must form a valid triangulation in this chart too.
-  for (const auto& [f, t3] : c.old_faces)
+  for (const auto& [f, t3] : c.edit.old_faces)
     if (!(orient2d(old_position(t3[0]), old_position(t3[1]), old_position(t3[2])) > 0)) return Refusal::Inverted2D;
 
   auto locate = [&](int32_t point, const Vec2& p) { return locate_in_fan(mesh, star, point, p, moved); };
   if (origin_[b] >= 0 && !locate(origin_[b], pb)) return Refusal::Unlocated;
   if (t > 0 && origin_[a] >= 0 && !locate(origin_[a], pa)) return Refusal::Unlocated;
-  for (const auto& [f, t3] : c.old_faces) {
+  for (const auto& [f, t3] : c.edit.old_faces) {
     c.sources.push_back(f);
     for (int32_t point : face_points_[f]) {
       const Eigen::Vector3d& w = point_bary_[point];
@@ -551,29 +558,20 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
   std::vector<Placement> moved;
   if (!locate_ring_points(mesh, v, ring, at, to, ids, moved)) return Refusal::Unlocated;
   // Apply, then check the images in space as for a collapse; take it back if one folds.
-  CollapseMesh::Undo undo;
+  Edit edit;  // v's faces: their slots and corners change
+  begin_edit(mesh, ring.faces, v, edit);
   std::vector<int32_t> created, deleted;
-  std::vector<std::pair<int32_t, std::vector<int32_t>>> constraint_before;
-  for (int32_t x : chain) constraint_before.push_back({x, constraint_[x]});
-  constraint_before.push_back({v, constraint_[v]});
-  std::vector<std::pair<int32_t, Face>> old_faces;  // v's faces: the slots and corners that change
-  for (int32_t f : ring.faces) old_faces.push_back({f, mesh.face(f)});
-  mesh.remove_vertex(v, fill, created, deleted, &undo);
-  forget_normals(old_faces);
+  mesh.remove_vertex(v, fill, created, deleted, &edit.undo);
+  forget_normals(edit.old_faces);
   if (chain.size() == 2) {
     std::replace(constraint_[chain[0]].begin(), constraint_[chain[0]].end(), v, chain[1]);
     std::replace(constraint_[chain[1]].begin(), constraint_[chain[1]].end(), v, chain[0]);
     constraint_[v].clear();
   }
-  auto take_back = [&] {
-    mesh.undo(undo);
-    forget_normals(old_faces);
-    for (const auto& [x, l] : constraint_before) constraint_[x] = l;
-  };
   for (auto& p : moved) p.face = created[p.face];  // the new triangle's slot; its corners are fill's order
   const Refusal r = settle(mesh, moved, ring.verts, ring.faces, nullptr);
   if (r != Refusal::None) {
-    take_back();
+    take_back(mesh, edit);
     return r;
   }
   origin_[v] = -1;
@@ -687,17 +685,15 @@ Refusal SurfaceMap::try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, d
   std::vector<Placement> moved;
   if (!locate_ring_points(mesh, v, ring, [&](int32_t x) { return at(x, Vec2::Zero()); }, to, ring.faces, moved))
     return Refusal::Unlocated;
-  const Vec3 old_position = mesh.position(v);
-  std::vector<std::pair<int32_t, Face>> old_faces;  // v's faces change shape
-  for (int32_t f : ring.faces) old_faces.push_back({f, mesh.face(f)});
-  mesh.move_vertex(v, P);
-  forget_normals(old_faces);
+  Edit edit;  // v's faces change shape; no constraint list changes
+  begin_edit(mesh, ring.faces, -1, edit);
+  mesh.move_vertex(v, P, &edit.undo);
+  forget_normals(edit.old_faces);
   std::vector<int32_t> changed = ring.verts;
   changed.push_back(v);
   const Refusal r = settle(mesh, moved, changed, ring.faces, nullptr);
   if (r != Refusal::None) {
-    mesh.move_vertex(v, old_position);
-    forget_normals(old_faces);  // the cached normals saw v at P
+    take_back(mesh, edit);  // the cached normals saw v at P
     return r;
   }
   origin_[v] = -1;

@@ -56,7 +56,10 @@ class CollapseMesh {
   void collapse(int32_t a, int32_t b, const Vec3& p, std::vector<int32_t>& deleted, Undo* undo = nullptr);
   void undo(const Undo& undo);
   // Moves v (its faces keep their ids and corners): relax.h.
-  void move_vertex(int32_t v, const Vec3& p) { pos_[v] = p; }
+  void move_vertex(int32_t v, const Vec3& p, Undo* undo = nullptr) {
+    if (undo) *undo = Undo{pos_[v], v, {}, {}};
+    pos_[v] = p;
+  }
 
   // Vertex removal (the MAPS baseline, vertex_removal.h): v's faces give way
   // to `fill`, a triangulation of its ring. Topological validity first: v's

@@ -156,15 +156,24 @@ class SurfaceMap {
     // triangles at it are checked, never skipped as affinely mapped.
     bool clamped = false;
   };
-  // One collapse in progress: what it changed, so that it can be taken back.
+  // One change of the working mesh in progress (a collapse, a removal or a
+  // relocation): what it touches, so that it is taken back as a whole.
+  struct Edit {
+    CollapseMesh::Undo undo;                          // the mesh's faces and the moved vertex
+    std::vector<std::pair<int32_t, Face>> old_faces;  // the faces that change, as they were (normals)
+    std::vector<std::pair<int32_t, std::vector<int32_t>>> constraint_before;  // the last entry is the removed vertex's
+  };
+  // Records the faces and the constraint lists (of `removed` and its chain
+  // neighbours) that an edit is about to change.
+  void begin_edit(const CollapseMesh& mesh, const std::vector<int32_t>& faces, int32_t removed, Edit& e) const;
+  void take_back(CollapseMesh& mesh, const Edit& e);
+  // One collapse in progress.
   struct Collapse {
     CollapseMove move;
     Vec3 old_a;
-    std::vector<std::pair<int32_t, Face>> old_faces;  // R_f before the collapse
-    std::vector<int32_t> sources;                     // faces whose points move
+    Edit edit;                      // its faces: R_f before the collapse
+    std::vector<int32_t> sources;   // faces whose points move
     std::vector<int32_t> deleted;
-    CollapseMesh::Undo undo;
-    std::vector<std::pair<int32_t, std::vector<int32_t>>> constraint_before;  // b's entry last
   };
   bool build_chart(const CollapseMesh& mesh, int32_t centre, int32_t other, Chart& chart) const;
   static bool fan_oriented(const Chart& chart, double max_turn);
@@ -189,7 +198,6 @@ class SurfaceMap {
   // the new places.
   Refusal settle(const CollapseMesh& mesh, std::vector<Placement>& moved, const std::vector<int32_t>& changed,
                  const std::vector<int32_t>& emptied, PartWork* part);
-  void rollback(CollapseMesh& mesh, const Collapse& c);
   bool apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved, PartWork* part);
   // The images of the original triangles at the moved points, and at the
   // working vertices whose faces changed, still face the way the mesh does.
