@@ -150,18 +150,8 @@ bool CollapseMesh::can_collapse(int32_t a, int32_t b) const {
 
 void CollapseMesh::collapse(int32_t a, int32_t b, const Vec3& p, std::vector<int32_t>& deleted, Undo* undo) {
   if (undo) {
-    undo->a = a;
-    undo->position = pos_[a];
-    undo->faces.clear();
-    undo->vertex_faces.clear();
-    for (int32_t f : vfaces_[b]) {
-      undo->faces.push_back({f, faces_[f]});
-      for (int32_t w : faces_[f]) {
-        bool seen = false;
-        for (const auto& [v, l] : undo->vertex_faces) seen |= v == w;
-        if (!seen) undo->vertex_faces.push_back({w, vfaces_[w]});
-      }
-    }
+    undo->start(a, pos_[a]);
+    record(vfaces_[b], *undo);
   }
   auto drop = [&](int32_t v, int32_t f) {
     auto& l = vfaces_[v];
@@ -190,7 +180,20 @@ void CollapseMesh::undo(const Undo& u) {
     faces_[f] = t;
     face_alive_[f] = 1;
   }
-  for (const auto& [v, l] : u.vertex_faces) vfaces_[v] = l;
+  for (size_t i = 0; i < u.vertices.size(); ++i)
+    vfaces_[u.vertices[i]].assign(u.lists.begin() + u.list_start[i], u.lists.begin() + u.list_start[i + 1]);
+}
+
+void CollapseMesh::record(const std::vector<int32_t>& fs, Undo& undo) const {
+  for (int32_t f : fs) {
+    undo.faces.push_back({f, faces_[f]});
+    for (int32_t w : faces_[f]) {
+      if (std::find(undo.vertices.begin(), undo.vertices.end(), w) != undo.vertices.end()) continue;
+      undo.vertices.push_back(w);
+      undo.lists.insert(undo.lists.end(), vfaces_[w].begin(), vfaces_[w].end());
+      undo.list_start.push_back(int64_t(undo.lists.size()));
+    }
+  }
 }
 
 bool CollapseMesh::can_remove(int32_t v, const std::vector<Face>& fill) const {
@@ -235,18 +238,8 @@ void CollapseMesh::remove_vertex(int32_t v, const std::vector<Face>& fill, std::
                                  std::vector<int32_t>& deleted, Undo* undo) {
   const std::vector<int32_t> old = vfaces_[v];
   if (undo) {
-    undo->a = v;
-    undo->position = pos_[v];
-    undo->faces.clear();
-    undo->vertex_faces.clear();
-    for (int32_t f : old) {
-      undo->faces.push_back({f, faces_[f]});
-      for (int32_t w : faces_[f]) {
-        bool seen = false;
-        for (const auto& [u, l] : undo->vertex_faces) seen |= u == w;
-        if (!seen) undo->vertex_faces.push_back({w, vfaces_[w]});
-      }
-    }
+    undo->start(v, pos_[v]);
+    record(old, *undo);
   }
   for (int32_t f : old)
     for (int32_t w : faces_[f]) {

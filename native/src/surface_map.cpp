@@ -172,16 +172,21 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
     return Refusal::Flip3D;
 
   // The related faces R_f as they are before the collapse (also for the joint chart).
-  Collapse c;
+  // Kept per thread: the arrays keep their capacity from one collapse to the next.
+  thread_local Collapse c;
+  thread_local std::vector<int32_t> related;
+  thread_local std::vector<Placement> moved;
   c.move = m;
-  std::vector<int32_t> related = mesh.vertex_faces(a);
+  c.sources.clear();
+  c.deleted.clear();
+  related = mesh.vertex_faces(a);
   for (int32_t f : mesh.vertex_faces(b))
     if (std::find(related.begin(), related.end(), f) == related.end()) related.push_back(f);
   begin_edit(mesh, related, b, c.edit);
   c.old_a = mesh.position(a);
 
   // Path 1, the paper's: the z^a charts of both ends.
-  std::vector<Placement> moved;
+  moved.clear();
   Refusal first = two_chart_placements(mesh, m, moved, c.sources);
   commit(mesh, c);
   Worker& worker = workers_[part ? part->worker : 0];
@@ -281,10 +286,11 @@ bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, 
                                    PartWork* part) {
   // A collapse changes the faces of V* and of its ring; the faces of a and b
   // before it give up their points.
-  Ring ring;
+  thread_local Ring ring;  // kept per thread, as try_collapse's arrays
+  thread_local std::vector<int32_t> emptied;
   if (!mesh.ring(c.move.a, ring)) return false;
   ring.verts.push_back(c.move.a);
-  std::vector<int32_t> emptied = c.sources;
+  emptied = c.sources;
   emptied.insert(emptied.end(), c.deleted.begin(), c.deleted.end());
   if (settle(mesh, moved, ring.verts, emptied, part) != Refusal::None) return false;
   if (origin_[c.move.b] >= 0) origin_[c.move.b] = -1;

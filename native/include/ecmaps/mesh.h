@@ -46,18 +46,27 @@ class CollapseMesh {
   // Topological validity of (a, b) -> V*, independent of where V* goes.
   bool can_collapse(int32_t a, int32_t b) const;
   // What a collapse changed, so that a refused collapse can be taken back.
+  // Flat arrays, so that one Undo kept by the caller is refilled without
+  // allocating once it has grown.
   struct Undo {
-    Vec3 position;
-    int32_t a = -1;
-    std::vector<std::pair<int32_t, Face>> faces;  // every face of b, as it was
-    std::vector<std::pair<int32_t, std::vector<int32_t>>> vertex_faces;
+    Vec3 position = Vec3::Zero();
+    int32_t a = -1;                               // the vertex whose position is kept
+    std::vector<std::pair<int32_t, Face>> faces;  // every face that changes, as it was
+    std::vector<int32_t> vertices;                // the vertices whose face lists change ...
+    std::vector<int64_t> list_start{0};           // ... their lists: lists[list_start[i], list_start[i+1])
+    std::vector<int32_t> lists;
+    void start(int32_t v, const Vec3& p) {
+      a = v, position = p;
+      faces.clear(), vertices.clear(), lists.clear();
+      list_start.assign(1, 0);
+    }
   };
   // Collapses b into a, placing a at p. Appends the deleted face ids.
   void collapse(int32_t a, int32_t b, const Vec3& p, std::vector<int32_t>& deleted, Undo* undo = nullptr);
   void undo(const Undo& undo);
   // Moves v (its faces keep their ids and corners): relax.h.
   void move_vertex(int32_t v, const Vec3& p, Undo* undo = nullptr) {
-    if (undo) *undo = Undo{pos_[v], v, {}, {}};
+    if (undo) undo->start(v, pos_[v]);
     pos_[v] = p;
   }
 
@@ -82,6 +91,8 @@ class CollapseMesh {
   std::vector<char> face_alive_;
   std::vector<std::vector<int32_t>> vfaces_;
   std::vector<char> boundary_;  // fixed at construction (see the constructor)
+  // Records into undo faces fs as they are, and the face lists of their corners.
+  void record(const std::vector<int32_t>& fs, Undo& undo) const;
   // Collapses in disjoint parts of the mesh run on several threads at once
   // (hierarchy.cpp): they share only this count.
   struct Count {
