@@ -102,13 +102,18 @@ void sort_polled(std::vector<T>& v, const Progress& progress, const char* stage,
     std::vector<std::thread> others;
     for (size_t w = 1; w < t; ++w)
       others.emplace_back([&, w] {
-        for (size_t i = w; i < count; i += t) piece(i);
+        for (size_t i = w; i < count; i += t) piece(i);  // std::sort and inplace_merge do not throw
       });
-    for (size_t i = 0; i < count; i += t) {
-      piece(i);
-      progress.tick(stage);
+    try {
+      for (size_t i = 0; i < count; i += t) {
+        piece(i);
+        progress.tick(stage);
+      }
+    } catch (...) {  // a cancel: the others finish their pieces first (a thread may not die joinable)
+      for (auto& o : others) o.join();
+      throw;
     }
-    for (auto& o : others) o.join();  // std::sort and inplace_merge do not throw
+    for (auto& o : others) o.join();
     progress.tick(stage);
   };
   share((n + kRun - 1) / kRun,
