@@ -384,10 +384,11 @@ double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& cor
 }
 
 FoldCheck check_folds(const MeshView& original, const MeshView& base, const int32_t* vertex_face,
-                      const double* vertex_bary) {
+                      const double* vertex_bary, const Progress& progress) {
   FoldCheck out;
   const CompactBase b(base);
   for (int64_t f = 0; f < original.num_faces; ++f) {
+    progress.poll("fold_check");
     const Face of = original.face(f);
     std::array<ImageCorner, 3> c;
     for (int i = 0; i < 3; ++i)

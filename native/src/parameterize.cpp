@@ -172,16 +172,20 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   }
   // The working state is not needed any more: freed before the checks and the
   // copies into the caller's arrays, so that the peak is the hierarchy's.
-  map_ptr.reset();
+  progress.tick("output");
+  map_ptr.reset();  // each of these frees up to a few hundred thousand small lists: ticks between
+  progress.tick("output");
   working_ptr.reset();
+  progress.tick("output");
   order_ptr.reset();
   quadrics = {};
   local_features = {};
+  progress.tick("output");
   st.base_faces = int64_t(out.base_faces.size() / 3);
   st.base_vertices = int64_t(out.base_vertex_origin.size());
   MeshView base{out.base_vertices.data(), st.base_vertices, out.base_faces.data(), st.base_faces};
   // The exact check of every image, from the final arrays alone (fold_check.h).
-  st.folds = check_folds(mesh, base, out.vertex_face.data(), out.vertex_bary.data());
+  st.folds = check_folds(mesh, base, out.vertex_face.data(), out.vertex_bary.data(), progress);
   st.inverted_images = st.folds.folded;
   st.unplaced_images = st.folds.unreached;
   clock.lap("fold_check");

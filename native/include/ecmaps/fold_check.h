@@ -77,7 +77,8 @@ struct FoldCheck {
   std::vector<int32_t> folded_faces;  // the original faces that fold
 };
 
+// Polls progress (stage "fold_check"): a cancel throws CancelledError.
 FoldCheck check_folds(const MeshView& original, const MeshView& base, const int32_t* vertex_face,
-                      const double* vertex_bary);
+                      const double* vertex_bary, const Progress& progress = {});
 
 }  // namespace ecmaps
