@@ -150,34 +150,33 @@ class LevelBuilder {
       above.erase(std::unique(above.begin(), above.end()), above.end());
       for (int32_t w : above) edges.push_back(uint64_t(uint32_t(u)) << 32 | uint32_t(w));
     }
-    // Rank on every core: plan() only reads, and each part keeps its order, so
+    // Rank on every core: plan() only reads, and each thread fills its own
+    // slice of one list (no copies to join), compacted in place afterwards, so
     // the result does not depend on the thread count.
-    // Each thread writes its own slice of one list (no copies to join), which
-    // is then compacted in place.
-    const size_t parts = edges.size() < 4096 ? 1 : size_t(std::clamp(options_.threads, 1, 8));
+    const size_t slices = edges.size() < 4096 ? 1 : size_t(std::clamp(options_.threads, 1, 8));
     std::vector<Candidate> ranked(edges.size());
     std::vector<char> ranked_ok(edges.size(), 0);
-    std::vector<LevelStats> part_stats(parts);
+    std::vector<LevelStats> slice_stats(slices);
     std::atomic<bool> stop{false};
-    auto rank_part = [&](int worker) {
+    auto rank_slice = [&](int worker) {
       const size_t p = size_t(worker);
-      const size_t begin = edges.size() * p / parts, end = edges.size() * (p + 1) / parts;
+      const size_t begin = edges.size() * p / slices, end = edges.size() * (p + 1) / slices;
       for (size_t i = begin; i < end && !stop.load(std::memory_order_relaxed); ++i) {
         if (p == 0) progress.poll("hierarchy");
         Refusal why = Refusal::None;
         if (plan(int32_t(edges[i] >> 32), int32_t(edges[i] & 0xffffffffu), ranked[i], why))
           ranked_ok[i] = 1;
         else
-          ++part_stats[p].refusals[int(why)];
+          ++slice_stats[p].refusals[int(why)];
       }
     };
-    run_on_threads(int(parts), rank_part, stop, progress);
+    run_on_threads(int(slices), rank_slice, stop, progress);
     size_t kept = 0;
     for (size_t i = 0; i < ranked.size(); ++i)
       if (ranked_ok[i]) ranked[kept++] = ranked[i];
     ranked.resize(kept);
-    for (size_t p = 0; p < parts; ++p)
-      for (int r = 0; r < int(Refusal::Count); ++r) stats.refusals[r] += part_stats[p].refusals[r];
+    for (size_t p = 0; p < slices; ++p)
+      for (int r = 0; r < int(Refusal::Count); ++r) stats.refusals[r] += slice_stats[p].refusals[r];
     stats.candidates = int64_t(edges.size());
     edges = {};  // ranked holds what is needed from here on
     // Deterministic order: priority, then the edge's vertex ids.
