@@ -32,6 +32,9 @@ py::dict stats_dict(const ParameterizeStats& s) {
   d["snapped_points"] = s.snapped_points;
   d["two_chart_collapses"] = s.two_chart_collapses, d["joint_chart_collapses"] = s.joint_chart_collapses;
   d["projected_chart_collapses"] = s.projected_chart_collapses;
+  d["exact_refusals"] = s.exact_refusals;
+  d["fold_rounds"] = s.fold_rounds;
+  d["watched_faces"] = s.watched_faces;
   d["removals"] = s.removals;
   d["input_topology"] = topology_dict(s.input_topology);
   d["base_topology"] = topology_dict(s.base_topology);

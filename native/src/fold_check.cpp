@@ -125,28 +125,52 @@ Vec2 place(const Face& t, const std::array<Vec2, 3>& layout, const Support& s) {
 }  // namespace
 
 // u's fan: per fan face k = (u, a_k, a_k+1), the angle theta_k at u, the radii
-// |u a_k| and |u a_k+1|, and phi_k, the angle of a_k around u from the fan's start.
+// |u a_k| and |u a_k+1|, and phi_k, the angle of a_k around u from the fan's
+// start; and the z^a images of a_k and a_k+1. A closed fan's z^a chart does
+// not depend on where it is cut (a full turn maps to 2 pi: the cut only
+// rotates it), so those images are laid out once, from the fan's start.
 struct FoldBase::FanLayout {
   std::vector<int32_t> faces;
   bool closed = false;
   std::vector<Face> t;
   std::vector<int> cu;  // u's corner in t[k]
   std::vector<double> theta, phi, ra, rb;
-  std::unordered_map<int32_t, int> slot;  // face -> k
+  double a = 1.0;  // the z^a exponent
+  // The z^a images of a_k and a_k+1, laid out when first read (pow and
+  // sincos are most of a layout's cost, and a reading uses few faces).
+  mutable std::vector<uint8_t> has_z;
+  mutable std::vector<Vec2> za, zb;
+  const Vec2& z_of(int k, bool second) const {
+    if (!has_z[k]) {
+      const double s0 = a * phi[k], s1 = a * phi[k + 1];
+      za[k] = std::pow(ra[k], a) * Vec2(std::cos(s0), std::sin(s0));
+      zb[k] = std::pow(rb[k], a) * Vec2(std::cos(s1), std::sin(s1));
+      has_z[k] = 1;
+    }
+    return second ? zb[k] : za[k];
+  }
+  int slot(int32_t f) const {  // face -> k (fans are small: a scan)
+    for (size_t k = 0; k < faces.size(); ++k)
+      if (faces[k] == f) return int(k);
+    return -1;
+  }
 };
 
 FoldBase::FoldBase() = default;
 FoldBase::~FoldBase() = default;
 
+void FoldBase::forget_fans() const { fan_slot_.clear(); }
+
 const FoldBase::FanLayout& FoldBase::fan_layout(int32_t u) const {
-  auto& cached = fans_[u];
-  if (cached) return *cached;
-  cached = std::make_unique<FanLayout>();
-  FanLayout& l = *cached;
+  auto [it, added] = fan_slot_.try_emplace(u, int32_t(fan_slot_.size()));
+  if (size_t(it->second) >= fan_pool_.size()) fan_pool_.push_back(std::make_unique<FanLayout>());
+  FanLayout& l = *fan_pool_[it->second];
+  if (!added) return l;
   fan(u, l.faces, l.closed);
   const int n = int(l.faces.size());
   const Vec3 U = position(u);
   l.t.resize(n), l.cu.resize(n), l.theta.resize(n), l.phi.assign(n + 1, 0.0), l.ra.resize(n), l.rb.resize(n);
+  l.has_z.assign(n, 0), l.za.resize(n), l.zb.resize(n);
   for (int k = 0; k < n; ++k) {
     l.t[k] = face(l.faces[k]);
     l.cu[k] = corner_in(l.t[k], u);
@@ -154,43 +178,60 @@ const FoldBase::FanLayout& FoldBase::fan_layout(int32_t u) const {
     l.theta[k] = angle_between(a, b);
     l.phi[k + 1] = l.phi[k] + l.theta[k];
     l.ra[k] = a.norm(), l.rb[k] = b.norm();
-    l.slot[l.faces[k]] = k;
   }
+  const double total = l.phi[n];
+  l.a = total > 0 ? (l.closed ? 2 * M_PI : M_PI) / total : 1.0;
   return l;
 }
 
 namespace {
 
-// The orientation in u's fan, isometric and z^a (fold_check.h), each corner in
-// the fan face in_face[i]; false when the corners leave no ring edge to cut at.
-bool fan_readings(const FoldBase& base, int32_t u, const std::array<Support, 3>& s,
-                  const std::array<int32_t, 3>& in_face, double& isometric, double& za) {
-  const FoldBase::FanLayout& l = base.fan_layout(u);
-  const int n = int(l.faces.size());
-  const double total = n ? l.phi[n] : 0.0;
-  if (!(total > 0)) return false;
-  const bool closed = l.closed;
-  // Each corner around u in polar form, within its face's wedge.
-  std::array<double, 3> r{}, angle{}, wa{}, wb{};
+// One image's corners in u's fan (each in the fan face in_face[i]): their
+// weights on the ring vertices of that face, and the face's slot.
+struct InFan {
   std::array<int, 3> slot{};
+  std::array<double, 3> wa{}, wb{};
+};
+
+bool in_fan(const FoldBase::FanLayout& l, const std::array<Support, 3>& s, const std::array<int32_t, 3>& in_face,
+            InFan& out) {
+  if (!(l.faces.size() && l.phi.back() > 0)) return false;
   for (int i = 0; i < 3; ++i) {
-    auto it = l.slot.find(in_face[i]);
-    if (it == l.slot.end()) return false;
-    const int k = slot[i] = it->second;
-    wa[i] = s[i].weight_of(l.t[k][(l.cu[k] + 1) % 3]), wb[i] = s[i].weight_of(l.t[k][(l.cu[k] + 2) % 3]);
-    const Vec2 p = wa[i] * Vec2(l.ra[k], 0) + wb[i] * l.rb[k] * Vec2(std::cos(l.theta[k]), std::sin(l.theta[k]));
+    const int k = out.slot[i] = l.slot(in_face[i]);
+    if (k < 0) return false;
+    out.wa[i] = s[i].weight_of(l.t[k][(l.cu[k] + 1) % 3]), out.wb[i] = s[i].weight_of(l.t[k][(l.cu[k] + 2) % 3]);
+  }
+  return true;
+}
+
+// The orientation in u's z^a chart (fold_check.h): each fan face mapped
+// linearly onto the z^a images of its corners.
+double za_reading(const FoldBase::FanLayout& l, const InFan& c) {
+  std::array<Vec2, 3> chart;
+  for (int i = 0; i < 3; ++i) chart[i] = c.wa[i] * l.z_of(c.slot[i], false) + c.wb[i] * l.z_of(c.slot[i], true);
+  return relative_orientation(chart[0], chart[1], chart[2]);
+}
+
+// The orientation in u's fan laid out isometrically, a closed fan cut at the
+// ring edge nearest the middle of the largest angular gap between the
+// corners that holds one; false when the corners leave no ring edge to cut at.
+bool isometric_reading(const FoldBase::FanLayout& l, const InFan& c, double& isometric) {
+  const int n = int(l.faces.size());
+  const double total = l.phi[n];
+  std::array<double, 3> r{}, angle{};
+  for (int i = 0; i < 3; ++i) {
+    const int k = c.slot[i];
+    const Vec2 p = c.wa[i] * Vec2(l.ra[k], 0) + c.wb[i] * l.rb[k] * Vec2(std::cos(l.theta[k]), std::sin(l.theta[k]));
     r[i] = p.norm();
     angle[i] = l.phi[k] + (r[i] > 0 ? std::atan2(p.y(), p.x()) : 0.0);
   }
-  // A closed fan is cut at the ring edge nearest the middle of the largest
-  // angular gap between the corners that holds one (an open fan at its boundary).
   double cut = 0.0;
-  if (closed) {
+  if (l.closed) {
     std::array<double, 3> around{};
     int m = 0;
     for (int i = 0; i < 3; ++i)
       if (r[i] > 0) around[m++] = angle[i];
-    if (m == 0) return isometric = za = 0, true;  // every corner at u
+    if (m == 0) return isometric = 0, true;  // every corner at u
     std::sort(around.begin(), around.begin() + m);
     double best_gap = -1;
     for (int g = 0; g < m; ++g) {
@@ -211,23 +252,12 @@ bool fan_readings(const FoldBase& base, int32_t u, const std::array<Support, 3>&
     }
     if (best_gap < 0) return false;  // no ring edge between the corners to cut at
   }
-  const double a = (closed ? 2 * M_PI : M_PI) / total;
-  auto unrolled = [&](double x) { return closed ? std::fmod(x - cut + 2 * total, total) : x; };
-  std::array<Vec2, 3> iso, chart;
+  std::array<Vec2, 3> iso;
   for (int i = 0; i < 3; ++i) {
-    const double psi = unrolled(angle[i]);
+    const double psi = l.closed ? std::fmod(angle[i] - cut + 2 * total, total) : angle[i];
     iso[i] = r[i] * Vec2(std::cos(psi), std::sin(psi));
   }
   isometric = relative_orientation(iso[0], iso[1], iso[2]);
-  for (int i = 0; i < 3; ++i) {
-    // z^a: linear in the face's corners' z^a images, laid from the cut on
-    // (the cut is at a ring edge, so no face straddles it).
-    const int k = slot[i];
-    const double s0 = a * unrolled(l.phi[k]), s1 = s0 + a * l.theta[k];
-    chart[i] = wa[i] * std::pow(l.ra[k], a) * Vec2(std::cos(s0), std::sin(s0)) +
-               wb[i] * std::pow(l.rb[k], a) * Vec2(std::cos(s1), std::sin(s1));
-  }
-  za = relative_orientation(chart[0], chart[1], chart[2]);
   return true;
 }
 
@@ -330,7 +360,8 @@ class CompactBase : public FoldBase {
 
 }  // namespace
 
-double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& corners, FoldLayout& layout) {
+double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& corners, FoldLayout& layout,
+                     bool only_if_folded) {
   thread_local std::array<Holders, 3> holders;
   thread_local std::vector<int32_t> shared;
   std::array<Support, 3> s;
@@ -369,10 +400,18 @@ double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& cor
     for (int i = 0; i < 3 && around; ++i) around = (in_face[i] = holder_around(base, s[i], holders[i], u)) >= 0;
     if (!around) continue;
     around_any = true;
-    double isometric, za;
     // Folded when both layouts around some such u read it clearly negative:
     // the base's own geometry and a chart the map is read in agree on it.
-    if (fan_readings(base, u, s, in_face, isometric, za)) reading = std::min(reading, std::max(isometric, za));
+    const FoldBase::FanLayout& l = base.fan_layout(u);
+    InFan c;
+    if (!in_fan(l, s, in_face, c)) continue;
+    const double za = za_reading(l, c);
+    if (only_if_folded && !(za < -kFoldTolerance)) {
+      reading = std::min(reading, za);  // not folded around u, whatever the other layout says
+      continue;
+    }
+    double isometric;
+    if (isometric_reading(l, c, isometric)) reading = std::min(reading, std::max(isometric, za));
   }
   if (around_any) {
     layout = FoldLayout::AroundVertex;

@@ -3,6 +3,7 @@
 
 #include "ecmaps/fold_check.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -18,9 +19,15 @@ namespace {
 class StageClock {
  public:
   explicit StageClock(std::vector<std::pair<std::string, double>>& out) : out_(out) {}
+  // A stage run again (a round of build_base) adds to its time.
   void lap(const char* stage) {
     auto now = std::chrono::steady_clock::now();
-    out_.push_back({stage, std::chrono::duration<double>(now - last_).count()});
+    const double seconds = std::chrono::duration<double>(now - last_).count();
+    auto it = std::find_if(out_.begin(), out_.end(), [&](const auto& e) { return e.first == stage; });
+    if (it != out_.end())
+      it->second += seconds;
+    else
+      out_.push_back({stage, seconds});
     last_ = now;
   }
 
@@ -35,44 +42,48 @@ int64_t smallest_base_estimate(const Topology& t) {
   return std::max<int64_t>(t.components, 2 * (2 * t.genus - 2 + 2 * t.components) + t.boundary_loops);
 }
 
-}  // namespace
 
-Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& options, const Progress& progress) {
-  Parameterization out;
+// Rounds of the hierarchy with the exact check for more images, at most (the
+// first around the folds, the last for every image), and the rings of
+// original faces around each folded one that the first watches.
+constexpr int kFoldRounds = 2;
+constexpr int kFoldWatchRings = 2;
+
+// Adds to `watched` the faces within `rings` vertex rings of the faces given.
+void watch_around(const MeshView& mesh, const std::vector<int32_t>& faces, int rings, std::vector<uint8_t>& watched) {
+  std::vector<uint8_t> near_vertex(mesh.num_vertices, 0);
+  for (int32_t f : faces) {
+    watched[f] = 1;
+    for (int32_t v : mesh.face(f)) near_vertex[v] = 1;
+  }
+  for (int r = 0; r < rings; ++r) {
+    std::vector<int32_t> grown;
+    for (int64_t f = 0; f < mesh.num_faces; ++f) {
+      const Face t = mesh.face(f);
+      if (watched[f] || !(near_vertex[t[0]] || near_vertex[t[1]] || near_vertex[t[2]])) continue;
+      watched[f] = 1;
+      grown.push_back(int32_t(f));
+    }
+    for (int32_t f : grown)
+      for (int32_t v : mesh.face(f)) near_vertex[v] = 1;
+  }
+}
+
+// One build of the base and the map: the hierarchy on the reordered mesh,
+// relax, and the result compacted into `out` in the caller's ids (its
+// stats are those of this build). `watched` (caller's face ids, empty: none):
+// the images checked exactly at every change.
+void build_base(const MeshView& mesh, const ParameterizeOptions& options, const HierarchyOptions& ho,
+                double bbox_diagonal, const SpatialOrder& order, const FeatureGraph& local_features,
+                const std::vector<uint8_t>& watched, Parameterization& out, StageClock& clock,
+                const Progress& progress) {
   ParameterizeStats& st = out.stats;
-  StageClock clock(st.seconds);
-  progress.report("validate", 0.0);
-  ValidationReport report = validate(mesh, progress);
-  st.input_vertices = mesh.num_vertices;
-  st.input_faces = mesh.num_faces;
-  st.unreferenced_vertices = report.unreferenced_vertices;
-  st.input_topology = topology(mesh, progress);
-  clock.lap("validate");
-
-  progress.report("features", 0.0);
-  FeatureGraph features = build_features(mesh, options.features, progress);
-  st.feature_edges = features.feature_edges;
-  st.boundary_edges = features.boundary_edges;
-  st.corners = features.corners;
-  clock.lap("features");
-
-  // The hierarchy works on the mesh in a Morton order (locality.h) and every
-  // result below is mapped back to the caller's ids.
-  auto order_ptr = std::make_unique<SpatialOrder>(spatial_order(mesh));
-  const SpatialOrder& order = *order_ptr;
   const MeshView local = order.view();
-  FeatureGraph local_features = reordered(features, order);
-  features.constraint_neighbours = {};  // only the kinds are read below, in the caller's ids
-  clock.lap("spatial_order");
-
   progress.report("quadric", 0.0);
   std::vector<Quadric> quadrics =
       vertex_quadrics(local, local_features.constraint_neighbours, options.constraint_weight, progress);
   clock.lap("quadric");
 
-  st.target_faces = options.target_faces >= 0
-                        ? options.target_faces
-                        : int64_t(std::llround(std::max(0.0, options.ratio) * double(mesh.num_faces)));
   progress.report("hierarchy", 0.0);
   auto working_ptr = std::make_unique<CollapseMesh>(local);
   CollapseMesh& working = *working_ptr;
@@ -80,33 +91,25 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   progress.tick("hierarchy");
   auto map_ptr = std::make_unique<SurfaceMap>(local, local_features);
   SurfaceMap& map = *map_ptr;
+  if (!watched.empty()) {
+    std::vector<uint8_t> local_watched(order.face_order.size());
+    for (size_t j = 0; j < local_watched.size(); ++j) local_watched[j] = watched[order.face_order[j]];
+    map.watch(std::move(local_watched));
+  }
   clock.lap("surface_map");
-  HierarchyOptions ho;
-  ho.target_faces = st.target_faces;
-  ho.shape_weight = options.shape_weight;
-  ho.min_normal_cos = std::cos(std::clamp(options.max_normal_turn_degrees, 0.0, 180.0) * M_PI / 180.0);
-  ho.debug_checks = options.debug_checks;
-  ho.threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-  ho.scheme = options.scheme;
-  ho.max_valence = options.max_valence;
-  ho.corner_turn_cos = is_off(options.corner_angle_degrees)
-                           ? HierarchyOptions::kNoTurnRule
-                           : std::cos(std::min(options.corner_angle_degrees, 180.0) * M_PI / 180.0);
   HierarchyResult h;
   RelaxStats relaxed;
   try {
-    h = build_hierarchy(working, map, quadrics, ho, report.bbox_diagonal, progress);
+    h = build_hierarchy(working, map, quadrics, ho, bbox_diagonal, progress);
     clock.lap("hierarchy");
     if (options.relax_passes_for_scheme() > 0)
       relaxed = relax_base(working, map, ho.min_normal_cos, options.relax_passes_for_scheme(), 0.5, progress);
   } catch (const CancelledError&) {
     // Freeing millions of small per-vertex lists takes longer than the 100 ms
     // a cancel may: it happens on a thread of its own, after the answer.
-    std::thread([w = std::move(working_ptr), m = std::move(map_ptr), q = std::move(quadrics),
-                 f = std::move(local_features), o = std::move(order_ptr)]() mutable {
+    std::thread([w = std::move(working_ptr), m = std::move(map_ptr), q = std::move(quadrics)]() mutable {
       m.reset();
       w.reset();
-      o.reset();
     }).detach();
     throw;
   }
@@ -120,6 +123,7 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.two_chart_collapses = counted.two_chart_collapses;
   st.joint_chart_collapses = counted.joint_chart_collapses;
   st.projected_chart_collapses = counted.projected_chart_collapses;
+  st.exact_refusals = counted.exact_refusals;
   st.removals = counted.removals;
   st.relax_moves = relaxed.moves, st.relax_refused = relaxed.refused;
   clock.lap("relax");
@@ -129,6 +133,8 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   // Compact the working mesh into the base domain, in the caller's order: a
   // working vertex keeps the id of the original vertex it started as, a face
   // its original face's (so a mesh at or below its target comes back as it is).
+  out.base_vertices.clear(), out.base_faces.clear(), out.base_vertex_origin.clear();
+  out.base_constraint_edges.clear(), out.base_corners.clear();
   std::vector<int32_t> base_id(working.num_vertices(), -1), face_id(working.num_face_slots(), -1);
   for (int32_t i = 0; i < working.num_vertices(); ++i) {
     const int32_t v = order.vertex_rank[i];
@@ -154,9 +160,8 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   const int64_t n = mesh.num_vertices;
   out.vertex_face.assign(n, -1);
   out.vertex_bary.assign(3 * n, 0.0);
-  out.vertex_kind.resize(n);
+  out.vertex_kind.assign(n, 0);
   for (int64_t i = 0; i < n; ++i) {
-    out.vertex_kind[i] = uint8_t(features.kind[i]);
     const int32_t k = order.vertex_rank[i];  // i in the hierarchy's order
     int32_t f = map.point_face(k);
     Eigen::Vector3d w = map.point_bary(k);
@@ -177,18 +182,91 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   progress.tick("output");
   working_ptr.reset();
   progress.tick("output");
-  order_ptr.reset();
   quadrics = {};
-  local_features = {};
-  progress.tick("output");
   st.base_faces = int64_t(out.base_faces.size() / 3);
   st.base_vertices = int64_t(out.base_vertex_origin.size());
-  MeshView base{out.base_vertices.data(), st.base_vertices, out.base_faces.data(), st.base_faces};
-  // The exact check of every image, from the final arrays alone (fold_check.h).
-  st.folds = check_folds(mesh, base, out.vertex_face.data(), out.vertex_bary.data(), progress);
+}
+}  // namespace
+
+Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& options, const Progress& progress) {
+  Parameterization out;
+  ParameterizeStats& st = out.stats;
+  StageClock clock(st.seconds);
+  progress.report("validate", 0.0);
+  ValidationReport report = validate(mesh, progress);
+  st.input_vertices = mesh.num_vertices;
+  st.input_faces = mesh.num_faces;
+  st.unreferenced_vertices = report.unreferenced_vertices;
+  st.input_topology = topology(mesh, progress);
+  clock.lap("validate");
+
+  progress.report("features", 0.0);
+  FeatureGraph features = build_features(mesh, options.features, progress);
+  st.feature_edges = features.feature_edges;
+  st.boundary_edges = features.boundary_edges;
+  st.corners = features.corners;
+  clock.lap("features");
+
+  // The hierarchy works on the mesh in a Morton order (locality.h) and every
+  // result below is mapped back to the caller's ids.
+  auto order_ptr = std::make_unique<SpatialOrder>(spatial_order(mesh));
+  const SpatialOrder& order = *order_ptr;
+  FeatureGraph local_features = reordered(features, order);
+  features.constraint_neighbours = {};  // only the kinds are read below, in the caller's ids
+  clock.lap("spatial_order");
+
+  st.target_faces = options.target_faces >= 0
+                        ? options.target_faces
+                        : int64_t(std::llround(std::max(0.0, options.ratio) * double(mesh.num_faces)));
+  HierarchyOptions ho;
+  ho.target_faces = st.target_faces;
+  ho.shape_weight = options.shape_weight;
+  ho.min_normal_cos = std::cos(std::clamp(options.max_normal_turn_degrees, 0.0, 180.0) * M_PI / 180.0);
+  ho.debug_checks = options.debug_checks;
+  ho.threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  ho.scheme = options.scheme;
+  ho.max_valence = options.max_valence;
+  ho.corner_turn_cos = is_off(options.corner_angle_degrees)
+                           ? HierarchyOptions::kNoTurnRule
+                           : std::cos(std::min(options.corner_angle_degrees, 180.0) * M_PI / 180.0);
+
+  // The exact fold check at every change is costly (on the 828k-face fandisk it
+  // would quadruple the hierarchy's time) and refuses nothing on most meshes:
+  // it runs for the images the final check found folded and those around
+  // them, and the base is built again (docs/DESIGN.md decision 1). `watched`
+  // is in the caller's face ids.
+  std::vector<uint8_t> watched;
+  if (options.exact_every_change) watched.assign(mesh.num_faces, 1);
+  try {
+    for (int round = 0;; ++round) {
+      build_base(mesh, options, ho, report.bbox_diagonal, order, local_features, watched, out, clock, progress);
+      const MeshView base{out.base_vertices.data(), st.base_vertices, out.base_faces.data(), st.base_faces};
+      // The exact check of every image, from the final arrays alone (fold_check.h).
+      st.folds = check_folds(mesh, base, out.vertex_face.data(), out.vertex_bary.data(), progress);
+      clock.lap("fold_check");
+      const bool watching_all = !watched.empty() && std::find(watched.begin(), watched.end(), 0) == watched.end();
+      if (st.folds.folded == 0 || watching_all) break;
+      st.fold_rounds = round + 1;
+      if (round + 1 == kFoldRounds) {
+        watched.assign(mesh.num_faces, 1);  // the last round: every image
+      } else {
+        watched.resize(mesh.num_faces, 0);
+        watch_around(mesh, st.folds.folded_faces, kFoldWatchRings, watched);
+      }
+    }
+  } catch (const CancelledError&) {
+    // As in build_base: the per-vertex lists are freed after the answer.
+    std::thread([o = std::move(order_ptr), f = std::move(local_features)]() mutable { o.reset(); }).detach();
+    throw;
+  }
+  st.watched_faces = int64_t(std::count(watched.begin(), watched.end(), uint8_t(1)));
+  // What the output needs of the reordered mesh is copied: the order is freed.
+  for (size_t i = 0; i < out.vertex_kind.size(); ++i) out.vertex_kind[i] = uint8_t(features.kind[i]);
+  order_ptr.reset();
+  local_features = {};
   st.inverted_images = st.folds.folded;
   st.unplaced_images = st.folds.unreached;
-  clock.lap("fold_check");
+  MeshView base{out.base_vertices.data(), st.base_vertices, out.base_faces.data(), st.base_faces};
   st.base_topology = topology(base);
   st.base_quality = triangle_quality(base);
   progress.tick("output");

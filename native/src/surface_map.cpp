@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "ecmaps/flatten.h"
+#include "ecmaps/fold_check.h"
 #include "ecmaps/geometry.h"
 
 namespace ecmaps {
@@ -27,6 +28,49 @@ constexpr double kOrientationTolerance = 1e-12;
 constexpr double kMinReferenceNormal = 1e-3;
 
 }  // namespace
+
+// The working mesh as fold_check reads a base. In a part's collapse it gives
+// only what the part owns: a vertex's faces when its whole fan is homed in
+// the part, and the face across an edge found from such a vertex; anything
+// else is out of reach (another thread may be changing it), and the reading
+// is not trusted (the collapse is deferred).
+class SurfaceMap::WorkingBase : public FoldBase {
+ public:
+  const CollapseMesh* mesh = nullptr;
+  const std::vector<uint8_t>* vertex_home = nullptr;  // with `part`: the part's own vertices
+  int part = -1;                                      // -1: the whole mesh is in reach
+  mutable bool reached = true;
+
+  Face face(int32_t f) const override { return mesh->face(f); }
+  Vec3 position(int32_t v) const override { return mesh->position(v); }
+  int32_t across(int32_t f, int k) const override {
+    const Face& t = mesh->face(f);
+    int32_t x = t[k], y = t[(k + 1) % 3];
+    if (!owns(x)) std::swap(x, y);
+    if (!in_reach(x)) return -1;
+    int32_t both[2];
+    const int n = mesh->shared_faces(x, y, both);
+    return n == 2 ? (both[0] == f ? both[1] : both[0]) : -1;
+  }
+  const std::vector<int32_t>& faces_around(int32_t u) const override {
+    static const std::vector<int32_t> none;
+    return in_reach(u) ? mesh->vertex_faces(u) : none;
+  }
+  void fan(int32_t u, std::vector<int32_t>& faces, bool& closed) const override {
+    faces.clear();
+    closed = false;
+    if (in_reach(u) && mesh->ring(u, ring_)) faces = ring_.faces, closed = ring_.closed;
+  }
+
+ private:
+  bool owns(int32_t v) const { return part < 0 || (*vertex_home)[v] == part; }
+  bool in_reach(int32_t v) const { return owns(v) || (reached = false); }
+  mutable Ring ring_;
+};
+
+SurfaceMap::Worker::Worker() : base(std::make_unique<WorkingBase>()) {}
+SurfaceMap::Worker::Worker(Worker&&) noexcept = default;
+SurfaceMap::Worker::~Worker() = default;
 
 const char* refusal_name(Refusal r) {
   switch (r) {
@@ -132,6 +176,7 @@ void MapCounters::add(const MapCounters& o) {
   snapped_points += o.snapped_points, two_chart_collapses += o.two_chart_collapses;
   joint_chart_collapses += o.joint_chart_collapses, projected_chart_collapses += o.projected_chart_collapses;
   removals += o.removals, relocations += o.relocations;
+  exact_refusals += o.exact_refusals;
 }
 
 MapCounters SurfaceMap::counters() const {
@@ -152,11 +197,14 @@ void SurfaceMap::begin_parts(int workers, const std::vector<uint8_t>& vertex_hom
   point_home_.resize(point_face_.size());
   for (size_t q = 0; q < point_face_.size(); ++q)
     point_home_[q] = point_face_[q] >= 0 ? face_home[point_face_[q]] : vertex_home[vertex_of_[q]];
+  vertex_home_ = vertex_home;
 }
 
 void SurfaceMap::end_parts() {
   point_home_.clear();
   point_home_.shrink_to_fit();
+  vertex_home_.clear();
+  vertex_home_.shrink_to_fit();
 }
 
 Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, double min_normal_cos, PartWork* part) {
@@ -460,6 +508,11 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
   auto& stamp = w.stamp;
   auto& moved_stamp = w.moved_stamp;
   const int32_t now = ++w.stamp_now;  // each original triangle is checked once per collapse
+  WorkingBase& base = *w.base;
+  base.forget_fans();  // laid out for the mesh before this change
+  base.mesh = &mesh;
+  base.vertex_home = &vertex_home_;
+  base.part = part ? part->part : -1;
   auto oriented = [&](int32_t f) {
     if (stamp[f] == now) return true;
     stamp[f] = now;
@@ -474,7 +527,22 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
     ++w.counters.orientation_checks;
     double area = image_orientation(mesh, f);
     if (std::isnan(area)) ++w.counters.orientation_unplaced;
-    return area > kOrientationTolerance;
+    if (!(area > kOrientationTolerance)) return false;
+    // The exact reading the final map is judged by (fold_check.h), for a
+    // watched image whose corners are in different faces (inside one face it
+    // is the test above).
+    if (watched_.empty() || !watched_[f]) return true;
+    const Face t = original_.face(f);
+    if (point_face_[t[0]] >= 0 && point_face_[t[0]] == point_face_[t[1]] && point_face_[t[1]] == point_face_[t[2]])
+      return true;
+    bool reached = true;
+    const double exact = exact_reading(mesh, f, w, reached);
+    if (!reached) {  // only a part's collapse has anything out of reach
+      if (part) part->deferred = true;
+      return false;
+    }
+    if (exact < -kFoldTolerance) return ++w.counters.exact_refusals, false;
+    return true;
   };
   for (size_t i = 0; i < moved.size(); ++i) {
     moved_stamp[moved[i].point] = now;
@@ -781,6 +849,26 @@ double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const
   const double rlen = reference.norm();
   if (!(rlen > kMinReferenceNormal)) return NAN;
   return e1.cross(e2).dot(reference / rlen) / longest;
+}
+
+double SurfaceMap::exact_reading(const CollapseMesh& mesh, int64_t of, Worker& w, bool& reached) const {
+  const Face tri = original_.face(of);
+  std::array<ImageCorner, 3> c;
+  for (int i = 0; i < 3; ++i) {
+    const int32_t q = tri[i];
+    if (point_face_[q] >= 0) {
+      c[i] = {point_face_[q], point_bary_[q]};
+    } else {  // still a working vertex: a corner of any of its faces
+      const int32_t v = vertex_of_[q], f = mesh.vertex_faces(v).front();
+      c[i] = {f, Eigen::Vector3d::Zero()};
+      c[i].bary[corner_of(mesh.face(f), v)] = 1.0;
+    }
+  }
+  w.base->reached = true;
+  FoldLayout layout;
+  const double reading = image_reading(*w.base, c, layout, /*only_if_folded=*/true);
+  reached = w.base->reached;
+  return reading;
 }
 
 int64_t SurfaceMap::count_inverted_images(const CollapseMesh& mesh, int64_t& unplaced) const {

@@ -114,6 +114,27 @@ TEST(Hierarchy, TheSameBaseAndMapForAnyNumberOfThreads) {
   }
 }
 
+TEST(Hierarchy, TheExactCheckInPartsGivesTheSameResultForAnyNumberOfThreads) {
+  // With the exact fold check at every change, a part's check reads the fans
+  // of base vertices: one out of its part's reach defers the collapse, so the
+  // outcome still does not depend on the threads.
+  for (const auto& [mesh, angle] : {std::pair{torus(160, 80), -1.0}, std::pair{cylinder(160, 60), 30.0}}) {
+    auto with = [&, &mesh = mesh, angle = angle](int threads) {
+      ParameterizeOptions o;
+      o.target_faces = 400;
+      o.threads = threads;
+      o.features.angle_degrees = angle;
+      o.exact_every_change = true;
+      return parameterize(mesh.view(), o);
+    };
+    const Parameterization one = with(1);
+    EXPECT_EQ(one.stats.inverted_images, 0);
+    EXPECT_EQ(one.stats.watched_faces, mesh.view().num_faces);
+    ASSERT_GT(one.stats.levels.front().part_collapses, one.stats.levels.front().collapses / 2);
+    for (int threads : {2, 3}) expect_same(one, with(threads));
+  }
+}
+
 TEST(Hierarchy, PartsKeepEveryInvariant) {
   // debug_checks checks every invariant after every collapse, in parts too.
   ParameterizeOptions o;

@@ -1,14 +1,14 @@
 """The exact check of the map (fold_check.h): every original triangle's image
 laid out where the map is read, its orientation taken there. The core's count
 (stats["inverted_images"]) must be what tests/python/invariants.fold_report,
-written apart from it, finds; a planted fold must be found by both; and the
-meshes that are fold-free today must stay so."""
+written apart from it, finds; a planted fold must be found by both; and every
+shared mesh must be fold-free by that independent count."""
 import numpy as np
 import pytest
 
 import ecmaps
 from ecmaps import _core
-from conftest import SHARED, torus
+from conftest import SHARED, load_shared, torus
 from invariants import fold_report
 
 RATIOS = (0.01, 0.02, 0.05)
@@ -20,6 +20,12 @@ def maps(shared_meshes):
             for n in SHARED for r in RATIOS}
 
 
+@pytest.fixture(scope="module")
+def reports(maps):
+    """The independent count of each map (slow in Python: computed once)."""
+    return {key: fold_report(p) for key, p in maps.items()}
+
+
 def core_check(p, vertex_face=None, vertex_bary=None):
     vf = np.ascontiguousarray(p.vertex_face if vertex_face is None else vertex_face, dtype=np.int32)
     vb = np.ascontiguousarray(p.vertex_bary if vertex_bary is None else vertex_bary, dtype=np.float64)
@@ -27,10 +33,10 @@ def core_check(p, vertex_face=None, vertex_bary=None):
 
 
 @pytest.mark.parametrize("name", list(SHARED))
-def test_core_count_is_the_independent_count(maps, name):
+def test_core_count_is_the_independent_count(maps, reports, name):
     for r in RATIOS:
         p = maps[name, r]
-        mine = fold_report(p)
+        mine = reports[name, r]
         assert p.stats["inverted_images"] == len(p.stats["fold_check"]["folded_faces"])
         assert sorted(p.stats["fold_check"]["folded_faces"]) == mine["folded"], (name, r)
         assert p.stats["unplaced_images"] == mine["unreached"], (name, r)
@@ -40,11 +46,28 @@ def test_core_count_is_the_independent_count(maps, name):
         assert fc["in_one_face"] + fc["around_vertex"] + fc["across_faces"] + fc["unreached"] == len(p.faces)
 
 
-@pytest.mark.parametrize("name", ["fandisk", "knot1", "mesh_with_border", "blobby_3cc"])
-def test_fold_free_meshes_stay_fold_free(maps, name):
-    """elephant (1 fold at 5%) and cow (4 at 1, 2 and 5%) are not fold-free yet (#15)."""
+@pytest.mark.parametrize("name", list(SHARED))
+def test_every_shared_mesh_is_fold_free(maps, reports, name):
+    """By the independent check: 0 folded images at 1, 2 and 5% (cow had 4 at
+    each, elephant 1 at 5%, before the rounds of the exact check, #15)."""
     for r in RATIOS:
-        assert maps[name, r].stats["inverted_images"] == 0, (name, r, maps[name, r].stats["fold_check"])
+        p = maps[name, r]
+        assert reports[name, r]["folded"] == [], (name, r, p.stats["fold_check"])
+        assert p.stats["inverted_images"] == 0
+
+
+def test_folds_found_at_the_end_are_built_again_with_the_exact_check():
+    """cow folds without the exact check at every change (4 images at 1%):
+    the rounds of parameterize.cpp build it again with that check, and the
+    stats say so."""
+    p = ecmaps.parameterize(*load_shared("cow"), ratio=0.01)
+    assert p.stats["fold_rounds"] >= 1 and p.stats["watched_faces"] > 0
+    assert p.stats["exact_refusals"] > 0 and p.stats["inverted_images"] == 0
+
+
+def test_a_fold_free_mesh_is_built_once(maps):
+    p = maps["knot1", 0.05]
+    assert p.stats["fold_rounds"] == 0 and p.stats["watched_faces"] == 0 and p.stats["exact_refusals"] == 0
 
 
 def test_identity_map_has_no_fold():

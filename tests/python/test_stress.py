@@ -10,7 +10,7 @@ import pytest
 
 import ecmaps
 from conftest import torus
-from invariants import check_valid_map, orientation_report, topology
+from invariants import check_valid_map, fold_report, orientation_report, topology
 
 
 def sphere(n, rng):
@@ -72,8 +72,12 @@ def check_result(p, **options):
     to what it counts."""
     check_valid_map(p)
     o = orientation_report(p)
-    start = orientation_report(ecmaps.parameterize(p.vertices, p.faces, target_faces=len(p.faces)))
+    identity = ecmaps.parameterize(p.vertices, p.faces, target_faces=len(p.faces))
+    start = orientation_report(identity)
     assert o["inverted"] <= start["inverted"] and o["degenerate"] <= start["degenerate"], (o, start)
+    # The exact check, by the independent implementation: no image folds that
+    # did not already fold in the identity map (none, for an unfolded input).
+    assert set(fold_report(p)["folded"]) <= set(fold_report(identity)["folded"])
     assert topology(p.base_vertices, p.base_faces) == topology(p.vertices, p.faces)
 
 

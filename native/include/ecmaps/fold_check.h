@@ -21,8 +21,9 @@
 // are not counted. parameterize() reports the count as stats.inverted_images;
 // tests/python/invariants.py checks it again with code of its own. The
 // interface FoldBase lets the same reading run on another mesh than the
-// compact base (the working mesh, for a collapse's check: not done yet, as
-// it doubled the hierarchy's time; docs/DESIGN.md decision 1).
+// compact base: the hierarchy's working mesh, where every collapse, removal
+// and relocation is checked by this reading too (surface_map.cpp,
+// docs/DESIGN.md decision 1).
 #pragma once
 
 #include <memory>
@@ -38,14 +39,18 @@ constexpr double kFoldTolerance = 1e-3;
 // agree on which points sit on a base vertex or edge.
 constexpr double kBaryZero = kBaryTolerance;
 
-// What the check reads of a base: the compact base domain (and, once the
-// collapses use it, the working mesh of the hierarchy).
+// What the check reads of a base: the compact base domain, or the working
+// mesh of the hierarchy. A reading may find part of the base out of its
+// reach (a part's collapse, decision 14): faces_around and fan then give no
+// faces, across gives -1, and the caller does not trust the reading.
 class FoldBase {
  public:
   struct FanLayout;  // a vertex's fan laid out around it, built once per vertex (fold_check.cpp)
   FoldBase();
   virtual ~FoldBase();
   const FanLayout& fan_layout(int32_t u) const;
+  // Drops the fans laid out so far: the base they were read from changed.
+  void forget_fans() const;
   virtual Face face(int32_t f) const = 0;
   virtual Vec3 position(int32_t v) const = 0;
   virtual int32_t across(int32_t f, int k) const = 0;  // the face across edge (f[k], f[k+1]), or -1
@@ -54,7 +59,10 @@ class FoldBase {
   virtual void fan(int32_t u, std::vector<int32_t>& faces, bool& closed) const = 0;
 
  private:
-  mutable std::unordered_map<int32_t, std::unique_ptr<FanLayout>> fans_;
+  // Laid-out fans by vertex, as slots of a pool that keeps its arrays from
+  // one change checked to the next (forget_fans empties the index only).
+  mutable std::unordered_map<int32_t, int32_t> fan_slot_;
+  mutable std::vector<std::unique_ptr<FanLayout>> fan_pool_;
 };
 
 // One corner of an image: a base face holding it and its barycentrics there
@@ -65,7 +73,11 @@ enum class FoldLayout { OneFace, AroundVertex, AcrossFaces, Unreached };
 
 // The relative orientation of one image where it is laid out (fold_check.h
 // above; below -kFoldTolerance: folded), or NaN when it cannot be laid out.
-double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& corners, FoldLayout& layout);
+// With only_if_folded, the value is exact only when the image is folded
+// (below -kFoldTolerance); otherwise it is some reading at or above that,
+// found with less work (a collapse's check needs no more).
+double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& corners, FoldLayout& layout,
+                     bool only_if_folded = false);
 
 struct FoldCheck {
   int64_t in_one_face = 0;     // triangles laid out in one base face

@@ -37,6 +37,10 @@ struct ParameterizeOptions {
   Scheme scheme = Scheme::EdgeCollapse;   // or the MAPS baseline, VertexRemoval (vertex_removal.h)
   int max_valence = 12;                   // vertex removal: holes up to this size rate every triangulation
   int threads = 0;  // threads for the hierarchy; 0: every core. The base and map are the same for any number.
+  // The exact fold check (fold_check.h) at every change for every image from
+  // the first build on, instead of only in the rounds that follow folds
+  // (parameterize.cpp; slower: for tests and for comparison).
+  bool exact_every_change = false;
 
   int relax_passes_for_scheme() const {
     if (relax_passes != kSchemeDefault) return relax_passes;
@@ -67,6 +71,13 @@ struct ParameterizeStats {
   // chart of the merged ring (the fallback of docs/DESIGN.md decision 1).
   int64_t two_chart_collapses = 0, joint_chart_collapses = 0, projected_chart_collapses = 0;
   int64_t removals = 0;  // vertex removals (scheme VertexRemoval)
+  // Collapses, removals and relocations refused because an image they moved
+  // read folded by the exact check (fold_check.h) on the working mesh.
+  int64_t exact_refusals = 0;
+  // Builds of the base done again because the final check found folds, with
+  // the exact check at every change for the images around them (the last
+  // round: for every image), and how many original faces it watched.
+  int64_t fold_rounds = 0, watched_faces = 0;
   Topology input_topology, base_topology;
   TriangleQuality base_quality;
   Distortion distortion;  // of the map from the original onto the base (metrics.h)

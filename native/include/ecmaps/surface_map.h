@@ -18,6 +18,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 
 #include "ecmaps/features.h"
 #include "ecmaps/mesh.h"
@@ -59,6 +60,7 @@ struct MapCounters {
   int64_t projected_chart_collapses = 0;  // ... or that ring projected along its normal (last resort)
   int64_t removals = 0;                   // vertex removals (the MAPS baseline scheme)
   int64_t relocations = 0;                // base vertices moved by relax.h
+  int64_t exact_refusals = 0;             // changes refused because an image read folded by fold_check.h
   void add(const MapCounters& o);
 };
 
@@ -91,6 +93,9 @@ class SurfaceMap {
   // homes of the points from those of the working vertices and faces (as
   // PartWork says), fixed until end_parts. Points move only within their home
   // during the phase, so the homes stay true.
+  // Original faces whose images get the exact reading of fold_check.h at
+  // every change as well (1: watched; empty: none), parameterize.cpp's rounds.
+  void watch(std::vector<uint8_t> faces) { watched_ = std::move(faces); }
   void begin_parts(int workers, const std::vector<uint8_t>& vertex_home, const std::vector<uint8_t>& face_home);
   void end_parts();
 
@@ -139,12 +144,21 @@ class SurfaceMap {
 
  private:
   // One thread's scratch marks and counters.
+  class WorkingBase;  // the working mesh as fold_check reads a base (surface_map.cpp)
   struct Worker {
+    Worker();
+    Worker(Worker&&) noexcept;
+    ~Worker();
     std::vector<int32_t> stamp;                    // original face -> checked in this collapse
     std::vector<int32_t> moved_stamp, moved_slot;  // original vertex -> its placement in this collapse
     int32_t stamp_now = 0;
     MapCounters counters;
+    std::unique_ptr<WorkingBase> base;  // its fans are laid out once per change checked
   };
+  // The exact reading of original face f's image on the working mesh
+  // (fold_check.h image_reading, exact only where folded); NaN where it cannot be laid out, and
+  // `reached` false when it needed what a part does not own.
+  double exact_reading(const CollapseMesh& mesh, int64_t f, Worker& w, bool& reached) const;
   struct Chart;
   struct Placement {
     int32_t point, face;
@@ -218,6 +232,8 @@ class SurfaceMap {
   std::vector<std::vector<int32_t>> constraint_;
   std::vector<Worker> workers_;     // workers_[0] serves every call without a PartWork
   std::vector<uint8_t> point_home_;  // original vertex -> the part it may be read from (begin_parts)
+  std::vector<uint8_t> vertex_home_;
+  std::vector<uint8_t> watched_;  // original face -> read exactly at every change (watch)  // working vertex -> the part owning its whole fan (begin_parts)
   // Unit normals of working vertices (area weighted) and faces, cached for the
   // orientation check. Every mesh change forgets the entries it touches
   // (forget_normals), so a cached normal is always the one the mesh has now:
