@@ -135,7 +135,8 @@ struct FoldBase::FanLayout {
   std::vector<Face> t;
   std::vector<int> cu;  // u's corner in t[k]
   std::vector<double> theta, phi, ra, rb;
-  double a = 1.0;  // the z^a exponent
+  double a = 1.0;       // the z^a exponent
+  double unit = 1.0;    // the fan's longest radius: z^a of r / unit, so that no power over- or underflows
   // The z^a images of a_k and a_k+1, laid out when first read (pow and
   // sincos are most of a layout's cost, and a reading uses few faces).
   mutable std::vector<uint8_t> has_z;
@@ -143,8 +144,8 @@ struct FoldBase::FanLayout {
   const Vec2& z_of(int k, bool second) const {
     if (!has_z[k]) {
       const double s0 = a * phi[k], s1 = a * phi[k + 1];
-      za[k] = std::pow(ra[k], a) * Vec2(std::cos(s0), std::sin(s0));
-      zb[k] = std::pow(rb[k], a) * Vec2(std::cos(s1), std::sin(s1));
+      za[k] = std::pow(ra[k] / unit, a) * Vec2(std::cos(s0), std::sin(s0));
+      zb[k] = std::pow(rb[k] / unit, a) * Vec2(std::cos(s1), std::sin(s1));
       has_z[k] = 1;
     }
     return second ? zb[k] : za[k];
@@ -181,6 +182,9 @@ const FoldBase::FanLayout& FoldBase::fan_layout(int32_t u) const {
   }
   const double total = l.phi[n];
   l.a = total > 0 ? (l.closed ? 2 * M_PI : M_PI) / total : 1.0;
+  l.unit = 0.0;
+  for (int k = 0; k < n; ++k) l.unit = std::max({l.unit, l.ra[k], l.rb[k]});
+  if (!(l.unit > 0)) l.unit = 1.0;
   return l;
 }
 

@@ -7,7 +7,7 @@ import pytest
 
 import ecmaps
 from conftest import SHARED, run_cli, torus
-from invariants import check_valid_map, feature_vertices_off_base_edges, orientation_report, topology
+from invariants import check_valid_map, feature_vertices_off_base_edges, fold_report, orientation_report, topology
 
 
 @pytest.fixture(scope="module")
@@ -20,8 +20,14 @@ def removal_maps(shared_meshes):
 def test_vertex_removal_keeps_the_invariants(removal_maps, name):
     p = removal_maps[name]
     check_valid_map(p)
+    # The exact check: no folded image. The space test (against summed
+    # normals) may not count more than the unsimplified input does: cow has 5
+    # triangles facing against their own vertex normals, and when the exact
+    # check refuses the removals that happened to flatten them, 2 stay.
+    assert fold_report(p)["folded"] == []
     o = orientation_report(p)
-    assert o["inverted"] == 0 and o["degenerate"] == 0 and o["unplaced"] == 0, o
+    start = orientation_report(ecmaps.parameterize(p.vertices, p.faces, target_faces=len(p.faces)))
+    assert o["inverted"] <= start["inverted"] and o["degenerate"] == 0 and o["unplaced"] == 0, (o, start)
     assert topology(p.base_vertices, p.base_faces) == topology(p.vertices, p.faces)
     # Vertex removal never makes a vertex: every base vertex is an original one, in place.
     assert (p.base_vertex_origin >= 0).all()
