@@ -42,7 +42,6 @@ int64_t smallest_base_estimate(const Topology& t) {
   return std::max<int64_t>(t.components, 2 * (2 * t.genus - 2 + 2 * t.components) + t.boundary_loops);
 }
 
-
 // Rounds of the hierarchy with the exact check for more images, at most (the
 // first around the folds, the last for every image), and the rings of
 // original faces around each folded one that the first watches.
@@ -160,7 +159,6 @@ void build_base(const MeshView& mesh, const ParameterizeOptions& options, const 
   const int64_t n = mesh.num_vertices;
   out.vertex_face.assign(n, -1);
   out.vertex_bary.assign(3 * n, 0.0);
-  out.vertex_kind.assign(n, 0);
   for (int64_t i = 0; i < n; ++i) {
     const int32_t k = order.vertex_rank[i];  // i in the hierarchy's order
     int32_t f = map.point_face(k);
@@ -186,6 +184,7 @@ void build_base(const MeshView& mesh, const ParameterizeOptions& options, const 
   st.base_faces = int64_t(out.base_faces.size() / 3);
   st.base_vertices = int64_t(out.base_vertex_origin.size());
 }
+
 }  // namespace
 
 Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& options, const Progress& progress) {
@@ -231,12 +230,13 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
                            : std::cos(std::min(options.corner_angle_degrees, 180.0) * M_PI / 180.0);
 
   // The exact fold check at every change is costly (on the 828k-face fandisk it
-  // would quadruple the hierarchy's time) and refuses nothing on most meshes:
+  // more than doubles the hierarchy's time) and refuses nothing on most meshes:
   // it runs for the images the final check found folded and those around
   // them, and the base is built again (docs/DESIGN.md decision 1). `watched`
   // is in the caller's face ids.
   std::vector<uint8_t> watched;
-  if (options.exact_every_change) watched.assign(mesh.num_faces, 1);
+  bool watching_all = options.exact_every_change;
+  if (watching_all) watched.assign(mesh.num_faces, 1);
   try {
     for (int round = 0;; ++round) {
       build_base(mesh, options, ho, report.bbox_diagonal, order, local_features, watched, out, clock, progress);
@@ -244,11 +244,11 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
       // The exact check of every image, from the final arrays alone (fold_check.h).
       st.folds = check_folds(mesh, base, out.vertex_face.data(), out.vertex_bary.data(), progress);
       clock.lap("fold_check");
-      const bool watching_all = !watched.empty() && std::find(watched.begin(), watched.end(), 0) == watched.end();
       if (st.folds.folded == 0 || watching_all) break;
       st.fold_rounds = round + 1;
       if (round + 1 == kFoldRounds) {
         watched.assign(mesh.num_faces, 1);  // the last round: every image
+        watching_all = true;
       } else {
         watched.resize(mesh.num_faces, 0);
         watch_around(mesh, st.folds.folded_faces, kFoldWatchRings, watched);
@@ -261,7 +261,8 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   }
   st.watched_faces = int64_t(std::count(watched.begin(), watched.end(), uint8_t(1)));
   // What the output needs of the reordered mesh is copied: the order is freed.
-  for (size_t i = 0; i < out.vertex_kind.size(); ++i) out.vertex_kind[i] = uint8_t(features.kind[i]);
+  out.vertex_kind.resize(mesh.num_vertices);
+  for (int64_t i = 0; i < mesh.num_vertices; ++i) out.vertex_kind[i] = uint8_t(features.kind[i]);
   order_ptr.reset();
   local_features = {};
   st.inverted_images = st.folds.folded;
