@@ -156,8 +156,9 @@ class SurfaceMap {
     std::unique_ptr<WorkingBase> base;  // its fans are laid out once per change checked
   };
   // The exact reading of original face f's image on the working mesh
-  // (fold_check.h image_reading, exact only where folded); NaN where it cannot be laid out, and
-  // `reached` false when it needed what a part does not own.
+  // (fold_check.h image_reading, exact only where folded); NaN where it
+  // cannot be laid out, and `reached` false when it needed what a part does
+  // not own.
   double exact_reading(const CollapseMesh& mesh, int64_t f, Worker& w, bool& reached) const;
   struct Chart;
   struct Placement {
@@ -232,8 +233,8 @@ class SurfaceMap {
   std::vector<std::vector<int32_t>> constraint_;
   std::vector<Worker> workers_;     // workers_[0] serves every call without a PartWork
   std::vector<uint8_t> point_home_;  // original vertex -> the part it may be read from (begin_parts)
-  std::vector<uint8_t> vertex_home_;
-  std::vector<uint8_t> watched_;  // original face -> read exactly at every change (watch)  // working vertex -> the part owning its whole fan (begin_parts)
+  std::vector<uint8_t> vertex_home_;  // working vertex -> the part owning its whole fan (begin_parts)
+  std::vector<uint8_t> watched_;      // original face -> read exactly at every change (watch)
   // Unit normals of working vertices (area weighted) and faces, cached for the
   // orientation check. Every mesh change forgets the entries it touches
   // (forget_normals), so a cached normal is always the one the mesh has now:
