@@ -60,6 +60,7 @@ else()
     native/src/base_charts.cpp
     native/src/backmap.cpp
     native/src/inverse_map.cpp
+    native/src/overlay.cpp
     native/src/edge_classification.cpp
     native/src/remesh.cpp
     native/src/vertex_removal.cpp

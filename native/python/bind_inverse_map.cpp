@@ -3,6 +3,7 @@
 #include "ecmaps/backmap.h"
 #include "ecmaps/base_charts.h"
 #include "ecmaps/edge_classification.h"
+#include "ecmaps/overlay.h"
 #include "ecmaps/inverse_map.h"
 #include "ecmaps/remesh.h"
 
@@ -23,7 +24,7 @@ struct PyInverseMap {
     if (!classification) {
       py::gil_scoped_release release;
       // In the inverse map's own charts: the classification's sides are the images'.
-      classification = std::make_unique<EdgeClassification>(classify_edges(forward, map->base_charts()));
+      classification = std::make_unique<EdgeClassification>(map->classification());
     }
     return *classification;
   }
@@ -241,7 +242,33 @@ void bind_inverse_map(py::module_& m) {
           },
           py::arg("levels"), py::arg("constraint_edges"))
       .def_property_readonly("fallbacks", [](const PyInverseMap& self) { return self.map->fallbacks(); })
-      .def_property_readonly("images", [](const PyInverseMap& self) { return self.map->images(); });
+      .def_property_readonly("images", [](const PyInverseMap& self) { return self.map->images(); })
+      .def(
+          "holders",
+          [](const PyInverseMap& self, IndexArray face, RealArray bary, double margin) {
+            std::vector<int32_t> count(size_t(face.size()));
+            for (py::ssize_t i = 0; i < face.size(); ++i)
+              count[size_t(i)] = int32_t(self.map->holders(face.data()[i], Eigen::Vector3d(bary.data() + 3 * i), margin).size());
+            return to_numpy(count, 0);
+          },
+          py::arg("face"), py::arg("bary"), py::arg("margin") = 1e-9,
+          "Per parameter point: how many original triangles' images hold it (1 where the map is bijective).")
+      .def_property_readonly("outside_pieces", [](const PyInverseMap& self) { return self.map->outside_pieces(); })
+      .def_property_readonly(
+          "overlay",
+          [](const PyInverseMap& self) {
+            const Overlay& o = self.map->overlay();
+            py::dict d;
+            d["flat"] = o.flat;
+            d["laid_out"] = o.laid_out;
+            d["not_laid_out"] = o.not_laid_out;
+            d["pieces"] = int64_t(o.pieces.size());
+            d["chart_of_triangle"] = to_numpy(o.chart_of_triangle, 0);
+            return d;
+          },
+          "The map as pieces (overlay.h): how many original triangles lie in one base face (flat), were cut "
+          "into pieces in one chart (laid_out) or not (not_laid_out), and each triangle's chart (-1 flat, -2 not "
+          "laid out).");
 }
 
 }  // namespace ecmaps::py_bind

@@ -255,11 +255,50 @@ class Classifier {
     return false;
   }
 
+  // Cross points of an edge that goes round base vertex v (case 3, or case 2
+  // sent round), in v's z^a chart: there the segment is straight and passes v
+  // on the side the sequence was chosen by, while in an unfolding of the faces
+  // no straight segment exists once their angles at v sum past pi. False when
+  // the faces do not all hold one vertex with a chart.
+  bool around_vertex(int32_t edge, int32_t i, int32_t j, const std::vector<int32_t>& seq, EdgeClassification& out,
+                     double diag, double edge_length) const {
+    int32_t v = -1;
+    for (int32_t c : b_.face(seq[0])) {
+      bool all = true;
+      for (int32_t f : seq) all = all && corner_of(b_.face(f), c) >= 0;
+      if (all) v = c;
+    }
+    if (v < 0 || !b_.chart(v).flattened) return false;
+    const BaseChart& chart = b_.chart(v);
+    const Vec2 p = in_chart(i, seq.front(), v, chart), q = in_chart(j, seq.back(), v, chart);
+    const size_t n = seq.size(), first = out.cross_points.size();
+    for (size_t k = 0; k + 1 < n; ++k) {
+      int32_t sh[3];
+      if (b_.shared(seq[k], seq[k + 1], sh) != 2) return out.cross_points.resize(first), false;
+      const int32_t w = sh[0] == v ? sh[1] : sh[0];
+      const int r = chart.ring.index_of(w);
+      double t_exact = double(k + 1) / double(n), along = 0.5;  // along the spoke from v
+      if (r < 0 || !intersect(p, q, Vec2::Zero(), chart.z[size_t(r)], t_exact, along))
+        return out.cross_points.resize(first), false;
+      t_exact = std::clamp(t_exact, 0.0, 1.0);
+      along = std::clamp(along, 0.0, 1.0);
+      const double t = double(k + 1) / double(n);  // the paper's equal division
+      const double dev = std::abs(t - t_exact) * edge_length / diag;
+      out.division_deviation_mean += dev;
+      out.division_deviation_max = std::max(out.division_deviation_max, dev);
+      ++out.divided_points;
+      const int32_t bu = std::min(v, w), bv = std::max(v, w);
+      out.cross_points.push_back({edge, t, t_exact, bu, bv, bu == v ? along : 1.0 - along});
+    }
+    return true;
+  }
+
   // Cross points along a sequence (§3 step 1): exact crossings of the unfolded
   // segment, and the paper's positions on E (hinge for n = 2, equal division).
   void cross_points(int32_t edge, int32_t i, int32_t j, const std::vector<int32_t>& seq, EdgeClassification& out,
                     double diag, double edge_length) const {
     if (seq.size() < 2) return;
+    if (seq.size() > 2 && around_vertex(edge, i, j, seq, out, diag, edge_length)) return;
     Unfolding u;
     u.start(b_, seq[0]);
     for (size_t k = 1; k < seq.size(); ++k)
@@ -284,7 +323,7 @@ class Classifier {
         out.division_deviation_max = std::max(out.division_deviation_max, dev);
         ++out.divided_points;
       }
-      out.cross_points.push_back({edge, t, bu, bv, s_exact});
+      out.cross_points.push_back({edge, t, t_exact, bu, bv, s_exact});
     }
   }
 

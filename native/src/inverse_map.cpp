@@ -7,7 +7,9 @@
 #include <cmath>
 
 #include "ecmaps/base_charts.h"
+#include "ecmaps/edge_classification.h"
 #include "ecmaps/flatten.h"
+#include "ecmaps/overlay.h"
 
 namespace ecmaps {
 namespace {
@@ -55,8 +57,8 @@ Image make_image(int32_t triangle, const Vec2 z[3], bool outer = false) {
 // of cell c are items[start[c]] .. items[start[c + 1] - 1].
 // The images are first put in the order of their boxes' first cells, so that
 // the images of one cell lie together in memory (lookups are memory-bound).
-template <typename CellOf>
-void bucket_images(std::vector<Image>& images, int grid, CellOf cell, std::vector<int32_t>& start,
+template <typename T, typename CellOf>
+void bucket_images(std::vector<T>& images, int grid, CellOf cell, std::vector<int32_t>& start,
                    std::vector<int32_t>& items) {
   {
     std::vector<std::pair<int64_t, int32_t>> order(images.size());
@@ -67,7 +69,7 @@ void bucket_images(std::vector<Image>& images, int grid, CellOf cell, std::vecto
       order[i] = {int64_t(a[1]) * grid + a[0], int32_t(i)};
     }
     std::sort(order.begin(), order.end());
-    std::vector<Image> sorted;
+    std::vector<T> sorted;
     sorted.reserve(images.size());
     for (const auto& o : order) sorted.push_back(images[o.second]);
     images.swap(sorted);
@@ -201,6 +203,56 @@ struct FlatImages {
   }
 };
 
+// An overlay piece (overlay.h) in its chart: the affine map to its own
+// barycentrics, and its corners on the original triangle.
+struct PieceImage : Image {
+  std::array<Eigen::Vector3d, 3> corners;
+  Eigen::Vector3d on_triangle(const Eigen::Vector3d& l) const { return l[0] * corners[0] + l[1] * corners[1] + l[2] * corners[2]; }
+};
+
+// The overlay pieces laid out in one base vertex's chart, in a uniform grid.
+struct PieceGrid {
+  std::vector<PieceImage> pieces;
+  int grid = 1;
+  Vec2 lo = Vec2::Zero(), step = Vec2::Ones();
+  std::vector<int32_t> cell_start, cell_items;
+  std::array<int, 2> cell(const Vec2& p) const {
+    return {std::clamp(int(std::floor((p.x() - lo.x()) / step.x())), 0, grid - 1),
+            std::clamp(int(std::floor((p.y() - lo.y()) / step.y())), 0, grid - 1)};
+  }
+  void index() {
+    grid = std::clamp(int(3 * std::sqrt(double(pieces.size()))), 1, 1024);
+    Vec2 hi = Vec2::Constant(-INFINITY);
+    lo = Vec2::Constant(INFINITY);
+    for (const PieceImage& im : pieces) {
+      Vec2 a, b;
+      im.box(a, b);
+      lo = lo.cwiseMin(a), hi = hi.cwiseMax(b);
+    }
+    if (pieces.empty()) lo = hi = Vec2::Zero();
+    step = ((hi - lo) / double(grid)).cwiseMax(Vec2::Constant(1e-300));
+    bucket_images(
+        pieces, grid, [&](const Vec2& q) { return cell(q); }, cell_start, cell_items);
+  }
+  // The piece holding chart point p best (the largest smallest barycentric),
+  // with p's point on its original triangle; false if none holds it.
+  bool holding(const Vec2& p, double& best, SurfacePoint& out) const {
+    if (pieces.empty()) return false;
+    const auto c = cell(p);
+    const size_t i = size_t(c[1]) * grid + c[0];
+    bool found = false;
+    for (int32_t k = cell_start[i]; k < cell_start[i + 1]; ++k) {
+      const PieceImage& im = pieces[cell_items[k]];
+      const Eigen::Vector3d l = im.barycentric(p);
+      if (l.minCoeff() < kInside || !(l.minCoeff() > best)) continue;
+      best = l.minCoeff();
+      out = {im.triangle, im.on_triangle(l)};
+      found = true;
+    }
+    return found;
+  }
+};
+
 }  // namespace
 
 struct InverseMap::Impl {
@@ -210,6 +262,10 @@ struct InverseMap::Impl {
   std::vector<SurfacePoint> base_points;  // each base vertex on the original surface
   std::vector<BaseVertexLocation> base_location;  // ... and how it was found
   std::vector<VertexChart> charts;  // one per base vertex, on base_charts' chart
+  EdgeClassification classification;  // the cross points the overlay cuts along
+  Overlay overlay;                    // the map as pieces (overlay.h): the exact answer
+  std::vector<PieceGrid> pieces;      // the overlay's pieces, per base vertex's chart
+  mutable std::atomic<int64_t> outside_pieces{0};
   std::vector<Vec3> base_point;     // each original vertex's point on the base, in space
   std::vector<FlatImages> flat;     // per base face
   // For base face f and its corner k: f's three corners in corner k's chart.
@@ -224,6 +280,7 @@ struct InverseMap::Impl {
   Impl(const ForwardMap& m, const Progress& progress)
       : map(m), base_charts(started(m, progress), progress, "inverse map"), base(base_charts.mesh()) {
     build(progress);
+    build_overlay_grids(progress);
     locate_base_vertices(progress);
     progress.report("inverse map", 1.0);
   }
@@ -268,6 +325,29 @@ struct InverseMap::Impl {
       base_location[j] = best >= kInside ? BaseVertexLocation::InChart : BaseVertexLocation::NearestInChart;
       out.bary = out.bary.cwiseMax(0.0);
       out.bary /= out.bary.sum();
+      // The overlay's point, where an original triangle winds around it: the
+      // one the pieces around it answer with.
+      if (overlay.base_vertex_point[j].face >= 0) {
+        out = overlay.base_vertex_point[j];
+        base_location[j] = BaseVertexLocation::InChart;
+      }
+    }
+  }
+
+  void build_overlay_grids(const Progress& progress) {
+    classification = classify_edges(map, base_charts);
+    overlay = build_overlay(map, base_charts, classification, progress, "inverse map");
+    pieces.resize(size_t(map.base.num_vertices));
+    for (const OverlayPiece& piece : overlay.pieces) {
+      const Vec2 z[3] = {piece.z[0], piece.z[1], piece.z[2]};
+      PieceImage im;
+      static_cast<Image&>(im) = make_image(piece.triangle, z);
+      im.corners = piece.bary;
+      pieces[size_t(piece.chart)].pieces.push_back(im);
+    }
+    for (PieceGrid& g : pieces) {
+      progress.tick("inverse map");
+      g.index();
     }
   }
 
@@ -463,6 +543,25 @@ struct InverseMap::Impl {
     return false;
   }
 
+  // The original triangles whose flat image or overlay piece holds (f, w)
+  // strictly inside (by `margin` in barycentrics).
+  std::vector<int32_t> holders(int32_t f, Eigen::Vector3d w, double margin) const {
+    w /= w.sum();
+    std::vector<int32_t> out;
+    const FlatImages& fi = flat[f];
+    for (const Image& im : fi.images)
+      if (im.barycentric(Vec2(w[1], w[2])).minCoeff() > margin) out.push_back(im.triangle);
+    for (int k = 0; k < 3; ++k) {
+      const auto& z = face_in_chart[f][k];
+      const Vec2 p(w[0] * z[0] + w[1] * z[1] + w[2] * z[2]);
+      for (const PieceImage& im : pieces[size_t(map.base.faces[3 * f + k])].pieces)
+        if (im.barycentric(p).minCoeff() > margin) out.push_back(im.triangle);
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
+
   SurfacePoint locate(int32_t f, Eigen::Vector3d w) const {
     w = w.cwiseMax(0.0);
     w /= w.sum();
@@ -481,6 +580,22 @@ struct InverseMap::Impl {
           if (b.minCoeff() >= kInside) return {im.triangle, b.cwiseMax(0.0) / b.cwiseMax(0.0).sum()};
         }
       }
+    }
+    {  // The exact answer: the overlay piece that holds the point, in its chart.
+      double held = -INFINITY;
+      SurfacePoint answer;
+      for (int k = 0; k < 3; ++k) {
+        const auto& z = face_in_chart[f][k];
+        pieces[size_t(map.base.faces[3 * f + k])].holding(Vec2(w[0] * z[0] + w[1] * z[1] + w[2] * z[2]), held,
+                                                          answer);
+      }
+      if (answer.face >= 0) {
+        answer.bary = answer.bary.cwiseMax(0.0);
+        answer.bary /= answer.bary.sum();
+        return answer;
+      }
+      ++outside_pieces;
+      if (getenv("ECMAPS_DBG")) fprintf(stderr, "MISS f=%d w=%.4f %.4f %.4f corners %d %d %d\n", f, w[0], w[1], w[2], map.base.faces[3*f], map.base.faces[3*f+1], map.base.faces[3*f+2]);
     }
     const Vec3 P = point.position(map.base);
     SurfacePoint best;
@@ -654,6 +769,22 @@ const ForwardMap& InverseMap::forward_map() const {
 
 const BaseCharts& InverseMap::base_charts() const {
   return impl_->base_charts;
+}
+
+const EdgeClassification& InverseMap::classification() const {
+  return impl_->classification;
+}
+
+std::vector<int32_t> InverseMap::holders(int32_t f, const Eigen::Vector3d& w, double margin) const {
+  return impl_->holders(f, w, margin);
+}
+
+const Overlay& InverseMap::overlay() const {
+  return impl_->overlay;
+}
+
+int64_t InverseMap::outside_pieces() const {
+  return impl_->outside_pieces.load();
 }
 
 int64_t InverseMap::fallbacks() const {

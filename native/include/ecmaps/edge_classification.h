@@ -36,6 +36,7 @@ enum class CrossCase : uint8_t {
 struct CrossPoint {
   int32_t edge;            // index into EdgeClassification::edges
   double t;                // position on the original edge, from its first vertex (paper's rule)
+  double t_exact;          // ... where the unfolded straight edge crosses (the overlay's, overlay.h)
   int32_t base_u, base_v;  // the base edge crossed, base_u < base_v
   double s;                // position on the base edge from base_u (exact crossing in the unfolding)
 };

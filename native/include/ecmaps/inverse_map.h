@@ -34,7 +34,9 @@
 
 namespace ecmaps {
 
-class BaseCharts;  // base_charts.h
+class BaseCharts;           // base_charts.h
+struct EdgeClassification;  // edge_classification.h
+struct Overlay;             // overlay.h
 
 // How a base vertex was put on the original surface (see above).
 enum class BaseVertexLocation : uint8_t {
@@ -64,7 +66,14 @@ class InverseMap {
 
   const ForwardMap& forward_map() const;  // the map it inverts (its arrays are borrowed)
   const BaseCharts& base_charts() const;  // the charts it reads points in
+  const EdgeClassification& classification() const;  // the cross points the overlay is cut along
+  const Overlay& overlay() const;
+  // The original triangles whose image (a flat image or an overlay piece)
+  // holds parameter point (f, w) by at least `margin` in barycentrics: one
+  // where the map is bijective, away from the pieces' edges.
+  std::vector<int32_t> holders(int32_t f, const Eigen::Vector3d& w, double margin = 1e-9) const;  // the map as pieces, which locate() answers from exactly
   int64_t fallbacks() const;  // lookups that found no image and took the nearest
+  int64_t outside_pieces() const;  // lookups that no overlay piece held (answered by the charts' images)
   int64_t images() const;     // triangle images stored over all base faces
 
  private:

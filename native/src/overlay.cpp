@@ -1,0 +1,276 @@
+// overlay: the original triangles cut along the base edges into pieces laid
+// out in one chart each (paper §3 step 1; issue #15). See overlay.h.
+#include "ecmaps/overlay.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ecmaps/base_charts.h"
+#include "ecmaps/edge_classification.h"
+#include "ecmaps/flatten.h"
+
+namespace ecmaps {
+namespace {
+
+// A piece turned over by less than this share of the polygon's squared size
+// is a corner sitting on a base edge (two polygon points that coincide), not
+// a fold; one of less area than kFlatPiece is not stored.
+constexpr double kTurnSlack = 1e-12;
+constexpr double kFlatPiece = 1e-14;
+// A fan's centre on the original triangle keeps at least this barycentric
+// weight on every corner: inside it, so that no piece is flat there.
+constexpr double kInsideTriangle = 0.02;
+
+// A point of a triangle's polygon: where it lies on the base, and where on
+// the original triangle (barycentrics in the triangle's corner order).
+struct PolygonPoint {
+  int32_t face = -1;     // a corner: its base face and barycentrics
+  const double* w = nullptr;
+  int32_t bu = -1, bv = -1;  // a cross point: the base edge and the position from bu
+  double s = 0;
+  Eigen::Vector3d bary;
+};
+
+class Builder {
+ public:
+  Builder(const ForwardMap& m, const BaseCharts& charts, const EdgeClassification& ec)
+      : m_(m), charts_(charts), ec_(ec), cross_start_(ec.edges.size() + 1, 0) {
+    for (const CrossPoint& c : ec.cross_points) ++cross_start_[size_t(c.edge) + 1];
+    for (size_t e = 1; e < cross_start_.size(); ++e) cross_start_[e] += cross_start_[e - 1];
+  }
+
+  // Triangle t's polygon and the base faces it passes through; false when an
+  // edge has no cross sequence (its polyline is unknown to both its triangles).
+  bool polygon(int64_t t, std::vector<PolygonPoint>& out, std::vector<int32_t>& faces) const {
+    out.clear();
+    faces.clear();
+    const int32_t* tv = m_.original.faces + 3 * t;
+    for (int k = 0; k < 3; ++k) {
+      const int32_t a = tv[k], b = tv[(k + 1) % 3];
+      PolygonPoint corner;
+      corner.face = m_.vertex_face[a];
+      corner.w = m_.vertex_bary + 3 * a;
+      corner.bary = Eigen::Vector3d::Zero();
+      corner.bary[k] = 1.0;
+      out.push_back(corner);
+      faces.push_back(corner.face);
+      const auto it = std::lower_bound(ec_.edges.begin(), ec_.edges.end(), std::array<int32_t, 2>{std::min(a, b), std::max(a, b)});
+      if (it == ec_.edges.end() || (*it)[0] != std::min(a, b) || (*it)[1] != std::max(a, b)) return false;
+      const size_t e = size_t(it - ec_.edges.begin());
+      if (ec_.cases[e] == CrossCase::Failed) return false;
+      for (int64_t i = ec_.sequence_start[e]; i < ec_.sequence_start[e + 1]; ++i) faces.push_back(ec_.sequence_faces[i]);
+      // The edge's cross points run from its first vertex (the smaller id).
+      const bool forward = a < b;
+      const int64_t lo = cross_start_[e], hi = cross_start_[e + 1];
+      for (int64_t i = 0; i < hi - lo; ++i) {
+        const CrossPoint& c = ec_.cross_points[forward ? lo + i : hi - 1 - i];
+        const double along = forward ? c.t_exact : 1.0 - c.t_exact;  // from a
+        PolygonPoint x;
+        x.bu = c.base_u, x.bv = c.base_v, x.s = c.s;
+        x.bary = Eigen::Vector3d::Zero();
+        x.bary[k] = 1.0 - along, x.bary[(k + 1) % 3] = along;
+        out.push_back(x);
+      }
+    }
+    return true;
+  }
+
+  // Chart position of base vertex v in c's chart, or false outside its star.
+  bool vertex_in_chart(int32_t c, int32_t v, Vec2& z) const {
+    if (v == c) return z = Vec2::Zero(), true;
+    const BaseChart& chart = charts_.chart(c);
+    const int i = chart.ring.index_of(v);
+    if (i < 0) return false;
+    z = chart.z[size_t(i)];
+    return true;
+  }
+
+  // The polygon in c's chart, if every base face it passes through lies
+  // around c (and each cross point on a base edge from c).
+  bool in_chart(int32_t c, const std::vector<PolygonPoint>& poly, const std::vector<int32_t>& faces,
+                std::vector<Vec2>& z) const {
+    const BaseChart& chart = charts_.chart(c);
+    if (!chart.flattened) return false;
+    for (int32_t f : faces)
+      if (f < 0 || corner_of(charts_.face(f), c) < 0) return false;
+    z.clear();
+    for (const PolygonPoint& p : poly) {
+      if (p.face >= 0) {
+        z.push_back(chart.point(charts_.face(p.face), c, p.w));
+        continue;
+      }
+      if (p.bu != c && p.bv != c) return false;
+      Vec2 a, b;
+      if (!vertex_in_chart(c, p.bu, a) || !vertex_in_chart(c, p.bv, b)) return false;
+      z.push_back((1.0 - p.s) * a + p.s * b);
+    }
+    return true;
+  }
+
+  const ForwardMap& m_;
+  const BaseCharts& charts_;
+  const EdgeClassification& ec_;
+  std::vector<int64_t> cross_start_;  // cross points of edge e: [cross_start_[e], cross_start_[e + 1])
+};
+
+// The fan of z from centre (cz, cb), if none of its pieces turns over.
+bool fan(const std::vector<Vec2>& z, const std::vector<PolygonPoint>& poly, const Vec2& cz,
+         const Eigen::Vector3d& cb, int32_t t, int32_t chart, std::vector<OverlayPiece>& out) {
+  double scale = 0;
+  for (const Vec2& p : z) scale = std::max(scale, (p - cz).squaredNorm());
+  if (!(scale > 0)) return false;
+  const size_t n = z.size(), first = out.size();
+  for (size_t i = 0; i < n; ++i) {
+    const size_t j = (i + 1) % n;
+    const double turn = orient2d(cz, z[i], z[j]);
+    if (turn < -kTurnSlack * scale) {
+      out.resize(first);
+      return false;
+    }
+    if (turn > kFlatPiece * scale) out.push_back({t, chart, {cz, z[i], z[j]}, {cb, poly[i].bary, poly[j].bary}});
+  }
+  return out.size() > first;
+}
+
+// Where the fan from (cz, cb) puts chart point p on the original triangle.
+bool locate_in_fan(const std::vector<OverlayPiece>& pieces, size_t first, const Vec2& p, Eigen::Vector3d& bary) {
+  double best = -INFINITY;
+  for (size_t i = first; i < pieces.size(); ++i) {
+    Eigen::Vector3d l;
+    if (!barycentric(p, pieces[i].z[0], pieces[i].z[1], pieces[i].z[2], l) || !(l.minCoeff() > best)) continue;
+    best = l.minCoeff();
+    bary = l[0] * pieces[i].bary[0] + l[1] * pieces[i].bary[1] + l[2] * pieces[i].bary[2];
+  }
+  return best >= -1e-9;
+}
+
+// Whether the closed polygon z winds once around the origin (which it does
+// not pass through).
+bool winds_around_origin(const std::vector<Vec2>& z) {
+  double scale = 0;
+  for (const Vec2& p : z) scale = std::max(scale, p.squaredNorm());
+  double turn = 0;
+  for (size_t i = 0; i < z.size(); ++i) {
+    const Vec2 &a = z[i], &b = z[(i + 1) % z.size()];
+    if (a.squaredNorm() <= 1e-24 * scale) return false;
+    turn += std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+  }
+  return turn > M_PI;
+}
+
+// Whether every edge of polygon z (counter-clockwise) has c on its left.
+bool sees_every_edge(const std::vector<Vec2>& z, const Vec2& c) {
+  double scale = 0;
+  for (const Vec2& p : z) scale = std::max(scale, (p - c).squaredNorm());
+  for (size_t i = 0; i < z.size(); ++i) {
+    const Vec2 &a = z[i], &b = z[(i + 1) % z.size()];
+    if ((b - a).squaredNorm() <= 1e-24 * scale) continue;
+    if (!(orient2d(c, a, b) > kFlatPiece * scale)) return false;
+  }
+  return true;
+}
+
+// A point inside the kernel of polygon z (counter-clockwise): the centroid
+// of the region from which every edge is seen from its left, by clipping the
+// polygon's box by each edge's half-plane. False when that region has no area
+// (the polygon is not star-shaped, or turns over).
+bool kernel_centre(const std::vector<Vec2>& z, Vec2& centre) {
+  Vec2 lo = z[0], hi = z[0];
+  for (const Vec2& p : z) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  std::vector<Vec2> region = {lo, Vec2(hi.x(), lo.y()), hi, Vec2(lo.x(), hi.y())}, next;
+  const double scale = (hi - lo).squaredNorm();
+  for (size_t i = 0; i < z.size() && !region.empty(); ++i) {
+    const Vec2 &a = z[i], &b = z[(i + 1) % z.size()];
+    if ((b - a).squaredNorm() <= 1e-24 * scale) continue;  // a corner on a base edge: two equal points
+    next.clear();
+    for (size_t k = 0; k < region.size(); ++k) {
+      const Vec2 &p = region[k], &q = region[(k + 1) % region.size()];
+      const double sp = orient2d(a, b, p), sq = orient2d(a, b, q);
+      if (sp >= 0) next.push_back(p);
+      if ((sp >= 0) != (sq >= 0)) next.push_back(p + (sp / (sp - sq)) * (q - p));
+    }
+    region.swap(next);
+  }
+  if (region.size() < 3) return false;
+  double area = 0;
+  Vec2 sum = Vec2::Zero();
+  for (size_t k = 0; k < region.size(); ++k) {
+    const Vec2 &p = region[k], &q = region[(k + 1) % region.size()];
+    const double c = p.x() * q.y() - p.y() * q.x();
+    area += c, sum += c * (p + q);
+  }
+  if (!(area > 1e-12 * scale)) return false;
+  centre = sum / (3.0 * area);
+  return true;
+}
+
+}  // namespace
+
+Overlay build_overlay(const ForwardMap& m, const BaseCharts& charts, const EdgeClassification& ec,
+                      const Progress& progress, const char* stage) {
+  Overlay out;
+  out.chart_of_triangle.assign(size_t(m.original.num_faces), Overlay::kNotLaidOut);
+  out.base_vertex_point.assign(size_t(m.base.num_vertices), SurfacePoint());
+  const Builder builder(m, charts, ec);
+  std::vector<PolygonPoint> poly;
+  std::vector<int32_t> faces;
+  std::vector<Vec2> z;
+  for (int64_t t = 0; t < m.original.num_faces; ++t) {
+    progress.poll(stage);
+    const int32_t* tv = m.original.faces + 3 * t;
+    const int32_t f0 = m.vertex_face[tv[0]];
+    if (f0 < 0 || m.vertex_face[tv[1]] < 0 || m.vertex_face[tv[2]] < 0) continue;
+    if (m.vertex_face[tv[1]] == f0 && m.vertex_face[tv[2]] == f0) {
+      out.chart_of_triangle[t] = Overlay::kFlat;
+      ++out.flat;
+      continue;
+    }
+    if (!builder.polygon(t, poly, faces)) {
+      ++out.not_laid_out;
+      continue;
+    }
+    // The charts that can hold it: corners of its first corner's face, by id.
+    std::array<int32_t, 3> candidates = charts.face(f0);
+    std::sort(candidates.begin(), candidates.end());
+    bool laid = false;
+    for (int32_t c : candidates) {
+      if (!builder.in_chart(c, poly, faces, z)) continue;
+      // The fan's centre, and its point on the triangle: the corners'
+      // centroid where the polygon is star-shaped from there, else the centre
+      // of the polygon's kernel; on the triangle, where the straight chart
+      // triangle through the corners has it (kept inside). The pieces then
+      // follow the straight triangle, which the fold check read, except
+      // where the cross points move its sides.
+      Vec2 corner_z[3];
+      for (size_t i = 0, k = 0; i < poly.size(); ++i)
+        if (poly[i].face >= 0) corner_z[k++] = z[i];
+      Vec2 centre = (corner_z[0] + corner_z[1] + corner_z[2]) / 3.0;
+      if (!sees_every_edge(z, centre) && !kernel_centre(z, centre)) continue;
+      Eigen::Vector3d centre_bary;
+      if (!barycentric(centre, corner_z[0], corner_z[1], corner_z[2], centre_bary)) continue;
+      centre_bary = centre_bary.cwiseMax(kInsideTriangle);
+      centre_bary /= centre_bary.sum();
+      const size_t first = out.pieces.size();
+      if (!fan(z, poly, centre, centre_bary, int32_t(t), c, out.pieces)) continue;
+      if (winds_around_origin(z)) {
+        // Base vertex c lies inside the triangle: the fan turns about it, at
+        // the point of the triangle that the fan just built puts it.
+        Eigen::Vector3d at;
+        const bool inside = locate_in_fan(out.pieces, first, Vec2::Zero(), at);
+        out.pieces.resize(first);
+        // Only a new vertex may lie inside an original triangle, and only one triangle may hold it.
+        if (!inside || m.base_vertex_origin[c] >= 0 || out.base_vertex_point[c].face >= 0) continue;
+        at = at.cwiseMax(0.0) / at.cwiseMax(0.0).sum();
+        if (!fan(z, poly, Vec2::Zero(), at, int32_t(t), c, out.pieces)) continue;
+        out.base_vertex_point[c] = {int32_t(t), at};
+      }
+      out.chart_of_triangle[t] = c;
+      laid = true;
+      break;
+    }
+    ++(laid ? out.laid_out : out.not_laid_out);
+  }
+  return out;
+}
+
+}  // namespace ecmaps
