@@ -2,6 +2,7 @@
 // See edge_classification.h.
 #include "ecmaps/edge_classification.h"
 
+#include <array>
 #include <algorithm>
 #include <cmath>
 
@@ -98,17 +99,23 @@ class Classifier {
     return n == 2 ? 2 : n == 1 ? 3 : 4;
   }
 
+  // Original vertex i's barycentrics in face f: its own, or, where it sits on
+  // a base vertex of f (face_of took another face around it), all the weight
+  // on that corner.
+  std::array<double, 3> bary_in(int32_t i, int32_t f) const {
+    const SurfacePoint image = m_.image(i);
+    if (f == image.face) return {image.bary[0], image.bary[1], image.bary[2]};
+    const int c = image.on_vertex();
+    const int32_t on = c >= 0 ? b_.face(image.face)[c] : -1;
+    std::array<double, 3> w;
+    for (int k = 0; k < 3; ++k) w[k] = b_.face(f)[k] == on ? 1.0 : 0.0;
+    return w;
+  }
+
   // Original vertex i's point in the chart of base vertex v, taken in face f
   // of v's ring (f is i's face, or one around the base vertex i sits on).
   Vec2 in_chart(int32_t i, int32_t f, int32_t v, const BaseChart& chart) const {
-    const SurfacePoint image = m_.image(i);
-    if (f == image.face) return chart.point(b_.face(f), v, image.bary.data());
-    // i sits on a base vertex of f: all its weight on that corner of f.
-    const int c = image.on_vertex();
-    const int32_t on = c >= 0 ? b_.face(image.face)[c] : -1;
-    double w[3];
-    for (int k = 0; k < 3; ++k) w[k] = b_.face(f)[k] == on ? 1.0 : 0.0;
-    return chart.point(b_.face(f), v, w);
+    return chart.point(b_.face(f), v, bary_in(i, f).data());
   }
 
   // The faces from fi to fj around their common vertex v, the way the
@@ -217,7 +224,7 @@ class Classifier {
   bool trace(int32_t i, int32_t j, int32_t fi, int32_t fj, std::vector<int32_t>& seq) const {
     Unfolding u;
     u.start(b_, fi);
-    const Vec2 p = u.point(b_, 0, m_.vertex_bary + 3 * i);
+    const Vec2 p = u.point(b_, 0, bary_in(i, fi).data());
     // Aim at j's point in space, projected into each new face's plane.
     for (int step = 0; step < kMaxTraceSteps; ++step) {
       const int32_t g = u.faces.back();
@@ -255,42 +262,71 @@ class Classifier {
     return false;
   }
 
-  // Cross points of an edge that goes round base vertex v (case 3, or case 2
-  // sent round), in v's z^a chart: there the segment is straight and passes v
-  // on the side the sequence was chosen by, while in an unfolding of the faces
-  // no straight segment exists once their angles at v sum past pi. False when
-  // the faces do not all hold one vertex with a chart.
-  bool around_vertex(int32_t edge, int32_t i, int32_t j, const std::vector<int32_t>& seq, EdgeClassification& out,
-                     double diag, double edge_length) const {
-    int32_t v = -1;
-    for (int32_t c : b_.face(seq[0])) {
-      bool all = true;
-      for (int32_t f : seq) all = all && corner_of(b_.face(f), c) >= 0;
-      if (all) v = c;
-    }
-    if (v < 0 || !b_.chart(v).flattened) return false;
+  // Cross points of an edge whose faces all hold base vertex v (case 3, or
+  // case 2 where the hinge of the two faces does not hold the segment), in
+  // v's z^a chart: there the segment is straight and passes v on the side the
+  // sequence was chosen by, while in an unfolding of the faces no straight
+  // segment exists once their angles at v sum past pi. False when v has no
+  // chart or the segment misses a base edge of the sequence there (when
+  // `exact`), leaving out.cross_points as it was.
+  bool in_vertex_chart(int32_t v, bool exact, int32_t edge, int32_t i, int32_t j, const std::vector<int32_t>& seq,
+                       EdgeClassification& out, double diag, double edge_length) const {
     const BaseChart& chart = b_.chart(v);
+    if (!chart.flattened) return false;
+    for (int32_t f : seq)
+      if (corner_of(b_.face(f), v) < 0) return false;
     const Vec2 p = in_chart(i, seq.front(), v, chart), q = in_chart(j, seq.back(), v, chart);
     const size_t n = seq.size(), first = out.cross_points.size();
+    auto fail = [&] {
+      out.cross_points.resize(first);
+      return false;
+    };
     for (size_t k = 0; k + 1 < n; ++k) {
       int32_t sh[3];
-      if (b_.shared(seq[k], seq[k + 1], sh) != 2) return out.cross_points.resize(first), false;
+      if (b_.shared(seq[k], seq[k + 1], sh) != 2) return fail();
       const int32_t w = sh[0] == v ? sh[1] : sh[0];
       const int r = chart.ring.index_of(w);
       double t_exact = double(k + 1) / double(n), along = 0.5;  // along the spoke from v
-      if (r < 0 || !intersect(p, q, Vec2::Zero(), chart.z[size_t(r)], t_exact, along))
-        return out.cross_points.resize(first), false;
+      if (r < 0 || !intersect(p, q, Vec2::Zero(), chart.z[size_t(r)], t_exact, along)) return fail();
+      if (exact && !(t_exact >= 0 && t_exact <= 1 && along >= 0 && along <= 1)) return fail();
       t_exact = std::clamp(t_exact, 0.0, 1.0);
       along = std::clamp(along, 0.0, 1.0);
-      const double t = double(k + 1) / double(n);  // the paper's equal division
-      const double dev = std::abs(t - t_exact) * edge_length / diag;
-      out.division_deviation_mean += dev;
-      out.division_deviation_max = std::max(out.division_deviation_max, dev);
-      ++out.divided_points;
+      const double t = n > 2 ? double(k + 1) / double(n) : t_exact;  // the paper's equal division for n > 2
+      if (n > 2) {
+        const double dev = std::abs(t - t_exact) * edge_length / diag;
+        out.division_deviation_mean += dev;
+        out.division_deviation_max = std::max(out.division_deviation_max, dev);
+        ++out.divided_points;
+      }
       const int32_t bu = std::min(v, w), bv = std::max(v, w);
       out.cross_points.push_back({edge, t, t_exact, bu, bv, bu == v ? along : 1.0 - along});
     }
     return true;
+  }
+
+  // The hinge unfolding of two faces holds segment i -> j (it crosses their
+  // shared edge between its ends).
+  bool hinge_holds(int32_t i, int32_t j, const std::vector<int32_t>& seq) const {
+    Unfolding u;
+    u.start(b_, seq[0]);
+    if (!u.extend(b_, seq[1])) return false;
+    const Vec2 p = u.point(b_, 0, bary_in(i, seq[0]).data()), q = u.point(b_, 1, bary_in(j, seq[1]).data());
+    int32_t sh[3];
+    b_.shared(seq[0], seq[1], sh);
+    const Vec2 a = u.z[0][corner_of(b_.face(seq[0]), sh[0])], c = u.z[0][corner_of(b_.face(seq[0]), sh[1])];
+    double t, s;
+    return intersect(p, q, a, c, t, s) && t >= 0 && t <= 1 && s >= 0 && s <= 1;
+  }
+
+  // Cross points in the chart of a base vertex all of seq's faces hold, where
+  // the hinge or the unfolding cannot (see in_vertex_chart).
+  bool around_vertex(int32_t edge, int32_t i, int32_t j, const std::vector<int32_t>& seq, EdgeClassification& out,
+                     double diag, double edge_length) const {
+    if (seq.size() == 2 && hinge_holds(i, j, seq)) return false;
+    for (bool exact : {true, false})
+      for (int32_t v : b_.face(seq[0]))
+        if (in_vertex_chart(v, exact || seq.size() == 2, edge, i, j, seq, out, diag, edge_length)) return true;
+    return false;
   }
 
   // Cross points along a sequence (§3 step 1): exact crossings of the unfolded
@@ -298,13 +334,13 @@ class Classifier {
   void cross_points(int32_t edge, int32_t i, int32_t j, const std::vector<int32_t>& seq, EdgeClassification& out,
                     double diag, double edge_length) const {
     if (seq.size() < 2) return;
-    if (seq.size() > 2 && around_vertex(edge, i, j, seq, out, diag, edge_length)) return;
+    if (around_vertex(edge, i, j, seq, out, diag, edge_length)) return;
     Unfolding u;
     u.start(b_, seq[0]);
     for (size_t k = 1; k < seq.size(); ++k)
       if (!u.extend(b_, seq[k])) return;
-    const Vec2 p = u.point(b_, 0, m_.vertex_bary + 3 * i);
-    const Vec2 q = u.point(b_, seq.size() - 1, m_.vertex_bary + 3 * j);
+    const Vec2 p = u.point(b_, 0, bary_in(i, seq.front()).data());
+    const Vec2 q = u.point(b_, seq.size() - 1, bary_in(j, seq.back()).data());
     const size_t n = seq.size();
     for (size_t k = 0; k + 1 < n; ++k) {
       int32_t s[3];

@@ -106,66 +106,15 @@ struct VertexChart {
   const BaseChart* base_chart = nullptr;
   const Ring& ring() const { return base_chart->ring; }
   const std::vector<Vec2>& z() const { return base_chart->z; }
-  // Outside each outer edge (ring i, ring i+1): the base face there and its
-  // corners' chart positions (corner order), the apex unfolded by the
-  // similarity that takes the edge onto its chart edge. An original triangle
-  // larger than the ring's faces then still has an image in the chart, so the
-  // chart, not a search in space, answers for the points it covers.
-  std::vector<int32_t> outer_faces;
-  std::vector<std::array<Vec2, 3>> outer_z;
   std::vector<Image> images;
   int grid = 1;
   Vec2 lo = Vec2::Zero(), step = Vec2::Ones();
   std::vector<int32_t> cell_start, cell_items;
 
-  void unfold_outer_faces(const CollapseMesh& base, int32_t centre) {
-    const Ring& ring = this->ring();
-    const std::vector<Vec2>& z = this->z();
-    const int n = int(ring.verts.size());
-    for (int i = 0; i + (ring.closed ? 0 : 1) < n; ++i) {
-      const int32_t a = ring.verts[i], b = ring.verts[(i + 1) % n];
-      int32_t shared[2];
-      if (base.shared_faces(a, b, shared) != 2) continue;
-      const int32_t g = shared[0] == ring.faces[i] ? shared[1] : shared[0];
-      const Face& t = base.face(g);
-      const int apex = corner_of(t, a) >= 0 && corner_of(t, b) >= 0 ? 3 - corner_of(t, a) - corner_of(t, b) : -1;
-      if (apex < 0 || t[apex] == centre) continue;
-      const Vec2 &za = z[i], &zb = z[(i + 1) % n];
-      Vec2 zx;
-      if (ring.index_of(t[apex]) >= 0) {
-        zx = z[ring.index_of(t[apex])];
-      } else {
-        const Vec3 e = base.position(b) - base.position(a), x = base.position(t[apex]) - base.position(a);
-        const double len2 = e.squaredNorm();
-        if (!(len2 > 0)) continue;
-        const double along = x.dot(e) / len2, height = (x - along * e).norm() / std::sqrt(len2);
-        const Vec2 d = zb - za;
-        zx = za + along * d + height * Vec2(d.y(), -d.x());  // right of a -> b: away from the centre
-      }
-      std::array<Vec2, 3> corners;
-      corners[corner_of(t, a)] = za, corners[corner_of(t, b)] = zb, corners[apex] = zx;
-      outer_faces.push_back(g);
-      outer_z.push_back(corners);
-    }
-  }
-
-  // Chart position of a point of one of the ring's faces or of the faces
-  // just outside it, or false.
-  bool position(const MeshView& base, int32_t centre, int32_t f, const double* w, Vec2& out,
-                bool* outer = nullptr) const {
-    const Ring& ring = this->ring();
-    auto it = std::find(ring.faces.begin(), ring.faces.end(), f);
-    out = Vec2::Zero();
-    if (it == ring.faces.end()) {
-      auto jt = std::find(outer_faces.begin(), outer_faces.end(), f);
-      if (jt == outer_faces.end()) return false;
-      if (outer) *outer = true;
-      const auto& c = outer_z[jt - outer_faces.begin()];
-      for (int k = 0; k < 3; ++k) out += w[k] * c[k];
-      return true;
-    }
-    out = base_chart->point(base.face(f), centre, w);
-    return true;
+  // Chart position of a point of one of the ring's faces or of the faces just
+  // outside it (BaseChart::position), or false.
+  bool position(int32_t f, const double* w, Vec2& out, bool* outer = nullptr) const {
+    return base_chart->position(f, w, out, outer);
   }
   std::array<int, 2> cell(const Vec2& p) const {
     return {std::clamp(int(std::floor((p.x() - lo.x()) / step.x())), 0, grid - 1),
@@ -265,6 +214,9 @@ struct InverseMap::Impl {
   EdgeClassification classification;  // the cross points the overlay cuts along
   Overlay overlay;                    // the map as pieces (overlay.h): the exact answer
   std::vector<PieceGrid> pieces;      // the overlay's pieces, per base vertex's chart
+  // Per base face: the charts it lies just outside the ring of, with its
+  // corners' positions there (pieces of triangles reaching past a ring).
+  std::vector<std::vector<std::pair<int32_t, std::array<Vec2, 3>>>> outer_charts;
   mutable std::atomic<int64_t> outside_pieces{0};
   std::vector<Vec3> base_point;     // each original vertex's point on the base, in space
   std::vector<FlatImages> flat;     // per base face
@@ -349,6 +301,13 @@ struct InverseMap::Impl {
       progress.tick("inverse map");
       g.index();
     }
+    outer_charts.resize(size_t(map.base.num_faces));
+    for (int32_t u = 0; u < map.base.num_vertices; ++u) {
+      const BaseChart& c = base_charts.chart(u);
+      if (pieces[size_t(u)].pieces.empty()) continue;
+      for (size_t i = 0; i < c.outer_faces.size(); ++i)
+        if (c.outer_unfolded[i]) outer_charts[size_t(c.outer_faces[i])].push_back({u, c.outer_z[i]});
+    }
   }
 
   void build(const Progress& progress) {
@@ -366,7 +325,6 @@ struct InverseMap::Impl {
       VertexChart& chart = charts[u];
       chart.base_chart = &base_charts.chart(u);
       if (!chart.base_chart->flattened) continue;  // no fan, or a degenerate ring: no images
-      chart.unfold_outer_faces(base, u);
       for (int32_t g : chart.ring().faces)
         for (int32_t q : points_in[g])
           for (int32_t t : faces_of[q]) {
@@ -376,7 +334,7 @@ struct InverseMap::Impl {
             bool placed = true, outer = false;
             for (int k = 0; k < 3 && placed; ++k) {
               const int32_t v = map.original.faces[3 * t + k];
-              placed = chart.position(map.base, u, map.vertex_face[v], map.vertex_bary + 3 * v, z[k], &outer);
+              placed = chart.position(map.vertex_face[v], map.vertex_bary + 3 * v, z[k], &outer);
             }
             // An image turned over by this chart's angle scaling (it faces the
             // right way in space) would cover other points: it is left out.
@@ -426,7 +384,7 @@ struct InverseMap::Impl {
         for (int c = 0; c < 3; ++c) {
           double w[3] = {0, 0, 0};
           w[c] = 1.0;
-          if (!charts[u].position(map.base, u, f, w, face_in_chart[f][k][c])) face_in_chart[f][k][c] = Vec2::Zero();
+          if (!charts[u].position(f, w, face_in_chart[f][k][c])) face_in_chart[f][k][c] = Vec2::Zero();
         }
       }
   }
@@ -557,6 +515,11 @@ struct InverseMap::Impl {
       for (const PieceImage& im : pieces[size_t(map.base.faces[3 * f + k])].pieces)
         if (im.barycentric(p).minCoeff() > margin) out.push_back(im.triangle);
     }
+    for (const auto& [u, z] : outer_charts[size_t(f)]) {
+      const Vec2 p(w[0] * z[0] + w[1] * z[1] + w[2] * z[2]);
+      for (const PieceImage& im : pieces[size_t(u)].pieces)
+        if (im.barycentric(p).minCoeff() > margin) out.push_back(im.triangle);
+    }
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;
@@ -589,6 +552,9 @@ struct InverseMap::Impl {
         pieces[size_t(map.base.faces[3 * f + k])].holding(Vec2(w[0] * z[0] + w[1] * z[1] + w[2] * z[2]), held,
                                                           answer);
       }
+      if (answer.face < 0)
+        for (const auto& [u, z] : outer_charts[size_t(f)])
+          pieces[size_t(u)].holding(Vec2(w[0] * z[0] + w[1] * z[1] + w[2] * z[2]), held, answer);
       if (answer.face >= 0) {
         answer.bary = answer.bary.cwiseMax(0.0);
         answer.bary /= answer.bary.sum();
@@ -742,7 +708,7 @@ std::vector<int32_t> InverseMap::patch_of_face() const {
     for (int k = 0; k < 3 && placed; ++k) {
       const int32_t v = m.original.faces[3 * t + k];
       Vec2 p;
-      placed = chart.position(m.base, u, m.vertex_face[v], m.vertex_bary + 3 * v, p);
+      placed = chart.position(m.vertex_face[v], m.vertex_bary + 3 * v, p);
       c += p / 3.0;
     }
     if (!placed) continue;

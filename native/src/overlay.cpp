@@ -86,20 +86,27 @@ class Builder {
   }
 
   // The polygon in c's chart, if every base face it passes through lies
-  // around c (and each cross point on a base edge from c).
-  bool in_chart(int32_t c, const std::vector<PolygonPoint>& poly, const std::vector<int32_t>& faces,
+  // around c or just outside its ring (BaseChart::outer_faces), and each
+  // cross point on a base edge of the ring's faces.
+  bool in_chart(int32_t c, bool outer, const std::vector<PolygonPoint>& poly, const std::vector<int32_t>& faces,
                 std::vector<Vec2>& z) const {
     const BaseChart& chart = charts_.chart(c);
     if (!chart.flattened) return false;
-    for (int32_t f : faces)
-      if (f < 0 || corner_of(charts_.face(f), c) < 0) return false;
+    for (int32_t f : faces) {
+      if (f < 0) return false;
+      if (corner_of(charts_.face(f), c) >= 0) continue;
+      const auto it = std::find(chart.outer_faces.begin(), chart.outer_faces.end(), f);
+      if (!outer || it == chart.outer_faces.end() || !chart.outer_unfolded[size_t(it - chart.outer_faces.begin())])
+        return false;
+    }
     z.clear();
     for (const PolygonPoint& p : poly) {
       if (p.face >= 0) {
-        z.push_back(chart.point(charts_.face(p.face), c, p.w));
+        Vec2 q;
+        if (!chart.position(p.face, p.w, q)) return false;
+        z.push_back(q);
         continue;
       }
-      if (p.bu != c && p.bv != c) return false;
       Vec2 a, b;
       if (!vertex_in_chart(c, p.bu, a) || !vertex_in_chart(c, p.bv, b)) return false;
       z.push_back((1.0 - p.s) * a + p.s * b);
@@ -120,14 +127,20 @@ bool fan(const std::vector<Vec2>& z, const std::vector<PolygonPoint>& poly, cons
   for (const Vec2& p : z) scale = std::max(scale, (p - cz).squaredNorm());
   if (!(scale > 0)) return false;
   const size_t n = z.size(), first = out.size();
+  double angle = 0;  // the fan's angle at the centre: 2 pi once round
   for (size_t i = 0; i < n; ++i) {
     const size_t j = (i + 1) % n;
     const double turn = orient2d(cz, z[i], z[j]);
+    angle += std::atan2(turn, (z[i] - cz).dot(z[j] - cz));
     if (turn < -kTurnSlack * scale) {
       out.resize(first);
       return false;
     }
     if (turn > kFlatPiece * scale) out.push_back({t, chart, {cz, z[i], z[j]}, {cb, poly[i].bary, poly[j].bary}});
+  }
+  if (std::abs(angle - 2 * M_PI) > 1e-6) {  // wound round more than once: the polygon crosses itself
+    out.resize(first);
+    return false;
   }
   return out.size() > first;
 }
@@ -229,12 +242,18 @@ Overlay build_overlay(const ForwardMap& m, const BaseCharts& charts, const EdgeC
       ++out.not_laid_out;
       continue;
     }
-    // The charts that can hold it: corners of its first corner's face, by id.
-    std::array<int32_t, 3> candidates = charts.face(f0);
+    // The charts that can hold it: the corners of the faces it passes
+    // through, by id (a chart that holds them all is one of them).
+    std::vector<int32_t> candidates;
+    for (int32_t f : faces)
+      if (f >= 0) candidates.insert(candidates.end(), charts.face(f).begin(), charts.face(f).end());
     std::sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    // A chart whose ring holds it all first; else one reaching past its ring.
     bool laid = false;
+    for (int pass = 0; pass < 2 && !laid; ++pass)
     for (int32_t c : candidates) {
-      if (!builder.in_chart(c, poly, faces, z)) continue;
+      if (!builder.in_chart(c, pass == 1, poly, faces, z)) continue;
       // The fan's centre, and its point on the triangle: the corners'
       // centroid where the polygon is star-shaped from there, else the centre
       // of the polygon's kernel; on the triangle, where the straight chart
@@ -265,6 +284,15 @@ Overlay build_overlay(const ForwardMap& m, const BaseCharts& charts, const EdgeC
         out.base_vertex_point[c] = {int32_t(t), at};
       }
       out.chart_of_triangle[t] = c;
+      if (getenv("ECMAPS_DBG_T") && std::atol(getenv("ECMAPS_DBG_T")) == t) {
+        fprintf(stderr, "T %ld chart %d pass %d\n", long(t), c, pass);
+        for (size_t i = 0; i < poly.size(); ++i) {
+          if (poly[i].face >= 0) fprintf(stderr, "  corner f=%d w=%.3f %.3f %.3f", poly[i].face, poly[i].w[0], poly[i].w[1], poly[i].w[2]);
+          else fprintf(stderr, "  cross %d-%d s=%.3f", poly[i].bu, poly[i].bv, poly[i].s);
+          fprintf(stderr, "  z=(%.4f %.4f) bary=(%.3f %.3f %.3f)\n", z[i].x(), z[i].y(), poly[i].bary[0], poly[i].bary[1], poly[i].bary[2]);
+        }
+        fprintf(stderr, "  faces:"); for (int32_t f : faces) fprintf(stderr, " %d", f); fprintf(stderr, "\n");
+      }
       laid = true;
       break;
     }

@@ -14,6 +14,8 @@
 // it must judge the map without the code that built or reads it.
 #pragma once
 
+#include <array>
+
 #include "ecmaps/mesh.h"
 
 namespace ecmaps {
@@ -24,6 +26,15 @@ struct BaseChart {
   Ring ring;               // u's faces counter-clockwise; empty when they are not one fan
   std::vector<Vec2> z;     // per ring vertex; all zero when the ring is degenerate
   bool flattened = false;  // z is a chart (za_flatten succeeded on a fan)
+  // Outside each outer edge (ring i, ring i+1): the base face there and its
+  // corners' chart positions (corner order), the apex unfolded by the
+  // similarity that takes the edge onto its chart edge. An original triangle
+  // larger than the ring's faces then still lies in the chart.
+  std::vector<int32_t> outer_faces;
+  std::vector<std::array<Vec2, 3>> outer_z;
+  // ... whether its apex was unfolded (false: the apex is a ring vertex too,
+  // so the face's chart triangle lies over the ring's: no chart of it)
+  std::vector<bool> outer_unfolded;
 
   // The chart point of barycentrics w in t, a face of the ring around centre.
   Vec2 point(const Face& t, int32_t centre, const double* w) const {
@@ -32,6 +43,11 @@ struct BaseChart {
       if (t[k] != centre) out += w[k] * z[ring.index_of(t[k])];
     return out;
   }
+  // The chart point of barycentrics w in face f, a face of the ring or one
+  // just outside it (*outer is then set), or false for any other face.
+  bool position(int32_t f, const double* w, Vec2& out, bool* outer = nullptr) const;
+  int32_t centre = -1;
+  const CollapseMesh* mesh = nullptr;
 };
 
 class BaseCharts {
@@ -39,6 +55,8 @@ class BaseCharts {
   // Builds every vertex's ring and chart; progress ticks under `stage` (a
   // cancel throws CancelledError).
   explicit BaseCharts(const MeshView& base, const Progress& progress = {}, const char* stage = "base charts");
+  BaseCharts(const BaseCharts&) = delete;  // each chart points at mesh_
+  BaseCharts& operator=(const BaseCharts&) = delete;
 
   const MeshView& view() const { return view_; }
   const CollapseMesh& mesh() const { return mesh_; }
@@ -54,6 +72,8 @@ class BaseCharts {
   double angle(int32_t f, int32_t v) const;
 
  private:
+  void unfold_outer_faces(int32_t centre, BaseChart& c) const;
+
   MeshView view_;
   CollapseMesh mesh_;
   std::vector<BaseChart> charts_;
