@@ -268,11 +268,25 @@ void bind_inverse_map(py::module_& m) {
             d["not_laid_out"] = o.not_laid_out;
             d["pieces"] = int64_t(o.pieces.size());
             d["chart_of_triangle"] = to_numpy(o.chart_of_triangle, 0);
+            std::vector<int32_t> triangle, chart;
+            std::vector<double> z, bary;
+            for (const OverlayPiece& q : o.pieces) {
+              triangle.push_back(q.triangle), chart.push_back(q.chart);
+              for (int k = 0; k < 3; ++k) {
+                z.insert(z.end(), {q.z[k].x(), q.z[k].y()});
+                bary.insert(bary.end(), {q.bary[k][0], q.bary[k][1], q.bary[k][2]});
+              }
+            }
+            d["piece_triangle"] = to_numpy(triangle, 0);
+            d["piece_chart"] = to_numpy(chart, 0);
+            d["piece_z"] = to_numpy(z, 6);
+            d["piece_bary"] = to_numpy(bary, 9);
             return d;
           },
           "The map as pieces (overlay.h): how many original triangles lie in one base face (flat), were cut "
           "into pieces in one chart (laid_out) or not (not_laid_out), and each triangle's chart (-1 flat, -2 not "
-          "laid out).");
+          "laid out), and the pieces: their triangle, chart, corners in the chart (z, 3 x 2 per row) and on the "
+          "triangle (bary, 3 x 3 per row).");
 }
 
 }  // namespace ecmaps::py_bind

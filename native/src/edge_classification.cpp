@@ -304,27 +304,35 @@ class Classifier {
     return true;
   }
 
-  // The hinge unfolding of two faces holds segment i -> j (it crosses their
-  // shared edge between its ends).
-  bool hinge_holds(int32_t i, int32_t j, const std::vector<int32_t>& seq) const {
+  // Where the hinge unfolding of two faces has segment i -> j cross their
+  // shared edge (sh[0], sh[1]): the position from sh[0], or NaN.
+  double hinge_crossing(int32_t i, int32_t j, const std::vector<int32_t>& seq, const int32_t sh[3]) const {
     Unfolding u;
     u.start(b_, seq[0]);
-    if (!u.extend(b_, seq[1])) return false;
+    if (!u.extend(b_, seq[1])) return NAN;
     const Vec2 p = u.point(b_, 0, bary_in(i, seq[0]).data()), q = u.point(b_, 1, bary_in(j, seq[1]).data());
-    int32_t sh[3];
-    b_.shared(seq[0], seq[1], sh);
     const Vec2 a = u.z[0][corner_of(b_.face(seq[0]), sh[0])], c = u.z[0][corner_of(b_.face(seq[0]), sh[1])];
     double t, s;
-    return intersect(p, q, a, c, t, s) && t >= 0 && t <= 1 && s >= 0 && s <= 1;
+    return intersect(p, q, a, c, t, s) ? s : NAN;
   }
 
-  // Cross points in the chart of a base vertex all of seq's faces hold, where
-  // the hinge or the unfolding cannot (see in_vertex_chart).
+  // Cross points in the chart of a base vertex that all of seq's faces hold
+  // (see in_vertex_chart), where the hinge of two faces does not hold the
+  // segment: then in the chart of the shared edge's end the hinge's line
+  // crosses nearer to. False: the hinge or the unfolding answers.
   bool around_vertex(int32_t edge, int32_t i, int32_t j, const std::vector<int32_t>& seq, EdgeClassification& out,
                      double diag, double edge_length) const {
-    if (seq.size() == 2 && hinge_holds(i, j, seq)) return false;
+    std::vector<int32_t> order(b_.face(seq[0]).begin(), b_.face(seq[0]).end());
+    if (seq.size() == 2) {
+      int32_t sh[3];
+      if (b_.shared(seq[0], seq[1], sh) != 2) return false;
+      const double s = hinge_crossing(i, j, seq, sh);
+      if (s >= 0 && s <= 1) return false;
+      const bool first = !(s > 0.5);
+      order = {first ? sh[0] : sh[1], first ? sh[1] : sh[0]};
+    }
     for (bool exact : {true, false})
-      for (int32_t v : b_.face(seq[0]))
+      for (int32_t v : order)
         if (in_vertex_chart(v, exact || seq.size() == 2, edge, i, j, seq, out, diag, edge_length)) return true;
     return false;
   }

@@ -27,6 +27,10 @@ constexpr double kChartReach = -0.05;
 // with a weight that fades out as the point lies this far outside the
 // triangle's image there: a wide fade keeps the blend's gradient small.
 constexpr double kBlendReach = -0.2;
+// Two overlay pieces holding a point agree when they put it this close on the
+// original surface (in its bounding-box diagonals): one point, on their
+// common side, up to round-off.
+constexpr double kSamePoint = 1e-9;
 
 // An original triangle's image in a chart, kept as the affine map that takes a
 // chart point to its barycentrics (b1, b2) = inverse * (p - origin).
@@ -159,6 +163,19 @@ struct PieceImage : Image {
   Eigen::Vector3d on_triangle(const Eigen::Vector3d& l) const { return l[0] * corners[0] + l[1] * corners[1] + l[2] * corners[2]; }
 };
 
+// The overlay pieces that hold a point (on their shared sides, several).
+struct Holders {
+  static constexpr int kMax = 8;
+  SurfacePoint best;
+  double score = -INFINITY;
+  SurfacePoint all[kMax];
+  int n = 0;
+  void add(const SurfacePoint& s, double min_bary) {
+    if (n < kMax) all[n++] = s;
+    if (min_bary > score) score = min_bary, best = s;
+  }
+};
+
 // The overlay pieces laid out in one base vertex's chart, in a uniform grid.
 struct PieceGrid {
   std::vector<PieceImage> pieces;
@@ -183,22 +200,17 @@ struct PieceGrid {
     bucket_images(
         pieces, grid, [&](const Vec2& q) { return cell(q); }, cell_start, cell_items);
   }
-  // The piece holding chart point p best (the largest smallest barycentric),
-  // with p's point on its original triangle; false if none holds it.
-  bool holding(const Vec2& p, double& best, SurfacePoint& out) const {
-    if (pieces.empty()) return false;
+  // The pieces holding chart point p: the best (the largest smallest
+  // barycentric) with p's point on its original triangle, and the others'.
+  void holding(const Vec2& p, Holders& held) const {
+    if (pieces.empty()) return;
     const auto c = cell(p);
     const size_t i = size_t(c[1]) * grid + c[0];
-    bool found = false;
     for (int32_t k = cell_start[i]; k < cell_start[i + 1]; ++k) {
       const PieceImage& im = pieces[cell_items[k]];
       const Eigen::Vector3d l = im.barycentric(p);
-      if (l.minCoeff() < kInside || !(l.minCoeff() > best)) continue;
-      best = l.minCoeff();
-      out = {im.triangle, im.on_triangle(l)};
-      found = true;
+      if (l.minCoeff() >= kInside) held.add({im.triangle, im.on_triangle(l)}, l.minCoeff());
     }
-    return found;
   }
 };
 
@@ -218,6 +230,7 @@ struct InverseMap::Impl {
   // corners' positions there (pieces of triangles reaching past a ring).
   std::vector<std::vector<std::pair<int32_t, std::array<Vec2, 3>>>> outer_charts;
   mutable std::atomic<int64_t> outside_pieces{0};
+  double original_diagonal = 0;  // of the original mesh's bounding box
   std::vector<Vec3> base_point;     // each original vertex's point on the base, in space
   std::vector<FlatImages> flat;     // per base face
   // For base face f and its corner k: f's three corners in corner k's chart.
@@ -287,6 +300,10 @@ struct InverseMap::Impl {
   }
 
   void build_overlay_grids(const Progress& progress) {
+    Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+    for (int64_t v = 0; v < map.original.num_vertices; ++v)
+      if (map.vertex_face[v] >= 0) lo = lo.cwiseMin(map.original.vertex(v)), hi = hi.cwiseMax(map.original.vertex(v));
+    original_diagonal = std::max((hi - lo).norm(), 1e-300);
     classification = classify_edges(map, base_charts);
     overlay = build_overlay(map, base_charts, classification, progress, "inverse map");
     pieces.resize(size_t(map.base.num_vertices));
@@ -545,23 +562,28 @@ struct InverseMap::Impl {
       }
     }
     {  // The exact answer: the overlay piece that holds the point, in its chart.
-      double held = -INFINITY;
-      SurfacePoint answer;
+      Holders held;
       for (int k = 0; k < 3; ++k) {
         const auto& z = face_in_chart[f][k];
-        pieces[size_t(map.base.faces[3 * f + k])].holding(Vec2(w[0] * z[0] + w[1] * z[1] + w[2] * z[2]), held,
-                                                          answer);
+        pieces[size_t(map.base.faces[3 * f + k])].holding(Vec2(w[0] * z[0] + w[1] * z[1] + w[2] * z[2]), held);
       }
-      if (answer.face < 0)
+      if (held.n == 0)
         for (const auto& [u, z] : outer_charts[size_t(f)])
-          pieces[size_t(u)].holding(Vec2(w[0] * z[0] + w[1] * z[1] + w[2] * z[2]), held, answer);
-      if (answer.face >= 0) {
+          pieces[size_t(u)].holding(Vec2(w[0] * z[0] + w[1] * z[1] + w[2] * z[2]), held);
+      // Pieces that meet hold their common side alike; pieces that give one
+      // point two places overlap (beside a triangle the overlay could not lay
+      // out), and the charts' images answer there, as they do in a hole.
+      bool agree = held.n > 0 && held.n < Holders::kMax;
+      const Vec3 at = agree ? held.best.position(map.original) : Vec3::Zero();
+      for (int i = 0; i < held.n && agree; ++i)
+        agree = (held.all[i].position(map.original) - at).norm() <= kSamePoint * original_diagonal;
+      if (agree) {
+        SurfacePoint answer = held.best;
         answer.bary = answer.bary.cwiseMax(0.0);
         answer.bary /= answer.bary.sum();
         return answer;
       }
       ++outside_pieces;
-      if (getenv("ECMAPS_DBG")) fprintf(stderr, "MISS f=%d w=%.4f %.4f %.4f corners %d %d %d\n", f, w[0], w[1], w[2], map.base.faces[3*f], map.base.faces[3*f+1], map.base.faces[3*f+2]);
     }
     const Vec3 P = point.position(map.base);
     SurfacePoint best;

@@ -17,6 +17,9 @@ namespace {
 // a fold; one of less area than kFlatPiece is not stored.
 constexpr double kTurnSlack = 1e-12;
 constexpr double kFlatPiece = 1e-14;
+// A cross point this close to an end of its edge (in the edge's parameter) is
+// at that end.
+constexpr double kAtCorner = 1e-9;
 // A fan's centre on the original triangle keeps at least this barycentric
 // weight on every corner: inside it, so that no piece is flat there.
 constexpr double kInsideTriangle = 0.02;
@@ -65,6 +68,9 @@ class Builder {
       for (int64_t i = 0; i < hi - lo; ++i) {
         const CrossPoint& c = ec_.cross_points[forward ? lo + i : hi - 1 - i];
         const double along = forward ? c.t_exact : 1.0 - c.t_exact;  // from a
+        // A cross point at an end of the edge is that corner (which lies on
+        // the base edge): the corner stands for it.
+        if (along <= kAtCorner || along >= 1.0 - kAtCorner) continue;
         PolygonPoint x;
         x.bu = c.base_u, x.bv = c.base_v, x.s = c.s;
         x.bary = Eigen::Vector3d::Zero();
@@ -284,15 +290,6 @@ Overlay build_overlay(const ForwardMap& m, const BaseCharts& charts, const EdgeC
         out.base_vertex_point[c] = {int32_t(t), at};
       }
       out.chart_of_triangle[t] = c;
-      if (getenv("ECMAPS_DBG_T") && std::atol(getenv("ECMAPS_DBG_T")) == t) {
-        fprintf(stderr, "T %ld chart %d pass %d\n", long(t), c, pass);
-        for (size_t i = 0; i < poly.size(); ++i) {
-          if (poly[i].face >= 0) fprintf(stderr, "  corner f=%d w=%.3f %.3f %.3f", poly[i].face, poly[i].w[0], poly[i].w[1], poly[i].w[2]);
-          else fprintf(stderr, "  cross %d-%d s=%.3f", poly[i].bu, poly[i].bv, poly[i].s);
-          fprintf(stderr, "  z=(%.4f %.4f) bary=(%.3f %.3f %.3f)\n", z[i].x(), z[i].y(), poly[i].bary[0], poly[i].bary[1], poly[i].bary[2]);
-        }
-        fprintf(stderr, "  faces:"); for (int32_t f : faces) fprintf(stderr, " %d", f); fprintf(stderr, "\n");
-      }
       laid = true;
       break;
     }

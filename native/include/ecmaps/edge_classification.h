@@ -15,6 +15,13 @@
 //   cross points: where E meets the base edge between consecutive faces;
 //     n = 2: from the hinge map of the two faces; n > 2: E divided equally
 //     (how far that lies from the exact crossing is measured)
+//   exact crossings (s on the base edge, t_exact on E; the overlay's, overlay.h):
+//     where E's straight image crosses, in the chart of the vertex that all
+//     the faces hold when they go round one (case 3, and case 2 where the
+//     hinge of the two faces does not hold the segment: in the chart of the
+//     end it passes nearer), else in the unfolding of the sequence
+//   (an original vertex on a base vertex is read in the face its sequence
+//    starts or ends in, all its weight on that corner)
 #pragma once
 
 #include "ecmaps/forward_map.h"
@@ -38,7 +45,7 @@ struct CrossPoint {
   double t;                // position on the original edge, from its first vertex (paper's rule)
   double t_exact;          // ... where the unfolded straight edge crosses (the overlay's, overlay.h)
   int32_t base_u, base_v;  // the base edge crossed, base_u < base_v
-  double s;                // position on the base edge from base_u (exact crossing in the unfolding)
+  double s;                // position on the base edge from base_u (the exact crossing, above)
 };
 
 struct EdgeClassification {
