@@ -253,10 +253,14 @@ void bind_inverse_map(py::module_& m) {
           },
           py::arg("face"), py::arg("bary"), py::arg("margin") = 1e-9,
           "Per parameter point: how many original triangles' images hold it (1 where the map is bijective).")
-      .def("holders_of",
-           [](const PyInverseMap& self, int32_t face, RealArray bary, double margin) {
-             return self.map->holders(face, Eigen::Vector3d(bary.data()), margin);
-           })
+      .def(
+          "holders_of",
+          [](const PyInverseMap& self, int32_t face, RealArray bary, double margin) {
+            if (bary.size() != 3) throw py::value_error("holders_of: bary must hold 3 numbers");
+            return self.map->holders(face, Eigen::Vector3d(bary.data()), margin);
+          },
+          py::arg("face"), py::arg("bary"), py::arg("margin") = 1e-9,
+          "The original triangles whose images hold one parameter point (see holders).")
       .def_property_readonly("outside_pieces", [](const PyInverseMap& self) { return self.map->outside_pieces(); })
       .def_property_readonly(
           "overlay",

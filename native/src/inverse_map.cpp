@@ -574,9 +574,11 @@ struct InverseMap::Impl {
       // point two places overlap (beside a triangle the overlay could not lay
       // out), and the charts' images answer there, as they do in a hole.
       bool agree = held.n > 0 && held.n < Holders::kMax;
-      const Vec3 at = agree ? held.best.position(map.original) : Vec3::Zero();
-      for (int i = 0; i < held.n && agree; ++i)
-        agree = (held.all[i].position(map.original) - at).norm() <= kSamePoint * original_diagonal;
+      if (held.n > 1 && agree) {
+        const Vec3 at = held.best.position(map.original);
+        for (int i = 0; i < held.n && agree; ++i)
+          agree = (held.all[i].position(map.original) - at).norm() <= kSamePoint * original_diagonal;
+      }
       if (agree) {
         SurfacePoint answer = held.best;
         answer.bary = answer.bary.cwiseMax(0.0);

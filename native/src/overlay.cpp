@@ -17,6 +17,9 @@ namespace {
 // a fold; one of less area than kFlatPiece is not stored.
 constexpr double kTurnSlack = 1e-12;
 constexpr double kFlatPiece = 1e-14;
+// A piece flat in the chart may be no larger than this on the triangle (in
+// barycentric area, the triangle's being 1/2).
+constexpr double kFlatOnTriangle = 1e-9;
 // A cross point this close to an end of its edge (in the edge's parameter) is
 // at that end.
 constexpr double kAtCorner = 1e-9;
@@ -142,7 +145,18 @@ bool fan(const std::vector<Vec2>& z, const std::vector<PolygonPoint>& poly, cons
       out.resize(first);
       return false;
     }
-    if (turn > kFlatPiece * scale) out.push_back({t, chart, {cz, z[i], z[j]}, {cb, poly[i].bary, poly[j].bary}});
+    if (turn > kFlatPiece * scale) {
+      out.push_back({t, chart, {cz, z[i], z[j]}, {cb, poly[i].bary, poly[j].bary}});
+      continue;
+    }
+    // Flat in the chart: a part of the triangle that no parameter point
+    // would reach (an edge through a base vertex, its cross points there at
+    // one point of the base), unless it is flat on the triangle too.
+    const Eigen::Vector3d e1 = poly[i].bary - cb, e2 = poly[j].bary - cb;
+    if (std::abs(e1[1] * e2[2] - e1[2] * e2[1]) > kFlatOnTriangle) {
+      out.resize(first);
+      return false;
+    }
   }
   if (std::abs(angle - 2 * M_PI) > 1e-6) {  // wound round more than once: the polygon crosses itself
     out.resize(first);
