@@ -271,6 +271,7 @@ void bind_inverse_map(py::module_& m) {
             d["laid_out"] = o.laid_out;
             d["not_laid_out"] = o.not_laid_out;
             d["pieces"] = int64_t(o.pieces.size());
+            d["reordered"] = o.reordered;
             d["chart_of_triangle"] = to_numpy(o.chart_of_triangle, 0);
             std::vector<int32_t> triangle, chart;
             std::vector<double> z, bary;

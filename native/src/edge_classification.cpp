@@ -320,16 +320,21 @@ class Classifier {
   // (see in_vertex_chart), where the hinge of two faces does not hold the
   // segment: then in the chart of the shared edge's end the hinge's line
   // crosses nearer to. False: the hinge or the unfolding answers.
-  bool around_vertex(int32_t edge, int32_t i, int32_t j, const std::vector<int32_t>& seq, EdgeClassification& out,
-                     double diag, double edge_length) const {
+  bool around_vertex(int32_t edge, int32_t i, int32_t j, const std::array<int32_t, 2>& apex,
+                     const std::vector<int32_t>& seq, EdgeClassification& out, double diag, double edge_length) const {
     std::vector<int32_t> order(b_.face(seq[0]).begin(), b_.face(seq[0]).end());
     if (seq.size() == 2) {
       int32_t sh[3];
       if (b_.shared(seq[0], seq[1], sh) != 2) return false;
-      const double s = hinge_crossing(i, j, seq, sh);
-      if (s >= 0 && s <= 1) return false;
-      const bool first = !(s > 0.5);
-      order = {first ? sh[0] : sh[1], first ? sh[1] : sh[0]};
+      order = {std::min(sh[0], sh[1]), std::max(sh[0], sh[1])};
+      // The chart a triangle of the edge can only lie in (the one end all
+      // its corners' faces hold), so that its polygon there is straight.
+      for (int32_t k : apex) {
+        if (k < 0) continue;
+        const bool first = holds_triangle(order[0], i, j, k), second = holds_triangle(order[1], i, j, k);
+        if (second && !first) std::swap(order[0], order[1]);
+        if (first != second) break;
+      }
     }
     for (bool exact : {true, false})
       for (int32_t v : order)
@@ -339,10 +344,18 @@ class Classifier {
 
   // Cross points along a sequence (§3 step 1): exact crossings of the unfolded
   // segment, and the paper's positions on E (hinge for n = 2, equal division).
-  void cross_points(int32_t edge, int32_t i, int32_t j, const std::vector<int32_t>& seq, EdgeClassification& out,
+  // Whether base vertex c is a corner of the faces of all three corners i, j, k.
+  bool holds_triangle(int32_t c, int32_t i, int32_t j, int32_t k) const {
+    for (int32_t v : {i, j, k})
+      if (m_.vertex_face[v] < 0 || corner_of(b_.face(m_.vertex_face[v]), c) < 0) return false;
+    return true;
+  }
+
+  void cross_points(int32_t edge, int32_t i, int32_t j, const std::array<int32_t, 2>& apex,
+                    const std::vector<int32_t>& seq, EdgeClassification& out,
                     double diag, double edge_length) const {
     if (seq.size() < 2) return;
-    if (around_vertex(edge, i, j, seq, out, diag, edge_length)) return;
+    if (around_vertex(edge, i, j, apex, seq, out, diag, edge_length)) return;
     Unfolding u;
     u.start(b_, seq[0]);
     for (size_t k = 1; k < seq.size(); ++k)
@@ -400,6 +413,15 @@ EdgeClassification classify_edges(const ForwardMap& m, const BaseCharts& base) {
     if (m.vertex_face[v] >= 0) lo = lo.cwiseMin(m.original.vertex(v)), hi = hi.cwiseMax(m.original.vertex(v));
   const double diag = std::max((hi - lo).norm(), 1e-300);
 
+  // Each edge's triangles, by their third corners (-1: none).
+  std::vector<std::array<int32_t, 2>> apex(out.edges.size(), {-1, -1});
+  for (int64_t f = 0; f < m.original.num_faces; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t a = m.original.faces[3 * f + k], b = m.original.faces[3 * f + (k + 1) % 3];
+      const std::array<int32_t, 2> key{std::min(a, b), std::max(a, b)};
+      auto& two = apex[size_t(std::lower_bound(out.edges.begin(), out.edges.end(), key) - out.edges.begin())];
+      (two[0] < 0 ? two[0] : two[1]) = m.original.faces[3 * f + (k + 2) % 3];
+    }
   std::vector<int32_t> seq;
   out.sequence_start.push_back(0);
   for (size_t e = 0; e < out.edges.size(); ++e) {
@@ -414,7 +436,7 @@ EdgeClassification classify_edges(const ForwardMap& m, const BaseCharts& base) {
     ++out.case_count[int(c)];
     out.sequence_faces.insert(out.sequence_faces.end(), seq.begin(), seq.end());
     out.sequence_start.push_back(int64_t(out.sequence_faces.size()));
-    classifier.cross_points(int32_t(e), i, j, seq, out, diag, (m.original.vertex(i) - m.original.vertex(j)).norm());
+    classifier.cross_points(int32_t(e), i, j, apex[e], seq, out, diag, (m.original.vertex(i) - m.original.vertex(j)).norm());
   }
   if (out.divided_points) out.division_deviation_mean /= double(out.divided_points);
   out.rerouted = classifier.rerouted;

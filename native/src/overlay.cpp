@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 #include "ecmaps/base_charts.h"
 #include "ecmaps/edge_classification.h"
@@ -17,6 +18,9 @@ namespace {
 // a fold; one of less area than kFlatPiece is not stored.
 constexpr double kTurnSlack = 1e-12;
 constexpr double kFlatPiece = 1e-14;
+// The farthest (as a share of its base edge) a cross point is moved to put
+// the cross points of a base edge in the triangles' order.
+constexpr double kReorderReach = 0.01;
 // A piece flat in the chart may be no larger than this on the triangle (in
 // barycentric area, the triangle's being 1/2).
 constexpr double kFlatOnTriangle = 1e-9;
@@ -43,6 +47,104 @@ class Builder {
       : m_(m), charts_(charts), ec_(ec), cross_start_(ec.edges.size() + 1, 0) {
     for (const CrossPoint& c : ec.cross_points) ++cross_start_[size_t(c.edge) + 1];
     for (size_t e = 1; e < cross_start_.size(); ++e) cross_start_[e] += cross_start_[e - 1];
+    s_.reserve(ec.cross_points.size());
+    for (const CrossPoint& c : ec.cross_points) s_.push_back(c.s);
+    order_along_base_edges();
+  }
+
+  int64_t reordered() const { return reordered_; }
+
+  // The index of original edge (a, b) in ec_.edges, or -1.
+  int64_t edge_index(int32_t a, int32_t b) const {
+    const std::array<int32_t, 2> key{std::min(a, b), std::max(a, b)};
+    const auto it = std::lower_bound(ec_.edges.begin(), ec_.edges.end(), key);
+    return it != ec_.edges.end() && *it == key ? int64_t(it - ec_.edges.begin()) : -1;
+  }
+
+  // The cross points on one base edge, put in the order the original
+  // triangles pass it. Each edge's crossings are taken in its own unfolding
+  // or chart (edge_classification.h), so two edges from one original vertex
+  // may cross a base edge in the wrong order, which turns that triangle's
+  // polygon over. Walking the base edge goes from triangle to triangle: the
+  // two cross points of a triangle are neighbours along it. Where the cross
+  // points of a base edge form one such chain, their positions (the same
+  // values) are given out in the chain's order; else they stay.
+  void order_along_base_edges() {
+    const int64_t nf = m_.original.num_faces;
+    std::vector<std::array<int32_t, 2>> triangles_of(ec_.edges.size(), {-1, -1});
+    for (int64_t t = 0; t < nf; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const int64_t e = edge_index(m_.original.faces[3 * t + k], m_.original.faces[3 * t + (k + 1) % 3]);
+        if (e < 0) continue;
+        auto& two = triangles_of[size_t(e)];
+        (two[0] < 0 ? two[0] : two[1]) = int32_t(t);
+      }
+    std::vector<int64_t> order(ec_.cross_points.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = int64_t(i);
+    auto key = [&](int64_t i) { return std::make_pair(ec_.cross_points[i].base_u, ec_.cross_points[i].base_v); };
+    std::sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return key(a) != key(b) ? key(a) < key(b) : a < b; });
+    std::vector<int64_t> group, path;
+    std::vector<std::array<int64_t, 2>> links;
+    for (size_t lo = 0, hi; lo < order.size(); lo = hi) {
+      for (hi = lo + 1; hi < order.size() && key(order[hi]) == key(order[lo]);) ++hi;
+      if (hi - lo < 2) continue;
+      group.assign(order.begin() + lo, order.begin() + hi);
+      // Cross point of each edge on this base edge (an edge crossing it twice: leave it).
+      std::unordered_map<int64_t, int> at;
+      bool simple = true;
+      for (size_t g = 0; g < group.size() && simple; ++g)
+        simple = at.emplace(ec_.cross_points[group[g]].edge, int(g)).second;
+      if (!simple) continue;
+      // Links: a triangle with two edges crossing here joins their cross points.
+      links.assign(group.size(), {-1, -1});
+      std::vector<int32_t> seen;
+      for (size_t g = 0; g < group.size() && simple; ++g)
+        for (int32_t t : triangles_of[size_t(ec_.cross_points[group[g]].edge)]) {
+          if (t < 0 || std::find(seen.begin(), seen.end(), t) != seen.end()) continue;
+          seen.push_back(t);
+          int found[3], n = 0;
+          for (int k = 0; k < 3; ++k) {
+            const auto it = at.find(edge_index(m_.original.faces[3 * int64_t(t) + k], m_.original.faces[3 * int64_t(t) + (k + 1) % 3]));
+            if (it != at.end()) found[n++] = it->second;
+          }
+          if (n == 3) simple = false;
+          if (n != 2) continue;
+          for (int q = 0; q < 2 && simple; ++q) {
+            auto& l = links[size_t(found[q])];
+            if (l[0] < 0) l[0] = found[1 - q];
+            else if (l[1] < 0) l[1] = found[1 - q];
+            else simple = false;
+          }
+        }
+      if (!simple) continue;
+      // One chain through them all: walk it from an end.
+      int64_t end = -1;
+      for (size_t g = 0; g < group.size(); ++g)
+        if (links[g][1] < 0) end = int64_t(g);
+      if (end < 0) continue;  // a cycle
+      path.clear();
+      for (int64_t prev = -1, cur = end; cur >= 0 && path.size() <= group.size();) {
+        path.push_back(cur);
+        const int64_t next = links[size_t(cur)][0] != prev ? links[size_t(cur)][0] : links[size_t(cur)][1];
+        prev = cur, cur = next;
+      }
+      if (path.size() != group.size()) continue;
+      if (s_[group[path.front()]] > s_[group[path.back()]]) std::reverse(path.begin(), path.end());
+      std::vector<double> values;
+      for (int64_t g : group) values.push_back(s_[g]);
+      std::sort(values.begin(), values.end());
+      // Only small disorders are mended: a cross point moved far along its
+      // base edge stretches the pieces beside it more than the overlap it
+      // removes is worth.
+      double moved = 0;
+      for (size_t q = 0; q < path.size(); ++q) moved = std::max(moved, std::abs(s_[group[path[q]]] - values[q]));
+      if (moved > kReorderReach) continue;
+      for (size_t q = 0; q < path.size(); ++q) {
+        double& s = s_[group[path[q]]];
+        if (s != values[q]) ++reordered_;
+        s = values[q];
+      }
+    }
   }
 
   // Triangle t's polygon and the base faces it passes through; false when an
@@ -60,9 +162,9 @@ class Builder {
       corner.bary[k] = 1.0;
       out.push_back(corner);
       faces.push_back(corner.face);
-      const auto it = std::lower_bound(ec_.edges.begin(), ec_.edges.end(), std::array<int32_t, 2>{std::min(a, b), std::max(a, b)});
-      if (it == ec_.edges.end() || (*it)[0] != std::min(a, b) || (*it)[1] != std::max(a, b)) return false;
-      const size_t e = size_t(it - ec_.edges.begin());
+      const int64_t found = edge_index(a, b);
+      if (found < 0) return false;
+      const size_t e = size_t(found);
       if (ec_.cases[e] == CrossCase::Failed) return false;
       for (int64_t i = ec_.sequence_start[e]; i < ec_.sequence_start[e + 1]; ++i) faces.push_back(ec_.sequence_faces[i]);
       // The edge's cross points run from its first vertex (the smaller id).
@@ -75,7 +177,7 @@ class Builder {
         // the base edge): the corner stands for it.
         if (along <= kAtCorner || along >= 1.0 - kAtCorner) continue;
         PolygonPoint x;
-        x.bu = c.base_u, x.bv = c.base_v, x.s = c.s;
+        x.bu = c.base_u, x.bv = c.base_v, x.s = s_[size_t(&c - ec_.cross_points.data())];
         x.bary = Eigen::Vector3d::Zero();
         x.bary[k] = 1.0 - along, x.bary[(k + 1) % 3] = along;
         out.push_back(x);
@@ -127,6 +229,8 @@ class Builder {
   const BaseCharts& charts_;
   const EdgeClassification& ec_;
   std::vector<int64_t> cross_start_;  // cross points of edge e: [cross_start_[e], cross_start_[e + 1])
+  std::vector<double> s_;             // each cross point's position on its base edge, in the chain's order
+  int64_t reordered_ = 0;
 };
 
 // The fan of z from centre (cz, cb), if none of its pieces turns over.
@@ -245,6 +349,7 @@ Overlay build_overlay(const ForwardMap& m, const BaseCharts& charts, const EdgeC
   out.chart_of_triangle.assign(size_t(m.original.num_faces), Overlay::kNotLaidOut);
   out.base_vertex_point.assign(size_t(m.base.num_vertices), SurfacePoint());
   const Builder builder(m, charts, ec);
+  out.reordered = builder.reordered();
   std::vector<PolygonPoint> poly;
   std::vector<int32_t> faces;
   std::vector<Vec2> z;

@@ -19,6 +19,12 @@
 //     else the polygon vertices' centroid
 //   a polygon whose fan turns over from every centre and chart is not laid out
 //
+// The cross points on each base edge are first put in the order in which the
+// original triangles pass along it (each triangle's two cross points are
+// neighbours there), where they form one such chain: taken edge by edge in
+// different unfoldings, two edges from one vertex could cross in the wrong
+// order and turn that triangle's polygon over.
+//
 // Two triangles sharing an edge give it the same points on the base with the
 // same parameters, in whichever charts they lie, so the pieces tile the base:
 // every parameter point lies in one piece, found by point location, and maps
@@ -53,6 +59,7 @@ struct Overlay {
   // it at when an original triangle winds around it (face -1: none does).
   std::vector<SurfacePoint> base_vertex_point;
   int64_t flat = 0, laid_out = 0, not_laid_out = 0;
+  int64_t reordered = 0;  // cross points moved along their base edge into the order the triangles pass it
 };
 
 Overlay build_overlay(const ForwardMap& map, const BaseCharts& charts, const EdgeClassification& ec,
