@@ -9,9 +9,10 @@ from Blender, and counts a little differently). A fold from sampling (a
 lattice too coarse for where the surface bends) goes away as the lattice is
 refined; a fold from the inverse map (points of one region sent to surface
 points in another order) stays at the same share of the faces at every level,
-so its count grows 4x per level. "one chart" counts the folds whose corners
-all took the chart of the same base vertex (the heaviest corner of their
-base face, as the inverse map chooses it).
+so its count grows 4x per level. "one triangle" counts the folds whose three
+corners lie in one original triangle. The overlay columns (docs/DESIGN.md
+decision 15): original triangles not laid out as pieces, and the share of
+random parameter points (100 per base face) that exactly one image holds.
 
     PYTHONPATH=build .venv/bin/python scripts/bench_remesh_folds.py [--update-docs]
 """
@@ -41,23 +42,33 @@ def face_normals(V, F):
 
 
 def folds(p, levels):
-    """(folds, faces, folds whose corners share one chart) of a plain remesh."""
+    """(folds, faces, folds whose corners lie in one original triangle) of a plain remesh."""
     n = face_normals(p.vertices, p.faces)
     n /= np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
     r = ecmaps.remesh(p, levels=levels, smooth="none")
     original_face, _ = p.locate_on_surface(r.vertex_face, r.vertex_bary)
     against = (face_normals(r.vertices, r.faces) * n[original_face[r.faces]].sum(axis=1)).sum(axis=1) <= 0
-    chart = p.base_faces[r.vertex_face, np.argmax(r.vertex_bary, axis=1)][r.faces]
-    one_chart = (chart[:, 0] == chart[:, 1]) & (chart[:, 1] == chart[:, 2])
-    return int(against.sum()), len(r.faces), int((against & one_chart).sum())
+    t = original_face[r.faces]
+    one = (t[:, 0] == t[:, 1]) & (t[:, 1] == t[:, 2])
+    return int(against.sum()), len(r.faces), int((against & one).sum())
+
+
+def overlay(p):
+    """(triangles not laid out, % of random parameter points held by exactly one image)."""
+    inverse = p._inverse_map()
+    rng = np.random.default_rng(1)
+    face = np.repeat(np.arange(len(p.base_faces)), 100).astype(np.int32)
+    held = inverse.holders(face, rng.dirichlet([1.0, 1.0, 1.0], size=len(face)), 1e-9)
+    return inverse.overlay["not_laid_out"], 100.0 * (held == 1).mean()
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--update-docs", action="store_true")
     args = ap.parse_args()
-    head = "| mesh | map folds | " + " | ".join("level %d: folds (one chart) / faces" % L for L in LEVELS) + " |"
-    lines = [head, "|---|---|" + "---|" * len(LEVELS)]
+    head = ("| mesh | map folds | not laid out / triangles | points in one image | " +
+            " | ".join("level %d: folds (one triangle) / faces" % L for L in LEVELS) + " |")
+    lines = [head, "|---|---|---|---|" + "---|" * len(LEVELS)]
     for name, angle in MESHES:
         V, F = meshio.read_mesh(os.path.join(ROOT, "data", name + ".off"))
         p = ecmaps.parameterize(V, F, target_faces=BASE_FACES, feature_angle=angle)
@@ -65,7 +76,9 @@ def main():
         for L in LEVELS:
             k, faces, one = folds(p, L)
             cells.append("%d (%d) / %d" % (k, one, faces))
-        lines.append("| %s | %d | %s |" % (name, p.stats["inverted_images"], " | ".join(cells)))
+        missing, once = overlay(p)
+        lines.append("| %s | %d | %d / %d | %.2f%% | %s |" % (name, p.stats["inverted_images"], missing, len(F), once,
+                                                             " | ".join(cells)))
         print(lines[-1], flush=True)
     table = "\n".join(lines)
     if args.update_docs:

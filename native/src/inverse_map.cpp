@@ -102,6 +102,32 @@ void bucket_images(std::vector<T>& images, int grid, CellOf cell, std::vector<in
   }
 }
 
+// A uniform grid x grid over the boxes of `items` (between lo and lo + grid
+// x step): the cell of a point, and the index built (bucket_images). The
+// charts' images and the overlay's pieces are found through one each.
+inline std::array<int, 2> grid_cell(const Vec2& p, const Vec2& lo, const Vec2& step, int grid) {
+  return {std::clamp(int(std::floor((p.x() - lo.x()) / step.x())), 0, grid - 1),
+          std::clamp(int(std::floor((p.y() - lo.y()) / step.y())), 0, grid - 1)};
+}
+template <typename T>
+void index_boxes(std::vector<T>& items, int& grid, Vec2& lo, Vec2& step, std::vector<int32_t>& cell_start,
+                 std::vector<int32_t>& cell_items) {
+  grid = std::clamp(int(3 * std::sqrt(double(items.size()))), 1, 1024);  // measured best: BM_ToSurface
+  Vec2 hi = Vec2::Constant(-INFINITY);
+  lo = Vec2::Constant(INFINITY);
+  for (const T& im : items) {
+    Vec2 a, b;
+    im.box(a, b);
+    lo = lo.cwiseMin(a), hi = hi.cwiseMax(b);
+  }
+  if (items.empty()) lo = hi = Vec2::Zero();
+  step = ((hi - lo) / double(grid)).cwiseMax(Vec2::Constant(1e-300));
+  const Vec2 l = lo, st = step;
+  const int g = grid;
+  bucket_images(
+      items, grid, [&](const Vec2& q) { return grid_cell(q, l, st, g); }, cell_start, cell_items);
+}
+
 // The z^a map of a base vertex's 1-ring (closed exactly: no seam; shared with
 // the edge classification, base_charts.h), the faces just outside the ring
 // unfolded across its outer edges, the images of the original triangles whose
@@ -120,24 +146,8 @@ struct VertexChart {
   bool position(int32_t f, const double* w, Vec2& out, bool* outer = nullptr) const {
     return base_chart->position(f, w, out, outer);
   }
-  std::array<int, 2> cell(const Vec2& p) const {
-    return {std::clamp(int(std::floor((p.x() - lo.x()) / step.x())), 0, grid - 1),
-            std::clamp(int(std::floor((p.y() - lo.y()) / step.y())), 0, grid - 1)};
-  }
-  void index() {
-    grid = std::clamp(int(3 * std::sqrt(double(images.size()))), 1, 1024);  // measured best: BM_ToSurface
-    Vec2 hi = Vec2::Constant(-INFINITY);
-    lo = Vec2::Constant(INFINITY);
-    for (const Image& im : images) {
-      Vec2 a, b;
-      im.box(a, b);
-      lo = lo.cwiseMin(a), hi = hi.cwiseMax(b);
-    }
-    if (images.empty()) lo = hi = Vec2::Zero();
-    step = ((hi - lo) / double(grid)).cwiseMax(Vec2::Constant(1e-300));
-    bucket_images(
-        images, grid, [&](const Vec2& q) { return cell(q); }, cell_start, cell_items);
-  }
+  std::array<int, 2> cell(const Vec2& p) const { return grid_cell(p, lo, step, grid); }
+  void index() { index_boxes(images, grid, lo, step, cell_start, cell_items); }
 };
 
 // The images lying inside one base face, in that face's barycentric
@@ -182,24 +192,8 @@ struct PieceGrid {
   int grid = 1;
   Vec2 lo = Vec2::Zero(), step = Vec2::Ones();
   std::vector<int32_t> cell_start, cell_items;
-  std::array<int, 2> cell(const Vec2& p) const {
-    return {std::clamp(int(std::floor((p.x() - lo.x()) / step.x())), 0, grid - 1),
-            std::clamp(int(std::floor((p.y() - lo.y()) / step.y())), 0, grid - 1)};
-  }
-  void index() {
-    grid = std::clamp(int(3 * std::sqrt(double(pieces.size()))), 1, 1024);
-    Vec2 hi = Vec2::Constant(-INFINITY);
-    lo = Vec2::Constant(INFINITY);
-    for (const PieceImage& im : pieces) {
-      Vec2 a, b;
-      im.box(a, b);
-      lo = lo.cwiseMin(a), hi = hi.cwiseMax(b);
-    }
-    if (pieces.empty()) lo = hi = Vec2::Zero();
-    step = ((hi - lo) / double(grid)).cwiseMax(Vec2::Constant(1e-300));
-    bucket_images(
-        pieces, grid, [&](const Vec2& q) { return cell(q); }, cell_start, cell_items);
-  }
+  std::array<int, 2> cell(const Vec2& p) const { return grid_cell(p, lo, step, grid); }
+  void index() { index_boxes(pieces, grid, lo, step, cell_start, cell_items); }
   // The pieces holding chart point p: the best (the largest smallest
   // barycentric) with p's point on its original triangle, and the others'.
   void holding(const Vec2& p, Holders& held) const {

@@ -19,7 +19,7 @@ BASE_FACES = 300
 WHOLE = ("knot1", "mesh_with_border")
 # The rest leave a few triangles out (polygons whose cross points come in the
 # wrong order on a base edge); the share of random points that one image
-# holds, measured 99.4% (cow) to 99.96% (blobby_3cc), is held to at least this.
+# holds, measured 99.5% (cow) to 99.96% (blobby_3cc), is held to at least this.
 HELD_ONCE_AT_LEAST = 0.99
 
 
