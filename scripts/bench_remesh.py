@@ -10,7 +10,8 @@ Quality, on the shared meshes at 300 base faces and 3 levels (fandisk with
 bounding-box diagonal), mean smallest angle, share of triangles under 10
 degrees, and folds: faces whose normal opposes the original's face normal at
 the closest point of the original to the face's centroid (Blender's BVH tree,
-so the judge is not EC-MAPS' own map). Speed: a level-5 remesh of a 1000-face
+so the judge is not EC-MAPS' own map), and the mean angle between those two
+normals (the saw-tooth of a remesh shows there). Speed: a level-5 remesh of a 1000-face
 base of fandisk refined by 3 Loop levels, against subdivide+Shrinkwrap of the
 same base.
 """
@@ -100,13 +101,17 @@ for k in range(2, len(args) - 1, 4):
     RV, RF, on_original, on_remesh = (np.load(a) for a in args[k:k + 4])
     remesh = tree(RV, RF)
     n = np.cross(RV[RF[:, 1]] - RV[RF[:, 0]], RV[RF[:, 2]] - RV[RF[:, 0]])
-    folds = 0
+    n /= np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
+    folds, deviation = 0, 0.0
     for c, nf in zip(RV[RF].mean(axis=1).tolist(), n.tolist()):
         hit = original.find_nearest(c)[1]
-        folds += nf[0] * hit[0] + nf[1] * hit[1] + nf[2] * hit[2] <= 0
+        cos = nf[0] * hit[0] + nf[1] * hit[1] + nf[2] * hit[2]
+        folds += cos <= 0
+        deviation += float(np.degrees(np.arccos(min(1.0, max(-1.0, cos)))))
     d = [remesh.find_nearest(q)[3] for q in on_original.tolist()] + [original.find_nearest(q)[3] for q in on_remesh.tolist()]
     d = np.array(d)
-    results.append({"folds": int(folds), "hausdorff": float(d.max()), "rms": float(np.sqrt((d * d).mean()))})
+    results.append({"folds": int(folds), "normal_deviation": deviation / len(RF), "hausdorff": float(d.max()),
+                    "rms": float(np.sqrt((d * d).mean()))})
 open(args[-1], "w").write(json.dumps(results))
 """
 
@@ -150,7 +155,7 @@ def judge(V, F, remeshes, rng, blender_bin, tmp, count=100000):
         a = angles(RV, RF)
         rows.append({"hausdorff_pct": 100 * j["hausdorff"] / diag, "rms_pct": 100 * j["rms"] / diag,
                      "min_angle_mean": float(a.mean()), "under_10_pct": float(100 * (a < 10).mean()),
-                     "folds": j["folds"], "faces": len(RF)})
+                     "folds": j["folds"], "normal_deviation": j["normal_deviation"], "faces": len(RF)})
     return rows
 
 
@@ -214,11 +219,11 @@ def main():
             rows.append((name, method, m))
         print(rows[-3:], flush=True)
     lines = ["| mesh | method | base / remesh faces | Hausdorff (% diag) | RMS (% diag) | mean min angle | "
-             "< 10 deg (%) | folds |", "|---|---|---|---|---|---|---|---|"]
+             "< 10 deg (%) | folds | mean normal deviation (deg) |", "|---|---|---|---|---|---|---|---|---|"]
     for name, method, m in rows:
-        lines.append("| %s | %s | %d / %d | %.3f | %.3f | %.1f | %.1f | %d |" % (
+        lines.append("| %s | %s | %d / %d | %.3f | %.3f | %.1f | %.1f | %d | %.2f |" % (
             name, method, m["base_faces"], m["faces"], m["hausdorff_pct"], m["rms_pct"], m["min_angle_mean"],
-            m["under_10_pct"], m["folds"]))
+            m["under_10_pct"], m["folds"], m["normal_deviation"]))
     speed = ""
     if not args.no_speed:
         # Speed: level 5 of a 1000-face base of the refined fandisk; Blender subdivides the same base.
@@ -241,7 +246,8 @@ def main():
     report = ("Machine: %s. Date: %s.\nCommand: `PYTHONPATH=build .venv/bin/python scripts/bench_remesh.py "
               "--update-docs` (Blender 3.4.1 for the hand workflow and as the judge: distances are exact closest "
               "points from its BVH tree for 100,000 samples a side, seed 2026; a fold is a face whose normal "
-              "opposes the original's at the closest point to its centroid).\n\nQuality at %d base faces and %d "
+              "opposes the original's at the closest point to its centroid; the normal deviation is the mean angle "
+              "between the two, where a saw-tooth shows).\n\nQuality at %d base faces and %d "
               "levels (fandisk with 40 degree features). Goals: 0 folds, mean smallest angle >= 35, under 1%% below "
               "10 degrees, Hausdorff no larger than the hand workflow's:\n\n%s\n\n%s\n" % (
                   machine(), datetime.date.today().isoformat(), BASE_FACES, LEVELS, "\n".join(lines), speed))
