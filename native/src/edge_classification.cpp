@@ -398,7 +398,8 @@ EdgeClassification classify_edges(const ForwardMap& m) {
   return classify_edges(m, BaseCharts(m.base));
 }
 
-EdgeClassification classify_edges(const ForwardMap& m, const BaseCharts& base) {
+EdgeClassification classify_edges(const ForwardMap& m, const BaseCharts& base, const Progress& progress,
+                                  const char* stage) {
   EdgeClassification out;
   Classifier classifier(m, base);
   for (int64_t f = 0; f < m.original.num_faces; ++f)
@@ -425,6 +426,7 @@ EdgeClassification classify_edges(const ForwardMap& m, const BaseCharts& base) {
   std::vector<int32_t> seq;
   out.sequence_start.push_back(0);
   for (size_t e = 0; e < out.edges.size(); ++e) {
+    progress.poll(stage);
     const int32_t i = out.edges[e][0], j = out.edges[e][1];
     const int32_t fi = classifier.face_of(i, m.vertex_face[j]);
     const int32_t fj = classifier.face_of(j, fi);

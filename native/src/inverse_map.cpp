@@ -298,7 +298,7 @@ struct InverseMap::Impl {
     for (int64_t v = 0; v < map.original.num_vertices; ++v)
       if (map.vertex_face[v] >= 0) lo = lo.cwiseMin(map.original.vertex(v)), hi = hi.cwiseMax(map.original.vertex(v));
     original_diagonal = std::max((hi - lo).norm(), 1e-300);
-    classification = classify_edges(map, base_charts);
+    classification = classify_edges(map, base_charts, progress, "inverse map");
     overlay = build_overlay(map, base_charts, classification, progress, "inverse map");
     pieces.resize(size_t(map.base.num_vertices));
     for (const OverlayPiece& piece : overlay.pieces) {
