@@ -263,8 +263,7 @@ class Classifier {
   }
 
   // Cross points of an edge whose faces all hold base vertex v (case 3, or
-  // case 2 where the hinge of the two faces does not hold the segment), in
-  // v's z^a chart: there the segment is straight and passes v on the side the
+  // case 2 across a base edge from v), in v's z^a chart: there the segment is straight and passes v on the side the
   // sequence was chosen by, while in an unfolding of the faces no straight
   // segment exists once their angles at v sum past pi. False when v has no
   // chart or the segment misses a base edge of the sequence there (when
@@ -304,22 +303,12 @@ class Classifier {
     return true;
   }
 
-  // Where the hinge unfolding of two faces has segment i -> j cross their
-  // shared edge (sh[0], sh[1]): the position from sh[0], or NaN.
-  double hinge_crossing(int32_t i, int32_t j, const std::vector<int32_t>& seq, const int32_t sh[3]) const {
-    Unfolding u;
-    u.start(b_, seq[0]);
-    if (!u.extend(b_, seq[1])) return NAN;
-    const Vec2 p = u.point(b_, 0, bary_in(i, seq[0]).data()), q = u.point(b_, 1, bary_in(j, seq[1]).data());
-    const Vec2 a = u.z[0][corner_of(b_.face(seq[0]), sh[0])], c = u.z[0][corner_of(b_.face(seq[0]), sh[1])];
-    double t, s;
-    return intersect(p, q, a, c, t, s) ? s : NAN;
-  }
-
   // Cross points in the chart of a base vertex that all of seq's faces hold
-  // (see in_vertex_chart), where the hinge of two faces does not hold the
-  // segment: then in the chart of the shared edge's end the hinge's line
-  // crosses nearer to. False: the hinge or the unfolding answers.
+  // (see in_vertex_chart). Across one base edge (case 2), the chart of the
+  // end that one of the edge's two triangles can only lie in, else of the
+  // smaller id: the chart the overlay lays such a triangle out in (overlay.h),
+  // so that its polygon there is the straight chart triangle. False: the
+  // hinge or the unfolding answers.
   bool around_vertex(int32_t edge, int32_t i, int32_t j, const std::array<int32_t, 2>& apex,
                      const std::vector<int32_t>& seq, EdgeClassification& out, double diag, double edge_length) const {
     std::vector<int32_t> order(b_.face(seq[0]).begin(), b_.face(seq[0]).end());

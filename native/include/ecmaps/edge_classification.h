@@ -16,10 +16,11 @@
 //     n = 2: from the hinge map of the two faces; n > 2: E divided equally
 //     (how far that lies from the exact crossing is measured)
 //   exact crossings (s on the base edge, t_exact on E; the overlay's, overlay.h):
-//     where E's straight image crosses, in the chart of the vertex that all
-//     the faces hold when they go round one (case 3, and case 2 where the
-//     hinge of the two faces does not hold the segment: in the chart of the
-//     end it passes nearer), else in the unfolding of the sequence
+//     where E's straight image crosses, in the chart of a vertex that all the
+//     faces hold: case 3, the vertex they go round; case 2, the end of the
+//     shared edge that one of E's triangles can only lie in, else the smaller
+//     id (the chart the overlay reads such a triangle in); where the segment
+//     misses a base edge there, in the hinge or the unfolding of the sequence
 //   (an original vertex on a base vertex is read in the face its sequence
 //    starts or ends in, all its weight on that corner)
 #pragma once

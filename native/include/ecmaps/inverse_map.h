@@ -3,25 +3,34 @@
 // every parameter point (base face, barycentric) gets its point on the
 // original surface:
 //
+//   the exact answer first: the overlay (overlay.h) cuts every original
+//       triangle along its edges' cross points (the edge classification's,
+//       built here) into a fan of pieces in one base vertex's z^a chart; the
+//       piece holding the point (in the grids of the charts of the face's
+//       corners, then of the charts the face lies just outside the ring of)
+//       answers, linearly; a triangle whose corners all lie in one base face
+//       is a flat image there, answered first
+//   where no piece holds the point, or pieces that hold it put it at two
+//       places (beside a triangle the overlay could not lay out), the charts:
 //   for each base vertex u: the z^a map of its 1-ring (base_charts.h; it closes
 //       exactly, so it has no seam), and the images of the original triangles whose corners
 //       all lie in the ring's faces, bucketed in a uniform grid
-//   to_surface(f, w): an image lying flat in f that holds w, if any; else in
-//       the chart of f's corner with the largest weight (ties: the smaller
-//       vertex id), the image containing w (grid lookup; where images
-//       overlap, the one that holds the point best in space); else, in a gap
-//       of that chart, the image in space nearest over the corners' charts;
-//       then the original triangle's corners interpolated with the
-//       barycentrics there
+//   to_surface(f, w): in the chart of f's corner with the largest weight
+//       (ties: the smaller vertex id), the image containing w (grid lookup;
+//       where images overlap, the one that holds the point best in space);
+//       else, in a gap of that chart, the image in space nearest over the
+//       corners' charts; then the original triangle's corners interpolated
+//       with the barycentrics there
 //
 // A point on a shared base edge picks the same vertex, hence the same chart,
 // from both faces; a point on a base vertex (SurfacePoint::on_vertex) is that
 // vertex's point on the original surface, found at construction:
 //
 //   a base vertex that is an original vertex: itself, exactly
-//   a new vertex V*: the image holding its own chart's origin (the ring's
-//       images before the outer ones), else the image nearest to the origin
-//       in that chart, else the nearest image in space anywhere
+//   a new vertex V*: where the overlay puts it (the triangle whose polygon
+//       winds around it), else the image holding its own chart's origin (the
+//       ring's images before the outer ones), else the image nearest to the
+//       origin in that chart, else the nearest image in space anywhere
 //
 // The charts and the base adjacency are base_charts.h's, which the edge
 // classification reads too. The back-map (backmap.h) reads the base vertices'
