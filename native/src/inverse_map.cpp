@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <mutex>
+#include <unordered_set>
 
 #include "ecmaps/base_charts.h"
 #include "ecmaps/edge_classification.h"
@@ -216,7 +218,15 @@ struct InverseMap::Impl {
   const CollapseMesh& base;  // base_charts' mesh
   std::vector<SurfacePoint> base_points;  // each base vertex on the original surface
   std::vector<BaseVertexLocation> base_location;  // ... and how it was found
-  std::vector<VertexChart> charts;  // one per base vertex, on base_charts' chart
+  // One per base vertex, on base_charts' chart. A chart's images are built
+  // on first use (chart_images()): the overlay answers nearly every point,
+  // so most charts are never searched, and building them all cost more than
+  // the overlay (828k-face fandisk: 3.0 of 6.0 s).
+  mutable std::vector<VertexChart> charts;
+  std::unique_ptr<std::once_flag[]> chart_built;
+  // Original vertex -> its triangles, base face -> the original vertices in
+  // it (CSR), which a chart's images are gathered from.
+  std::vector<int32_t> faces_of_start, faces_of, points_in_start, points_in;
   EdgeClassification classification;  // the cross points the overlay cuts along
   Overlay overlay;                    // the map as pieces (overlay.h): the exact answer
   std::vector<PieceGrid> pieces;      // the overlay's pieces, per base vertex's chart
@@ -265,12 +275,19 @@ struct InverseMap::Impl {
         for (int k = 0; k < 3; ++k) out.bary[k] = map.original.faces[3 * out.face + k] == o ? 1.0 : 0.0;
         continue;
       }
+      // The overlay's point, where an original triangle winds around it: the
+      // one the pieces around it answer with.
+      if (overlay.base_vertex_point[j].face >= 0) {
+        out = overlay.base_vertex_point[j];
+        base_location[j] = BaseVertexLocation::InChart;
+        continue;
+      }
       // The ring's own images first: one reaching outside the ring is only
       // nearly conformal there and may cover the centre wrongly.
       double best = -INFINITY;
       for (bool outer : {false, true}) {
         if (best >= kInside) break;
-        for (const Image& im : charts[j].images) {
+        for (const Image& im : chart_images(j).images) {
           if (im.outer != outer) continue;
           const Eigen::Vector3d b = im.barycentric(Vec2::Zero());
           if (b.minCoeff() > best) best = b.minCoeff(), out = {im.triangle, b};
@@ -284,12 +301,6 @@ struct InverseMap::Impl {
       base_location[j] = best >= kInside ? BaseVertexLocation::InChart : BaseVertexLocation::NearestInChart;
       out.bary = out.bary.cwiseMax(0.0);
       out.bary /= out.bary.sum();
-      // The overlay's point, where an original triangle winds around it: the
-      // one the pieces around it answer with.
-      if (overlay.base_vertex_point[j].face >= 0) {
-        out = overlay.base_vertex_point[j];
-        base_location[j] = BaseVertexLocation::InChart;
-      }
     }
   }
 
@@ -324,54 +335,25 @@ struct InverseMap::Impl {
   void build(const Progress& progress) {
     const int64_t nb = map.base.num_vertices;
     base_point = base_points_of_vertices(map);
-    std::vector<std::vector<int32_t>> faces_of(map.original.num_vertices), points_in(map.base.num_faces);
-    for (int64_t t = 0; t < map.original.num_faces; ++t)
-      for (int k = 0; k < 3; ++k) faces_of[map.original.faces[3 * t + k]].push_back(int32_t(t));
-    for (int64_t i = 0; i < map.original.num_vertices; ++i)
-      if (map.vertex_face[i] >= 0) points_in[map.vertex_face[i]].push_back(int32_t(i));
+    auto csr = [](int64_t n, std::vector<int32_t>& start, std::vector<int32_t>& items, auto each) {
+      start.assign(size_t(n) + 1, 0);
+      each([&](int64_t key, int32_t) { ++start[size_t(key) + 1]; });
+      for (size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+      items.resize(size_t(start.back()));
+      std::vector<int32_t> fill(start.begin(), start.end() - 1);
+      each([&](int64_t key, int32_t item) { items[size_t(fill[size_t(key)]++)] = item; });
+    };
+    csr(map.original.num_vertices, faces_of_start, faces_of, [&](auto add) {
+      for (int64_t t = 0; t < map.original.num_faces; ++t)
+        for (int k = 0; k < 3; ++k) add(map.original.faces[3 * t + k], int32_t(t));
+    });
+    csr(map.base.num_faces, points_in_start, points_in, [&](auto add) {
+      for (int64_t i = 0; i < map.original.num_vertices; ++i)
+        if (map.vertex_face[i] >= 0) add(map.vertex_face[i], int32_t(i));
+    });
     charts.resize(nb);
-    std::vector<int32_t> seen(map.original.num_faces, -1);
-    for (int32_t u = 0; u < nb; ++u) {
-      progress.tick("inverse map");
-      VertexChart& chart = charts[u];
-      chart.base_chart = &base_charts.chart(u);
-      if (!chart.base_chart->flattened) continue;  // no fan, or a degenerate ring: no images
-      for (int32_t g : chart.ring().faces)
-        for (int32_t q : points_in[g])
-          for (int32_t t : faces_of[q]) {
-            if (seen[t] == u) continue;
-            seen[t] = u;
-            Vec2 z[3];
-            bool placed = true, outer = false;
-            for (int k = 0; k < 3 && placed; ++k) {
-              const int32_t v = map.original.faces[3 * t + k];
-              placed = chart.position(map.vertex_face[v], map.vertex_bary + 3 * v, z[k], &outer);
-            }
-            // An image turned over by this chart's angle scaling (it faces the
-            // right way in space) would cover other points: it is left out.
-            if (!placed || !(orient2d(z[0], z[1], z[2]) > 0)) continue;
-            chart.images.push_back(make_image(t, z, outer));
-          }
-      chart.index();
-    }
-    // Each original triangle's own chart: of the charts that place it within
-    // their ring, the one whose centre is nearest to it on the base. Where
-    // the chart's own images answer, every point gets the same answer from
-    // whichever corner's chart asks, so the map does not jump between charts.
-    {
-      std::vector<double> nearest(map.original.num_faces, INFINITY);
-      std::vector<int32_t> owner(map.original.num_faces, -1);
-      for (int32_t u = 0; u < nb; ++u)
-        for (const Image& im : charts[u].images) {
-          if (im.outer) continue;
-          const int32_t* tv = map.original.faces + 3 * im.triangle;
-          const Vec3 c = (base_point[tv[0]] + base_point[tv[1]] + base_point[tv[2]]) / 3.0;
-          const double d = (c - base.position(u)).squaredNorm();
-          if (d < nearest[im.triangle]) nearest[im.triangle] = d, owner[im.triangle] = u;
-        }
-      for (int32_t u = 0; u < nb; ++u)
-        for (Image& im : charts[u].images) im.canonical = owner[im.triangle] == u;
-    }
+    chart_built = std::make_unique<std::once_flag[]>(size_t(nb));
+    for (int32_t u = 0; u < nb; ++u) charts[u].base_chart = &base_charts.chart(u);
     // Triangles whose three corners lie in one base face: that face's flat images.
     flat.resize(map.base.num_faces);
     for (int64_t t = 0; t < map.original.num_faces; ++t) {
@@ -398,6 +380,76 @@ struct InverseMap::Impl {
           if (!charts[u].position(f, w, face_in_chart[f][k][c])) face_in_chart[f][k][c] = Vec2::Zero();
         }
       }
+  }
+
+  // Chart u with its images, built on first use (thread-safe: locate() is).
+  const VertexChart& chart_images(int32_t u) const {
+    std::call_once(chart_built[size_t(u)], [&] { fill_chart(u); });
+    return charts[size_t(u)];
+  }
+
+  // The images of chart u: every original triangle with a corner in u's ring,
+  // in the order of the ring's faces, their points and those points'
+  // triangles, each once.
+  void fill_chart(int32_t u) const {
+    VertexChart& chart = charts[size_t(u)];
+    if (!chart.base_chart->flattened) return;  // no fan, or a degenerate ring: no images
+    std::unordered_set<int32_t> seen;
+    for (int32_t g : chart.ring().faces)
+      for (int32_t i = points_in_start[size_t(g)]; i < points_in_start[size_t(g) + 1]; ++i) {
+        const int32_t q = points_in[size_t(i)];
+        for (int32_t j = faces_of_start[size_t(q)]; j < faces_of_start[size_t(q) + 1]; ++j) {
+          const int32_t t = faces_of[size_t(j)];
+          if (!seen.insert(t).second) continue;
+          Vec2 z[3];
+          bool outer = false;
+          if (!place(chart, t, z, outer)) continue;
+          Image im = make_image(t, z, outer);
+          im.canonical = !outer && own_chart(t) == u;
+          chart.images.push_back(im);
+        }
+      }
+    chart.index();
+  }
+
+  // Triangle t's corners in chart u, if the chart places them all and the
+  // image is not turned over there: one turned over by the chart's angle
+  // scaling (it faces the right way in space) would cover other points.
+  bool place(const VertexChart& chart, int32_t t, Vec2 z[3], bool& outer) const {
+    outer = false;
+    for (int k = 0; k < 3; ++k) {
+      const int32_t v = map.original.faces[3 * t + k];
+      if (!chart.position(map.vertex_face[v], map.vertex_bary + 3 * v, z[k], &outer)) return false;
+    }
+    return orient2d(z[0], z[1], z[2]) > 0;
+  }
+
+  // Each original triangle's own chart: of the charts that place it within
+  // their ring (those of the base vertices its corners' faces share), the one
+  // whose centre is nearest to it on the base (ties: the smaller id). Where
+  // the chart's own images answer, every point gets the same answer from
+  // whichever corner's chart asks, so the map does not jump between charts.
+  int32_t own_chart(int32_t t) const {
+    const int32_t* tv = map.original.faces + 3 * t;
+    int32_t g[3];
+    for (int k = 0; k < 3; ++k)
+      if ((g[k] = map.vertex_face[tv[k]]) < 0) return -1;
+    const Vec3 c = (base_point[tv[0]] + base_point[tv[1]] + base_point[tv[2]]) / 3.0;
+    int32_t owner = -1;
+    double nearest = INFINITY;
+    for (int i = 0; i < 3; ++i) {
+      const int32_t u = map.base.faces[3 * g[0] + i];
+      bool shared = true;
+      for (int k = 1; k < 3 && shared; ++k)
+        shared = map.base.faces[3 * g[k]] == u || map.base.faces[3 * g[k] + 1] == u || map.base.faces[3 * g[k] + 2] == u;
+      if (!shared || !charts[size_t(u)].base_chart->flattened) continue;
+      Vec2 z[3];
+      bool outer = false;
+      if (!place(charts[size_t(u)], t, z, outer) || outer) continue;
+      const double d = (c - base.position(u)).squaredNorm();
+      if (d < nearest || (d == nearest && u < owner)) nearest = d, owner = u;
+    }
+    return owner;
   }
 
   // The chart of the face's corner with the largest weight (ties: the smaller
@@ -458,7 +510,7 @@ struct InverseMap::Impl {
 
   bool search(int32_t u, const Vec2& p, const Vec3& P, bool whole_chart, SurfacePoint& best, double& best_distance,
               double& best_score, InChart& in_chart) const {
-    const VertexChart& chart = charts[u];
+    const VertexChart& chart = chart_images(u);
     if (chart.images.empty()) return false;
     bool done = false;
     auto consider = [&](const Image& im) {
@@ -499,7 +551,7 @@ struct InverseMap::Impl {
   // The barycentrics of chart point p in triangle t's image in chart u, if the
   // image is there and its box covers p's cell.
   bool image_in_chart(int32_t u, const Vec2& p, int32_t t, Eigen::Vector3d& b) const {
-    const VertexChart& chart = charts[u];
+    const VertexChart& chart = chart_images(u);
     if (chart.images.empty()) return false;
     const auto c = chart.cell(p);
     const size_t i = size_t(c[1]) * chart.grid + c[0];
@@ -777,7 +829,7 @@ int64_t InverseMap::fallbacks() const {
 
 int64_t InverseMap::images() const {
   int64_t n = 0;
-  for (const auto& c : impl_->charts) n += int64_t(c.images.size());
+  for (int32_t u = 0; u < int32_t(impl_->charts.size()); ++u) n += int64_t(impl_->chart_images(u).images.size());
   return n;
 }
 

@@ -83,7 +83,7 @@ class InverseMap {
   std::vector<int32_t> holders(int32_t f, const Eigen::Vector3d& w, double margin = 1e-9) const;  // the map as pieces, which locate() answers from exactly
   int64_t fallbacks() const;  // lookups that found no image and took the nearest
   int64_t outside_pieces() const;  // lookups that no overlay piece held (answered by the charts' images)
-  int64_t images() const;     // triangle images stored over all base faces
+  int64_t images() const;     // triangle images over all charts (builds every chart: a diagnostic)
 
  private:
   struct Impl;
