@@ -52,6 +52,7 @@ else()
     native/src/flatten.cpp
     native/src/locality.cpp
     native/src/surface_map.cpp
+    native/src/threads.cpp
     native/src/hierarchy.cpp
     native/src/metrics.cpp
     native/src/parameterize.cpp

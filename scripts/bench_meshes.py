@@ -35,13 +35,17 @@ def main():
         p = ecmaps.parameterize(V, F, ratio=0.03, feature_angle=angle)
         seconds = time.perf_counter() - t
         s, q, r = p.stats, p.stats["base_quality"], p.stats["refusals"]
-        smallest = ecmaps.parameterize(V, F, target_faces=0, feature_angle=angle).stats["base_faces"]
+        floor = ecmaps.parameterize(V, F, target_faces=0, feature_angle=angle).stats
+        smallest = floor["base_faces"]
+        # Why it stops there: the last level tried every remaining edge and refused them all.
+        why = ", ".join("%s %d" % (k, v) for k, v in sorted(floor["levels"][-1]["refusals"].items(),
+                                                              key=lambda kv: -kv[1]) if v)
         c = p.classification
         a, b = c["area_test"], c["backmap"]
-        lines.append("| %s%s | %d | %d | %d | %d | %.2f | %.1f / %.1f | %d, %d, %d | %d (%.1f%%) | %d / %d (%d) |" % (
+        lines.append("| %s%s | %d | %d | %d | %d | %.2f | %.1f / %.1f | %d, %d, %d | %d (%.1f%%) | %s | %d / %d (%d) |" % (
             name, " (40 deg features)" if angle else "", len(F), s["target_faces"], s["base_faces"],
             s["num_levels"], seconds, q["min_angle_mean"], q["min_angle_p01"], r["topology"], r["flip_3d"],
-            r["orientation"], smallest, 100.0 * smallest / len(F), a["agree"], a["new_base_vertices"],
+            r["orientation"], smallest, 100.0 * smallest / len(F), why, a["agree"], a["new_base_vertices"],
             b["nearest"] + b["anywhere"]))
     out = subprocess.run([os.path.join(ROOT, "build", "ecmaps_bench"), "--benchmark_filter=BM_ToSurface(Lattice|/0)",
                           "--benchmark_repetitions=3", "--benchmark_format=json"], capture_output=True, text=True,
@@ -55,10 +59,13 @@ def main():
     report = ("Machine: %s. Date: %s.\nCommand: `PYTHONPATH=build .venv/bin/python scripts/bench_meshes.py "
               "--update-docs`\n\nParameterization at 3%% of the faces. *Area test*: the new base vertices "
               "that the paper's area test places where exact location does, and how many of them exact "
-              "location found in a gap between images (placed at the nearest one):\n\n"
+              "location found in a gap between images (placed at the nearest one). *Smallest base*: target 0, the "
+              "floor; beside it, what the last level refused of every edge left (the topology: the link "
+              "condition or a valence-3 neighbour; a collapsed triangle turning its normal by more than "
+              "max_normal_turn; an original triangle whose image would fold):\n\n"
               "| mesh | faces | target | base faces | levels | time (s) | mean / 1st pct min angle | "
-              "refused (topology, flip, orientation) | smallest base | area test |\n"
-              "|---|---|---|---|---|---|---|---|---|---|\n%s\n\n"
+              "refused (topology, flip, orientation) | smallest base | refused at the smallest base | area test |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|\n%s\n\n"
               "`to_surface` throughput on a 1000-face base of fandisk refined by 3 Loop levels (828,544 faces), "
               "one core, 3 runs, million points per second (goal: 1), "
               "`build/ecmaps_bench --benchmark_filter=BM_ToSurface`:\n\n"

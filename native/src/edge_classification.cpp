@@ -8,6 +8,7 @@
 
 #include "ecmaps/base_charts.h"
 #include "ecmaps/flatten.h"
+#include "ecmaps/threads.h"
 
 namespace ecmaps {
 namespace {
@@ -388,9 +389,8 @@ EdgeClassification classify_edges(const ForwardMap& m) {
 }
 
 EdgeClassification classify_edges(const ForwardMap& m, const BaseCharts& base, const Progress& progress,
-                                  const char* stage) {
+                                  const char* stage, int threads) {
   EdgeClassification out;
-  Classifier classifier(m, base);
   for (int64_t f = 0; f < m.original.num_faces; ++f)
     for (int k = 0; k < 3; ++k) {
       int32_t a = m.original.faces[3 * f + k], b = m.original.faces[3 * f + (k + 1) % 3];
@@ -412,25 +412,51 @@ EdgeClassification classify_edges(const ForwardMap& m, const BaseCharts& base, c
       auto& two = apex[size_t(std::lower_bound(out.edges.begin(), out.edges.end(), key) - out.edges.begin())];
       (two[0] < 0 ? two[0] : two[1]) = m.original.faces[3 * f + (k + 2) % 3];
     }
-  std::vector<int32_t> seq;
+  // The edges in fixed chunks on every core (threads.h), each chunk's
+  // sequences and cross points joined in order: the result does not depend on
+  // the thread count.
+  const int64_t ne = int64_t(out.edges.size());
+  const int chunks = ne < 4096 ? 1 : 16;
+  std::vector<EdgeClassification> part(static_cast<size_t>(chunks));
+  std::vector<int64_t> rerouted(static_cast<size_t>(chunks), 0);
+  for_chunks(ne, chunks, threads, progress, stage,
+             [&](int chunk, int64_t begin, int64_t end, const std::function<bool()>& go_on) {
+               EdgeClassification& p = part[size_t(chunk)];
+               Classifier classifier(m, base);
+               std::vector<int32_t> seq;
+               p.sequence_start.push_back(0);
+               for (int64_t e = begin; e < end && go_on(); ++e) {
+                 const int32_t i = out.edges[e][0], j = out.edges[e][1];
+                 const int32_t fi = classifier.face_of(i, m.vertex_face[j]);
+                 const int32_t fj = classifier.face_of(j, fi);
+                 CrossCase c = CrossCase::Failed;
+                 if (!classifier.sequence(i, j, fi, fj, seq, c))
+                   c = classifier.trace(i, j, fi, fj, seq) ? CrossCase::Traced : CrossCase::Failed;
+                 if (c == CrossCase::Failed) seq.clear();
+                 p.cases.push_back(c);
+                 ++p.case_count[int(c)];
+                 p.sequence_faces.insert(p.sequence_faces.end(), seq.begin(), seq.end());
+                 p.sequence_start.push_back(int64_t(p.sequence_faces.size()));
+                 classifier.cross_points(int32_t(e), i, j, apex[size_t(e)], seq, p, diag,
+                                         (m.original.vertex(i) - m.original.vertex(j)).norm());
+               }
+               rerouted[size_t(chunk)] = classifier.rerouted;
+             });
   out.sequence_start.push_back(0);
-  for (size_t e = 0; e < out.edges.size(); ++e) {
-    progress.poll(stage);
-    const int32_t i = out.edges[e][0], j = out.edges[e][1];
-    const int32_t fi = classifier.face_of(i, m.vertex_face[j]);
-    const int32_t fj = classifier.face_of(j, fi);
-    CrossCase c = CrossCase::Failed;
-    if (!classifier.sequence(i, j, fi, fj, seq, c))
-      c = classifier.trace(i, j, fi, fj, seq) ? CrossCase::Traced : CrossCase::Failed;
-    if (c == CrossCase::Failed) seq.clear();
-    out.cases.push_back(c);
-    ++out.case_count[int(c)];
-    out.sequence_faces.insert(out.sequence_faces.end(), seq.begin(), seq.end());
-    out.sequence_start.push_back(int64_t(out.sequence_faces.size()));
-    classifier.cross_points(int32_t(e), i, j, apex[e], seq, out, diag, (m.original.vertex(i) - m.original.vertex(j)).norm());
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    const EdgeClassification& p = part[size_t(chunk)];
+    out.cases.insert(out.cases.end(), p.cases.begin(), p.cases.end());
+    const int64_t offset = int64_t(out.sequence_faces.size());
+    for (size_t k = 1; k < p.sequence_start.size(); ++k) out.sequence_start.push_back(offset + p.sequence_start[k]);
+    out.sequence_faces.insert(out.sequence_faces.end(), p.sequence_faces.begin(), p.sequence_faces.end());
+    out.cross_points.insert(out.cross_points.end(), p.cross_points.begin(), p.cross_points.end());
+    for (int c = 0; c < 7; ++c) out.case_count[c] += p.case_count[c];
+    out.division_deviation_mean += p.division_deviation_mean;
+    out.division_deviation_max = std::max(out.division_deviation_max, p.division_deviation_max);
+    out.divided_points += p.divided_points;
+    out.rerouted += rerouted[size_t(chunk)];
   }
   if (out.divided_points) out.division_deviation_mean /= double(out.divided_points);
-  out.rerouted = classifier.rerouted;
   return out;
 }
 

@@ -1,6 +1,7 @@
 // hierarchy: the level-by-level collapse of §2.2. See hierarchy.h.
 #include "ecmaps/hierarchy.h"
 
+#include "ecmaps/threads.h"
 #include "ecmaps/vertex_removal.h"
 
 #include <algorithm>
@@ -21,45 +22,6 @@ struct Candidate {
   double priority = 0, t = 0;
   int32_t a = -1, b = -1;
 };
-
-// Runs work(0) here and work(1 .. n-1) on threads of their own. Only this
-// thread polls progress: a cancel (or any exception) sets stop, which the
-// others watch, and is rethrown here once they have ended; an exception on
-// another thread (out of memory) is carried here, never terminate().
-void run_on_threads(int n, const std::function<void(int)>& work, std::atomic<bool>& stop, const Progress& progress) {
-  if (n <= 1) {
-    work(0);
-    return;
-  }
-  std::atomic<int> finished{0};
-  std::vector<std::exception_ptr> failed(n);
-  std::vector<std::thread> threads;
-  for (int w = 1; w < n; ++w)
-    threads.emplace_back([&, w] {
-      try {
-        work(w);
-      } catch (...) {
-        failed[w] = std::current_exception();
-        stop = true;
-      }
-      ++finished;
-    });
-  try {
-    work(0);
-    // The others may still be at work: wait polling, not blocked in join().
-    while (finished.load() < n - 1) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      progress.tick("hierarchy");
-    }
-  } catch (...) {
-    stop = true;
-    for (auto& t : threads) t.join();
-    throw;
-  }
-  for (auto& t : threads) t.join();
-  for (const auto& e : failed)
-    if (e) std::rethrow_exception(e);
-}
 
 // The collapse rules by vertex kind (hierarchy.h; §2.5, docs/DESIGN.md
 // decision 7), indexed [kind of u][kind of v][edge (u, v) on a chain].
@@ -170,7 +132,7 @@ class LevelBuilder {
           ++slice_stats[p].refusals[int(why)];
       }
     };
-    run_on_threads(int(slices), rank_slice, stop, progress);
+    run_on_threads(int(slices), rank_slice, stop, progress, "hierarchy");
     size_t kept = 0;
     for (size_t i = 0; i < ranked.size(); ++i)
       if (ranked_ok[i]) ranked[kept++] = ranked[i];
@@ -348,7 +310,7 @@ class LevelBuilder {
         }
       }
     };
-    run_on_threads(workers, work, stop, progress);
+    run_on_threads(workers, work, stop, progress, "hierarchy");
     map_.end_parts();
     for (int p = 0; p < kParts; ++p) {
       rest.insert(rest.end(), deferred[p].begin(), deferred[p].end());

@@ -9,6 +9,7 @@
 #include "ecmaps/base_charts.h"
 #include "ecmaps/edge_classification.h"
 #include "ecmaps/flatten.h"
+#include "ecmaps/threads.h"
 
 namespace ecmaps {
 namespace {
@@ -341,42 +342,42 @@ bool kernel_centre(const std::vector<Vec2>& z, Vec2& centre) {
   return true;
 }
 
-}  // namespace
+// What laying out one original triangle gave.
+enum class Laid : uint8_t { Skipped, Flat, LaidOut, NotLaidOut };
+struct Layout {
+  Laid laid = Laid::Skipped;
+  int32_t chart = Overlay::kNotLaidOut;
+  int32_t holds = -1;  // the base vertex it winds around (its fan turns about it), or -1
+  Eigen::Vector3d at;  // ... and where on the triangle that vertex lies
+};
 
-Overlay build_overlay(const ForwardMap& m, const BaseCharts& charts, const EdgeClassification& ec,
-                      const Progress& progress, const char* stage) {
-  Overlay out;
-  out.chart_of_triangle.assign(size_t(m.original.num_faces), Overlay::kNotLaidOut);
-  out.base_vertex_point.assign(size_t(m.base.num_vertices), SurfacePoint());
-  const Builder builder(m, charts, ec);
-  out.reordered = builder.reordered();
-  std::vector<PolygonPoint> poly;
-  std::vector<int32_t> faces;
-  std::vector<Vec2> z;
-  for (int64_t t = 0; t < m.original.num_faces; ++t) {
-    progress.poll(stage);
-    const int32_t* tv = m.original.faces + 3 * t;
-    const int32_t f0 = m.vertex_face[tv[0]];
-    if (f0 < 0 || m.vertex_face[tv[1]] < 0 || m.vertex_face[tv[2]] < 0) continue;
-    if (m.vertex_face[tv[1]] == f0 && m.vertex_face[tv[2]] == f0) {
-      out.chart_of_triangle[t] = Overlay::kFlat;
-      ++out.flat;
-      continue;
-    }
-    if (!builder.polygon(t, poly, faces)) {
-      ++out.not_laid_out;
-      continue;
-    }
-    // The charts that can hold it: the corners of the faces it passes
-    // through, by id (a chart that holds them all is one of them).
-    std::vector<int32_t> candidates;
-    for (int32_t f : faces)
-      if (f >= 0) candidates.insert(candidates.end(), charts.face(f).begin(), charts.face(f).end());
-    std::sort(candidates.begin(), candidates.end());
-    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-    // A chart whose ring holds it all first; else one reaching past its ring.
-    bool laid = false;
-    for (int pass = 0; pass < 2 && !laid; ++pass)
+// Original triangle t as a fan of pieces (appended to `pieces`) in the first
+// chart that holds it. `held(c)`: base vertex c already lies in an earlier
+// triangle (only one may hold it).
+template <typename Held>
+Layout lay_out(const ForwardMap& m, const BaseCharts& charts, const Builder& builder, int64_t t, Held held,
+               std::vector<PolygonPoint>& poly, std::vector<int32_t>& faces, std::vector<Vec2>& z,
+               std::vector<int32_t>& candidates, std::vector<OverlayPiece>& pieces) {
+  Layout out;
+  const int32_t* tv = m.original.faces + 3 * t;
+  const int32_t f0 = m.vertex_face[tv[0]];
+  if (f0 < 0 || m.vertex_face[tv[1]] < 0 || m.vertex_face[tv[2]] < 0) return out;
+  if (m.vertex_face[tv[1]] == f0 && m.vertex_face[tv[2]] == f0) {
+    out.laid = Laid::Flat;
+    out.chart = Overlay::kFlat;
+    return out;
+  }
+  out.laid = Laid::NotLaidOut;
+  if (!builder.polygon(t, poly, faces)) return out;
+  // The charts that can hold it: the corners of the faces it passes
+  // through, by id (a chart that holds them all is one of them).
+  candidates.clear();
+  for (int32_t f : faces)
+    if (f >= 0) candidates.insert(candidates.end(), charts.face(f).begin(), charts.face(f).end());
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  // A chart whose ring holds it all first; else one reaching past its ring.
+  for (int pass = 0; pass < 2; ++pass)
     for (int32_t c : candidates) {
       if (!builder.in_chart(c, pass == 1, poly, faces, z)) continue;
       // The fan's centre, and its point on the triangle: the corners'
@@ -394,25 +395,85 @@ Overlay build_overlay(const ForwardMap& m, const BaseCharts& charts, const EdgeC
       if (!barycentric(centre, corner_z[0], corner_z[1], corner_z[2], centre_bary)) continue;
       centre_bary = centre_bary.cwiseMax(kInsideTriangle);
       centre_bary /= centre_bary.sum();
-      const size_t first = out.pieces.size();
-      if (!fan(z, poly, centre, centre_bary, int32_t(t), c, out.pieces)) continue;
+      const size_t first = pieces.size();
+      if (!fan(z, poly, centre, centre_bary, int32_t(t), c, pieces)) continue;
       if (winds_around_origin(z)) {
         // Base vertex c lies inside the triangle: the fan turns about it, at
         // the point of the triangle that the fan just built puts it.
         Eigen::Vector3d at;
-        const bool inside = locate_in_fan(out.pieces, first, Vec2::Zero(), at);
-        out.pieces.resize(first);
+        const bool inside = locate_in_fan(pieces, first, Vec2::Zero(), at);
+        pieces.resize(first);
         // Only a new vertex may lie inside an original triangle, and only one triangle may hold it.
-        if (!inside || m.base_vertex_origin[c] >= 0 || out.base_vertex_point[c].face >= 0) continue;
+        if (!inside || m.base_vertex_origin[c] >= 0 || held(c)) continue;
         at = at.cwiseMax(0.0) / at.cwiseMax(0.0).sum();
-        if (!fan(z, poly, Vec2::Zero(), at, int32_t(t), c, out.pieces)) continue;
-        out.base_vertex_point[c] = {int32_t(t), at};
+        if (!fan(z, poly, Vec2::Zero(), at, int32_t(t), c, pieces)) continue;
+        out.holds = c;
+        out.at = at;
       }
-      out.chart_of_triangle[t] = c;
-      laid = true;
-      break;
+      out.laid = Laid::LaidOut;
+      out.chart = c;
+      return out;
     }
-    ++(laid ? out.laid_out : out.not_laid_out);
+  return out;
+}
+
+}  // namespace
+
+Overlay build_overlay(const ForwardMap& m, const BaseCharts& charts, const EdgeClassification& ec,
+                      const Progress& progress, const char* stage, int threads) {
+  Overlay out;
+  const int64_t nf = m.original.num_faces;
+  out.chart_of_triangle.assign(size_t(nf), Overlay::kNotLaidOut);
+  out.base_vertex_point.assign(size_t(m.base.num_vertices), SurfacePoint());
+  const Builder builder(m, charts, ec);
+  out.reordered = builder.reordered();
+  // The triangles in fixed chunks on every core (threads.h). A chunk knows
+  // only its own triangles that hold a base vertex; where an earlier chunk's
+  // triangle holds the same one, the later triangle is laid out again below,
+  // knowing every earlier one, as one thread in triangle order would.
+  const int chunks = nf < 4096 ? 1 : 16;
+  struct Part {
+    std::vector<OverlayPiece> pieces;
+    std::vector<int64_t> first;  // per triangle of the chunk: its first piece
+    std::vector<Layout> layout;
+  };
+  std::vector<Part> part(static_cast<size_t>(chunks));
+  for_chunks(nf, chunks, threads, progress, stage,
+             [&](int chunk, int64_t begin, int64_t end, const std::function<bool()>& go_on) {
+               Part& p = part[size_t(chunk)];
+               std::vector<int32_t> holding;  // base vertices this chunk's triangles hold
+               std::vector<PolygonPoint> poly;
+               std::vector<int32_t> faces, candidates;
+               std::vector<Vec2> z;
+               auto held = [&](int32_t c) { return std::find(holding.begin(), holding.end(), c) != holding.end(); };
+               for (int64_t t = begin; t < end && go_on(); ++t) {
+                 p.first.push_back(int64_t(p.pieces.size()));
+                 p.layout.push_back(lay_out(m, charts, builder, t, held, poly, faces, z, candidates, p.pieces));
+                 if (p.layout.back().holds >= 0) holding.push_back(p.layout.back().holds);
+               }
+               p.first.push_back(int64_t(p.pieces.size()));
+             });
+  std::vector<PolygonPoint> poly;
+  std::vector<int32_t> faces, candidates;
+  std::vector<Vec2> z;
+  auto held = [&](int32_t c) { return out.base_vertex_point[size_t(c)].face >= 0; };
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    const Part& p = part[size_t(chunk)];
+    const int64_t begin = nf * chunk / chunks;
+    for (size_t i = 0; i < p.layout.size(); ++i) {
+      progress.poll(stage);
+      const int64_t t = begin + int64_t(i);
+      Layout l = p.layout[i];
+      if (l.holds >= 0 && held(l.holds))
+        l = lay_out(m, charts, builder, t, held, poly, faces, z, candidates, out.pieces);
+      else
+        out.pieces.insert(out.pieces.end(), p.pieces.begin() + p.first[i], p.pieces.begin() + p.first[i + 1]);
+      if (l.holds >= 0) out.base_vertex_point[size_t(l.holds)] = {int32_t(t), l.at};
+      out.chart_of_triangle[size_t(t)] = l.chart;
+      out.flat += l.laid == Laid::Flat;
+      out.laid_out += l.laid == Laid::LaidOut;
+      out.not_laid_out += l.laid == Laid::NotLaidOut;
+    }
   }
   return out;
 }

@@ -7,6 +7,8 @@
 
 #include <random>
 
+#include "ecmaps/base_charts.h"
+#include "ecmaps/edge_classification.h"
 #include "ecmaps/inverse_map.h"
 #include "ecmaps/overlay.h"
 #include "ecmaps/parameterize.h"
@@ -77,4 +79,43 @@ TEST(Overlay, TorusIsCutIntoPiecesThatTileEveryTriangle) {
 
 TEST(Overlay, CylinderWithItsRimsIsCutIntoPiecesThatTileEveryTriangle) {
   expect_exact_overlay(cylinder(24, 12), 40);
+}
+
+// The edge classification and the overlay share their work over threads in
+// fixed chunks (threads.h): the same cross points, pieces and base vertex
+// points for 1, 2 and 3 threads, on a torus large enough to be cut in chunks.
+TEST(Overlay, TheSameCrossPointsAndPiecesForAnyNumberOfThreads) {
+  const OwnedMesh m = torus(96, 48);  // 9216 faces, 13824 edges: 16 chunks each
+  const Parameterization p = run(m, 200);
+  const ForwardMap map = forward(m, p);
+  const BaseCharts charts(map.base);
+  const EdgeClassification one = classify_edges(map, charts, {}, "test", 1);
+  const Overlay laid = build_overlay(map, charts, one, {}, "test", 1);
+  ASSERT_GT(laid.laid_out, 0);
+  for (int threads : {2, 3}) {
+    const EdgeClassification ec = classify_edges(map, charts, {}, "test", threads);
+    EXPECT_EQ(ec.cases, one.cases);
+    EXPECT_EQ(ec.sequence_start, one.sequence_start);
+    EXPECT_EQ(ec.sequence_faces, one.sequence_faces);
+    ASSERT_EQ(ec.cross_points.size(), one.cross_points.size());
+    for (size_t c = 0; c < ec.cross_points.size(); ++c) {
+      const CrossPoint &a = ec.cross_points[c], &b = one.cross_points[c];
+      EXPECT_TRUE(a.edge == b.edge && a.t == b.t && a.t_exact == b.t_exact && a.base_u == b.base_u &&
+                  a.base_v == b.base_v && a.s == b.s)
+          << "cross point " << c << ", " << threads << " threads";
+    }
+    const Overlay o = build_overlay(map, charts, ec, {}, "test", threads);
+    EXPECT_EQ(o.chart_of_triangle, laid.chart_of_triangle);
+    EXPECT_EQ(o.laid_out, laid.laid_out);
+    EXPECT_EQ(o.not_laid_out, laid.not_laid_out);
+    ASSERT_EQ(o.pieces.size(), laid.pieces.size());
+    for (size_t i = 0; i < o.pieces.size(); ++i)
+      EXPECT_TRUE(o.pieces[i].triangle == laid.pieces[i].triangle && o.pieces[i].chart == laid.pieces[i].chart &&
+                  o.pieces[i].z == laid.pieces[i].z && o.pieces[i].bary == laid.pieces[i].bary)
+          << "piece " << i << ", " << threads << " threads";
+    for (size_t j = 0; j < o.base_vertex_point.size(); ++j)
+      EXPECT_TRUE(o.base_vertex_point[j].face == laid.base_vertex_point[j].face &&
+                  o.base_vertex_point[j].bary == laid.base_vertex_point[j].bary)
+          << "base vertex " << j;
+  }
 }

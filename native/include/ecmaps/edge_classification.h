@@ -66,9 +66,10 @@ struct EdgeClassification {
 
 EdgeClassification classify_edges(const ForwardMap& map);
 // The same in charts already built for map.base (an InverseMap's base_charts());
-// polls progress under `stage` (a cancel throws CancelledError).
+// polls progress under `stage` (a cancel throws CancelledError). On `threads`
+// cores (0: every core); the result is the same for any number.
 EdgeClassification classify_edges(const ForwardMap& map, const BaseCharts& charts, const Progress& progress = {},
-                                  const char* stage = "edge classification");
+                                  const char* stage = "edge classification", int threads = 0);
 
 // One polyline per base edge drawn on the original surface: from the base
 // vertex's back-mapped point, through the cross points on that edge in order,

@@ -62,7 +62,8 @@ struct Overlay {
   int64_t reordered = 0;  // cross points moved along their base edge into the order the triangles pass it
 };
 
+// On `threads` cores (0: every core); the result is the same for any number.
 Overlay build_overlay(const ForwardMap& map, const BaseCharts& charts, const EdgeClassification& ec,
-                      const Progress& progress = {}, const char* stage = "overlay");
+                      const Progress& progress = {}, const char* stage = "overlay", int threads = 0);
 
 }  // namespace ecmaps
