@@ -265,7 +265,8 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
                  constraint_weight=DEFAULTS["constraint_weight"], max_normal_turn=DEFAULTS["max_normal_turn"],
                  progress=None, debug_checks=False, repair=False, repair_tolerance=DEFAULTS["repair_tolerance"],
                  max_valence=DEFAULTS["max_valence"], corner_angle=DEFAULTS["corner_angle"],
-                 relax=None, threads=DEFAULTS["threads"]) -> Parameterization:
+                 relax=None, threads=DEFAULTS["threads"],
+                 boundary_deviation=DEFAULTS["boundary_deviation"]) -> Parameterization:
     """Builds the base domain of (V, F) by edge collapse and maps every original
     vertex onto it.
 
@@ -276,6 +277,10 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
     corner_angle: degrees (default DEFAULTS["corner_angle"], 80); where a
     feature chain or a boundary turns by more, the vertex is a corner the base
     keeps (None: off, only where chains meet or end).
+    boundary_deviation: a boundary vertex stays while the boundary without it
+    would pass farther from it than this share of the target's base edge
+    length (default DEFAULTS["boundary_deviation"], 0.12; 0: off), so that the
+    base, and its remeshes, follow a ragged boundary.
     relax: passes that move interior base vertices within their z^a charts
     where that gives their triangles a larger smallest angle, the map carried
     along (0: the base as the collapses left it). Default (None):
@@ -323,7 +328,8 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
         max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=progress,
         scheme=scheme, max_valence=int(max_valence),
         corner_angle=None if corner_angle is None else float(corner_angle),
-        relax_passes=None if relax is None else int(relax), threads=int(threads))
+        relax_passes=None if relax is None else int(relax), threads=int(threads),
+        boundary_deviation=float(boundary_deviation))
     stats = out.pop("stats")
     out["vertices"], out["faces"] = V, F
     if mended is not None:

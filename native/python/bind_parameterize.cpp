@@ -23,6 +23,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
   d["warnings"] = s.warnings;
   d["feature_edges"] = s.feature_edges, d["boundary_edges"] = s.boundary_edges, d["corners"] = s.corners;
   d["released_turn_corners"] = s.released_turn_corners;
+  d["released_boundary_reach"] = s.released_boundary_reach;
   d["relax_moves"] = s.relax_moves, d["relax_refused"] = s.relax_refused;
   d["orientation_checks"] = s.orientation_checks;
   d["orientation_unplaced"] = s.orientation_unplaced;
@@ -95,6 +96,7 @@ py::dict parameterize_defaults() {
   out["ratio"] = d.ratio;
   out["feature_angle"] = angle(d.features.angle_degrees);
   out["corner_angle"] = angle(d.corner_angle_degrees);
+  out["boundary_deviation"] = d.boundary_deviation;
   relax["edge_collapse"] = int(ParameterizeOptions::kRelaxEdgeCollapse);
   relax["vertex_removal"] = int(ParameterizeOptions::kRelaxVertexRemoval);
   out["relax"] = relax;
@@ -121,7 +123,7 @@ void bind_parameterize(py::module_& m) {
          std::optional<double> feature_angle, int64_t target_faces, double ratio, double shape_weight,
          double constraint_weight, double max_normal_turn, bool debug_checks, py::object progress,
          const std::string& scheme, int max_valence, std::optional<double> corner_angle,
-         std::optional<int> relax_passes, int threads) {
+         std::optional<int> relax_passes, int threads, double boundary_deviation) {
         ParameterizeOptions o;
         if (threads < 0) throw py::value_error("threads must be 0 (every core) or a positive number");
         o.threads = threads;
@@ -140,6 +142,8 @@ void bind_parameterize(py::module_& m) {
         // None is off; so is a negative angle, the core's own spelling (kOff).
         o.features.angle_degrees = feature_angle.value_or(kOff);
         o.corner_angle_degrees = corner_angle.value_or(kOff);
+        if (!(boundary_deviation >= 0)) throw py::value_error("boundary_deviation must be 0 (off) or positive");
+        o.boundary_deviation = boundary_deviation;
         if (relax_passes && *relax_passes < 0) throw py::value_error("relax must be a non-negative number of passes");
         o.relax_passes = relax_passes.value_or(ParameterizeOptions::kSchemeDefault);
         if (feature_edges)
@@ -165,7 +169,7 @@ void bind_parameterize(py::module_& m) {
       py::arg("max_normal_turn") = d.max_normal_turn_degrees, py::arg("debug_checks") = d.debug_checks,
       py::arg("progress") = py::none(), py::arg("scheme") = scheme_name(d.scheme), py::arg("max_valence") = d.max_valence,
       py::arg("corner_angle") = d.corner_angle_degrees, py::arg("relax_passes") = py::none(),
-      py::arg("threads") = d.threads,
+      py::arg("threads") = d.threads, py::arg("boundary_deviation") = d.boundary_deviation,
       "Builds the base domain and the map of every original vertex onto it (paper §2).");
 }
 

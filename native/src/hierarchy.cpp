@@ -58,15 +58,20 @@ class LevelBuilder {
       q += quadrics_[v];
       options[n++].move = {u, v, q.best_ratio(mesh_.position(u), mesh_.position(v)), Vec3::Zero()};
     }
-    // {a, b, 0} keeps a where it is and removes b; a chain vertex that turns
-    // sharply stays (the sharp-turn rule).
-    auto sharp = [&](int32_t w) { return sharp_chain_turn(mesh_, map_, w, options_.corner_turn_cos); };
+    // {a, b, 0} keeps a where it is and removes b; a chain vertex kept for
+    // now (a sharp turn, a boundary that would stray) stays.
+    Refusal kept = Refusal::None;
+    auto sharp = [&](int32_t w) {
+      const Refusal r = kept_chain_vertex(mesh_, map_, w, options_);
+      if (r != Refusal::None) kept = r;
+      return r != Refusal::None;
+    };
     const bool sharp_u = (rule == Rule::RemoveU || rule == Rule::EitherEnd) && sharp(u);
     const bool sharp_v = (rule == Rule::RemoveV || rule == Rule::EitherEnd) && sharp(v);
     if ((rule == Rule::RemoveV || rule == Rule::EitherEnd) && !sharp_v) options[n++].move = {u, v, 0.0, Vec3::Zero()};
     if ((rule == Rule::RemoveU || rule == Rule::EitherEnd) && !sharp_u) options[n++].move = {v, u, 0.0, Vec3::Zero()};
     if (n == 0) {
-      why = rule == Rule::Refuse ? Refusal::FeatureRule : Refusal::SharpTurn;
+      why = rule == Rule::Refuse ? Refusal::FeatureRule : kept;
       return false;
     }
     bool any = false;
@@ -379,10 +384,25 @@ bool sharp_chain_turn(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v
   return len > 0 && in.dot(out) < corner_turn_cos * len;
 }
 
+bool boundary_strays(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v, double reach) {
+  if (!(reach < INFINITY) || map.kind(v) != VertexKind::Chain || !mesh.is_boundary_vertex(v)) return false;
+  const auto& chain = map.constraint_neighbours(v);
+  const Vec3 a = mesh.position(chain[0]), e = mesh.position(chain[1]) - a, q = mesh.position(v) - a;
+  const double l2 = e.squaredNorm();
+  const double s = l2 > 0 ? std::clamp(q.dot(e) / l2, 0.0, 1.0) : 0.0;
+  return (q - s * e).norm() > reach;
+}
+
+Refusal kept_chain_vertex(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v, const HierarchyOptions& options) {
+  if (sharp_chain_turn(mesh, map, v, options.corner_turn_cos)) return Refusal::SharpTurn;
+  if (boundary_strays(mesh, map, v, options.boundary_reach)) return Refusal::BoundaryReach;
+  return Refusal::None;
+}
+
 HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector<Quadric>& quadrics,
                                 const HierarchyOptions& given, double diag, const Progress& progress) {
   HierarchyResult result;
-  HierarchyOptions options = given;  // the corner rule may be given up below
+  HierarchyOptions options = given;  // the rules keeping chain vertices may be given up below
   LevelBuilder builder(mesh, map, quadrics, options, diag > 0 ? diag : 1.0);
   const int64_t euler = options.debug_checks ? euler_characteristic(mesh) : 0;
   const int64_t start_faces = mesh.num_alive_faces();
@@ -396,11 +416,14 @@ HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector
     progress.report("hierarchy", 1.0 - double(mesh.num_alive_faces() - options.target_faces) /
                                            double(std::max<int64_t>(start_faces - options.target_faces, 1)));
     if (s.collapses + s.removals == 0) {
-      // Sharp turns of a chain are kept while anything else can go; when
-      // nothing else can, the target wins over them.
-      if (options.corner_turn_cos < -1.0 || s.refusals[int(Refusal::SharpTurn)] == 0) break;
-      options.corner_turn_cos = HierarchyOptions::kNoTurnRule;
-      result.released_turn_corners = true;
+      // Chain vertices kept for now (sharp turns, boundaries that would
+      // stray) are kept while anything else can go; when nothing else can,
+      // the target wins over them.
+      const bool turns = options.corner_turn_cos >= -1.0 && s.refusals[int(Refusal::SharpTurn)] > 0;
+      const bool reach = options.boundary_reach < INFINITY && s.refusals[int(Refusal::BoundaryReach)] > 0;
+      if (!turns && !reach) break;
+      if (turns) options.corner_turn_cos = HierarchyOptions::kNoTurnRule, result.released_turn_corners = true;
+      if (reach) options.boundary_reach = INFINITY, result.released_boundary_reach = true;
     }
   }
   result.target_reached = mesh.num_alive_faces() <= options.target_faces;

@@ -9,6 +9,7 @@
 #include <memory>
 #include <thread>
 
+#include "ecmaps/geometry.h"
 #include "ecmaps/locality.h"
 #include "ecmaps/quadric.h"
 #include "ecmaps/relax.h"
@@ -115,6 +116,7 @@ void build_base(const MeshView& mesh, const ParameterizeOptions& options, const 
   st.levels = h.levels;
   st.target_reached = h.target_reached;
   st.released_turn_corners = h.released_turn_corners;
+  st.released_boundary_reach = h.released_boundary_reach;
   const MapCounters counted = map.counters();
   st.orientation_checks = counted.orientation_checks;
   st.orientation_unplaced = counted.orientation_unplaced;
@@ -228,6 +230,16 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   ho.corner_turn_cos = is_off(options.corner_angle_degrees)
                            ? HierarchyOptions::kNoTurnRule
                            : std::cos(std::min(options.corner_angle_degrees, 180.0) * M_PI / 180.0);
+  if (options.boundary_deviation > 0 && st.target_faces > 0) {
+    double area = 0.0;  // twice the input's area
+    for (int64_t f = 0; f < mesh.num_faces; ++f) {
+      const Face t = mesh.face(f);
+      area += area_normal(mesh.vertex(t[0]), mesh.vertex(t[1]), mesh.vertex(t[2])).norm();
+    }
+    // The edge of an equilateral triangle of the mean base face area.
+    const double edge = std::sqrt(2.0 * area / (std::sqrt(3.0) * double(st.target_faces)));
+    ho.boundary_reach = options.boundary_deviation * edge;
+  }
 
   // The exact fold check at every change is costly (on the 828k-face fandisk it
   // more than doubles the hierarchy's time) and refuses nothing on most meshes:

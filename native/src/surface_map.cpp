@@ -82,6 +82,8 @@ const char* refusal_name(Refusal r) {
       return "feature_rule";
     case Refusal::SharpTurn:
       return "sharp_turn";
+    case Refusal::BoundaryReach:
+      return "boundary_reach";
     case Refusal::Flip3D:
       return "flip_3d";
     case Refusal::Inverted2D:

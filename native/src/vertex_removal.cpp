@@ -157,8 +157,8 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
     progress.poll("hierarchy");
     const int32_t v = c.v;
     if (locked[v] == lock || !mesh.vertex_alive(v)) continue;
-    if (sharp_chain_turn(mesh, map, v, options.corner_turn_cos)) {  // a corner of the moment (hierarchy.h)
-      ++stats.refusals[int(Refusal::SharpTurn)];
+    if (const Refusal kept = kept_chain_vertex(mesh, map, v, options); kept != Refusal::None) {  // hierarchy.h
+      ++stats.refusals[int(kept)];
       continue;
     }
     if (!map.removal_chart(mesh, v, ring, z)) {

@@ -52,8 +52,9 @@ void expect_exact_overlay(const OwnedMesh& m, int64_t target) {
     EXPECT_EQ(q.chart, o.chart_of_triangle[size_t(q.triangle)]);
     area[size_t(q.triangle)] += on_triangle;
   }
-  for (int64_t t = 0; t < nf; ++t)
+  for (int64_t t = 0; t < nf; ++t) {
     if (o.chart_of_triangle[size_t(t)] >= 0) EXPECT_NEAR(area[size_t(t)], 0.5, 1e-9) << "triangle " << t;
+  }
   // Random parameter points: one image each, and the answer is a point of it.
   std::mt19937 rng(7);
   std::gamma_distribution<double> g(1.0, 1.0);

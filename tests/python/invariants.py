@@ -322,3 +322,12 @@ def fold_report(p, tolerance=FOLD_TOLERANCE, layouts=max, vertices=min):
         if reading < -tolerance:
             folded.append(f)
     return {"folded": folded, "unreached": unreached, "worst": worst}
+
+
+def smallest_angles(V, F):
+    """Each triangle's smallest angle, in degrees."""
+    out = []
+    for k in range(3):
+        u, w = V[F[:, (k + 1) % 3]] - V[F[:, k]], V[F[:, (k + 2) % 3]] - V[F[:, k]]
+        out.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1), np.einsum("ij,ij->i", u, w))))
+    return np.min(out, axis=0)

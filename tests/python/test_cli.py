@@ -189,16 +189,19 @@ def test_remesh_out(tmp_path, smooth):
 
 def test_corner_angle_flag_keeps_or_frees_boundary_corners(tmp_path):
     """--corner-angle reaches the core: the square patch's four corners are base
-    vertices by default and not all of them with the rule off."""
+    corners (kept, and corners for Loop smoothing) by default and not all of
+    them with the rule off. (With it off the boundary-reach rule may still keep
+    them as base vertices, since a straight boundary would cut a corner off.)"""
     src = os.path.join(MESHES, "mesh_with_border.off")
     V, _ = meshio.read_mesh(src)
     corners = [V[i] for i in range(4)]  # the file's first four vertices are its right-angle corners
     kept = []
     for flag in ("80", "off"):
-        code, _, err = run(src, "--faces", 40, "--corner-angle", flag, "--base-out", tmp_path / "b.obj", "--quiet")
+        code, _, err = run(src, "--faces", 40, "--corner-angle", flag, "--map-out", tmp_path / "m.npz", "--quiet")
         assert code == 0, err
-        BV, _ = meshio.read_mesh(str(tmp_path / "b.obj"))
-        kept.append(sum(np.min(np.linalg.norm(BV - c, axis=1)) < 1e-9 for c in corners))
+        m = np.load(str(tmp_path / "m.npz"))
+        BC = m["base_vertices"][m["base_corners"]]
+        kept.append(sum(len(BC) > 0 and np.min(np.linalg.norm(BC - c, axis=1)) < 1e-9 for c in corners))
     assert kept[0] == 4 and kept[1] < 4
 
 

@@ -30,7 +30,8 @@ def test_binding_keyword_defaults_match():
     D, nat = api.DEFAULTS, _native_signature_defaults(_core.parameterize)
     for api_name, native_name in (("ratio", "ratio"), ("shape_weight", "shape_weight"),
                                   ("constraint_weight", "constraint_weight"), ("max_normal_turn", "max_normal_turn"),
-                                  ("max_valence", "max_valence"), ("corner_angle", "corner_angle")):
+                                  ("max_valence", "max_valence"), ("corner_angle", "corner_angle"),
+                                  ("boundary_deviation", "boundary_deviation")):
         assert float(nat[native_name]) == float(D[api_name]), (native_name, nat[native_name], D[api_name])
     assert nat["scheme"].strip("'") == D["scheme"]
 
@@ -41,7 +42,7 @@ def test_api_signature_defaults_match():
     D = api.DEFAULTS
     sig = inspect.signature(api.parameterize).parameters
     for name in ("feature_angle", "scheme", "shape_weight", "constraint_weight", "max_normal_turn",
-                 "repair_tolerance", "max_valence", "corner_angle", "threads"):
+                 "repair_tolerance", "max_valence", "corner_angle", "threads", "boundary_deviation"):
         assert sig[name].default == D[name], (name, sig[name].default, D[name])
     assert inspect.signature(api.repair).parameters["tolerance"].default == D["repair_tolerance"]
     rs = inspect.signature(api.remesh).parameters

@@ -120,7 +120,9 @@ def boundary_turns(V, F):
 def test_square_patch_keeps_its_corners(shared_meshes):
     """mesh_with_border is a patch with four right-angle boundary corners: at a
     small base every one is a base vertex and a Loop corner of the remesh
-    (with the corner rule off, the collapses take some of them)."""
+    (with the corner rule off they are not Loop corners; the boundary-reach
+    rule still keeps them as base vertices, since a straight boundary would
+    cut them off)."""
     V, F = shared_meshes["mesh_with_border"]
     corners = {v for v, turn in boundary_turns(V, F).items() if turn > 80}
     assert len(corners) == 4
@@ -134,7 +136,54 @@ def test_square_patch_keeps_its_corners(shared_meshes):
     for c in corners:
         assert np.linalg.norm(r.vertices[base_of[c]] - V[c]) < 1e-9 * np.linalg.norm(np.ptp(V, axis=0))
     off = ecmaps.parameterize(V, F, target_faces=40, corner_angle=None)
-    assert not corners <= set(off.base_vertex_origin.tolist())
+    assert corners <= set(off.base_vertex_origin.tolist())
+    assert not corners & set(off.base_vertex_origin[off.base_corners].tolist())
+
+
+def _boundary_edges(F):
+    E = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    edges, count = np.unique(E, axis=0, return_counts=True)
+    return edges[count == 1]
+
+
+def _farthest_from_polyline(P, A, B):
+    """The largest distance from points P to the union of segments A[i]-B[i]."""
+    best = np.full(len(P), np.inf)
+    for a, e in zip(A, B - A):
+        s = np.clip((P - a) @ e / max(e @ e, 1e-300), 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(P - a - s[:, None] * e, axis=1))
+    return best.max()
+
+
+def test_a_ragged_boundary_is_followed_by_the_remesh(shared_meshes):
+    """blobby_3cc's boundaries are ragged (107 of their vertices turn by more
+    than 45 degrees, few by the corner angle): a base that straightened them
+    cut the surface off, and its remesh passed up to 0.78% of the diagonal
+    from the original's boundary at 300 base faces and 3 levels (the hand
+    workflow's Hausdorff distance is 0.21%). Boundary vertices now stay while
+    the boundary without them would pass farther than boundary_deviation of
+    the target's edge length from them; the remesh keeps its angles."""
+    V, F = shared_meshes["blobby_3cc"]
+    diag = np.linalg.norm(np.ptp(V, axis=0))
+    boundary = V[np.unique(_boundary_edges(F))]
+
+    def farthest(p):
+        r = ecmaps.remesh(p, levels=3)
+        edges = _boundary_edges(r.faces)
+        return _farthest_from_polyline(boundary, r.vertices[edges[:, 0]], r.vertices[edges[:, 1]]) / diag, r
+
+    p = ecmaps.parameterize(V, F, target_faces=300)
+    assert len(p.base_faces) <= 300 and p.stats["refusals"]["boundary_reach"] > 0
+    far, r = farthest(p)
+    assert far < 0.004, far
+    off = ecmaps.parameterize(V, F, target_faces=300, boundary_deviation=0)
+    assert off.stats["refusals"]["boundary_reach"] == 0
+    assert farthest(off)[0] > 0.006  # 0.78%: what the rule mends
+    angles = inv.smallest_angles(r.vertices, r.faces)
+    assert angles.mean() >= 35 and (angles < 10).mean() < 0.01, (angles.mean(), (angles < 10).mean())
+    # At a small target the rule gives way, as the sharp-turn rule does.
+    small = ecmaps.parameterize(V, F, target_faces=34)
+    assert len(small.base_faces) <= 34 and small.stats["released_boundary_reach"]
 
 
 def test_sharp_turns_give_way_to_the_target():

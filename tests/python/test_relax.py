@@ -8,15 +8,7 @@ import pytest
 
 import ecmaps
 from conftest import SHARED
-from invariants import check_valid_map, orientation_report, topology
-
-
-def smallest_angles(V, F):
-    out = []
-    for k in range(3):
-        u, w = V[F[:, (k + 1) % 3]] - V[F[:, k]], V[F[:, (k + 2) % 3]] - V[F[:, k]]
-        out.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1), np.einsum("ij,ij->i", u, w))))
-    return np.min(out, axis=0)
+from invariants import check_valid_map, orientation_report, smallest_angles, topology
 
 
 @pytest.fixture(scope="module")

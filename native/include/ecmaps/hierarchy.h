@@ -41,6 +41,12 @@ struct HierarchyOptions {
   // Measured at the current level's scale, so the zigzag of a ragged boundary
   // (sharp only between neighbouring original vertices) goes.
   double corner_turn_cos = kNoTurnRule;
+  // A boundary vertex is kept while the boundary without it (the segment
+  // between its boundary neighbours of the moment) would pass farther than
+  // this from it, so that the base follows a ragged boundary where a remesh of
+  // it would cut the surface off (parameterize() sets it from
+  // ParameterizeOptions::boundary_deviation). INFINITY: off.
+  double boundary_reach = INFINITY;
   bool debug_checks = false;    // check every invariant after every collapse (slow; for tests; one thread)
   int threads = 1;              // for ranking and for the parts of a level (the result does not depend on it)
   int max_levels = 1000;        // a safety bound; real meshes need a few dozen
@@ -64,11 +70,21 @@ struct HierarchyResult {
   std::vector<LevelStats> levels;
   bool target_reached = false;
   bool released_turn_corners = false;  // the corner_turn_cos rule was given up to reach the target
+  bool released_boundary_reach = false;  // the boundary_reach rule was given up to reach the target
 };
 
 // Whether chain vertex v turns sharply (options.corner_turn_cos) between its
 // chain neighbours in the working mesh; false for any other vertex.
 bool sharp_chain_turn(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v, double corner_turn_cos);
+
+// Whether boundary vertex v lies farther than `reach` from the segment between
+// its boundary neighbours in the working mesh; false for any other vertex.
+bool boundary_strays(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v, double reach);
+
+// Why chain vertex v stays for now (Refusal::None: it may go): a sharp turn
+// (SharpTurn) or a boundary that would stray (BoundaryReach), by the options
+// of the moment.
+Refusal kept_chain_vertex(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v, const HierarchyOptions& options);
 
 HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector<Quadric>& quadrics,
                                 const HierarchyOptions& options, double bbox_diagonal, const Progress& progress);

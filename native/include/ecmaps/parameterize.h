@@ -29,6 +29,14 @@ struct ParameterizeOptions {
   double ratio = 0.01;        // target as a fraction of the input faces when target_faces < 0
   FeatureOptions features;    // feature edges, and the dihedral feature angle (kOff by default)
   double corner_angle_degrees = 80.0;     // chains turning more keep the vertex (HierarchyOptions); kOff: off
+  // Boundary vertices stay while the boundary without them would pass farther
+  // than this share of the target's base edge length (an equilateral
+  // triangle's, of the mean base face area) from them (HierarchyOptions::
+  // boundary_reach); 0: off. Measured on blobby_3cc at 300 base faces: 0.08 /
+  // 0.10 / 0.12 / 0.15 / 0.20 / off give a remesh Hausdorff of 0.15 / 0.16 /
+  // 0.18 / 0.23 / 0.34 / 0.55% of the diagonal, 3.5 / 1.3 / 0.8 / 1.2 / 1.1 /
+  // 0.5% of its triangles under 10 degrees.
+  double boundary_deviation = 0.12;
   int relax_passes = kSchemeDefault;      // passes of relax.h over the base (0: the base as the collapses left it)
   double shape_weight = 1.0;              // weight of the triangle-shape term in the priority
   double constraint_weight = 10.0;        // weight of feature and boundary planes in the quadrics
@@ -56,6 +64,7 @@ struct ParameterizeStats {
   std::vector<LevelStats> levels;
   int64_t feature_edges = 0, boundary_edges = 0, corners = 0;
   bool released_turn_corners = false;  // sharp chain turns were given up to reach the target
+  bool released_boundary_reach = false;  // straying boundaries were given up to reach the target
   int64_t relax_moves = 0, relax_refused = 0;  // relax.h
   int64_t orientation_checks = 0, orientation_unplaced = 0, snapped_points = 0;
   // The exact check of the final map (fold_check.h): original triangles whose

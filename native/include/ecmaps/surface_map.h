@@ -35,6 +35,7 @@ enum class Refusal : int {
   Unlocated,    // a mapped point falls outside every collapsed triangle
   Orientation,  // an original triangle would fold in the star of V*
   SharpTurn,    // the chain vertex to remove turns by more than the corner angle (hierarchy.h)
+  BoundaryReach,  // the boundary would pass too far from the boundary vertex to remove (hierarchy.h)
   Count
 };
 const char* refusal_name(Refusal r);
