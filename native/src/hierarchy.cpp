@@ -217,6 +217,14 @@ class LevelBuilder {
     ++stats.collapses;
     stats.half_collapses += done.t == 0.0;
     quadrics_[done.a] += quadrics_[done.b];
+    if (done.t > 0) {  // a full collapse, of two interior vertices
+      const Quadric& q = quadrics_[done.a];
+      const double weight = q.a[0] + q.a[3] + q.a[5];  // the planes' weights (unit normals)
+      if (weight > 0) {
+        stats.interior_error_sum += std::sqrt(std::max(0.0, q.error(done.target)) / weight);
+        ++stats.interior_errors;
+      }
+    }
     // R_e: every edge with an end in the closed 1-ring of V* waits for the next level.
     locked_[done.a] = lock;
     for (int32_t f : mesh_.vertex_faces(done.a))
@@ -322,6 +330,8 @@ class LevelBuilder {
       stats.collapses += part_stats[p].collapses, stats.half_collapses += part_stats[p].half_collapses;
       stats.part_collapses += part_stats[p].collapses;
       stats.half_collapse_retries += part_stats[p].half_collapse_retries;
+      stats.interior_error_sum += part_stats[p].interior_error_sum;
+      stats.interior_errors += part_stats[p].interior_errors;
       for (int r = 0; r < int(Refusal::Count); ++r) stats.refusals[r] += part_stats[p].refusals[r];
     }
     std::sort(rest.begin(), rest.end());
@@ -384,6 +394,14 @@ bool sharp_chain_turn(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v
   return len > 0 && in.dot(out) < corner_turn_cos * len;
 }
 
+// blobby_3cc, remesh Hausdorff (% of the diagonal) / mean smallest angle at
+// 34, 103 and 300 base faces: without the reach 2.00 / 29.3, 0.91 / 39.8,
+// 0.55 / 42.5; with a fixed reach 2.82 (1%, the boundary kept until nothing
+// else could go) and 0.18 / 39.4 at 300; following the interior (factor 1)
+// 1.35 / 25.1, 0.38 / 34.1, 0.18 / 39.4; factor 2 1.29 / 28.5, 0.71 / 36.8,
+// 0.18 / 39.7; factor 4 2.42 / 26.4, 0.71 / 36.5, 0.23 / 41.9.
+constexpr double kInteriorReach = 2.0;
+
 bool boundary_strays(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v, double reach) {
   if (!(reach < INFINITY) || map.kind(v) != VertexKind::Chain || !mesh.is_boundary_vertex(v)) return false;
   const auto& chain = map.constraint_neighbours(v);
@@ -413,6 +431,13 @@ HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector
                        : builder.run_level(level, options.target_faces, progress, euler);
     if (options.debug_checks && options.scheme == Scheme::VertexRemoval) check_invariants(mesh, map, euler);
     result.levels.push_back(s);
+    // The boundary may stray as far as kInteriorReach times the distance the
+    // interior's surface moved in this level's collapses: near a small
+    // target the interior is coarse, and boundary vertices kept by a reach
+    // below that would only take faces from it.
+    if (options.boundary_reach < INFINITY && s.interior_errors > 0)
+      options.boundary_reach =
+          std::max(options.boundary_reach, kInteriorReach * s.interior_error_sum / double(s.interior_errors));
     progress.report("hierarchy", 1.0 - double(mesh.num_alive_faces() - options.target_faces) /
                                            double(std::max<int64_t>(start_faces - options.target_faces, 1)));
     if (s.collapses + s.removals == 0) {
@@ -423,7 +448,10 @@ HierarchyResult build_hierarchy(CollapseMesh& mesh, SurfaceMap& map, std::vector
       const bool reach = options.boundary_reach < INFINITY && s.refusals[int(Refusal::BoundaryReach)] > 0;
       if (!turns && !reach) break;
       if (turns) options.corner_turn_cos = HierarchyOptions::kNoTurnRule, result.released_turn_corners = true;
-      if (reach) options.boundary_reach = INFINITY, result.released_boundary_reach = true;
+      // The reach doubles each time (a boundary given up at once would go in
+      // one rush after the interior, leaving needles): blobby_3cc at 1%.
+      if (reach) options.boundary_reach = 2 * options.boundary_reach > diag ? INFINITY : 2 * options.boundary_reach,
+                 result.released_boundary_reach = true;
     }
   }
   result.target_reached = mesh.num_alive_faces() <= options.target_faces;

@@ -181,9 +181,10 @@ def test_a_ragged_boundary_is_followed_by_the_remesh(shared_meshes):
     assert farthest(off)[0] > 0.006  # 0.78%: what the rule mends
     angles = inv.smallest_angles(r.vertices, r.faces)
     assert angles.mean() >= 35 and (angles < 10).mean() < 0.01, (angles.mean(), (angles < 10).mean())
-    # At a small target the rule gives way, as the sharp-turn rule does.
+    # At a small target the reach grows with the interior's coarseness, and
+    # the target is reached (it was once kept until nothing else could go).
     small = ecmaps.parameterize(V, F, target_faces=34)
-    assert len(small.base_faces) <= 34 and small.stats["released_boundary_reach"]
+    assert len(small.base_faces) <= 34
 
 
 def test_sharp_turns_give_way_to_the_target():

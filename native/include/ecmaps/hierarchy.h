@@ -45,7 +45,8 @@ struct HierarchyOptions {
   // between its boundary neighbours of the moment) would pass farther than
   // this from it, so that the base follows a ragged boundary where a remesh of
   // it would cut the surface off (parameterize() sets it from
-  // ParameterizeOptions::boundary_deviation). INFINITY: off.
+  // ParameterizeOptions::boundary_deviation; each level raises it to twice
+  // the interior's collapse error when that is larger). INFINITY: off.
   double boundary_reach = INFINITY;
   bool debug_checks = false;    // check every invariant after every collapse (slow; for tests; one thread)
   int threads = 1;              // for ranking and for the parts of a level (the result does not depend on it)
@@ -63,6 +64,10 @@ struct LevelStats {
   int64_t triangulations_rated = 0;   // vertex removal: hole triangulations scored
   int64_t greedy_holes = 0;           // vertex removal: holes above the valence cap, cut greedily
   std::array<int64_t, int(Refusal::Count)> refusals{};
+  // Over the level's full collapses: how far V* lies from the planes of its
+  // quadric (RMS, sqrt(Q(V*) / total weight)), summed, and how many.
+  double interior_error_sum = 0;
+  int64_t interior_errors = 0;
   double seconds = 0;
 };
 

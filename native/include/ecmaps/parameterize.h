@@ -31,11 +31,12 @@ struct ParameterizeOptions {
   double corner_angle_degrees = 80.0;     // chains turning more keep the vertex (HierarchyOptions); kOff: off
   // Boundary vertices stay while the boundary without them would pass farther
   // than this share of the target's base edge length (an equilateral
-  // triangle's, of the mean base face area) from them (HierarchyOptions::
-  // boundary_reach); 0: off. Measured on blobby_3cc at 300 base faces: 0.08 /
-  // 0.10 / 0.12 / 0.15 / 0.20 / off give a remesh Hausdorff of 0.15 / 0.16 /
-  // 0.18 / 0.23 / 0.34 / 0.55% of the diagonal, 3.5 / 1.3 / 0.8 / 1.2 / 1.1 /
-  // 0.5% of its triangles under 10 degrees.
+  // triangle's, of the mean base face area) from them, or than twice the
+  // interior's collapse error once that is larger (HierarchyOptions::
+  // boundary_reach, hierarchy.cpp); 0: off. Measured on blobby_3cc at 300 base
+  // faces (fixed reach): 0.08 / 0.10 / 0.12 / 0.15 / 0.20 / off give a remesh
+  // Hausdorff of 0.15 / 0.16 / 0.18 / 0.23 / 0.34 / 0.55% of the diagonal,
+  // 3.5 / 1.3 / 0.8 / 1.2 / 1.1 / 0.5% of its triangles under 10 degrees.
   double boundary_deviation = 0.12;
   int relax_passes = kSchemeDefault;      // passes of relax.h over the base (0: the base as the collapses left it)
   double shape_weight = 1.0;              // weight of the triangle-shape term in the priority
