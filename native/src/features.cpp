@@ -9,7 +9,8 @@ namespace ecmaps {
 
 FeatureGraph build_features(const MeshView& m, const FeatureOptions& options, const Progress& progress) {
   // Undirected edges with their faces (at most two after validation): the
-  // half-edges keyed by their sorted ends, sorted (a map is 5x slower here).
+  // half-edges keyed by their sorted ends, sorted by their lower end first
+  // (a map is 5x slower here, a global sort 3x).
   std::vector<std::pair<uint64_t, int32_t>> half(3 * size_t(m.num_faces));
   for (int64_t f = 0; f < m.num_faces; ++f) {
     progress.poll("features");
@@ -18,12 +19,14 @@ FeatureGraph build_features(const MeshView& m, const FeatureOptions& options, co
       half[3 * f + k] = {uint64_t(std::min(u, v)) << 32 | std::max(u, v), int32_t(f)};
     }
   }
-  sort_polled(half, progress, "features");
+  sort_by_vertex(half, m.num_vertices, [](const std::pair<uint64_t, int32_t>& h) { return h.first >> 32; }, progress,
+                 "features");
   struct EdgeFaces {
     std::pair<int32_t, int32_t> e;
     std::array<int64_t, 2> faces;
   };
   std::vector<EdgeFaces> edge_faces;
+  edge_faces.reserve(half.size() / 2 + 1);
   for (size_t i = 0; i < half.size();) {
     size_t j = i;
     while (j < half.size() && half[j].first == half[i].first) ++j;

@@ -18,6 +18,7 @@ Topology topology(const MeshView& m, const Progress& progress) {
   };
   std::vector<char> used(m.num_vertices, 0);
   std::vector<std::pair<int32_t, int32_t>> edges;
+  edges.reserve(size_t(3 * m.num_faces));
   for (int64_t f = 0; f < m.num_faces; ++f) {
     progress.poll("validate");
     for (int k = 0; k < 3; ++k) {
@@ -27,7 +28,8 @@ Topology topology(const MeshView& m, const Progress& progress) {
       edges.push_back({std::min(u, v), std::max(u, v)});
     }
   }
-  sort_polled(edges, progress, "validate");
+  sort_by_vertex(edges, m.num_vertices, [](const std::pair<int32_t, int32_t>& e) { return e.first; }, progress,
+                 "validate");
   // Boundary edges are the ones seen once; they join into loops at vertices.
   std::vector<int32_t> bparent(m.num_vertices);
   std::iota(bparent.begin(), bparent.end(), 0);

@@ -13,6 +13,7 @@
 #include "ecmaps/locality.h"
 #include "ecmaps/quadric.h"
 #include "ecmaps/relax.h"
+#include "ecmaps/threads.h"
 
 namespace ecmaps {
 namespace {
@@ -224,7 +225,7 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   ho.shape_weight = options.shape_weight;
   ho.min_normal_cos = std::cos(std::clamp(options.max_normal_turn_degrees, 0.0, 180.0) * M_PI / 180.0);
   ho.debug_checks = options.debug_checks;
-  ho.threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  ho.threads = thread_count(options.threads);
   ho.scheme = options.scheme;
   ho.max_valence = options.max_valence;
   ho.corner_turn_cos = is_off(options.corner_angle_degrees)

@@ -56,9 +56,11 @@ void for_chunks(int64_t count, int chunks, int threads, const Progress& progress
   run_on_threads(
       n,
       [&](int worker) {
+        // Thread 0 polls progress (a cancel throws there) and, like the others,
+        // ends its chunk early once another thread has failed.
         const std::function<bool()> go_on = worker == 0 ? std::function<bool()>([&] {
           progress.poll(stage);
-          return true;
+          return !stop.load(std::memory_order_relaxed);
         })
                                                         : std::function<bool()>([&] { return !stop.load(std::memory_order_relaxed); });
         for (int c; (c = next++) < chunks && !stop.load(std::memory_order_relaxed);)

@@ -133,7 +133,8 @@ ValidationReport validate(const MeshView& m, const Progress& progress, std::vect
     std::sort(t.begin(), t.end());
     sorted_faces[f] = {t, f};
   }
-  sort_polled(sorted_faces, progress, "validate");
+  sort_by_vertex(sorted_faces, m.num_vertices, [](const std::pair<Face, int64_t>& x) { return x.first[0]; }, progress,
+                 "validate");
   for (size_t i = 1; i < sorted_faces.size(); ++i)
     if (sorted_faces[i].first == sorted_faces[i - 1].first) bad.push_back(sorted_faces[i].second);
   std::sort(bad.begin(), bad.end());
@@ -147,7 +148,7 @@ ValidationReport validate(const MeshView& m, const Progress& progress, std::vect
       half[3 * f + k] = {std::min(u, v), std::max(u, v), int32_t(f), u < v};
     }
   }
-  sort_polled(half, progress, "validate");
+  sort_by_vertex(half, m.num_vertices, [](const HalfEdge& h) { return h.lo; }, progress, "validate");
   std::vector<std::pair<int32_t, int32_t>> nonmanifold, misoriented;
   for (size_t i = 0; i < half.size();) {
     progress.poll("validate");

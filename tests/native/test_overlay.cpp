@@ -53,7 +53,9 @@ void expect_exact_overlay(const OwnedMesh& m, int64_t target) {
     area[size_t(q.triangle)] += on_triangle;
   }
   for (int64_t t = 0; t < nf; ++t) {
-    if (o.chart_of_triangle[size_t(t)] >= 0) EXPECT_NEAR(area[size_t(t)], 0.5, 1e-9) << "triangle " << t;
+    if (o.chart_of_triangle[size_t(t)] >= 0) {
+      EXPECT_NEAR(area[size_t(t)], 0.5, 1e-9) << "triangle " << t;
+    }
   }
   // Random parameter points: one image each, and the answer is a point of it.
   std::mt19937 rng(7);

@@ -126,4 +126,23 @@ void sort_polled(std::vector<T>& v, const Progress& progress, const char* stage,
     });
 }
 
+// Sorts items whose order (operator<) starts with a vertex id, key(item) in
+// [0, n): a counting sort by that id, then each vertex's few items sorted.
+// The same order as std::sort of the whole list, in linear time and in cache
+// (mesh checks of millions of faces spent most of their time in global sorts).
+template <typename T, typename Key>
+void sort_by_vertex(std::vector<T>& items, int64_t n, Key key, const Progress& progress, const char* stage) {
+  std::vector<int64_t> start(size_t(n) + 1, 0);
+  for (const T& item : items) ++start[size_t(key(item)) + 1];
+  for (int64_t v = 0; v < n; ++v) start[v + 1] += start[v];
+  std::vector<T> out(items.size());
+  std::vector<int64_t> fill(start.begin(), start.end() - 1);
+  for (const T& item : items) out[size_t(fill[size_t(key(item))]++)] = item;
+  for (int64_t v = 0; v < n; ++v) {
+    if ((v & 0xffff) == 0) progress.poll(stage);
+    std::sort(out.begin() + start[v], out.begin() + start[v + 1]);
+  }
+  items.swap(out);
+}
+
 }  // namespace ecmaps
