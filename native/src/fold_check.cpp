@@ -9,6 +9,8 @@
 #include <queue>
 #include <unordered_map>
 
+#include "ecmaps/threads.h"
+
 namespace ecmaps {
 namespace {
 
@@ -163,6 +165,9 @@ FoldBase::~FoldBase() = default;
 void FoldBase::forget_fans() const { fan_slot_.clear(); }
 
 const FoldBase::FanLayout& FoldBase::fan_layout(int32_t u) const {
+  // Laid out already: only read (check_folds reads on several threads once
+  // every fan is laid out).
+  if (const auto found = fan_slot_.find(u); found != fan_slot_.end()) return *fan_pool_[found->second];
   auto [it, added] = fan_slot_.try_emplace(u, int32_t(fan_slot_.size()));
   if (size_t(it->second) >= fan_pool_.size()) fan_pool_.push_back(std::make_unique<FanLayout>());
   FanLayout& l = *fan_pool_[it->second];
@@ -427,25 +432,46 @@ double image_reading(const FoldBase& base, const std::array<ImageCorner, 3>& cor
 }
 
 FoldCheck check_folds(const MeshView& original, const MeshView& base, const int32_t* vertex_face,
-                      const double* vertex_bary, const Progress& progress) {
-  FoldCheck out;
+                      const double* vertex_bary, const Progress& progress, int threads) {
   const CompactBase b(base);
-  for (int64_t f = 0; f < original.num_faces; ++f) {
-    progress.poll("fold_check");
-    const Face of = original.face(f);
-    std::array<ImageCorner, 3> c;
-    for (int i = 0; i < 3; ++i)
-      c[i] = {vertex_face[of[i]], Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(vertex_bary + 3 * int64_t(of[i])))};
-    FoldLayout layout;
-    const double reading = image_reading(b, c, layout);
-    switch (layout) {
-      case FoldLayout::OneFace: ++out.in_one_face; break;
-      case FoldLayout::AroundVertex: ++out.around_vertex; break;
-      case FoldLayout::AcrossFaces: ++out.across_faces; break;
-      case FoldLayout::Unreached: ++out.unreached; continue;
-    }
-    out.worst = std::min(out.worst, reading);
-    if (reading < -kFoldTolerance) ++out.folded, out.folded_faces.push_back(int32_t(f));
+  // Every fan laid out first, z^a images included, so that the threads
+  // below only read the base.
+  for (int32_t u = 0; u < base.num_vertices; ++u) {
+    if (b.faces_around(u).empty()) continue;
+    const FoldBase::FanLayout& l = b.fan_layout(u);
+    for (size_t k = 0; k < l.faces.size(); ++k) l.z_of(int(k), false);
+  }
+  // Fixed chunks, each counting into its own result, joined in chunk order:
+  // the same result (and folded_faces in ascending order) for any thread count.
+  constexpr int kChunks = 16;
+  std::vector<FoldCheck> parts(kChunks);
+  for_chunks(original.num_faces, kChunks, threads, progress, "fold_check",
+             [&](int chunk, int64_t begin, int64_t end, const std::function<bool()>& go_on) {
+               FoldCheck& out = parts[size_t(chunk)];
+               for (int64_t f = begin; f < end && go_on(); ++f) {
+                 const Face of = original.face(f);
+                 std::array<ImageCorner, 3> c;
+                 for (int i = 0; i < 3; ++i)
+                   c[i] = {vertex_face[of[i]],
+                           Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(vertex_bary + 3 * int64_t(of[i])))};
+                 FoldLayout layout;
+                 const double reading = image_reading(b, c, layout);
+                 switch (layout) {
+                   case FoldLayout::OneFace: ++out.in_one_face; break;
+                   case FoldLayout::AroundVertex: ++out.around_vertex; break;
+                   case FoldLayout::AcrossFaces: ++out.across_faces; break;
+                   case FoldLayout::Unreached: ++out.unreached; continue;
+                 }
+                 out.worst = std::min(out.worst, reading);
+                 if (reading < -kFoldTolerance) ++out.folded, out.folded_faces.push_back(int32_t(f));
+               }
+             });
+  FoldCheck out;
+  for (const FoldCheck& p : parts) {
+    out.in_one_face += p.in_one_face, out.around_vertex += p.around_vertex, out.across_faces += p.across_faces;
+    out.unreached += p.unreached, out.folded += p.folded;
+    out.worst = std::min(out.worst, p.worst);
+    out.folded_faces.insert(out.folded_faces.end(), p.folded_faces.begin(), p.folded_faces.end());
   }
   return out;
 }

@@ -89,8 +89,9 @@ struct FoldCheck {
   std::vector<int32_t> folded_faces;  // the original faces that fold
 };
 
-// Polls progress (stage "fold_check"): a cancel throws CancelledError.
+// Polls progress (stage "fold_check"): a cancel throws CancelledError. On
+// `threads` cores (0: every core); the result is the same for any number.
 FoldCheck check_folds(const MeshView& original, const MeshView& base, const int32_t* vertex_face,
-                      const double* vertex_bary, const Progress& progress = {});
+                      const double* vertex_bary, const Progress& progress = {}, int threads = 0);
 
 }  // namespace ecmaps
