@@ -1,9 +1,12 @@
 """Benchmark: EC-MAPS parameterize vs Blender's Decimate (COLLAPSE) vs
 meshoptimizer's meshopt_simplify, on fandisk refined by 3 Loop levels
 (828,544 faces) down to 1000 faces, in one run. Each tool runs in its own
-process so that its peak resident memory can be read (wait4).
+process so that its peak resident memory can be read (wait4). EC-MAPS and
+Decimate run --runs times, taking turns (this machine's speed drifts by up
+to 1.5x within an hour, and a turn-taking run sees the same drift for both);
+the table gives each one's median, and the ratio per turn.
 
-    PYTHONPATH=build .venv/bin/python scripts/bench_compare.py [--update-docs]
+    PYTHONPATH=build .venv/bin/python scripts/bench_compare.py [--runs N] [--update-docs]
 
 Writes a table to stdout and, with --update-docs, into docs/BENCHMARKS.md.
 """
@@ -105,6 +108,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--update-docs", action="store_true")
     ap.add_argument("--blender", default="blender")
+    ap.add_argument("--runs", type=int, default=3, help="turns of EC-MAPS and Decimate (default 3)")
     args = ap.parse_args()
     sys.path.insert(0, os.path.join(ROOT, "build"))
     from ecmaps import _core, meshio
@@ -117,9 +121,17 @@ def main():
     np.save(fpath, RF)
     env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "build"))
     rows = {}
-
-    out, rss = measured([sys.executable, "-c", ECMAPS_SCRIPT, vpath, fpath, str(TARGET)], env)
-    rows["EC-MAPS parameterize"] = dict(bench_line(out), rss=rss)
+    script = os.path.join(tmp, "decimate.py")
+    open(script, "w").write(BLENDER_SCRIPT)
+    decimate_name = "Blender %s Decimate (COLLAPSE)" % blender_version(args.blender)
+    ec_runs, decimate_runs = [], []
+    for _ in range(max(1, args.runs)):
+        out, rss = measured([sys.executable, "-c", ECMAPS_SCRIPT, vpath, fpath, str(TARGET)], env)
+        ec_runs.append(dict(bench_line(out), rss=rss))
+        out, rss = measured([args.blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", script,
+                             "--", vpath, fpath, str(TARGET)])
+        decimate_runs.append(dict(bench_line(out), rss=rss))
+    rows["EC-MAPS parameterize"] = median_run(ec_runs)
 
     bench = os.path.join(ROOT, "build", "ecmaps_bench")
     out, rss = measured([bench, "--benchmark_filter=BM_MeshoptSimplify", "--benchmark_format=json"],
@@ -128,34 +140,43 @@ def main():
     rows["meshoptimizer meshopt_simplify"] = {"seconds": b["real_time"] / 1000.0, "faces": int(b["base_faces"]),
                                               "rss": rss}
 
-    script = os.path.join(tmp, "decimate.py")
-    open(script, "w").write(BLENDER_SCRIPT)
-    out, rss = measured([args.blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", script,
-                         "--", vpath, fpath, str(TARGET)])
-    rows["Blender %s Decimate (COLLAPSE)" % blender_version(args.blender)] = dict(bench_line(out), rss=rss)
+    rows[decimate_name] = median_run(decimate_runs)
 
-    decimate = [v for k, v in rows.items() if k.startswith("Blender")][0]["seconds"]
+    decimate = rows[decimate_name]["seconds"]
     lines = [
-        "| tool | faces out | time (s) | x Blender Decimate | peak RSS (MB) |",
-        "|---|---|---|---|---|",
+        "| tool | faces out | time (s), median | range (s) | x Blender Decimate | peak RSS (MB) |",
+        "|---|---|---|---|---|---|",
     ]
     for name, r in rows.items():
-        lines.append("| %s | %d | %.2f | %.2f | %.0f |" % (name, r["faces"], r["seconds"], r["seconds"] / decimate,
-                                                           r["rss"]))
+        lines.append("| %s | %d | %.2f | %s | %.2f | %.0f |" % (name, r["faces"], r["seconds"], r.get("range", "-"),
+                                                                r["seconds"] / decimate, r["rss"]))
     ec = rows["EC-MAPS parameterize"]
     text = "\n".join(lines)
     stages = ", ".join("%s %.2f s" % kv for kv in ec["stage_seconds"].items())
+    turns = ", ".join("%.2f" % (e["seconds"] / d["seconds"]) for e, d in zip(ec_runs, decimate_runs))
     report = (
         "Input: fandisk refined by 3 Loop levels (OpenSubdiv), %d faces, target %d faces.\n"
         "Machine: %s. Date: %s.\n"
-        "Command: `PYTHONPATH=build .venv/bin/python scripts/bench_compare.py --update-docs`\n\n%s\n\n"
-        "EC-MAPS stages: %s; %d levels; %d inverted images. Peak RSS includes the Python\n"
-        "interpreter and numpy for EC-MAPS, and all of Blender for Decimate.\n"
-        % (len(RF), TARGET, machine(), datetime.date.today().isoformat(), text, stages, ec["levels"],
-           ec["inverted_images"]))
+        "Command: `PYTHONPATH=build .venv/bin/python scripts/bench_compare.py --update-docs` (%d turns of\n"
+        "EC-MAPS and Decimate; meshoptimizer once, timed by Google Benchmark)\n\n%s\n\n"
+        "EC-MAPS / Decimate per turn: %s.\n"
+        "EC-MAPS stages (the median run): %s; %d levels; %d inverted images. Peak RSS (the largest of the\n"
+        "runs) includes the Python interpreter and numpy for EC-MAPS, and all of Blender for Decimate.\n"
+        % (len(RF), TARGET, machine(), datetime.date.today().isoformat(), len(ec_runs), text, turns, stages,
+           ec["levels"], ec["inverted_images"]))
     print(report)
     if args.update_docs:
         update_docs("bench_compare", report)
+
+
+def median_run(runs):
+    """The run of median time, with the range of times and the largest peak RSS over all runs."""
+    ordered = sorted(runs, key=lambda r: r["seconds"])
+    out = dict(ordered[(len(ordered) - 1) // 2])
+    out["rss"] = max(r["rss"] for r in runs)
+    if len(runs) > 1:
+        out["range"] = "%.2f-%.2f" % (ordered[0]["seconds"], ordered[-1]["seconds"])
+    return out
 
 
 def blender_version(blender):

@@ -13,6 +13,8 @@ import os
 import subprocess
 import sys
 
+import numpy as np
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 
@@ -55,10 +57,17 @@ def main():
         lines.append("| %d | %.0f | %.0f | %.0f | %.0f | %.1f | %.2f |" % (
             r["faces"], r["input_mb"], r["before_mb"], r["map_mb"], r["remesh_mb"], r["seconds"],
             1000 * (r["map_mb"] - r["before_mb"]) / r["faces"]))
+    # Issue 16's measure of growth: the log-log slope of parameterize time
+    # against faces, per 4x step and fitted over all sizes (1: linear).
+    logf = np.log([r["faces"] for r in rows])
+    logt = np.log([r["seconds"] for r in rows])
+    steps = ", ".join("x%.1f" % (rows[i + 1]["seconds"] / rows[i]["seconds"]) for i in range(len(rows) - 1))
+    slope = np.polyfit(logf, logt, 1)[0]
     report = ("Machine: %s. Date: %s.\nCommand: `PYTHONPATH=build .venv/bin/python scripts/bench_memory.py "
               "--update-docs`\n\nknot1 refined by 2, 3 and 4 Loop levels, parameterized to 0.2%% of its faces, "
-              "then remeshed at 3 levels, each size in a fresh process (peak resident set, `ru_maxrss`):\n\n%s\n"
-              % (machine(), datetime.date.today().isoformat(), "\n".join(lines)))
+              "then remeshed at 3 levels, each size in a fresh process (peak resident set, `ru_maxrss`):\n\n%s\n\n"
+              "Parameterize time per 4x faces: %s; log-log slope fitted over the three sizes: %.2f.\n"
+              % (machine(), datetime.date.today().isoformat(), "\n".join(lines), steps, slope))
     print(report)
     if args.update_docs:
         update_docs("bench_memory", report)
