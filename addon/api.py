@@ -291,8 +291,8 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
     scheme: "edge_collapse" (the paper) or "vertex_removal" (the MAPS/GSP
     baseline: remove a vertex, rate every triangulation of its hole up to
     max_valence, greedy ears above), in the same framework, for comparison.
-    threads: threads for the collapse hierarchy (0, the default: every core);
-    the base and the map are the same for any number.
+    threads: threads for the collapse hierarchy and the exact fold check (0,
+    the default: every core); the base and the map are the same for any number.
     progress(stage, fraction) -> bool: called from time to time; False cancels.
     repair: mend the input first (see repair(); off by default); the result's
     vertices/faces are then the mended mesh, source_vertex/source_face lead

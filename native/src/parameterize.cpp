@@ -255,7 +255,7 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
       build_base(mesh, options, ho, report.bbox_diagonal, order, local_features, watched, out, clock, progress);
       const MeshView base{out.base_vertices.data(), st.base_vertices, out.base_faces.data(), st.base_faces};
       // The exact check of every image, from the final arrays alone (fold_check.h).
-      st.folds = check_folds(mesh, base, out.vertex_face.data(), out.vertex_bary.data(), progress);
+      st.folds = check_folds(mesh, base, out.vertex_face.data(), out.vertex_bary.data(), progress, ho.threads);
       clock.lap("fold_check");
       if (st.folds.folded == 0 || watching_all) break;
       st.fold_rounds = round + 1;

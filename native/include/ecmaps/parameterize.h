@@ -45,7 +45,7 @@ struct ParameterizeOptions {
   bool debug_checks = false;              // check all invariants after every collapse (tests only)
   Scheme scheme = Scheme::EdgeCollapse;   // or the MAPS baseline, VertexRemoval (vertex_removal.h)
   int max_valence = 12;                   // vertex removal: holes up to this size rate every triangulation
-  int threads = 0;  // threads for the hierarchy; 0: every core. The base and map are the same for any number.
+  int threads = 0;  // threads for the hierarchy and fold_check; 0: every core. The result is the same for any number.
   // The exact fold check (fold_check.h) at every change for every image from
   // the first build on, instead of only in the rounds that follow folds
   // (parameterize.cpp; slower: for tests and for comparison).
