@@ -64,9 +64,13 @@ V = np.load(sys.argv[1]); F = np.load(sys.argv[2])
 t = time.perf_counter()
 p = ecmaps.parameterize(V, F, target_faces=int(sys.argv[3]))
 seconds = time.perf_counter() - t
+phases = {}
+for level in p.stats["levels"]:
+    for name, t in level["phase_seconds"].items():
+        phases[name] = phases.get(name, 0.0) + t
 print("BENCH " + json.dumps({"seconds": seconds, "faces": int(len(p.base_faces)),
                              "levels": p.stats["num_levels"], "stage_seconds": p.stats["seconds"],
-                             "inverted_images": p.stats["inverted_images"]}))
+                             "phase_seconds": phases, "inverted_images": p.stats["inverted_images"]}))
 '''
 
 
@@ -153,6 +157,7 @@ def main():
     ec = rows["EC-MAPS parameterize"]
     text = "\n".join(lines)
     stages = ", ".join("%s %.2f s" % kv for kv in ec["stage_seconds"].items())
+    phases = ", ".join("%s %.2f s" % kv for kv in ec["phase_seconds"].items())
     turns = ", ".join("%.2f" % (e["seconds"] / d["seconds"]) for e, d in zip(ec_runs, decimate_runs))
     report = (
         "Input: fandisk refined by 3 Loop levels (OpenSubdiv), %d faces, target %d faces.\n"
@@ -160,10 +165,11 @@ def main():
         "Command: `PYTHONPATH=build .venv/bin/python scripts/bench_compare.py --update-docs` (%d turns of\n"
         "EC-MAPS and Decimate; meshoptimizer once, timed by Google Benchmark)\n\n%s\n\n"
         "EC-MAPS / Decimate per turn: %s.\n"
-        "EC-MAPS stages (the median run): %s; %d levels; %d inverted images. Peak RSS (the largest of the\n"
+        "EC-MAPS stages (the median run): %s; %d levels; %d inverted images. The hierarchy's phases, summed\n"
+        "over its levels (`stats[\"levels\"][i][\"phase_seconds\"]`): %s. Peak RSS (the largest of the\n"
         "runs) includes the Python interpreter and numpy for EC-MAPS, and all of Blender for Decimate.\n"
         % (len(RF), TARGET, machine(), datetime.date.today().isoformat(), len(ec_runs), text, turns, stages,
-           ec["levels"], ec["inverted_images"]))
+           ec["levels"], ec["inverted_images"], phases))
     print(report)
     if args.update_docs:
         update_docs("bench_compare", report)

@@ -63,6 +63,11 @@ py::dict stats_dict(const ParameterizeStats& s) {
     ld["part_collapses"] = l.part_collapses;
     ld["triangulations_rated"] = l.triangulations_rated, ld["greedy_holes"] = l.greedy_holes;
     ld["seconds"] = l.seconds;
+    py::dict phases;
+    phases["list"] = l.phase_seconds.list, phases["rank"] = l.phase_seconds.rank;
+    phases["sort"] = l.phase_seconds.sort, phases["parts"] = l.phase_seconds.parts;
+    phases["sequential"] = l.phase_seconds.sequential;
+    ld["phase_seconds"] = phases;
     py::dict rd;
     for (int r = 1; r < int(Refusal::Count); ++r) {
       rd[refusal_name(Refusal(r))] = l.refusals[r];

@@ -120,6 +120,7 @@ class LevelBuilder {
     // Rank on every core: plan() only reads, and each thread fills its own
     // slice of one list (no copies to join), compacted in place afterwards, so
     // the result does not depend on the thread count.
+    const auto listed = std::chrono::steady_clock::now();
     const size_t slices = edges.size() < 4096 ? 1 : size_t(std::clamp(options_.threads, 1, 8));
     std::vector<Candidate> ranked(edges.size());
     std::vector<char> ranked_ok(edges.size(), 0);
@@ -146,6 +147,7 @@ class LevelBuilder {
       for (int r = 0; r < int(Refusal::Count); ++r) stats.refusals[r] += slice_stats[p].refusals[r];
     stats.candidates = int64_t(edges.size());
     edges = {};  // ranked holds what is needed from here on
+    const auto rated = std::chrono::steady_clock::now();
     // Deterministic order: priority, then the edge's vertex ids.
     sort_polled(
         ranked, progress, "hierarchy",
@@ -155,6 +157,7 @@ class LevelBuilder {
           return x.b < y.b;
         },
         options_.threads);
+    const auto sorted = std::chrono::steady_clock::now();
     const int32_t lock = level + 1;
     // Perform. A big level runs in parts, on every core (decision 14); what a
     // part could not decide alone, and every edge between parts, follows in
@@ -166,12 +169,17 @@ class LevelBuilder {
       rest.resize(ranked.size());
       for (size_t i = 0; i < rest.size(); ++i) rest[i] = uint32_t(i);
     }
+    const auto in_parts = std::chrono::steady_clock::now();
     for (size_t k = 0; k < rest.size() && mesh_.num_alive_faces() > target; ++k) {
       progress.poll("hierarchy");
       perform(move_of(ranked[rest[k]]), lock, stats, nullptr, euler);
     }
     stats.faces_after = mesh_.num_alive_faces();
-    stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto end = std::chrono::steady_clock::now();
+    auto seconds = [](auto from, auto to) { return std::chrono::duration<double>(to - from).count(); };
+    stats.seconds = seconds(start, end);
+    stats.phase_seconds = {seconds(start, listed), seconds(listed, rated), seconds(rated, sorted),
+                           seconds(sorted, in_parts), seconds(in_parts, end)};
     return stats;
   }
 

@@ -145,9 +145,11 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
     ranked[i].priority = (max_area > 0 ? terms[i].first / max_area : 0.0) +
                          (max_curvature > 0 ? terms[i].second / max_curvature : 0.0);
   stats.candidates = int64_t(ranked.size());
+  const auto rated = std::chrono::steady_clock::now();
   sort_polled(ranked, progress, "hierarchy", [](const Candidate& x, const Candidate& y) {
     return x.priority != y.priority ? x.priority < y.priority : x.v < y.v;
   });
+  const auto sorted = std::chrono::steady_clock::now();
   const int32_t lock = level + 1;
   Ring ring;
   std::vector<Vec2> z;
@@ -252,7 +254,12 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
     for (int32_t x : ring.verts) locked[x] = lock;  // this level's removals are independent
   }
   stats.faces_after = mesh.num_alive_faces();
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto end = std::chrono::steady_clock::now();
+  auto seconds = [](auto from, auto to) { return std::chrono::duration<double>(to - from).count(); };
+  stats.seconds = seconds(start, end);
+  stats.phase_seconds.rank = seconds(start, rated);
+  stats.phase_seconds.sort = seconds(rated, sorted);
+  stats.phase_seconds.sequential = seconds(sorted, end);
   return stats;
 }
 

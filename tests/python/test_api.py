@@ -28,6 +28,26 @@ def test_parameterize_torus_returns_documented_arrays():
     inv.check_valid_map(p)
 
 
+@pytest.mark.parametrize("scheme", ["edge_collapse", "vertex_removal"])
+def test_each_level_says_where_its_time_went(scheme):
+    """stats["levels"][i]["phase_seconds"] divide the level's seconds between
+    its phases (issue #16's per-stage times): they add up to them, and a level
+    run in parts (from 8192 faces) spends time in that phase."""
+    V, F = torus(96, 64)  # 12,288 faces: the first levels run in parts
+    p = ecmaps.parameterize(V, F, target_faces=200, scheme=scheme, relax=0)
+    names = {"list", "rank", "sort", "parts", "sequential"}
+    for level in p.stats["levels"]:
+        phases = level["phase_seconds"]
+        assert set(phases) == names and all(t >= 0 for t in phases.values())
+        assert sum(phases.values()) == pytest.approx(level["seconds"], rel=1e-9, abs=1e-9)
+        if level["part_collapses"] > 0:
+            assert phases["parts"] > 0
+        if scheme == "vertex_removal":
+            assert phases["list"] == phases["parts"] == 0 and phases["sequential"] > 0
+    if scheme == "edge_collapse":
+        assert any(level["part_collapses"] > 0 for level in p.stats["levels"])
+
+
 def test_inputs_are_not_copied_nor_modified():
     V, F = torus()
     V0, F0 = V.copy(), F.copy()

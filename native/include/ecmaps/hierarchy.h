@@ -69,6 +69,13 @@ struct LevelStats {
   double interior_error_sum = 0;
   int64_t interior_errors = 0;
   double seconds = 0;
+  // Where those seconds went: listing the level's edges, ranking (planning)
+  // the candidates, sorting them, the parallel phase in parts, and the
+  // candidates tried one by one in priority order (vertex removal: ranking,
+  // sorting, and its removals, all in the last).
+  struct Phases {
+    double list = 0, rank = 0, sort = 0, parts = 0, sequential = 0;
+  } phase_seconds;
 };
 
 struct HierarchyResult {
