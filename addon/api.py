@@ -54,19 +54,24 @@ class Parameterization:
     source_vertex, source_face: the input vertex and face each of vertices and
     faces comes from (the identity unless parameterize(repair=True) mended it);
     source_corner (m,3): which corner of that input face each corner is.
+    threads: the cores the inverse direction is built on when first needed
+    (remesh(), to_surface(), transfer(), the base edge curves; 0: every core;
+    the result is the same for any number): parameterize()'s threads, or
+    load()'s.
     """
 
-    def __init__(self, arrays: dict, stats: dict):
+    def __init__(self, arrays: dict, stats: dict, threads=DEFAULTS["threads"]):
         for name, dtype in _ARRAYS.items():
             setattr(self, name, np.asarray(arrays[name], dtype=dtype))
         self.stats = stats
+        self.threads = _threads(threads)
 
     # The inverse direction (paper §3), built on first use.
     def _inverse_map(self, progress=None):
         if getattr(self, "_inverse", None) is None:
             self._inverse = _core.InverseMap(self.vertices, self.faces, self.base_vertices, self.base_faces,
                                              self.vertex_face, self.vertex_bary, self.base_vertex_origin,
-                                             progress=progress)
+                                             progress=progress, threads=self.threads)
         return self._inverse
 
     def locate_on_surface(self, face, bary):
@@ -152,8 +157,9 @@ class Parameterization:
         np.savez_compressed(path, stats=np.array(json.dumps(self.stats)), **arrays)
 
 
-def load(path) -> Parameterization:
-    """Reads a map written by Parameterization.save() or `--map-out`."""
+def load(path, threads=DEFAULTS["threads"]) -> Parameterization:
+    """Reads a map written by Parameterization.save() or `--map-out`.
+    threads: as parameterize()'s, for the inverse direction (0: every core)."""
     import json
 
     with np.load(path, allow_pickle=False) as z:
@@ -166,7 +172,14 @@ def load(path) -> Parameterization:
     # Maps written before the corner rule: no sharp-turn corners (chain ends
     # are found from the constraint edges when remeshing).
     arrays.setdefault("base_corners", np.zeros(0, np.int32))
-    return Parameterization(arrays, stats)
+    return Parameterization(arrays, stats, threads)
+
+
+def _threads(threads):
+    """The one check of a threads= argument (0: every core)."""
+    if isinstance(threads, bool) or int(threads) != threads or threads < 0:
+        raise ValueError("threads must be 0 (every core) or a positive number, got %r" % (threads,))
+    return int(threads)
 
 
 def _as_mesh_arrays(V, F):
@@ -291,8 +304,10 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
     scheme: "edge_collapse" (the paper) or "vertex_removal" (the MAPS/GSP
     baseline: remove a vertex, rate every triangulation of its hole up to
     max_valence, greedy ears above), in the same framework, for comparison.
-    threads: threads for the collapse hierarchy and the exact fold check (0,
-    the default: every core); the base and the map are the same for any number.
+    threads: threads for the collapse hierarchy, the exact fold check and,
+    when first needed, the inverse direction (remesh, to_surface, transfer;
+    0, the default: every core); the base, the map and every remesh are the
+    same for any number.
     progress(stage, fraction) -> bool: called from time to time; False cancels.
     repair: mend the input first (see repair(); off by default); the result's
     vertices/faces are then the mended mesh, source_vertex/source_face lead
@@ -328,7 +343,7 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
         max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=progress,
         scheme=scheme, max_valence=int(max_valence),
         corner_angle=None if corner_angle is None else float(corner_angle),
-        relax_passes=None if relax is None else int(relax), threads=int(threads),
+        relax_passes=None if relax is None else int(relax), threads=_threads(threads),
         boundary_deviation=float(boundary_deviation))
     stats = out.pop("stats")
     out["vertices"], out["faces"] = V, F
@@ -339,7 +354,7 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
     else:
         out["source_vertex"], out["source_face"] = np.arange(len(V)), np.arange(len(F))
         out["source_corner"] = np.tile(np.arange(3, dtype=np.int32), (len(F), 1))
-    return Parameterization(out, stats)
+    return Parameterization(out, stats, threads)
 
 
 class Remesh:

@@ -72,7 +72,8 @@ def _parser(defaults=None):
     p.add_argument("--shape-weight", type=float, default=d.get("shape_weight"),
                    help="weight of the triangle-shape term (default %s)" % d.get("shape_weight"))
     p.add_argument("--threads", type=int, metavar="N", default=d.get("threads"),
-                   help="threads for the collapse hierarchy and the fold check (default %(default)s: every core); "
+                   help="threads for the collapse hierarchy, the fold check and the remesh's inverse map "
+                        "(default %(default)s: every core); "
                         "the result is the same for any number")
     p.add_argument("--scheme", choices=("edge_collapse", "vertex_removal"), default=d.get("scheme"),
                    help="edge_collapse (the paper) or vertex_removal (the MAPS baseline, for comparison); "

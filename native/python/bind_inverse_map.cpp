@@ -63,7 +63,8 @@ void bind_inverse_map(py::module_& m) {
       "The defaults and ranges of remesh() (remesh.h RemeshOptions).");
   py::class_<PyInverseMap>(m, "InverseMap")
       .def(py::init([](RealArray V, IndexArray F, RealArray BV, IndexArray BF, IndexArray vertex_face,
-                       RealArray vertex_bary, IndexArray base_vertex_origin, py::object progress) {
+                       RealArray vertex_bary, IndexArray base_vertex_origin, py::object progress, int threads) {
+             if (threads < 0) throw py::value_error("inverse map: threads must be 0 (every core) or more");
              auto shape_ok = [](const py::array& a, py::ssize_t cols) {
                return (cols == 0 && a.ndim() == 1) || (a.ndim() == 2 && a.shape(1) == cols);
              };
@@ -99,11 +100,11 @@ void bind_inverse_map(py::module_& m) {
              self->base_faces = BF.shape(0);
              self->forward = fm;
              PythonProgress{progress, nullptr}.run(
-                 [&](const Progress& pr) { self->map = std::make_unique<InverseMap>(fm, pr); });
+                 [&](const Progress& pr) { self->map = std::make_unique<InverseMap>(fm, pr, threads); });
              return self;
            }),
            py::arg("V"), py::arg("F"), py::arg("BV"), py::arg("BF"), py::arg("vertex_face"), py::arg("vertex_bary"),
-           py::arg("base_vertex_origin"), py::arg("progress") = py::none())
+           py::arg("base_vertex_origin"), py::arg("progress") = py::none(), py::arg("threads") = 0)
       .def(
           "locate",
           [](const PyInverseMap& self, IndexArray face, RealArray bary) {

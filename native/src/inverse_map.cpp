@@ -246,10 +246,10 @@ struct InverseMap::Impl {
     progress.report("inverse map", 0.0);
     return m.base;
   }
-  Impl(const ForwardMap& m, const Progress& progress)
+  Impl(const ForwardMap& m, const Progress& progress, int threads)
       : map(m), base_charts(started(m, progress), progress, "inverse map"), base(base_charts.mesh()) {
     build(progress);
-    build_overlay_grids(progress);
+    build_overlay_grids(progress, threads);
     locate_base_vertices(progress);
     progress.report("inverse map", 1.0);
   }
@@ -304,13 +304,13 @@ struct InverseMap::Impl {
     }
   }
 
-  void build_overlay_grids(const Progress& progress) {
+  void build_overlay_grids(const Progress& progress, int threads) {
     Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
     for (int64_t v = 0; v < map.original.num_vertices; ++v)
       if (map.vertex_face[v] >= 0) lo = lo.cwiseMin(map.original.vertex(v)), hi = hi.cwiseMax(map.original.vertex(v));
     original_diagonal = std::max((hi - lo).norm(), 1e-300);
-    classification = classify_edges(map, base_charts, progress, "inverse map");
-    overlay = build_overlay(map, base_charts, classification, progress, "inverse map");
+    classification = classify_edges(map, base_charts, progress, "inverse map", threads);
+    overlay = build_overlay(map, base_charts, classification, progress, "inverse map", threads);
     pieces.resize(size_t(map.base.num_vertices));
     for (const OverlayPiece& piece : overlay.pieces) {
       const Vec2 z[3] = {piece.z[0], piece.z[1], piece.z[2]};
@@ -743,8 +743,8 @@ SurfacePoint nearest_image(const ForwardMap& m, const std::vector<Vec3>& base_po
   return best;
 }
 
-InverseMap::InverseMap(const ForwardMap& map, const Progress& progress)
-    : impl_(std::make_unique<Impl>(map, progress)) {}
+InverseMap::InverseMap(const ForwardMap& map, const Progress& progress, int threads)
+    : impl_(std::make_unique<Impl>(map, progress, threads)) {}
 InverseMap::~InverseMap() = default;
 InverseMap::InverseMap(InverseMap&&) noexcept = default;
 

@@ -1,6 +1,8 @@
 """The numpy API: no copies, untouched inputs, save/load, progress and cancel,
 targets beyond what the topology allows, option checking."""
+import os
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -79,6 +81,69 @@ def test_base_vertices_that_are_original_vertices_map_to_themselves():
         f = p.vertex_face[i]
         assert j in p.base_faces[f]
         assert p.vertex_bary[i][list(p.base_faces[f]).index(j)] == 1.0
+
+
+def _most_threads_during(fn):
+    """Runs fn() on a thread of its own; returns its result and the most
+    threads the process had meanwhile beyond that one and those it had before,
+    read from /proc every half millisecond (the native work releases the GIL,
+    so the reading goes on while it runs)."""
+    def count():
+        return len(os.listdir("/proc/self/task"))
+
+    before, out = count(), {}
+
+    def run():
+        try:
+            out["result"] = fn()
+        except BaseException as e:  # re-raised below, on the test's thread
+            out["error"] = e
+
+    t = threading.Thread(target=run)
+    t.start()
+    most = 0
+    while t.is_alive():
+        most = max(most, count())
+        time.sleep(0.0005)
+    t.join()
+    if "error" in out:
+        raise out["error"]
+    return out["result"], max(0, most - before - 1)
+
+
+def test_threads_bounds_the_hierarchy_the_fold_check_and_the_inverse_map():
+    """threads=1 runs parameterize() and the inverse map that remesh() builds
+    on the caller's thread alone (the inverse map once used every core
+    whatever the user asked); threads=2 starts more, which shows the reading
+    sees them; the base, the map and the remesh are the same for both."""
+    V, F = torus(160, 64)  # 20,480 faces: the hierarchy's first levels run in parts
+    runs = {}
+    for threads in (1, 2):
+        p, extra_parameterize = _most_threads_during(
+            lambda: ecmaps.parameterize(V, F, target_faces=200, threads=threads))
+        assert p.threads == threads
+        r, extra_inverse = _most_threads_during(lambda: ecmaps.remesh(p, levels=2))
+        runs[threads] = (p, r, extra_parameterize, extra_inverse)
+    assert runs[1][2] == 0 and runs[1][3] == 0, runs[1][2:]
+    assert runs[2][2] >= 1 and runs[2][3] >= 1, runs[2][2:]
+    (p1, r1, _, _), (p2, r2, _, _) = runs[1], runs[2]
+    for name in ("base_vertices", "base_faces", "vertex_face", "vertex_bary"):
+        assert np.array_equal(getattr(p1, name), getattr(p2, name)), name
+    assert np.array_equal(r1.vertices, r2.vertices) and np.array_equal(r1.faces, r2.faces)
+
+
+def test_a_loaded_map_takes_its_threads_from_load(tmp_path):
+    V, F = torus(160, 64)  # big enough that a second thread would be seen
+    ecmaps.parameterize(V, F, target_faces=200, threads=1).save(tmp_path / "map.npz")
+    assert ecmaps.load(tmp_path / "map.npz").threads == 0  # every core, as parameterize()'s default
+    q = ecmaps.load(tmp_path / "map.npz", threads=1)
+    _, extra = _most_threads_during(lambda: ecmaps.remesh(q, levels=1))
+    assert q.threads == 1 and extra == 0
+    _, extra = _most_threads_during(lambda: ecmaps.remesh(ecmaps.load(tmp_path / "map.npz", threads=2), levels=1))
+    assert extra >= 1
+    for bad in (-1, 1.5, True):
+        with pytest.raises(ValueError, match="threads"):
+            ecmaps.load(tmp_path / "map.npz", threads=bad)
 
 
 def test_save_and_load_round_trip(tmp_path):

@@ -57,8 +57,10 @@ enum class BaseVertexLocation : uint8_t {
 
 class InverseMap {
  public:
-  // Building polls progress (a cancel throws CancelledError).
-  explicit InverseMap(const ForwardMap& map, const Progress& progress = {});
+  // Building polls progress (a cancel throws CancelledError). The edge
+  // classification and the overlay are built on `threads` cores (0: every
+  // core, threads.h); the result is the same for any number.
+  explicit InverseMap(const ForwardMap& map, const Progress& progress = {}, int threads = 0);
   ~InverseMap();
   InverseMap(InverseMap&&) noexcept;
 
