@@ -117,10 +117,10 @@ class LevelBuilder {
       above.erase(std::unique(above.begin(), above.end()), above.end());
       for (int32_t w : above) edges.push_back(uint64_t(uint32_t(u)) << 32 | uint32_t(w));
     }
+    const auto listed = std::chrono::steady_clock::now();
     // Rank on every core: plan() only reads, and each thread fills its own
     // slice of one list (no copies to join), compacted in place afterwards, so
     // the result does not depend on the thread count.
-    const auto listed = std::chrono::steady_clock::now();
     const size_t slices = edges.size() < 4096 ? 1 : size_t(std::clamp(options_.threads, 1, 8));
     std::vector<Candidate> ranked(edges.size());
     std::vector<char> ranked_ok(edges.size(), 0);
@@ -176,10 +176,10 @@ class LevelBuilder {
     }
     stats.faces_after = mesh_.num_alive_faces();
     const auto end = std::chrono::steady_clock::now();
-    auto seconds = [](auto from, auto to) { return std::chrono::duration<double>(to - from).count(); };
-    stats.seconds = seconds(start, end);
-    stats.phase_seconds = {seconds(start, listed), seconds(listed, rated), seconds(rated, sorted),
-                           seconds(sorted, in_parts), seconds(in_parts, end)};
+    stats.seconds = seconds_between(start, end);
+    stats.phase_seconds = {seconds_between(start, listed), seconds_between(listed, rated),
+                           seconds_between(rated, sorted), seconds_between(sorted, in_parts),
+                           seconds_between(in_parts, end)};
     return stats;
   }
 

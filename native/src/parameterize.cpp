@@ -24,7 +24,7 @@ class StageClock {
   // A stage run again (a round of build_base) adds to its time.
   void lap(const char* stage) {
     auto now = std::chrono::steady_clock::now();
-    const double seconds = std::chrono::duration<double>(now - last_).count();
+    const double seconds = seconds_between(last_, now);
     auto it = std::find_if(out_.begin(), out_.end(), [&](const auto& e) { return e.first == stage; });
     if (it != out_.end())
       it->second += seconds;

@@ -78,7 +78,7 @@ RelaxStats relax_base(CollapseMesh& mesh, SurfaceMap& map, double min_normal_cos
     progress.report("relax", double(pass + 1) / passes);
     if (moves == 0) break;
   }
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.seconds = seconds_between(start, std::chrono::steady_clock::now());
   return stats;
 }
 

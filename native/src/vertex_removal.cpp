@@ -255,11 +255,10 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
   }
   stats.faces_after = mesh.num_alive_faces();
   const auto end = std::chrono::steady_clock::now();
-  auto seconds = [](auto from, auto to) { return std::chrono::duration<double>(to - from).count(); };
-  stats.seconds = seconds(start, end);
-  stats.phase_seconds.rank = seconds(start, rated);
-  stats.phase_seconds.sort = seconds(rated, sorted);
-  stats.phase_seconds.sequential = seconds(sorted, end);
+  stats.seconds = seconds_between(start, end);
+  stats.phase_seconds.rank = seconds_between(start, rated);
+  stats.phase_seconds.sort = seconds_between(rated, sorted);
+  stats.phase_seconds.sequential = seconds_between(sorted, end);
   return stats;
 }
 

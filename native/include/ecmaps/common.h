@@ -53,6 +53,11 @@ class CancelledError : public std::runtime_error {
   CancelledError() : std::runtime_error("cancelled by the progress callback") {}
 };
 
+// Seconds from one steady-clock reading to another (stage and phase times, progress).
+inline double seconds_between(std::chrono::steady_clock::time_point from, std::chrono::steady_clock::time_point to) {
+  return std::chrono::duration<double>(to - from).count();
+}
+
 // Progress and cancellation. report() calls back at once (between stages and
 // levels); poll() is cheap enough for inner loops and calls back only when
 // kPollSeconds have passed since the last call, so that a cancel is seen
@@ -76,7 +81,7 @@ struct Progress {
   void tick(const char* stage, double fraction = -1.0) const {
     if (!callback) return;
     const auto now = std::chrono::steady_clock::now();
-    if (std::chrono::duration<double>(now - last_).count() >= kPollSeconds)
+    if (seconds_between(last_, now) >= kPollSeconds)
       report(stage, fraction >= 0 ? fraction : fraction_);
   }
 
