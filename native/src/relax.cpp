@@ -44,6 +44,9 @@ double angle_sum(const CollapseMesh& mesh, int32_t v) {
 // radians) is where the base reaches out to an extremity: moving it towards
 // its ring's centroid pulls the base, and every remesh of it, off the tip
 // (elephant's remesh Hausdorff went from 0.74% to 2.3% of the diagonal).
+// A saddle (an angle excess) has no such extremity, and the base keeps its
+// caps beside saddles (cow: angles of 140-165 degrees by excesses of up to
+// 2.5 radians): it moves, under the exact reading (relax_base).
 constexpr double kMaxConeDeficit = 1.0;
 
 }  // namespace
@@ -55,12 +58,20 @@ RelaxStats relax_base(CollapseMesh& mesh, SurfaceMap& map, double min_normal_cos
   const double gain = min_gain_degrees * M_PI / 180.0;
   Ring ring;
   std::vector<Vec2> z;
+  // A move is checked as the final map will be (fold_check.h): one that
+  // folded an image there would cost parameterize a whole round. Off again
+  // however relax ends (a cancel throws from poll).
+  struct Exactly {
+    SurfaceMap& map;
+    explicit Exactly(SurfaceMap& m) : map(m) { map.read_exactly_everywhere(true); }
+    ~Exactly() { map.read_exactly_everywhere(false); }
+  } exactly(map);
   for (int pass = 0; pass < passes; ++pass) {
     int64_t moves = 0;
     for (int32_t v = 0; v < mesh.num_vertices(); ++v) {
       progress.poll("relax");
       if (!mesh.vertex_alive(v) || map.kind(v) != VertexKind::Interior) continue;
-      if (std::abs(2 * M_PI - angle_sum(mesh, v)) > kMaxConeDeficit) continue;  // a tip: stays
+      if (2 * M_PI - angle_sum(mesh, v) > kMaxConeDeficit) continue;  // a tip: stays
       if (!map.removal_chart(mesh, v, ring, z) || !ring.closed) continue;
       Vec2 c = Vec2::Zero();
       for (const Vec2& q : z) c += q;

@@ -36,6 +36,32 @@ def test_relax_improves_the_base_and_keeps_the_map(pairs, name):
     assert topology(relaxed.base_vertices, relaxed.base_faces) == topology(relaxed.vertices, relaxed.faces)
 
 
+def _angle_deficits(V, F):
+    """2 pi minus the angles at each vertex, from the arrays."""
+    total = np.zeros(len(V))
+    for k in range(3):
+        u, w = V[F[:, (k + 1) % 3]] - V[F[:, k]], V[F[:, (k + 2) % 3]] - V[F[:, k]]
+        np.add.at(total, F[:, k], np.arctan2(np.linalg.norm(np.cross(u, w), axis=1), np.einsum("ij,ij->i", u, w)))
+    return 2 * np.pi - total
+
+
+@pytest.mark.parametrize("name", ["elephant", "cow"])
+def test_relax_moves_saddles_leaves_tips_and_costs_no_fold_round(pairs, name):
+    """Tips (an angle deficit over 1 radian) stay: moving them pulls the base
+    off the extremity. Saddles, however large their excess, move (they were
+    kept like tips until 2026-12-17: none of elephant's 33 moved). And every
+    move is read as the final fold check reads the map, so relaxing never
+    makes parameterize build again (elephant's relax once cost a round)."""
+    still, relaxed = pairs[name]
+    assert np.array_equal(still.base_faces, relaxed.base_faces)
+    deficit = _angle_deficits(still.base_vertices, still.base_faces)
+    moved = np.linalg.norm(relaxed.base_vertices - still.base_vertices, axis=1) > 0
+    assert not (moved & (deficit > 1.2)).any()  # 1.2: a neighbour's move may shift a deficit a little
+    assert (moved & (deficit < -1.0)).sum() >= 3, (name, (deficit < -1.0).sum())
+    assert relaxed.stats["fold_rounds"] == still.stats["fold_rounds"]
+    assert relaxed.stats["inverted_images"] == 0
+
+
 @pytest.mark.parametrize("name", ["fandisk", "blobby_3cc"])
 def test_relax_leaves_feature_and_boundary_vertices(pairs, name):
     still, relaxed = pairs[name]

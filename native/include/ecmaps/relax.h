@@ -6,7 +6,8 @@
 // every original vertex in those faces is located again in that chart
 // (SurfaceMap::try_relocate), under the same checks as a collapse. A few
 // passes in vertex order (each move sees the earlier ones); feature,
-// boundary and tip vertices (a cone deficit over 1 radian) stay.
+// boundary and tip vertices (a cone deficit over 1 radian) stay; saddles
+// (an angle excess, however large) move.
 #pragma once
 
 #include "ecmaps/surface_map.h"

@@ -97,6 +97,10 @@ class SurfaceMap {
   // Original faces whose images get the exact reading of fold_check.h at
   // every change as well (1: watched; empty: none), parameterize.cpp's rounds.
   void watch(std::vector<uint8_t> faces) { watched_ = std::move(faces); }
+  // Every image a change touches gets that exact reading too, watched or not
+  // (relax.h: a few moves, each of which could fold an image the test in
+  // space passes, and cost a whole round).
+  void read_exactly_everywhere(bool on) { exact_everywhere_ = on; }
   void begin_parts(int workers, const std::vector<uint8_t>& vertex_home, const std::vector<uint8_t>& face_home);
   void end_parts();
 
@@ -236,6 +240,7 @@ class SurfaceMap {
   std::vector<uint8_t> point_home_;  // original vertex -> the part it may be read from (begin_parts)
   std::vector<uint8_t> vertex_home_;  // working vertex -> the part owning its whole fan (begin_parts)
   std::vector<uint8_t> watched_;      // original face -> read exactly at every change (watch)
+  bool exact_everywhere_ = false;     // read_exactly_everywhere
   // Unit normals of working vertices (area weighted) and faces, cached for the
   // orientation check. Every mesh change forgets the entries it touches
   // (forget_normals), so a cached normal is always the one the mesh has now:
