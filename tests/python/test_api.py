@@ -1,6 +1,5 @@
 """The numpy API: no copies, untouched inputs, save/load, progress and cancel,
 targets beyond what the topology allows, option checking."""
-import os
 import threading
 import time
 
@@ -83,64 +82,59 @@ def test_base_vertices_that_are_original_vertices_map_to_themselves():
         assert p.vertex_bary[i][list(p.base_faces[f]).index(j)] == 1.0
 
 
-def _most_threads_during(fn):
-    """Runs fn() on a thread of its own; returns its result and the most
-    threads the process had meanwhile beyond that one and those it had before,
-    read from /proc every half millisecond (the native work releases the GIL,
-    so the reading goes on while it runs)."""
-    def count():
-        return len(os.listdir("/proc/self/task"))
-
-    before, out = count(), {}
-
-    def run():
-        try:
-            out["result"] = fn()
-        except BaseException as e:  # re-raised below, on the test's thread
-            out["error"] = e
-
-    t = threading.Thread(target=run)
-    t.start()
-    most = 0
-    while t.is_alive():
-        most = max(most, count())
-        time.sleep(0.0005)
-    t.join()
-    if "error" in out:
-        raise out["error"]
-    return out["result"], max(0, most - before - 1)
+def _cpu_elsewhere(fn):
+    """fn()'s result and the CPU seconds that threads other than this one
+    spent while it ran: the process's CPU time less this thread's (the clock
+    of the process counts threads that have ended too)."""
+    thread, process = time.thread_time(), time.process_time()
+    result = fn()
+    return result, (time.process_time() - process) - (time.thread_time() - thread)
 
 
-def test_threads_bounds_the_hierarchy_the_fold_check_and_the_inverse_map():
+# Other threads' CPU while threads=1 work runs: none at all was measured
+# (0.0 s); with threads=2, 0.1-0.23 s for parameterize() and 0.017-0.03 s for
+# the inverse map of the 12,288-face torus below.
+IDLE_ELSEWHERE, BUSY_ELSEWHERE = 0.002, 0.005
+
+
+@pytest.fixture(scope="module")
+def maps_by_threads():
+    """A 12,288-face torus (the hierarchy's first levels run in parts)
+    parameterized with threads=1 and threads=2, and the CPU time other
+    threads spent on each."""
+    V, F = torus(96, 64)
+    return {threads: _cpu_elsewhere(lambda: ecmaps.parameterize(V, F, target_faces=200, threads=threads))
+            for threads in (1, 2)}
+
+
+def test_threads_bounds_the_hierarchy_the_fold_check_and_the_inverse_map(maps_by_threads):
     """threads=1 runs parameterize() and the inverse map that remesh() builds
     on the caller's thread alone (the inverse map once used every core
-    whatever the user asked); threads=2 starts more, which shows the reading
-    sees them; the base, the map and the remesh are the same for both."""
-    V, F = torus(160, 64)  # 20,480 faces: the hierarchy's first levels run in parts
-    runs = {}
-    for threads in (1, 2):
-        p, extra_parameterize = _most_threads_during(
-            lambda: ecmaps.parameterize(V, F, target_faces=200, threads=threads))
+    whatever the user asked); threads=2 puts other threads to work, which
+    shows the measure sees them; the base, the map and the remesh are the
+    same for both."""
+    remeshes = {}
+    for threads, (p, _) in maps_by_threads.items():
         assert p.threads == threads
-        r, extra_inverse = _most_threads_during(lambda: ecmaps.remesh(p, levels=2))
-        runs[threads] = (p, r, extra_parameterize, extra_inverse)
-    assert runs[1][2] == 0 and runs[1][3] == 0, runs[1][2:]
-    assert runs[2][2] >= 1 and runs[2][3] >= 1, runs[2][2:]
-    (p1, r1, _, _), (p2, r2, _, _) = runs[1], runs[2]
+        remeshes[threads] = _cpu_elsewhere(lambda: ecmaps.remesh(p, levels=2))
+    elsewhere = {t: (maps_by_threads[t][1], remeshes[t][1]) for t in (1, 2)}
+    assert max(elsewhere[1]) < IDLE_ELSEWHERE and min(elsewhere[2]) > BUSY_ELSEWHERE, elsewhere
+    p1, p2 = maps_by_threads[1][0], maps_by_threads[2][0]
     for name in ("base_vertices", "base_faces", "vertex_face", "vertex_bary"):
         assert np.array_equal(getattr(p1, name), getattr(p2, name)), name
+    r1, r2 = remeshes[1][0], remeshes[2][0]
     assert np.array_equal(r1.vertices, r2.vertices) and np.array_equal(r1.faces, r2.faces)
 
 
-def test_a_loaded_map_takes_its_threads_from_load(tmp_path):
-    V, F = torus(160, 64)  # big enough that a second thread would be seen
-    ecmaps.parameterize(V, F, target_faces=200, threads=1).save(tmp_path / "map.npz")
+def test_a_loaded_map_takes_its_threads_from_load(maps_by_threads, tmp_path):
+    maps_by_threads[1][0].save(tmp_path / "map.npz")
     assert ecmaps.load(tmp_path / "map.npz").threads == 0  # every core, as parameterize()'s default
-    q = ecmaps.load(tmp_path / "map.npz", threads=1)
-    _, extra = _most_threads_during(lambda: ecmaps.remesh(q, levels=1))
-    assert q.threads == 1 and extra == 0
-    _, extra = _most_threads_during(lambda: ecmaps.remesh(ecmaps.load(tmp_path / "map.npz", threads=2), levels=1))
-    assert extra >= 1
+    elsewhere = {}
+    for threads in (1, 2):
+        q = ecmaps.load(tmp_path / "map.npz", threads=threads)
+        assert q.threads == threads
+        elsewhere[threads] = _cpu_elsewhere(lambda: ecmaps.remesh(q, levels=1))[1]
+    assert elsewhere[1] < IDLE_ELSEWHERE and elsewhere[2] > BUSY_ELSEWHERE, elsewhere
     for bad in (-1, 1.5, True):
         with pytest.raises(ValueError, match="threads"):
             ecmaps.load(tmp_path / "map.npz", threads=bad)
