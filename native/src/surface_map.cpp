@@ -531,8 +531,8 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
     if (std::isnan(area)) ++w.counters.orientation_unplaced;
     if (!(area > kOrientationTolerance)) return false;
     // The exact reading the final map is judged by (fold_check.h), for a
-    // watched image whose corners are in different faces (inside one face it
-    // is the test above).
+    // watched image (or any, while read_exactly_everywhere) whose corners are
+    // in different faces (inside one face it is the test above).
     if (!exact_everywhere_ && (watched_.empty() || !watched_[f])) return true;
     const Face t = original_.face(f);
     if (point_face_[t[0]] >= 0 && point_face_[t[0]] == point_face_[t[1]] && point_face_[t[1]] == point_face_[t[2]])
