@@ -7,6 +7,9 @@
 """
 from __future__ import annotations
 
+import math
+import numbers
+
 import numpy as np
 
 from . import _core
@@ -177,7 +180,9 @@ def load(path, threads=DEFAULTS["threads"]) -> Parameterization:
 
 def _threads(threads):
     """The one check of a threads= argument (0: every core)."""
-    if isinstance(threads, bool) or int(threads) != threads or threads < 0:
+    # A string, None, NaN or infinity gets this message too, not int()'s.
+    if (isinstance(threads, bool) or not isinstance(threads, numbers.Real) or not math.isfinite(threads)
+            or int(threads) != threads or threads < 0):
         raise ValueError("threads must be 0 (every core) or a positive number, got %r" % (threads,))
     return int(threads)
 

@@ -94,8 +94,13 @@ def test_negative_angle_is_refused_with_the_off_spelling():
     assert np.isfinite(V).all()
 
 
-def test_threads_must_not_be_negative():
+def test_threads_must_be_a_whole_non_negative_number():
+    """Each bad threads= gets the one message that names it (a string or None
+    got int()'s own message before, which does not say which argument)."""
     import pytest
     V, F = torus(16, 8)
-    with pytest.raises(ValueError, match="threads"):
-        ecmaps.parameterize(V, F, target_faces=50, threads=-1)
+    for bad in (-1, 1.5, True, "two", "2", None, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="^threads must be 0"):
+            ecmaps.parameterize(V, F, target_faces=50, threads=bad)
+    for good in (0, 2, 2.0, np.int64(1)):
+        assert ecmaps.parameterize(V, F, target_faces=50, threads=good).threads == int(good)
