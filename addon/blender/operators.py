@@ -27,7 +27,7 @@ import time
 import bpy
 import numpy as np
 
-from . import mesh_bridge, multires, props, results, storage
+from . import mesh_bridge, multires, prefs, props, results, storage
 from .. import api
 
 BUILD_OPTIONS = ("target_faces", "ratio", "use_ratio", "use_seams", "feature_source", "feature_angle",
@@ -50,9 +50,9 @@ def _settings(s):
     return {name: getattr(s, name) for name in BUILD_OPTIONS}
 
 
-def _core_options(st, src):
+def _core_options(st, src, threads):
     options = dict(feature_edges=src.E, feature_angle=src.core_angle, shape_weight=st["shape_weight"],
-                   repair=st["repair"],
+                   repair=st["repair"], threads=threads,
                    corner_angle=math.degrees(st["corner_angle"]) if st["use_corner_angle"] else None)
     if st["use_ratio"]:
         options["ratio"] = st["ratio"]
@@ -358,8 +358,9 @@ def _remesh_face_tris(p, r):
     return p.source_face[of]
 
 
-def _parameterize(src, st, progress):
-    p = api.parameterize(src.V, src.F, progress=progress, **_core_options(st, src))
+def _parameterize(src, st, progress, threads):
+    """In the worker thread: `threads` was read from the preferences on the main thread (prefs.threads())."""
+    p = api.parameterize(src.V, src.F, progress=progress, **_core_options(st, src, threads))
     p._inverse_map(progress)  # built now, in the worker: Remesh and Show Patches then start at once
     return p, _base_face_tris(p)
 
@@ -434,7 +435,8 @@ class ECMAPS_OT_build_base_domain(_LongRunning, bpy.types.Operator):
                 continue
             src = _read(context, src_ob, st)
             self._notes += src.notes
-            jobs.append({"name": name, "compute": lambda progress, src=src: _parameterize(src, st, progress),
+            jobs.append({"name": name, "compute": lambda progress, src=src, threads=prefs.threads():
+                         _parameterize(src, st, progress, threads),
                          "finish": lambda context, out, src=src: self._finish(context, src, st, *out)})
         return jobs
 
@@ -478,10 +480,10 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                 uv = {}
             matrix = src.matrix if src is not None else [list(r) for r in base.matrix_world]
 
-            def compute(progress, p=p, st=st, src=src, build=build, uv=uv):
+            def compute(progress, p=p, st=st, src=src, build=build, uv=uv, threads=prefs.threads()):
                 tris = None
                 if build:
-                    p, tris = _parameterize(src, st, progress)
+                    p, tris = _parameterize(src, st, progress, threads)
                 progress("remesh", 0.0)
                 r = api.remesh(p, levels=levels, smooth=smooth, smooth_levels=smooth_levels, progress=progress)
                 plain = r if smooth != "refine" else api.remesh(p, levels=levels, smooth="none")
@@ -558,10 +560,10 @@ original surface through the map and whose lower levels are its smooth coarser v
             p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild, _settings(self))
             matrix = src.matrix if src is not None else [list(r) for r in base.matrix_world]
 
-            def compute(progress, p=p, st=st, src=src, build=build):
+            def compute(progress, p=p, st=st, src=src, build=build, threads=prefs.threads()):
                 tris = None
                 if build:
-                    p, tris = _parameterize(src, st, progress)
+                    p, tris = _parameterize(src, st, progress, threads)
                 p._inverse_map(progress)
                 progress("multires", 1.0)
                 return p, tris, tris if tris is not None else _base_face_tris(p)
@@ -648,10 +650,10 @@ class ECMAPS_OT_show_patches(_LongRunning, bpy.types.Operator):
             p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild)
             matrix = src.matrix if src is not None else [list(r) for r in base.matrix_world]
 
-            def compute(progress, p=p, st=st, src=src, build=build):
+            def compute(progress, p=p, st=st, src=src, build=build, threads=prefs.threads()):
                 tris = None
                 if build:
-                    p, tris = _parameterize(src, st, progress)
+                    p, tris = _parameterize(src, st, progress, threads)
                 p._inverse_map(progress)
                 return p, tris, p.patch_of_face, p.base_edge_curves()
 
@@ -661,8 +663,6 @@ class ECMAPS_OT_show_patches(_LongRunning, bpy.types.Operator):
         return jobs
 
     def _finish(self, context, name, src, st, base, matrix, p, tris, patch, curves):
-        from . import prefs
-
         if src is not None and _gone(src.name) or src is None and (base is None or _gone(base)):
             self.report({"WARNING"}, "EC-MAPS: %s is gone; nothing created" % name)
             return []

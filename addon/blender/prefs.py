@@ -4,6 +4,7 @@ import bpy
 from bpy.props import FloatProperty, IntProperty
 
 from . import props
+from .. import api
 
 # The add-on's module: "ecmaps" as a legacy add-on; as an extension,
 # "bl_ext.<repo>.ecmaps", which the extension's shim passes to register().
@@ -20,10 +21,15 @@ class ECMAPS_AddonPreferences(bpy.types.AddonPreferences):
                                description="bevel depth of the base-edge curves of Show Patches, as a fraction of "
                                            "the object's size")
 
+    threads: IntProperty(name="Threads", default=api.DEFAULTS["threads"], min=0, max=1024,
+                         description="CPU cores that building a base domain and remeshing use (0: every core); "
+                                     "the base and the map are the same for any number")
+
     def draw(self, context):
         layout = self.layout
         layout.prop(self, "maps_kept")
         layout.prop(self, "curve_bevel")
+        layout.prop(self, "threads")
 
 
 def get(name, default):
@@ -33,6 +39,11 @@ def get(name, default):
         return getattr(addon.preferences, name) if addon is not None and addon.preferences else default
     except (AttributeError, RuntimeError):
         return default
+
+
+def threads():
+    """The cores the core may use, from the preferences (api.DEFAULTS' when they are not there)."""
+    return get("threads", api.DEFAULTS["threads"])
 
 
 classes = (ECMAPS_AddonPreferences,)

@@ -71,15 +71,22 @@ def load(me):
     prune()
     if mid in _cache:
         _cache.move_to_end(mid)
+        _cache[mid].threads = _threads()  # for its inverse map, if not built yet
         return _cache[mid]
     shapes = json.loads(group["shapes"])
     arrays = {}
     for name, (dtype, shape) in shapes.items():
         raw = zlib.decompress(bytes(group["arrays"][name]))
         arrays[name] = np.frombuffer(raw, dtype=np.dtype(dtype)).reshape(shape).copy()
-    p = api.Parameterization(arrays, json.loads(group["stats"]))
+    p = api.Parameterization(arrays, json.loads(group["stats"]), _threads())
     _remember(mid, p)
     return p
+
+
+def _threads():
+    from . import prefs
+
+    return prefs.threads()
 
 
 def _limit():

@@ -426,6 +426,42 @@ def test_maps_held_in_memory_are_bounded_and_released():
     assert storage.cached_count() == 0
 
 
+def test_the_threads_preference_reaches_the_core():
+    """Edit > Preferences > Add-ons > EC-MAPS > Threads: parameterize() gets the
+    count (read on the main thread, used in the worker), a map loaded from the
+    .blend builds its inverse map with it, and the base and map are the ones
+    every core gives (the core's result does not depend on the count)."""
+    api = _module(".api")
+    storage = _module(".blender.storage")
+    # Fetched again after each fresh_scene(): reading the factory settings
+    # frees the preferences an earlier handle points to.
+    prefs = lambda: bpy.context.preferences.addons[MODULE].preferences  # noqa: E731
+    assert prefs().threads == api.DEFAULTS["threads"]
+    asked, real = [], api.parameterize
+
+    def spy(*args, **kwargs):
+        asked.append(kwargs.get("threads"))
+        return real(*args, **kwargs)
+
+    maps = {}
+    api.parameterize = spy
+    try:
+        for n in (1, 0):
+            fresh_scene()
+            prefs().threads = n
+            ob = add_torus()
+            assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+            storage._cache.clear()  # as after reopening the file
+            p = storage.load(bpy.data.objects[ob.name + ".base"].data)
+            assert p.threads == n, (p.threads, n)
+            maps[n] = (p.base_vertices, p.base_faces, p.vertex_face, p.vertex_bary)
+    finally:
+        api.parameterize = real
+        prefs().threads = api.DEFAULTS["threads"]
+    assert asked == [1, 0], asked
+    assert all(np.array_equal(a, b) for a, b in zip(maps[1], maps[0]))
+
+
 def test_mark_features_keeps_the_users_seams_and_reads_the_panel():
     fresh_scene()
     bpy.ops.mesh.primitive_cube_add()
