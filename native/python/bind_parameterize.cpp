@@ -25,6 +25,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
   d["released_turn_corners"] = s.released_turn_corners;
   d["released_boundary_reach"] = s.released_boundary_reach;
   d["relax_moves"] = s.relax_moves, d["relax_refused"] = s.relax_refused;
+  d["relax_flips"] = s.relax_flips, d["relax_flips_refused"] = s.relax_flips_refused;
   d["orientation_checks"] = s.orientation_checks;
   d["orientation_unplaced"] = s.orientation_unplaced;
   d["inverted_images"] = s.inverted_images, d["unplaced_images"] = s.unplaced_images;

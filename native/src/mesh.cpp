@@ -260,6 +260,32 @@ void CollapseMesh::remove_vertex(int32_t v, const std::vector<Face>& fill, std::
   }
 }
 
+bool CollapseMesh::flip_edge(int32_t a, int32_t c, Undo* undo) {
+  int32_t two[2];
+  if (shared_faces(a, c, two) != 2) return false;
+  // f holds a -> c in its corner order, g holds c -> a.
+  int32_t f = two[0], g = two[1];
+  if (faces_[f][(corner_of(faces_[f], a) + 1) % 3] != c) std::swap(f, g);
+  const int32_t b = faces_[f][(corner_of(faces_[f], c) + 1) % 3];
+  const int32_t d = faces_[g][(corner_of(faces_[g], a) + 1) % 3];
+  if (b == d || vfaces_[a].size() < 4 || vfaces_[c].size() < 4) return false;
+  for (int32_t h : vfaces_[b])
+    if (corner_of(faces_[h], d) >= 0) return false;  // (b, d) is an edge already
+  if (undo) {
+    undo->start(a, pos_[a]);
+    record({f, g}, *undo);
+  }
+  auto drop = [&](int32_t v, int32_t h) {
+    auto& l = vfaces_[v];
+    l.erase(std::find(l.begin(), l.end(), h));
+  };
+  drop(a, g), drop(c, f);
+  vfaces_[b].push_back(g), vfaces_[d].push_back(f);
+  faces_[f] = {a, d, b};
+  faces_[g] = {c, b, d};
+  return true;
+}
+
 bool CollapseMesh::collapsed_triangles_ok(int32_t a, int32_t b, const Vec3& p, double min_normal_cos,
                                           double& min_quality) const {
   min_quality = 1.0;

@@ -128,6 +128,7 @@ void build_base(const MeshView& mesh, const ParameterizeOptions& options, const 
   st.exact_refusals = counted.exact_refusals;
   st.removals = counted.removals;
   st.relax_moves = relaxed.moves, st.relax_refused = relaxed.refused;
+  st.relax_flips = relaxed.flips, st.relax_flips_refused = relaxed.flips_refused;
   clock.lap("relax");
   st.images_against_normals = map.count_inverted_images(working, st.images_without_normal);
   clock.lap("verify");

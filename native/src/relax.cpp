@@ -1,4 +1,4 @@
-// relax: base vertices moved within their z^a charts (see relax.h).
+// relax: base vertices moved within their z^a charts, and improving edge flips (see relax.h).
 #include "ecmaps/relax.h"
 
 #include <chrono>
@@ -49,6 +49,53 @@ double angle_sum(const CollapseMesh& mesh, int32_t v) {
 // 2.5 radians): it moves, under the exact reading (relax_base).
 constexpr double kMaxConeDeficit = 1.0;
 
+// An inner base edge (a, c) is flipped to (b, d) when the two faces on the
+// new diagonal have a smallest angle at least this much larger than the two
+// on the old one: a cap (an angle of 120-165 degrees beside a short edge)
+// then becomes two better faces. Measured on the six meshes at 300 base
+// faces, level 3 (docs/BENCHMARKS.md, 2026-12-17): fandisk's one Loop-limit
+// fold sat in a 9 / 150 / 22 degree cap. A gain of 10 degrees flips half as
+// many (cow's mean smallest remesh angle 34.8 against 35.2).
+constexpr double kFlipGainDegrees = 5.0;
+// ... when no new face turns by more than 45 degrees from either old one
+// (across a ridge a flip would cut the corner off the surface). At 20 and 30
+// degrees cow kept more of its caps (mean smallest remesh angle 34.8 / 35.0
+// against 35.2) and had more remesh folds (83 / 85 against 78) ...
+const double kFlipNormalCos = std::cos(45.0 * M_PI / 180.0);
+// ... and a and c keep at least 4 faces each (a base vertex of valence 3
+// gathers remesh folds: cow's hold 0.87 folds per face, valence 6 and more 0.03).
+constexpr size_t kFlipMinValence = 4;
+
+double smallest_angle(const CollapseMesh& mesh, const Face& t) {
+  return smallest_angle(mesh.position(t[0]), mesh.position(t[1]), mesh.position(t[2]));
+}
+
+// One sweep over the inner edges, face by face: the improving flips.
+void flip_pass(CollapseMesh& mesh, SurfaceMap& map, const Progress& progress, RelaxStats& stats, int64_t& flips) {
+  const double gain = kFlipGainDegrees * M_PI / 180.0;
+  for (int32_t f = 0; f < mesh.num_face_slots(); ++f) {
+    progress.poll("relax");
+    for (int k = 0; k < 3 && mesh.face_alive(f); ++k) {
+      const Face t = mesh.face(f);
+      const int32_t a = t[k], c = t[(k + 1) % 3], b = t[(k + 2) % 3];
+      int32_t two[2];
+      if (map.is_constraint_edge(a, c) || mesh.shared_faces(a, c, two) != 2) continue;
+      const int32_t g = two[0] == f ? two[1] : two[0];
+      if (g < f) continue;  // each edge once, from its lower face
+      if (mesh.vertex_faces(a).size() <= kFlipMinValence || mesh.vertex_faces(c).size() <= kFlipMinValence) continue;
+      const Face& o = mesh.face(g);
+      const int32_t d = o[(corner_of(o, a) + 1) % 3];
+      const double before = std::min(smallest_angle(mesh, t), smallest_angle(mesh, o));
+      const double after = std::min(smallest_angle(mesh, Face{a, d, b}), smallest_angle(mesh, Face{c, b, d}));
+      if (!(after >= before + gain)) continue;
+      if (map.try_flip(mesh, a, c, kFlipNormalCos) == Refusal::None)
+        ++flips;
+      else
+        ++stats.flips_refused;
+    }
+  }
+}
+
 }  // namespace
 
 RelaxStats relax_base(CollapseMesh& mesh, SurfaceMap& map, double min_normal_cos, int passes,
@@ -85,9 +132,12 @@ RelaxStats relax_base(CollapseMesh& mesh, SurfaceMap& map, double min_normal_cos
       else
         ++stats.refused;
     }
+    int64_t flips = 0;
+    flip_pass(mesh, map, progress, stats, flips);
     stats.moves += moves;
+    stats.flips += flips;
     progress.report("relax", double(pass + 1) / passes);
-    if (moves == 0) break;
+    if (moves == 0 && flips == 0) break;
   }
   stats.seconds = seconds_between(start, std::chrono::steady_clock::now());
   return stats;

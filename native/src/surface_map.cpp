@@ -177,7 +177,7 @@ void MapCounters::add(const MapCounters& o) {
   orientation_checks += o.orientation_checks, orientation_unplaced += o.orientation_unplaced;
   snapped_points += o.snapped_points, two_chart_collapses += o.two_chart_collapses;
   joint_chart_collapses += o.joint_chart_collapses, projected_chart_collapses += o.projected_chart_collapses;
-  removals += o.removals, relocations += o.relocations;
+  removals += o.removals, relocations += o.relocations, flips += o.flips;
   exact_refusals += o.exact_refusals;
 }
 
@@ -774,6 +774,78 @@ Refusal SurfaceMap::try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, d
   }
   origin_[v] = -1;
   ++workers_[0].counters.relocations;
+  return Refusal::None;
+}
+
+Refusal SurfaceMap::try_flip(CollapseMesh& mesh, int32_t a, int32_t c, double min_normal_cos) {
+  if (is_constraint_edge(a, c)) return Refusal::FeatureRule;
+  int32_t two[2];
+  if (mesh.shared_faces(a, c, two) != 2) return Refusal::Topology;
+  int32_t f = two[0], g = two[1];
+  if (mesh.face(f)[(corner_of(mesh.face(f), a) + 1) % 3] != c) std::swap(f, g);
+  const int32_t b = mesh.face(f)[(corner_of(mesh.face(f), c) + 1) % 3];
+  const int32_t d = mesh.face(g)[(corner_of(mesh.face(g), a) + 1) % 3];
+  // The quad flat: a at the origin, c on the x axis, b above, d below.
+  const Vec3 &pa = mesh.position(a), &pc = mesh.position(c);
+  const Vec3 axis = pc - pa;
+  const double length = axis.norm();
+  if (!(length > 0)) return Refusal::Inverted2D;
+  const Vec3 x = axis / length;
+  auto flat = [&](int32_t v, double side) {
+    const Vec3 q = mesh.position(v) - pa;
+    return Vec2(q.dot(x), side * q.cross(x).norm());
+  };
+  const Vec2 za(0, 0), zc(length, 0), zb = flat(b, 1.0), zd = flat(d, -1.0);
+  auto at = [&](int32_t v) { return v == a ? za : v == c ? zc : v == b ? zb : zd; };
+  const Face new_f{a, d, b}, new_g{c, b, d};
+  // The quad is convex there (else the new faces overlap), and in space no
+  // new face degenerates or turns past min_normal_cos against either old one.
+  for (const Face& t : {new_f, new_g}) {
+    if (!(orient2d(at(t[0]), at(t[1]), at(t[2])) > 0)) return Refusal::Inverted2D;
+    const Vec3 &p0 = mesh.position(t[0]), &p1 = mesh.position(t[1]), &p2 = mesh.position(t[2]);
+    const Vec3 n = area_normal(p0, p1, p2);
+    if (is_sliver(n.norm(), squared_edges(p0, p1, p2))) return Refusal::Flip3D;
+    for (int32_t h : {f, g}) {
+      const Face& o = mesh.face(h);
+      const Vec3 before = area_normal(mesh.position(o[0]), mesh.position(o[1]), mesh.position(o[2]));
+      if (n.dot(before) < min_normal_cos * n.norm() * before.norm()) return Refusal::Flip3D;
+    }
+  }
+  const std::array<std::array<Vec2, 3>, 2> to{{{at(new_f[0]), at(new_f[1]), at(new_f[2])},
+                                               {at(new_g[0]), at(new_g[1]), at(new_g[2])}}};
+  const std::array<int32_t, 2> slot{f, g};
+  std::vector<Placement> moved;
+  for (int32_t h : {f, g}) {
+    const Face& t = mesh.face(h);
+    for (int32_t q : face_points_[h]) {
+      const Eigen::Vector3d& w = point_bary_[q];
+      const Vec2 p = w[0] * at(t[0]) + w[1] * at(t[1]) + w[2] * at(t[2]);
+      double best = -INFINITY;
+      // One flat layout for both faces: chart a, so that a triangle inside
+      // one old face that lands inside one new face counts as affinely mapped.
+      Placement placed{q, -1, Eigen::Vector3d::Zero(), h, a};
+      for (int k = 0; k < 2; ++k) {
+        Eigen::Vector3d l;
+        if (barycentric(p, to[k][0], to[k][1], to[k][2], l) && l.minCoeff() > best)
+          best = l.minCoeff(), placed.face = slot[k], placed.bary = l;
+      }
+      if (best < -kLocateTolerance) return Refusal::Unlocated;
+      placed.clamped = best < 0;
+      placed.bary = placed.bary.cwiseMax(0.0);
+      placed.bary /= placed.bary.sum();
+      moved.push_back(placed);
+    }
+  }
+  Edit edit;  // the two faces change corners; no constraint list changes
+  begin_edit(mesh, {f, g}, -1, edit);
+  if (!mesh.flip_edge(a, c, &edit.undo)) return Refusal::Topology;  // (b, d) exists, or a low valence
+  forget_normals(edit.old_faces);
+  const Refusal r = settle(mesh, moved, {a, b, c, d}, {f, g}, nullptr);
+  if (r != Refusal::None) {
+    take_back(mesh, edit);
+    return r;
+  }
+  ++workers_[0].counters.flips;
   return Refusal::None;
 }
 

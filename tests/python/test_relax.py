@@ -1,14 +1,15 @@
-"""relax (relax.h): base vertices moved within their z^a charts. The base's
+"""relax (relax.h): base vertices moved within their z^a charts, and base
+edges flipped where the other diagonal's faces are better shaped. The base's
 triangles get better, the map stays a valid orientation-keeping map with the
-same topology, and feature / boundary vertices stay where they are, all
-judged from the arrays. (That the remesh of a relaxed map lies on the
+same topology, and feature / boundary vertices and edges stay where they are,
+all judged from the arrays. (That the remesh of a relaxed map lies on the
 original surface is test_remesh's brute-force test: relax is on by default.)"""
 import numpy as np
 import pytest
 
 import ecmaps
 from conftest import SHARED
-from invariants import check_valid_map, orientation_report, smallest_angles, topology
+from invariants import check_valid_map, fold_report, orientation_report, smallest_angles, topology
 
 
 @pytest.fixture(scope="module")
@@ -21,12 +22,28 @@ def pairs(shared_meshes):
     return out
 
 
+def _edges(F):
+    return set(map(tuple, np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1).tolist()))
+
+
+def _same_but_flips(still, relaxed):
+    """The relaxed base's connectivity is the unrelaxed one's but for its flips:
+    as many edges gone as new, at most one each per flip, faces unchanged in
+    number, and every edge gone one that no constraint (feature, boundary) holds."""
+    assert len(still.base_faces) == len(relaxed.base_faces)
+    gone, new = _edges(still.base_faces) - _edges(relaxed.base_faces), _edges(relaxed.base_faces) - _edges(still.base_faces)
+    assert len(gone) == len(new) <= relaxed.stats["relax_flips"], (len(gone), len(new), relaxed.stats["relax_flips"])
+    kept = set(map(tuple, np.sort(still.base_constraint_edges, axis=1).tolist())) if len(still.base_constraint_edges) else set()
+    assert not gone & kept
+    return gone
+
+
 @pytest.mark.parametrize("name", ["cow", "elephant", "fandisk", "blobby_3cc"])
 def test_relax_improves_the_base_and_keeps_the_map(pairs, name):
     still, relaxed = pairs[name]
     assert relaxed.stats["relax_moves"] > 0 and still.stats["relax_moves"] == 0
-    # Same connectivity (only positions move), better angles.
-    assert np.array_equal(still.base_faces, relaxed.base_faces)
+    # The same connectivity but for the flips, better angles.
+    _same_but_flips(still, relaxed)
     a0 = smallest_angles(still.base_vertices, still.base_faces)
     a1 = smallest_angles(relaxed.base_vertices, relaxed.base_faces)
     assert a1.mean() > a0.mean() + 0.5, (a0.mean(), a1.mean())
@@ -53,7 +70,7 @@ def test_relax_moves_saddles_leaves_tips_and_costs_no_fold_round(pairs, name):
     move is read as the final fold check reads the map, so relaxing never
     makes parameterize build again (elephant's relax once cost a round)."""
     still, relaxed = pairs[name]
-    assert np.array_equal(still.base_faces, relaxed.base_faces)
+    _same_but_flips(still, relaxed)
     deficit = _angle_deficits(still.base_vertices, still.base_faces)
     moved = np.linalg.norm(relaxed.base_vertices - still.base_vertices, axis=1) > 0
     assert not (moved & (deficit > 1.2)).any()  # 1.2: a neighbour's move may shift a deficit a little
@@ -70,6 +87,36 @@ def test_relax_leaves_feature_and_boundary_vertices(pairs, name):
     assert moved.any()
     assert not (moved & (still.base_vertex_origin >= 0) & on_chain).any()
     assert np.array_equal(np.sort(still.base_constraint_edges, axis=1), np.sort(relaxed.base_constraint_edges, axis=1))
+
+
+def _caps(V, F, degrees=120):
+    """Faces with an angle over `degrees`."""
+    return int((180 - smallest_angles(V, F) - _middle_angles(V, F) > degrees).sum())
+
+
+def _middle_angles(V, F):
+    a = []
+    for k in range(3):
+        u, w = V[F[:, (k + 1) % 3]] - V[F[:, k]], V[F[:, (k + 2) % 3]] - V[F[:, k]]
+        a.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1), np.einsum("ij,ij->i", u, w))))
+    return np.sort(np.array(a), axis=0)[1]
+
+
+@pytest.mark.parametrize("name", ["fandisk", "blobby_3cc"])
+def test_relax_flips_caps_and_keeps_the_map_exact(pairs, name):
+    """A cap (an angle of 120-165 degrees beside a short edge) is a gap in a
+    vertex's ring that no move mends; flipping its long edge does (fandisk's
+    one Loop-limit remesh fold sat in a 9 / 150 / 22 degree cap until
+    2026-12-17). Each flip is checked as the final map is read: the exact
+    fold check finds nothing, and no fold round is added."""
+    still, relaxed = pairs[name]
+    assert relaxed.stats["relax_flips"] > 0, relaxed.stats["relax_flips"]
+    gone = _same_but_flips(still, relaxed)
+    assert gone
+    assert _caps(relaxed.base_vertices, relaxed.base_faces) < _caps(still.base_vertices, still.base_faces)
+    assert relaxed.stats["inverted_images"] == 0 and relaxed.stats["fold_rounds"] == still.stats["fold_rounds"]
+    assert fold_report(relaxed)["folded"] == []
+    check_valid_map(relaxed)
 
 
 def test_relax_is_an_option(shared_meshes):

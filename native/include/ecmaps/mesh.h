@@ -7,6 +7,7 @@
 //                        the opposite vertices, no pinched boundary, no loop < 3
 //   collapse(a, b, V*):  delete the faces on (a, b); b -> a in b's faces; a at V*
 //   remove_vertex(v, T): v's faces replaced by T, a triangulation of its ring
+//   flip_edge(a, c):     the two faces on (a, c) become the two on the other diagonal
 #pragma once
 
 #include <atomic>
@@ -79,6 +80,13 @@ class CollapseMesh {
   // created), the other slots are deleted. undo() takes it back.
   void remove_vertex(int32_t v, const std::vector<Face>& fill, std::vector<int32_t>& created,
                      std::vector<int32_t>& deleted, Undo* undo = nullptr);
+
+  // Edge flip (relax.h): faces f = (a, c, b) and g = (c, a, d) on the inner
+  // edge (a, c) become (a, d, b) in slot f and (c, b, d) in slot g. False,
+  // and nothing changes, when (a, c) is not an inner edge of two faces, edge
+  // (b, d) exists already, or a or c would keep fewer than three faces.
+  // undo() takes it back.
+  bool flip_edge(int32_t a, int32_t c, Undo* undo = nullptr);
 
   // The triangles around V* = p after (a, b) -> V*: false when one of them
   // degenerates or turns its normal by more than acos(min_normal_cos). Gives the

@@ -67,6 +67,7 @@ struct ParameterizeStats {
   bool released_turn_corners = false;  // sharp chain turns were given up to reach the target
   bool released_boundary_reach = false;  // straying boundaries were given up to reach the target
   int64_t relax_moves = 0, relax_refused = 0;  // relax.h
+  int64_t relax_flips = 0, relax_flips_refused = 0;
   int64_t orientation_checks = 0, orientation_unplaced = 0, snapped_points = 0;
   // The exact check of the final map (fold_check.h): original triangles whose
   // image folds where it is laid out, and those whose corners are too far

@@ -7,7 +7,12 @@
 // (SurfaceMap::try_relocate), under the same checks as a collapse. A few
 // passes in vertex order (each move sees the earlier ones); feature,
 // boundary and tip vertices (a cone deficit over 1 radian) stay; saddles
-// (an angle excess, however large) move.
+// (an angle excess, however large) move. After each pass of moves, every
+// inner edge that is no constraint edge is flipped where the two faces on
+// the other diagonal are better shaped (SurfaceMap::try_flip: the quad laid
+// out flat, its points located again there, under the same checks): the
+// caps that moves cannot mend, where a vertex's ring has a gap of 120-165
+// degrees between two neighbours.
 #pragma once
 
 #include "ecmaps/surface_map.h"
@@ -17,6 +22,8 @@ namespace ecmaps {
 struct RelaxStats {
   int64_t moves = 0;     // relocations done
   int64_t refused = 0;   // improving relocations the map's checks refused
+  int64_t flips = 0;     // edge flips done
+  int64_t flips_refused = 0;  // improving flips the map's checks refused
   double seconds = 0.0;
 };
 

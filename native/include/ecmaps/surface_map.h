@@ -61,6 +61,7 @@ struct MapCounters {
   int64_t projected_chart_collapses = 0;  // ... or that ring projected along its normal (last resort)
   int64_t removals = 0;                   // vertex removals (the MAPS baseline scheme)
   int64_t relocations = 0;                // base vertices moved by relax.h
+  int64_t flips = 0;                      // base edges flipped by relax.h
   int64_t exact_refusals = 0;             // changes refused because an image read folded by fold_check.h
   void add(const MapCounters& o);
 };
@@ -116,6 +117,12 @@ class SurfaceMap {
   // the fan around c, with the same refusals and orientation check as a
   // collapse. On refusal nothing changes.
   Refusal try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, double min_normal_cos);
+  // Edge flip (relax.h): the two faces on inner edge (a, c), neither a
+  // constraint edge, become the two on the other diagonal (b, d). The quad is
+  // laid out flat, unfolded across (a, c) (each face keeps its shape), and
+  // every point of the two faces is located again there, with the same
+  // refusals and orientation check as a collapse. On refusal nothing changes.
+  Refusal try_flip(CollapseMesh& mesh, int32_t a, int32_t c, double min_normal_cos);
   // Where chart point c of v's ring (ring and z from removal_chart) lies on
   // v's fan in space; false if c is outside the ring.
   bool relocation_point(const CollapseMesh& mesh, int32_t v, const Ring& ring, const std::vector<Vec2>& z,
