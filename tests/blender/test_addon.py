@@ -451,9 +451,13 @@ def test_the_threads_preference_reaches_the_core():
             prefs().threads = n
             ob = add_torus()
             assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+            me = bpy.data.objects[ob.name + ".base"].data
             storage._cache.clear()  # as after reopening the file
-            p = storage.load(bpy.data.objects[ob.name + ".base"].data)
+            p = storage.load(me)
             assert p.threads == n, (p.threads, n)
+            prefs().threads = 3  # changed later: a map held in memory follows it too
+            assert storage.load(me) is p and p.threads == 3
+            prefs().threads = n
             maps[n] = (p.base_vertices, p.base_faces, p.vertex_face, p.vertex_bary)
     finally:
         api.parameterize = real

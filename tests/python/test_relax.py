@@ -28,11 +28,13 @@ def _edges(F):
 
 def _same_but_flips(still, relaxed):
     """The relaxed base's connectivity is the unrelaxed one's but for its flips:
-    as many edges gone as new, at most one each per flip, faces unchanged in
-    number, and every edge gone one that no constraint (feature, boundary) holds."""
+    faces unchanged in number, at most one edge gone per flip (none without a
+    flip: a flip never undoes another, which would lose the gain it needs),
+    and every edge gone one that no constraint (feature, boundary) holds."""
     assert len(still.base_faces) == len(relaxed.base_faces)
-    gone, new = _edges(still.base_faces) - _edges(relaxed.base_faces), _edges(relaxed.base_faces) - _edges(still.base_faces)
-    assert len(gone) == len(new) <= relaxed.stats["relax_flips"], (len(gone), len(new), relaxed.stats["relax_flips"])
+    gone = _edges(still.base_faces) - _edges(relaxed.base_faces)
+    flips = relaxed.stats["relax_flips"]
+    assert len(gone) <= flips and (len(gone) > 0) == (flips > 0), (len(gone), flips)
     kept = set(map(tuple, np.sort(still.base_constraint_edges, axis=1).tolist())) if len(still.base_constraint_edges) else set()
     assert not gone & kept
     return gone
@@ -132,7 +134,7 @@ def test_on_a_plane_relaxation_keeps_every_point_where_it_is():
     """On a flat square every chart is a similarity on each face, so the map
     must put each original vertex exactly where it is: the base point of each
     (its barycentrics on its base face) is the vertex itself, before and after
-    relaxation moves the base vertices."""
+    relaxation moves the base vertices and flips base edges."""
     rng = np.random.default_rng(7)
     n = 20
     x, y = np.meshgrid(np.linspace(0, 1, n + 1), np.linspace(0, 1, n + 1))
@@ -145,5 +147,6 @@ def test_on_a_plane_relaxation_keeps_every_point_where_it_is():
     for relax in (0, 3):
         p = ecmaps.parameterize(V, F, target_faces=40, relax=relax)
         assert (p.stats["relax_moves"] > 0) == (relax > 0)
+        assert (p.stats["relax_flips"] > 0) == (relax > 0)  # a flip's flat layout is exact on a plane too
         B = np.einsum("ki,kij->kj", p.vertex_bary, p.base_vertices[p.base_faces[p.vertex_face]])
         assert np.abs(B - V).max() < 1e-9, (relax, np.abs(B - V).max())

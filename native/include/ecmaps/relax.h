@@ -23,7 +23,7 @@ struct RelaxStats {
   int64_t moves = 0;     // relocations done
   int64_t refused = 0;   // improving relocations the map's checks refused
   int64_t flips = 0;     // edge flips done
-  int64_t flips_refused = 0;  // improving flips the map's checks refused
+  int64_t flips_refused = 0;  // improving flips refused (the map's checks, or the other diagonal an edge already)
   double seconds = 0.0;
 };
 
