@@ -178,12 +178,16 @@ def load(path, threads=DEFAULTS["threads"]) -> Parameterization:
     return Parameterization(arrays, stats, threads)
 
 
+_MAX_INT32 = 2**31 - 1
+
+
 def _threads(threads):
     """The one check of a threads= argument (0: every core)."""
-    # A string, None, NaN or infinity gets this message too, not int()'s.
+    # A string, None, NaN or infinity gets this message too, not int()'s; so
+    # does a count past the core's int (pybind11's TypeError printed every array).
     if (isinstance(threads, bool) or not isinstance(threads, numbers.Real) or not math.isfinite(threads)
-            or int(threads) != threads or threads < 0):
-        raise ValueError("threads must be 0 (every core) or a positive number, got %r" % (threads,))
+            or int(threads) != threads or not 0 <= threads <= _MAX_INT32):
+        raise ValueError("threads must be 0 (every core) or a whole number up to %d, got %r" % (_MAX_INT32, threads))
     return int(threads)
 
 

@@ -165,11 +165,18 @@ def run(args) -> int:
     features = read_features(args.features) if args.features else None
     progress = _Progress(args.quiet)
     progress("read", 1.0)
-    p = api.parameterize(V, F, feature_edges=features, feature_angle=args.feature_angle,
-                         target_faces=args.faces, ratio=args.ratio, shape_weight=args.shape_weight,
-                         progress=progress, repair=args.repair, repair_tolerance=args.repair_tolerance,
-                         scheme=args.scheme, relax=args.relax, corner_angle=args.corner_angle,
-                         threads=args.threads)
+    try:
+        p = api.parameterize(V, F, feature_edges=features, feature_angle=args.feature_angle,
+                             target_faces=args.faces, ratio=args.ratio, shape_weight=args.shape_weight,
+                             progress=progress, repair=args.repair, repair_tolerance=args.repair_tolerance,
+                             scheme=args.scheme, relax=args.relax, corner_angle=args.corner_angle,
+                             threads=args.threads)
+    except ValueError as e:
+        if isinstance(e, api.InvalidMeshError):
+            raise
+        # An option's value the API refuses (--threads -2, --relax -1,
+        # --shape-weight nan): the user's input, not an internal error.
+        raise BadInput(str(e)) from None
     s = p.stats
     if "repair" in s and not args.quiet:
         done = ", ".join("%s %d" % (k.replace("_", " "), v) for k, v in s["repair"].items()

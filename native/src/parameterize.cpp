@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "ecmaps/geometry.h"
@@ -189,9 +191,28 @@ void build_base(const MeshView& mesh, const ParameterizeOptions& options, const 
   st.base_vertices = int64_t(out.base_vertex_origin.size());
 }
 
+
+// Weights and angles that would give priorities of NaN (an order std::sort
+// may not be given) or a base no collapse could build: refused by name, in the
+// spelling of the Python API and the command line.
+void check_options(const ParameterizeOptions& o) {
+  auto refuse = [](const char* name, const char* what, double got) {
+    std::ostringstream s;
+    s << name << " must be " << what << ", got " << got;
+    throw std::invalid_argument(s.str());
+  };
+  if (!(std::isfinite(o.shape_weight) && o.shape_weight >= 0)) refuse("shape_weight", "a finite number >= 0", o.shape_weight);
+  if (!(std::isfinite(o.constraint_weight) && o.constraint_weight >= 0))
+    refuse("constraint_weight", "a finite number >= 0", o.constraint_weight);
+  if (!(o.max_normal_turn_degrees > 0 && o.max_normal_turn_degrees <= 180))
+    refuse("max_normal_turn", "more than 0 and at most 180 degrees", o.max_normal_turn_degrees);
+  if (!(o.ratio >= 0)) refuse("ratio", "non-negative", o.ratio);
+}
+
 }  // namespace
 
 Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& options, const Progress& progress) {
+  check_options(options);
   Parameterization out;
   ParameterizeStats& st = out.stats;
   StageClock clock(st.seconds);

@@ -2,6 +2,10 @@
 // checked after every collapse (HierarchyOptions::debug_checks).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
 #include "ecmaps/parameterize.h"
 #include "meshes.h"
 
@@ -144,4 +148,27 @@ TEST(Hierarchy, PartsKeepEveryInvariant) {
   EXPECT_GT(p.stats.levels.front().part_collapses, 0);
   EXPECT_TRUE(p.stats.target_reached);
   EXPECT_EQ(p.stats.base_topology.genus, 1);
+}
+
+// A NaN weight made every priority NaN, which no sort may be given; a normal
+// turn of 0 built no base at all. Each is refused by name before any work.
+TEST(Hierarchy, MeaninglessOptionsAreRefusedByName) {
+  const OwnedMesh m = torus();
+  auto refused = [&](auto set, const std::string& name) {
+    ParameterizeOptions o;
+    o.target_faces = 60;
+    set(o);
+    try {
+      parameterize(m.view(), o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what()).rfind(name + " must be", 0) == 0;
+    }
+    return false;
+  };
+  EXPECT_TRUE(refused([](ParameterizeOptions& o) { o.shape_weight = NAN; }, "shape_weight"));
+  EXPECT_TRUE(refused([](ParameterizeOptions& o) { o.shape_weight = -1; }, "shape_weight"));
+  EXPECT_TRUE(refused([](ParameterizeOptions& o) { o.constraint_weight = INFINITY; }, "constraint_weight"));
+  EXPECT_TRUE(refused([](ParameterizeOptions& o) { o.max_normal_turn_degrees = 0; }, "max_normal_turn"));
+  EXPECT_TRUE(refused([](ParameterizeOptions& o) { o.ratio = NAN; }, "ratio"));
+  EXPECT_FALSE(refused([](ParameterizeOptions& o) { o.shape_weight = 0; }, "shape_weight"));
 }

@@ -142,6 +142,24 @@ def test_bad_input_exits_2_with_one_line(tmp_path, case):
     assert expected in lines[0]
 
 
+@pytest.mark.parametrize("option, value, expected", [
+    ("--threads", -2, "threads must be 0"), ("--threads", 2**31, "threads must be 0"),
+    ("--relax", -1, "relax must be a non-negative"), ("--shape-weight", "nan", "shape_weight must be"),
+    ("--shape-weight", -1, "shape_weight must be")])
+def test_a_bad_option_value_is_bad_input_not_an_internal_error(tmp_path, option, value, expected):
+    """An option's value the API refuses exits 2 with its one line (it was
+    reported as an internal error, exit 1, asking for the mesh to be sent in;
+    --shape-weight nan or -1 was not refused at all)."""
+    V, F = octahedron()
+    path = tmp_path / "m.off"
+    write_off(path, V, F)
+    code, _, err = run(path, "--faces", 4, option, value, "--quiet")
+    assert code == 2, (code, err)
+    lines = [l for l in err.splitlines() if l.startswith("ecmaps: ")]
+    assert lines == [l for l in lines if l.startswith("ecmaps: error: ")] and len(lines) == 1, err
+    assert expected in lines[0] and "internal" not in err, err
+
+
 def test_usage_errors_exit_2(tmp_path):
     code, _, err = run(os.path.join(MESHES, "cow.off"))  # neither --faces nor --ratio
     assert code == 2 and "required" in err

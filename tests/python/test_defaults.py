@@ -94,13 +94,29 @@ def test_negative_angle_is_refused_with_the_off_spelling():
     assert np.isfinite(V).all()
 
 
+def test_weights_and_the_normal_turn_are_refused_by_name_when_meaningless():
+    """A NaN or infinite weight made every priority NaN (no order std::sort
+    may be given), a negative one inverted its term, and a normal turn of 0 or
+    less silently built no base at all: each is refused, naming the option."""
+    import pytest
+    V, F = torus(16, 8)
+    for name, bad in (("shape_weight", float("nan")), ("shape_weight", float("inf")), ("shape_weight", -1.0),
+                      ("constraint_weight", float("nan")), ("constraint_weight", -5.0),
+                      ("max_normal_turn", 0.0), ("max_normal_turn", -10.0), ("max_normal_turn", 181.0),
+                      ("max_normal_turn", float("nan"))):
+        with pytest.raises(ValueError, match="^%s must be" % name):
+            ecmaps.parameterize(V, F, target_faces=50, **{name: bad})
+    for name, good in (("shape_weight", 0.0), ("constraint_weight", 0.0), ("max_normal_turn", 180.0)):
+        assert len(ecmaps.parameterize(V, F, target_faces=50, **{name: good}).base_faces) <= 50
+
+
 def test_threads_must_be_a_whole_non_negative_number():
     """Each bad threads= gets the one message that names it (a string or None
     got int()'s own message before, which does not say which argument)."""
     import pytest
     V, F = torus(16, 8)
-    for bad in (-1, 1.5, True, "two", "2", None, float("nan"), float("inf")):
+    for bad in (-1, 1.5, True, "two", "2", None, float("nan"), float("inf"), 2**31, 10**20):
         with pytest.raises(ValueError, match="^threads must be 0"):
             ecmaps.parameterize(V, F, target_faces=50, threads=bad)
-    for good in (0, 2, 2.0, np.int64(1)):
+    for good in (0, 2, 2.0, np.int64(1), 2**31 - 1):
         assert ecmaps.parameterize(V, F, target_faces=50, threads=good).threads == int(good)
