@@ -69,7 +69,8 @@ test-sanitize: deps
 # legacy zip in Debian's Blender 3.4.1 and in bpy 4.5 (as a legacy add-on).
 # test_install.py then proves, in each of the three, that the installed _core
 # loads its OpenSubdiv and libgomp from the zip, never from the system, and
-# runs the README's headless script, and test_multires.py that Make Multires
+# runs the README's headless script and survives the zip installed again over
+# the running add-on, and test_multires.py that Make Multires
 # reproduces the original at its top level and keeps features sharp below.
 # Last, under Xvfb in Blender 3.4, a GUI smoke test and redo / Repeat Last /
 # undo / the modal job (wheel and Esc under it) in that window.

@@ -131,9 +131,15 @@ def legacy_zip(path, wheels, patchelf):
                         f.write(data)
         for so in glob.glob(os.path.join(pkg, "_core.cpython-*.so")):
             run([patchelf, "--set-rpath", "$ORIGIN/" + LEGACY_LIBS, so])
+        # Each folder has its own entry, "ecmaps/" first: Blender's Install
+        # with overwrite removes only the zip's top-level entries before it
+        # extracts, and without "ecmaps/" it wrote the new files over the old
+        # ones in place, into the _core and libraries the running Blender had
+        # mapped (a segfault at the next build, or at exit).
         entries = []
         for root, dirs, files in os.walk(pkg):
             dirs.sort()
+            entries.append((os.path.relpath(root, tmp) + "/", b""))
             for name in sorted(files):
                 full = os.path.join(root, name)
                 entries.append((os.path.relpath(full, tmp), full))

@@ -14,7 +14,9 @@ Installs the zip as a user would and proves what users cannot see:
   package ecmaps are one package (the same api module, the same core);
 - the README's headless script, taken from README.md between its markers,
   runs as written on a saved .blend with Suzanne, and its output file holds
-  the base and the remesh.
+  the base and the remesh;
+- installing the same zip again over the running add-on (an update) rewrites
+  no file Blender has mapped, and the next build works.
 """
 import os
 import re
@@ -107,13 +109,53 @@ def test_readme_headless_script_runs_as_written():
         bpy.ops.wm.read_homefile(use_empty=True)
 
 
+def mapped_inodes(under):
+    """{path: inode} of the files under `under` that this process has mapped;
+    a path ending in " (deleted)" was replaced while mapped (an extension's
+    wheels are taken out and put back when it is disabled and enabled)."""
+    found = {}
+    with open("/proc/self/maps") as f:
+        for line in f:
+            parts = line.split(None, 5)
+            path = parts[5].strip() if len(parts) == 6 else ""
+            if path.startswith(under + os.sep):
+                found[path] = int(parts[4])
+    return found
+
+
+def build_on_suzanne():
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.mesh.primitive_monkey_add()
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=200) == {"FINISHED"}
+
+
+def test_installing_again_over_the_running_addon_keeps_blender_up():
+    """Install the same zip again, as a user updating it does, while the add-on
+    is enabled and its core is loaded, then build. The legacy zip had no
+    folder entries, so Blender's Install wrote the new files over the mapped
+    _core and libraries in place instead of removing the old folder: Blender
+    died at the next build (or at exit). Every mapped file of the installation
+    must be either untouched or a new file (a new inode) afterwards."""
+    root = os.path.realpath(installed_root())
+    build_on_suzanne()
+    mapped = mapped_inodes(root)
+    assert any("_core" in path for path in mapped), "the core is not mapped from %s: %s" % (root, mapped)
+    before = {path: inode for path, inode in mapped.items() if not path.endswith(" (deleted)")}
+    stamps = {path: os.stat(path).st_mtime_ns for path in before}
+    install()
+    for path, inode in before.items():
+        if os.path.exists(path) and os.stat(path).st_ino == inode:
+            assert os.stat(path).st_mtime_ns == stamps[path], "the install rewrote mapped %s in place" % path
+    build_on_suzanne()
+
+
 def main():
     print("ecmaps install test: Blender %s, Python %d.%d, %s" % (
         bpy.app.version_string, sys.version_info[0], sys.version_info[1], ZIP))
     install()
     tests = [test_core_is_the_installed_one_and_self_contained] + \
         ([test_extension_and_wheel_package_are_one] if AS_EXTENSION else []) + \
-        [test_readme_headless_script_runs_as_written]
+        [test_readme_headless_script_runs_as_written, test_installing_again_over_the_running_addon_keeps_blender_up]
     run(tests, "install")
 
 
