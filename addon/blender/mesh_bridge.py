@@ -8,7 +8,8 @@ from . import props
 def triangles(me):
     """(V (n,3) float64 in object space, F (m,3) int32, loop index of each
     triangle corner (m,3)): quads and n-gons triangulated by Blender's loop
-    triangles, on the way in."""
+    triangles, on the way in, and flat triangles inside an n-gon mended
+    (mend_flat_triangles)."""
     me.calc_loop_triangles()
     V = np.empty(3 * len(me.vertices), dtype=np.float64)
     me.vertices.foreach_get("co", V)
@@ -16,7 +17,82 @@ def triangles(me):
     me.loop_triangles.foreach_get("vertices", F)
     L = np.empty(3 * len(me.loop_triangles), dtype=np.int32)
     me.loop_triangles.foreach_get("loops", L)
-    return V.reshape(-1, 3), F.reshape(-1, 3), L.reshape(-1, 3)
+    P = np.empty(len(me.loop_triangles), dtype=np.int32)
+    me.loop_triangles.foreach_get("polygon_index", P)
+    V, F, L = V.reshape(-1, 3), F.reshape(-1, 3), L.reshape(-1, 3)
+    mend_flat_triangles(V, F, L, P)
+    return V, F, L
+
+
+# A triangle this flat (shape quality 4 sqrt(3) area / sum of squared edges;
+# 1 equilateral) inside an n-gon is one Blender's fill made of three corners
+# on one straight side; the core refuses those of zero area.
+FLAT_QUALITY = 1e-6
+
+
+def _quality(V, F):
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    twice_area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    edges2 = ((b - a) ** 2).sum(1) + ((c - b) ** 2).sum(1) + ((a - c) ** 2).sum(1)
+    return np.where(edges2 > 0, 2 * np.sqrt(3) * twice_area / np.where(edges2 > 0, edges2, 1), 0.0)
+
+
+def mend_flat_triangles(V, F, L, P):
+    """Blender fills an n-gon with straight runs of corners (a 3x3 grid of quads
+    dissolved into one 12-gon) with zero-area triangles, which the core refuses
+    as degenerate although the polygon is fine. Each such triangle's longest
+    edge, a diagonal inside the polygon, is flipped with the polygon's other
+    triangle on it where both new triangles are better and face the polygon's
+    way (its other triangles' normal). In place; F and L keep their rows per
+    polygon (P: each triangle's polygon); a polygon that is flat itself stays
+    as it is, for the core to name."""
+    q = _quality(V, F)
+    bad = np.flatnonzero(q < FLAT_QUALITY)
+    if not len(bad):
+        return
+    order = np.argsort(P, kind="stable")
+    starts = np.searchsorted(P[order], np.unique(P[bad]))
+    for start in starts:
+        end = start
+        while end < len(order) and P[order[end]] == P[order[start]]:
+            end += 1
+        rows = order[start:end]
+        if len(rows) < 2:
+            continue
+        loop_of = {int(v): int(l) for r in rows for v, l in zip(F[r], L[r])}
+        corners = V[F[rows]]
+        normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]).sum(0)
+        for _ in range(4 * len(rows)):
+            flat = [r for r in rows if q[r] < FLAT_QUALITY]
+            if not flat or not _flip_one(V, F, L, q, rows, flat, normal, loop_of):
+                break
+
+
+def _flip_one(V, F, L, q, rows, flat, normal, loop_of):
+    """One improving flip of a flat triangle's edge, longest edge first."""
+    for t in flat:
+        a = F[t]
+        lengths = [np.sum((V[a[(k + 1) % 3]] - V[a[k]]) ** 2) for k in range(3)]
+        for k in np.argsort(lengths)[::-1]:
+            u, w, m = int(a[k]), int(a[(k + 1) % 3]), int(a[(k + 2) % 3])
+            for s in rows:
+                if s == t:
+                    continue
+                b = [int(x) for x in F[s]]
+                if w not in b or u not in b or b[(b.index(w) + 1) % 3] != u:
+                    continue
+                c = b[(b.index(u) + 1) % 3]
+                # The quad u, c, w, m: diagonal (u, w) becomes (c, m).
+                new = np.array([[u, c, m], [c, w, m]], dtype=F.dtype)
+                nq = _quality(V, new)
+                n = np.cross(V[new[:, 1]] - V[new[:, 0]], V[new[:, 2]] - V[new[:, 0]])
+                if nq.min() > min(q[t], q[s]) and (n @ normal > 0).all():
+                    F[t], F[s] = new
+                    L[t] = [loop_of[int(x)] for x in new[0]]
+                    L[s] = [loop_of[int(x)] for x in new[1]]
+                    q[t], q[s] = nq
+                    return True
+    return False
 
 
 def _edge_pairs(me, flags):

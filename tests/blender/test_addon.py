@@ -166,6 +166,53 @@ def test_quad_cube_with_seams_from_mark_features():
     assert sum(e.use_seam for e in ob.data.edges) == 0  # cleared
 
 
+def test_an_ngon_with_straight_runs_of_corners_is_built_not_refused():
+    """A user's cube, subdivided with 2 cuts and its top 9 quads dissolved into
+    one 12-gon: Blender fills that polygon with zero-area triangles (three
+    corners on one side), and EC-MAPS refused the valid mesh as "degenerate
+    face", naming triangles the user's mesh does not have."""
+    import bmesh
+
+    fresh_scene()
+    bpy.ops.mesh.primitive_cube_add()
+    ob = bpy.context.active_object
+    bm = bmesh.new()
+    bm.from_mesh(ob.data)
+    bmesh.ops.subdivide_edges(bm, edges=bm.edges[:], cuts=2, use_grid_fill=True)
+    top = [f for f in bm.faces if f.calc_center_median().z > 0.99]
+    assert len(top) == 9
+    bmesh.ops.dissolve_faces(bm, faces=top)
+    bm.to_mesh(ob.data)
+    bm.free()
+    me = ob.data
+    assert sorted(len(p.vertices) for p in me.polygons)[-1] == 12
+    me.calc_loop_triangles()
+    areas = [t.area for t in me.loop_triangles]
+    if bpy.app.version < (4, 0, 0):  # Blender 5.2's fill makes none here
+        assert min(areas) < 1e-9, "Blender's fill no longer makes a flat triangle here: %r" % min(areas)
+    before = snapshot(ob)
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces = False, 20
+    assert bpy.ops.ecmaps.build_base_domain() == {"FINISHED"}
+    assert snapshot(ob) == before
+    base = bpy.data.objects[ob.name + ".base"]
+    assert 0 < len(base.data.polygons) <= 20
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    # The mend itself, on any Blender: a pentagon with corners 0, 1, 2 on one
+    # side, filled with the flat (0, 1, 2), becomes two proper triangles there.
+    import importlib
+
+    mesh_bridge = importlib.import_module(MODULE + ".blender.mesh_bridge")
+    V = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0]], dtype=np.float64)
+    F = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4]], dtype=np.int32)
+    L = F + 10
+    P = np.zeros(3, dtype=np.int32)
+    mesh_bridge.mend_flat_triangles(V, F, L, P)
+    z = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])[:, 2]
+    assert (z > 0.5).all() and np.isclose(z.sum() / 2, 2.0), (F, z)
+    assert (L == F + 10).all(), "the loops no longer follow their corners"
+
+
 def test_non_manifold_mesh_is_refused_and_nothing_created():
     fresh_scene()
     me = bpy.data.meshes.new("fin")
