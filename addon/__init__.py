@@ -39,6 +39,20 @@ except ImportError as error:  # the compiled core is missing or built for anothe
     _import_error = error
 
 
+_API_NAMES = ("DEFAULTS", "CancelledError", "InvalidMeshError", "Parameterization", "Remesh", "Repaired", "defects",
+              "load", "parameterize", "remesh", "repair", "transfer", "transfer_corners")
+
+
+def __getattr__(name):
+    # Without the compiled core, ecmaps.parameterize and the rest say why
+    # (an AttributeError named only the missing name).
+    if _import_error is not None and name in _API_NAMES:
+        from .api_guard import core_missing_message
+
+        raise ImportError(core_missing_message(_import_error)) from _import_error
+    raise AttributeError("module %r has no attribute %r" % (__name__, name))
+
+
 def core_import_error():
     """The reason the compiled core could not be loaded, or None."""
     return _import_error

@@ -78,9 +78,27 @@ class Parameterization:
         return self._inverse
 
     def locate_on_surface(self, face, bary):
-        """Parameter points (base face (k,), barycentric (k,3)) -> (original face, barycentric)."""
-        face = np.ascontiguousarray(face, dtype=np.int32).reshape(-1)
-        bary = np.ascontiguousarray(bary, dtype=np.float64).reshape(-1, 3)
+        """Parameter points (base face (k,), barycentric (k,3)) -> (original face, barycentric).
+        A face index must be a whole number of a base face, a barycentric finite,
+        each coordinate >= 0 and their sum 1 (within 1e-6): anything else is
+        not a point of the base and raises ValueError."""
+        face = np.asarray(face).reshape(-1)
+        bary = np.asarray(bary, dtype=np.float64).reshape(-1, 3)
+        if len(face) != len(bary):
+            raise ValueError("got %d base faces but %d barycentrics" % (len(face), len(bary)))
+        if len(face) and (not np.issubdtype(face.dtype, np.integer) or face.min() < 0
+                          or face.max() >= len(self.base_faces)):
+            raise ValueError("base face index out of range: whole numbers in 0..%d expected, got %s"
+                             % (len(self.base_faces) - 1, face.dtype if not np.issubdtype(face.dtype, np.integer)
+                                else "%d..%d" % (face.min(), face.max())))
+        if len(bary) and (not np.isfinite(bary).all() or bary.min() < -1e-6
+                          or np.abs(bary.sum(axis=1) - 1).max() > 1e-6):
+            bad = int(np.flatnonzero(~np.isfinite(bary).all(1) | (bary.min(1) < -1e-6)
+                                     | (np.abs(bary.sum(1) - 1) > 1e-6))[0])
+            raise ValueError("barycentrics must be finite, each >= 0 and sum to 1; point %d has %s"
+                             % (bad, bary[bad].tolist()))
+        face = np.ascontiguousarray(face, dtype=np.int32)
+        bary = np.ascontiguousarray(bary)
         return self._inverse_map().locate(face, bary)
 
     def to_surface(self, face, bary):
@@ -165,7 +183,22 @@ def load(path, threads=DEFAULTS["threads"]) -> Parameterization:
     threads: as parameterize()'s, for the inverse direction (0: every core)."""
     import json
 
-    with np.load(path, allow_pickle=False) as z:
+    import zipfile
+
+    what = "%s is not an EC-MAPS map (an .npz written by save() or --map-out)" % (path,)
+    try:
+        z = np.load(path, allow_pickle=False)
+    except (ValueError, OSError, zipfile.BadZipFile) as e:
+        if isinstance(e, FileNotFoundError):
+            raise
+        raise ValueError("%s: %s" % (what, e)) from None
+    if not isinstance(z, np.lib.npyio.NpzFile):
+        raise ValueError(what + ": it holds one array")
+    with z:
+        missing = [name for name in ("stats", "vertices", "faces", "base_vertices", "base_faces", "vertex_face",
+                                     "vertex_bary") if name not in z]
+        if missing:
+            raise ValueError("%s: it has no %s" % (what, ", ".join(missing)))
         arrays = {name: z[name] for name in _ARRAYS if name in z}
         stats = json.loads(str(z["stats"]))
     # Maps written before repair existed: their mesh is the input itself.
@@ -179,6 +212,24 @@ def load(path, threads=DEFAULTS["threads"]) -> Parameterization:
 
 
 _MAX_INT32 = 2**31 - 1
+_MAX_INT62 = 2**62
+
+
+def _whole(name, value, lo, hi):
+    """value as an int, or a ValueError naming the argument: a string, a bool,
+    None, NaN, infinity, a fraction (250.7 was cut to 250) or a number out of
+    [lo, hi] (past the core's integers pybind11 printed every array)."""
+    if (isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value)
+            or int(value) != value or not lo <= value <= hi):
+        raise ValueError("%s must be a whole number from %d to %d, got %r" % (name, lo, hi, value))
+    return int(value)
+
+
+def _finite(name, value, lo=0.0):
+    """value as a float >= lo, or a ValueError naming the argument."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (math.isfinite(value) and value >= lo):
+        raise ValueError("%s must be a finite number >= %g, got %r" % (name, lo, value))
+    return float(value)
 
 
 def _threads(threads):
@@ -328,10 +379,13 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
         raise ValueError("unknown scheme %r: 'edge_collapse' or 'vertex_removal'" % (scheme,))
     if target_faces is not None and ratio is not None:
         raise ValueError("give target_faces or ratio, not both")
-    if ratio is not None and not (0 <= float(ratio)):
-        raise ValueError("ratio must be non-negative, got %r" % (ratio,))
-    if target_faces is not None and int(target_faces) < 0:
-        raise ValueError("target_faces must be non-negative, got %r" % (target_faces,))
+    if ratio is not None:
+        ratio = _finite("ratio", ratio)
+    if target_faces is not None:
+        target_faces = _whole("target_faces", target_faces, 0, _MAX_INT62)
+    if relax is not None:
+        relax = _whole("relax", relax, 0, _MAX_INT32)
+    max_valence = _whole("max_valence", max_valence, 3, _MAX_INT32)
     V, F = _as_mesh_arrays(V, F)
     E = _feature_array(feature_edges)
     mended = None
@@ -339,6 +393,9 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
         if E is not None and len(E) and (E.min() < 0 or E.max() >= len(V)):
             raise InvalidMeshError("bad feature edges: vertex index out of range")
         mended = _mend(V, F, repair_tolerance)
+        if not len(mended.faces):  # validation would call the mended mesh empty, not the user's
+            raise InvalidMeshError("repair left no faces: at repair_tolerance %g (x the bounding-box diagonal) "
+                                   "every face was merged away; use a smaller tolerance" % float(repair_tolerance))
         V, F, E = mended.vertices, mended.faces, _feature_edges_after_repair(E, mended)
     for name, angle in (("feature_angle", feature_angle), ("corner_angle", corner_angle)):
         if angle is not None and not (float(angle) >= 0):
@@ -397,12 +454,9 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     map is built (the first time it is needed)."""
     if smooth not in ("none", "limit", "refine"):
         raise ValueError("smooth must be 'none', 'limit' or 'refine', got %r" % (smooth,))
-    levels = int(levels)
-    if not 0 <= levels <= DEFAULTS["max_levels"]:
-        raise ValueError("levels must be in 0..%d, got %d" % (DEFAULTS["max_levels"], levels))
-    smooth_levels = int(smooth_levels)
-    if smooth == "refine" and not 1 <= smooth_levels <= DEFAULTS["max_smooth_levels"]:
-        raise ValueError("smooth_levels must be in 1..%d, got %d" % (DEFAULTS["max_smooth_levels"], smooth_levels))
+    levels = _whole("levels", levels, 0, DEFAULTS["max_levels"])
+    smooth_levels = _whole("smooth_levels", smooth_levels, 1 if smooth == "refine" else 0,
+                           DEFAULTS["max_smooth_levels"])
     d = p._inverse_map(progress).remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2))
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]
@@ -415,7 +469,23 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
         V, F = _core.loop_subdivide(V, F, extra, True, creases, corners.tolist())
         if extra:  # new vertices have no parameter point of their own
             vf, vb = np.full(len(V), -1, np.int32), np.zeros((len(V), 3))
-    return Remesh(V, F, vf, vb, creases, corners, levels, smooth, smooth_levels if smooth == "refine" else 0)
+    r = Remesh(V, F, vf, vb, creases, corners, levels, smooth, smooth_levels if smooth == "refine" else 0)
+    r.made_from = _map_shape(p)  # transfer() refuses a remesh of another map
+    return r
+
+
+def _same_map(p: Parameterization, r: Remesh, what):
+    """r must be a remesh of p's base (its parameter points are p's base faces)."""
+    made_from = getattr(r, "made_from", None)
+    if made_from is not None and made_from != _map_shape(p):
+        raise ValueError("%s: this remesh was made from another parameterization (%d original and %d base faces, "
+                         "not %d and %d)" % (what, made_from[1], made_from[2], len(p.faces), len(p.base_faces)))
+    if len(r.vertex_face) and np.asarray(r.vertex_face).max() >= len(p.base_faces):
+        raise ValueError("%s: this remesh was made from another parameterization" % what)
+
+
+def _map_shape(p: Parameterization):
+    return (len(p.vertices), len(p.faces), len(p.base_faces))
 
 
 def transfer_corners(p: Parameterization, r: Remesh, corner_values):
@@ -425,6 +495,7 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
     its own face's side of a seam (its point nudged towards the face's centre),
     evaluated at the corner's exact surface point, so a face never mixes two
     sides of a seam it does not cross."""
+    _same_map(p, r, "transfer_corners")
     corner_values = np.asarray(corner_values, dtype=np.float64)
     if corner_values.shape[:2] != (len(p.faces), 3):
         raise ValueError("transfer_corners: expected (%d, 3, ...) values, one per original face corner, got %s"
@@ -471,6 +542,7 @@ def transfer(p: Parameterization, r: Remesh, values):
     """Carries any per-original-vertex array (UVs, colours, weights; shape (n, ...))
     onto the remesh vertices, by barycentric interpolation at each vertex's
     parameter point on the original surface."""
+    _same_map(p, r, "transfer")
     values = np.asarray(values)
     if len(values) != len(p.vertices):
         raise ValueError("transfer: expected one value per original vertex (%d), got %d"

@@ -139,15 +139,49 @@ def _check_writable(path):
     d = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(d):
         raise BadInput("%s: the folder %s does not exist" % (path, d))
+    if os.path.isdir(path):
+        raise BadInput("%s: is a folder, not a file name" % path)
+    if not os.access(d, os.W_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
+        raise BadInput("%s: cannot write there (permission denied)" % path)
+
+
+# What each output may be written as; checked before any work (an .stl name got OBJ text).
+OUTPUT_FORMATS = {"--base-out": (".obj", ".ply", ".off"), "--remesh-out": (".obj", ".ply", ".off"),
+                  "--curves-out": (".obj",), "--map-out": (".npz",), "--report": (".json",)}
+
+
+def _check_output(option, path):
+    ext = os.path.splitext(path)[1].lower()
+    if ext not in OUTPUT_FORMATS[option]:
+        raise BadInput("%s %s: expected a file name ending in %s" % (option, path, " or ".join(OUTPUT_FORMATS[option])))
+    _check_writable(path)
+
+
+def _unused_options(args, d):
+    """Options given that this run would silently ignore."""
+    notes = []
+    if not args.remesh_out:
+        for option, value, default in (("--levels", args.levels, d["levels"]), ("--smooth", args.smooth, d["smooth"]),
+                                       ("--smooth-levels", args.smooth_levels, d["smooth_levels"])):
+            if value != default:
+                notes.append("%s has no effect without --remesh-out" % option)
+    elif args.smooth != "refine" and args.smooth_levels != d["smooth_levels"]:
+        notes.append("--smooth-levels has no effect without --smooth refine")
+    if not args.repair and args.repair_tolerance != d["repair_tolerance"]:
+        notes.append("--repair-tolerance has no effect without --repair")
+    return notes
 
 
 def run(args) -> int:
     from . import api, meshio
 
-    for out in (args.base_out, args.map_out, args.report, args.curves_out, args.remesh_out):
+    for option, out in (("--base-out", args.base_out), ("--map-out", args.map_out), ("--report", args.report),
+                        ("--curves-out", args.curves_out), ("--remesh-out", args.remesh_out)):
         if out:
-            _check_writable(out)
+            _check_output(option, out)
     d = api.DEFAULTS
+    for note in _unused_options(args, d):
+        sys.stderr.write("ecmaps: note: %s\n" % note)
     if not 0 <= args.levels <= d["max_levels"]:
         raise BadInput("--levels must be in 0..%d, got %d" % (d["max_levels"], args.levels))
     if not 1 <= args.smooth_levels <= d["max_smooth_levels"]:
@@ -184,6 +218,20 @@ def run(args) -> int:
         sys.stderr.write("ecmaps: repair: %s\n" % (done or "nothing to mend"))
     for w in s["warnings"]:
         sys.stderr.write("ecmaps: warning: %s\n" % w)
+    try:
+        _write_outputs(args, p, progress)
+    except OSError as e:  # checked writable before the work: a full disk, a folder gone meanwhile
+        raise BadInput("cannot write %s: %s" % (e.filename or "an output", e.strerror or e)) from None
+    if not args.quiet:
+        sys.stderr.write("ecmaps: %d faces -> %d base faces in %d levels (%.2f s)\n" % (
+            s["input_faces"], s["base_faces"], s["num_levels"], sum(s["seconds"].values())))
+    return EXIT_OK
+
+
+def _write_outputs(args, p, progress):
+    from . import api, meshio
+
+    s = p.stats
     if args.base_out:
         meshio.write_mesh(args.base_out, p.base_vertices, p.base_faces)
     if args.map_out:
@@ -201,10 +249,6 @@ def run(args) -> int:
     if args.report:
         report = {"input": os.path.abspath(args.input), "stats": s, "inverse": p.classification}
         meshio._atomic_write(args.report, lambda f: json.dump(report, f, indent=2))
-    if not args.quiet:
-        sys.stderr.write("ecmaps: %d faces -> %d base faces in %d levels (%.2f s)\n" % (
-            s["input_faces"], s["base_faces"], s["num_levels"], sum(s["seconds"].values())))
-    return EXIT_OK
 
 
 def main(argv=None) -> int:

@@ -42,6 +42,10 @@ def read_off(path):
         raise MeshFileError("%s: OFF header has no vertex and face counts" % path)
     try:
         nv, nf = int(rows[0][0]), int(rows[0][1])
+        for i, r in enumerate(rows[1:1 + nv]):
+            if len(r) < 3:
+                raise MeshFileError("%s: OFF vertex %d has %d coordinates, expected 3 (is the file cut short?)"
+                                    % (path, i, len(r)))
         V = np.array([[float(x) for x in r[:3]] for r in rows[1:1 + nv]], dtype=np.float64).reshape(-1, 3)
         polys = []
         for r in rows[1 + nv:1 + nv + nf]:
@@ -234,8 +238,10 @@ def write_mesh(path, V, F):
             if len(F):
                 np.savetxt(f, np.asarray(F, dtype=np.int64), fmt="3 %d %d %d")
         _atomic_write(path, write)
-    else:
+    elif ext == ".obj":
         write_obj(path, V, F)
+    else:
+        raise MeshFileError("%s: unknown mesh format %r to write (use .off, .obj or .ply)" % (path, ext))
 
 
 if __name__ == "__main__":  # a quick look at a file

@@ -473,6 +473,8 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
             if src_ob is not None and base is None and not self._check(src_ob):
                 continue
             p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild)
+            if not self._small_enough(name, p, st, src, levels, smooth, smooth_levels):
+                continue
             uv = src.uv if (src is not None and self.transfer_uv) else {}
             if uv and smooth == "refine":
                 self._notes.append("Loop refine cannot carry UVs over (its new vertices have no parameter "
@@ -501,6 +503,24 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                          "finish": lambda context, out, name=name, src=src, st=st, base=base and base.name,
                          matrix=matrix: self._finish(context, name, src, st, base, matrix, *out)})
         return jobs
+
+    def _small_enough(self, name, p, st, src, levels, smooth, smooth_levels):
+        """False, with an error, when the remesh would have more faces than the
+        preference allows: base faces (the target, for a base built now) x 4^levels."""
+        if p is not None:
+            base_faces = len(p.base_faces)
+        else:
+            target = round(st["ratio"] * len(src.F)) if st["use_ratio"] else st["target_faces"]
+            base_faces = max(1, min(target, len(src.F)))
+        splits = levels + (smooth_levels if smooth == "refine" else 0)
+        faces = base_faces * 4 ** splits
+        limit = prefs.max_remesh_faces()
+        if faces <= limit:
+            return True
+        self.report({"ERROR"}, "EC-MAPS: the remesh of %s would have %s faces (%d base faces x 4^%d), more than "
+                    "the %s of Preferences > Add-ons > EC-MAPS > Largest remesh: lower Levels or build a coarser "
+                    "base" % (name, format(faces, ","), base_faces, splits, format(limit, ",")))
+        return False
 
     def _finish(self, context, name, src, st, base, matrix, p, tris, r, face_tris, corner_uv):
         if src is not None and _gone(src.name) or src is None and (base is None or _gone(base)):

@@ -25,11 +25,17 @@ class ECMAPS_AddonPreferences(bpy.types.AddonPreferences):
                          description="CPU cores that building a base domain and remeshing use (0: every core); "
                                      "the base and the map are the same for any number")
 
+    max_remesh_faces: IntProperty(name="Largest remesh (faces)", default=props.MAX_REMESH_FACES, min=1,
+                                  description="Remesh refuses, before any work, a remesh of more faces than this "
+                                              "(base faces x 4^levels): it would hold Blender for minutes and "
+                                              "gigabytes")
+
     def draw(self, context):
         layout = self.layout
         layout.prop(self, "maps_kept")
         layout.prop(self, "curve_bevel")
         layout.prop(self, "threads")
+        layout.prop(self, "max_remesh_faces")
 
 
 def get(name, default):
@@ -39,6 +45,11 @@ def get(name, default):
         return getattr(addon.preferences, name) if addon is not None and addon.preferences else default
     except (AttributeError, RuntimeError):
         return default
+
+
+def max_remesh_faces():
+    """The largest remesh Remesh makes (props.MAX_REMESH_FACES unless the preferences say otherwise)."""
+    return get("max_remesh_faces", props.MAX_REMESH_FACES)
 
 
 def threads():

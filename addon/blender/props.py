@@ -104,6 +104,10 @@ FEATURE_SOURCE_DEFAULT = "SEAM"  # seams as features, as the add-on always read 
 FEATURE_ATTRIBUTE = "ecmaps_feature"
 CURVE_BEVEL = 0.002  # the curves' bevel depth, as a fraction of the object's bounding-box diagonal
 MAPS_KEPT = 2  # parameterizations (with their inverse maps) held in memory
+# The largest remesh Remesh makes without being told otherwise (preferences):
+# Suzanne subdivided twice as its own base at 6 levels is 32M faces, which
+# ran Blender 3.4 past 10 minutes and 2.7 GB before it was stopped.
+MAX_REMESH_FACES = 10_000_000
 
 
 def use_seams():

@@ -40,12 +40,6 @@ class StageClock {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
-// The smallest base face count the topology can allow: 4 for a closed sphere,
-// 1 for a disk; a loose estimate for the warning only (the collapse rules decide).
-int64_t smallest_base_estimate(const Topology& t) {
-  return std::max<int64_t>(t.components, 2 * (2 * t.genus - 2 + 2 * t.components) + t.boundary_loops);
-}
-
 // Rounds of the hierarchy with the exact check for more images, at most (the
 // first around the folds, the last for every image), and the rings of
 // original faces around each folded one that the first watches.
@@ -206,7 +200,7 @@ void check_options(const ParameterizeOptions& o) {
     refuse("constraint_weight", "a finite number >= 0", o.constraint_weight);
   if (!(o.max_normal_turn_degrees > 0 && o.max_normal_turn_degrees <= 180))
     refuse("max_normal_turn", "more than 0 and at most 180 degrees", o.max_normal_turn_degrees);
-  if (!(o.ratio >= 0)) refuse("ratio", "non-negative", o.ratio);
+  if (!(std::isfinite(o.ratio) && o.ratio >= 0)) refuse("ratio", "a finite number >= 0", o.ratio);
 }
 
 }  // namespace
@@ -310,10 +304,15 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.distortion = distortion(mesh, base_images(mesh, base, out.vertex_face.data(), out.vertex_bary.data(), chord));
   st.distortion.chord_images = chord;
   if (!st.target_reached) {
-    st.warnings.push_back("target of " + std::to_string(st.target_faces) + " faces not reached: the topology and " +
-                          "features allow no collapse below " + std::to_string(st.base_faces) +
-                          " faces (smallest valid base for this mesh; estimate " +
-                          std::to_string(smallest_base_estimate(st.input_topology)) + ")");
+    // Where the hierarchy stopped is the collapse rules' and the map's checks'
+    // floor, not the topology's (which would allow fewer: 4 faces for a sphere).
+    st.warnings.push_back("target of " + std::to_string(st.target_faces) + " faces not reached: at " +
+                          std::to_string(st.base_faces) +
+                          " faces the collapse rules (topology, features) and the map's checks refuse every "
+                          "remaining collapse");
+  } else if (st.target_faces >= mesh.num_faces) {
+    st.warnings.push_back("target of " + std::to_string(st.target_faces) + " faces is not below the input's " +
+                          std::to_string(mesh.num_faces) + ": nothing was collapsed, the base is the input mesh");
   }
   clock.lap("output");
   progress.report("done", 1.0);

@@ -513,6 +513,34 @@ def test_the_threads_preference_reaches_the_core():
     assert all(np.array_equal(a, b) for a, b in zip(maps[1], maps[0]))
 
 
+def test_a_remesh_past_the_largest_is_refused_before_any_work():
+    """Suzanne subdivided twice as its own base at 6 levels is 32M faces: Remesh
+    ran Blender past 10 minutes and 2.7 GB without a word. A remesh of more
+    faces than Preferences > Largest remesh is refused at once, naming the
+    count, and nothing is made; a base not built yet is judged by its target."""
+    prefs = lambda: bpy.context.preferences.addons[MODULE].preferences  # noqa: E731
+    props = _module(".blender.props")
+    assert prefs().max_remesh_faces == props.MAX_REMESH_FACES
+    fresh_scene()
+    ob = add_torus()
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces, s.levels = False, 100, 3
+    try:
+        prefs().max_remesh_faces = 6000
+        names = set(bpy.data.objects.keys())
+        refused(lambda: bpy.ops.ecmaps.remesh(), "6,400 faces (100 base faces x 4^3)")  # no base yet: the target
+        assert set(bpy.data.objects.keys()) == names, "a refused remesh made objects"
+        assert bpy.ops.ecmaps.build_base_domain() == {"FINISHED"}
+        base_faces = len(bpy.data.objects[ob.name + ".base"].data.polygons)
+        refused(lambda: bpy.ops.ecmaps.remesh(), "(%d base faces x 4^3)" % base_faces)
+        assert ob.name + ".remesh" not in bpy.data.objects
+        prefs().max_remesh_faces = 64 * base_faces
+        assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+        assert len(bpy.data.objects[ob.name + ".remesh"].data.polygons) == 64 * base_faces
+    finally:
+        prefs().max_remesh_faces = props.MAX_REMESH_FACES
+
+
 def test_mark_features_keeps_the_users_seams_and_reads_the_panel():
     fresh_scene()
     bpy.ops.mesh.primitive_cube_add()

@@ -241,7 +241,7 @@ def test_option_errors():
         ecmaps.parameterize(V, F, target_faces=10, ratio=0.1)
     with pytest.raises(ValueError, match="unknown scheme"):
         ecmaps.parameterize(V, F, scheme="magic")
-    with pytest.raises(ValueError, match="non-negative"):
+    with pytest.raises(ValueError, match="ratio must be a finite number >= 0"):
         ecmaps.parameterize(V, F, ratio=-1)
 
 

@@ -74,8 +74,12 @@ def test_awkward_input_through_the_api(name):
     V, F = make()
     p = check(ecmaps.parameterize(V, F, **options), V, F)
     assert within(len(p.base_faces), expected), len(p.base_faces)
+    # A warning exactly when the target is missed, or when it asks for no collapse at all.
     below = options["target_faces"] < len(p.base_faces) < len(F)
-    assert bool(p.stats["warnings"]) == below, p.stats["warnings"]  # a warning exactly when the target is missed
+    above = options["target_faces"] >= len(F)
+    assert bool(p.stats["warnings"]) == (below or above), p.stats["warnings"]
+    if above:
+        assert "is not below the input's %d" % len(F) in p.stats["warnings"][0], p.stats["warnings"]
 
 
 @pytest.mark.parametrize("name", list(CASES))

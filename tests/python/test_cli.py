@@ -144,7 +144,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path, case):
 
 @pytest.mark.parametrize("option, value, expected", [
     ("--threads", -2, "threads must be 0"), ("--threads", 2**31, "threads must be 0"),
-    ("--relax", -1, "relax must be a non-negative"), ("--shape-weight", "nan", "shape_weight must be"),
+    ("--relax", -1, "relax must be a whole number from 0"), ("--shape-weight", "nan", "shape_weight must be"),
     ("--shape-weight", -1, "shape_weight must be")])
 def test_a_bad_option_value_is_bad_input_not_an_internal_error(tmp_path, option, value, expected):
     """An option's value the API refuses exits 2 with its one line (it was
@@ -158,6 +158,66 @@ def test_a_bad_option_value_is_bad_input_not_an_internal_error(tmp_path, option,
     lines = [l for l in err.splitlines() if l.startswith("ecmaps: ")]
     assert lines == [l for l in lines if l.startswith("ecmaps: error: ")] and len(lines) == 1, err
     assert expected in lines[0] and "internal" not in err, err
+
+
+@pytest.mark.parametrize("option, name, expected", [
+    ("--remesh-out", "a.stl", "expected a file name ending in .obj or .ply or .off"),
+    ("--remesh-out", "noext", "expected a file name ending in .obj"),
+    ("--curves-out", "c.ply", "expected a file name ending in .obj"),
+    ("--base-out", "b.txt", "expected a file name ending in .obj"),
+    ("--map-out", "m.obj", "expected a file name ending in .npz"),
+    ("--report", "r.txt", "expected a file name ending in .json"),
+    ("--remesh-out", "", "is a folder")])
+def test_an_output_name_it_cannot_write_is_bad_input_before_any_work(tmp_path, option, name, expected):
+    """a.stl got OBJ text and m.obj a zip, silently; a folder as the name was
+    an internal error after all the work."""
+    V, F = octahedron()
+    src = write_off(tmp_path / "m.off", V, F)
+    target = tmp_path / name if name else tmp_path
+    if option == "--remesh-out" and name == "":
+        target = tmp_path / "folder.obj"
+        target.mkdir()
+    code, _, err = run(src, "--faces", 4, option, target, "--quiet")
+    assert code == 2, (code, err)
+    assert expected in err and "internal" not in err, err
+    assert not (tmp_path / name).is_file() if name else True
+
+
+def test_an_output_that_fails_while_written_is_bad_input(tmp_path):
+    """--map-out /proc/x.npz: an internal error naming a FileNotFoundError."""
+    V, F = octahedron()
+    src = write_off(tmp_path / "m.off", V, F)
+    code, _, err = run(src, "--faces", 4, "--map-out", "/proc/ecmaps-test.npz", "--quiet")
+    assert code == 2, (code, err)
+    assert err.startswith("ecmaps: error: ") and "internal" not in err, err
+
+
+def test_options_this_run_ignores_are_noted(tmp_path):
+    V, F = octahedron()
+    src = write_off(tmp_path / "m.off", V, F)
+    code, _, err = run(src, "--faces", 4, "--levels", 2, "--smooth", "limit", "--repair-tolerance", 0.1, "--quiet")
+    assert code == 0, err
+    notes = [l for l in err.splitlines() if l.startswith("ecmaps: note: ")]
+    assert notes == ["ecmaps: note: --levels has no effect without --remesh-out",
+                     "ecmaps: note: --smooth has no effect without --remesh-out",
+                     "ecmaps: note: --repair-tolerance has no effect without --repair"], err
+    code, _, err = run(src, "--faces", 4, "--remesh-out", tmp_path / "r.obj", "--smooth-levels", 3, "--quiet")
+    assert code == 0 and "ecmaps: note: --smooth-levels has no effect without --smooth refine" in err, err
+    code, _, err = run(src, "--faces", 4, "--quiet")
+    assert code == 0 and "note" not in err, err
+
+
+def test_a_cut_off_file_is_named_as_such_not_by_numpy(tmp_path):
+    src = os.path.join(MESHES, "fandisk.off")
+    cut = tmp_path / "cut.off"
+    cut.write_bytes(open(src, "rb").read()[:3000])
+    code, _, err = run(cut, "--faces", 10)
+    assert code == 2 and "is the file cut short?" in err and "inhomogeneous" not in err, err
+
+
+def test_an_infinite_ratio_is_bad_input(tmp_path):
+    code, _, err = run(os.path.join(MESHES, "fandisk.off"), "--ratio", "inf", "--quiet")
+    assert code == 2 and "ratio must be a finite number" in err, err
 
 
 def test_usage_errors_exit_2(tmp_path):

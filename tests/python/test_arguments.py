@@ -1,0 +1,117 @@
+"""Every argument a user can get wrong is refused with a message that names it,
+before any work; every result that is not what was asked says so. Each case
+here was met by someone trying EC-MAPS as a new user (they were accepted
+silently, truncated, or answered by a numpy or pybind11 internal)."""
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import ecmaps
+
+from conftest import octahedron, torus
+
+
+@pytest.fixture(scope="module")
+def p():
+    V, F = torus()
+    return ecmaps.parameterize(V, F, target_faces=60)
+
+
+@pytest.mark.parametrize("bad", [float("inf"), float("nan"), -0.5, "0.1", True])
+def test_ratio_must_be_a_finite_non_negative_number(bad):
+    V, F = torus()
+    with pytest.raises(ValueError, match="^ratio must be a finite number >= 0"):
+        ecmaps.parameterize(V, F, ratio=bad)
+
+
+@pytest.mark.parametrize("bad", [2 ** 70, float("inf"), 250.7, "250", True, -1])
+def test_target_faces_must_be_a_whole_number(bad):
+    """2**70 raised pybind11's TypeError printing both arrays, inf a raw
+    OverflowError, and 250.7 was cut to 250."""
+    V, F = torus()
+    with pytest.raises(ValueError, match="^target_faces must be a whole number from 0"):
+        ecmaps.parameterize(V, F, target_faces=bad)
+
+
+def test_a_target_at_or_above_the_mesh_is_said():
+    V, F = torus()
+    for options in (dict(target_faces=10 ** 7), dict(ratio=2.0), dict(ratio=1.0)):
+        p = ecmaps.parameterize(V, F, **options)
+        assert len(p.base_faces) == len(F)
+        assert p.stats["warnings"] == ["target of %d faces is not below the input's %d: nothing was collapsed, "
+                                       "the base is the input mesh" % (p.stats["target_faces"], len(F))]
+
+
+def test_a_missed_target_says_where_it_stopped_and_no_contradicting_estimate():
+    V, F = octahedron()
+    p = ecmaps.parameterize(V, F, target_faces=1)
+    assert len(p.base_faces) == 4 and not p.stats["target_reached"]
+    (w,) = p.stats["warnings"]
+    assert w.startswith("target of 1 faces not reached: at 4 faces the collapse rules") and "estimate" not in w, w
+
+
+@pytest.mark.parametrize("option, bad", [("levels", 2.5), ("levels", "3"), ("levels", -1), ("levels", 99),
+                                         ("smooth_levels", 1.5)])
+def test_remesh_levels_must_be_whole_numbers_in_range(p, option, bad):
+    options = {option: bad, "smooth": "refine" if option == "smooth_levels" else "none"}
+    with pytest.raises(ValueError, match="^%s must be a whole number from" % option):
+        ecmaps.remesh(p, **options)
+
+
+@pytest.mark.parametrize("face, bary, words", [
+    ([0], [[1.0, 1.0, 0.0]], "sum to 1"), ([0], [[-5.0, 3.0, 3.0]], "each >= 0"),
+    ([0], [[np.nan, 0.5, 0.5]], "finite"), ([0.7], [[1.0, 0.0, 0.0]], "whole numbers"),
+    ([-1], [[1.0, 0.0, 0.0]], "out of range"), ([0, 1], [[1.0, 0.0, 0.0]], "2 base faces but 1")])
+def test_a_parameter_point_off_the_base_is_refused(p, face, bary, words):
+    """[1, 1, 0] and [-5, 3, 3] returned points, [nan, .5, .5] the origin, and
+    face 0.7 was read as face 0."""
+    with pytest.raises(ValueError, match=words):
+        p.to_surface(face, bary)
+    assert p.to_surface([0], [[0.25, 0.25, 0.5]]).shape == (1, 3)
+
+
+def test_transfer_refuses_a_remesh_of_another_map(p):
+    V, F = octahedron()
+    other = ecmaps.parameterize(V, F, target_faces=8)
+    r = ecmaps.remesh(other, levels=1)
+    with pytest.raises(ValueError, match="made from another parameterization"):
+        ecmaps.transfer(p, r, p.vertices)
+    with pytest.raises(ValueError, match="made from another parameterization"):
+        ecmaps.transfer_corners(p, r, np.zeros((len(p.faces), 3, 2)))
+    assert ecmaps.transfer(p, ecmaps.remesh(p, levels=1), p.vertices).shape[1] == 3
+
+
+def test_load_of_a_file_that_is_no_map_names_it(tmp_path):
+    np.savez(tmp_path / "other.npz", x=np.zeros(3))
+    (tmp_path / "text.npz").write_text("not a map\n")
+    np.save(tmp_path / "one.npy", np.zeros(3))
+    for name in ("other.npz", "text.npz", "one.npy"):
+        with pytest.raises(ValueError, match="is not an EC-MAPS map"):
+            ecmaps.load(tmp_path / name)
+    with pytest.raises(FileNotFoundError):
+        ecmaps.load(tmp_path / "nothing.npz")
+
+
+def test_a_repair_that_leaves_nothing_says_so():
+    """mesh_with_border at repair_tolerance 0.5 merged every vertex, and the
+    refusal said the (user's) mesh was empty."""
+    V, F = torus()
+    with pytest.raises(ecmaps.InvalidMeshError, match="^repair left no faces: at repair_tolerance 0.5"):
+        ecmaps.parameterize(V, F, target_faces=20, repair=True, repair_tolerance=0.5)
+
+
+def test_without_the_compiled_core_the_api_says_why(tmp_path):
+    """import ecmaps worked and ecmaps.parameterize was an AttributeError."""
+    pkg = os.path.dirname(ecmaps.__file__)
+    copy = tmp_path / "ecmaps"
+    shutil.copytree(pkg, copy, ignore=shutil.ignore_patterns("_core*", "libs", "__pycache__"))
+    code = ("import ecmaps\nassert ecmaps.core_import_error() is not None\n"
+            "try:\n    ecmaps.parameterize\nexcept ImportError as e:\n    print(e)\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
+                         env=dict(os.environ, PYTHONPATH=str(tmp_path)))
+    assert out.returncode == 0, out.stderr
+    assert "the compiled core (ecmaps/_core) could not be loaded" in out.stdout, out.stdout
