@@ -360,9 +360,35 @@ def _remesh_face_tris(p, r):
 
 def _parameterize(src, st, progress, threads):
     """In the worker thread: `threads` was read from the preferences on the main thread (prefs.threads())."""
-    p = api.parameterize(src.V, src.F, progress=progress, **_core_options(st, src, threads))
+    try:
+        p = api.parameterize(src.V, src.F, progress=progress, **_core_options(st, src, threads))
+    except api.InvalidMeshError as e:
+        raise api.InvalidMeshError(_with_polygons(str(e), src)) from None
     p._inverse_map(progress)  # built now, in the worker: Remesh and Show Patches then start at once
     return p, _base_face_tris(p)
+
+
+def _with_polygons(message, src):
+    """A refusal naming faces counts Blender's triangles of the mesh, not its
+    polygons (a user looking for "face 90" of a 46-polygon mesh finds none):
+    the polygons that hold the first offending triangles are added."""
+    tri_poly = getattr(src, "tri_poly", None)
+    if tri_poly is None:
+        return message
+    try:
+        found = api.defects(src.V, src.F)
+    except ValueError:
+        return message
+    for d in found:
+        if d["elements"] == "faces" and message.startswith(d["name"]):
+            polys = []
+            for t in np.asarray(d["indices"]).ravel():
+                if 0 <= t < len(tri_poly) and int(tri_poly[t]) not in polys:
+                    polys.append(int(tri_poly[t]))
+            if polys:
+                shown = ", ".join(str(q) for q in polys[:3]) + (", ..." if len(polys) > 3 else "")
+                return "%s; in Blender's numbering: polygon%s %s" % (message, "s" if len(polys) > 1 else "", shown)
+    return message
 
 
 def _make_base(context, src, st, p, tris):

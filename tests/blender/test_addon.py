@@ -290,6 +290,19 @@ def test_each_defect_class_through_the_operators():
         assert snapshot(ob) == before, name  # the source is never changed
 
 
+def test_a_refusal_names_blenders_polygons_too():
+    """The core counts Blender's triangles: "degenerate face ... (first: 2, 3)"
+    on a mesh of two quads named faces the user does not have."""
+    fresh_scene()
+    verts = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (1, 2, 0), (1, 3, 0)]
+    me = bpy.data.meshes.new("flat_quad")
+    me.from_pydata(verts, [], [(0, 1, 2, 3), (2, 1, 4, 5)])  # the second quad lies on one line
+    ob = bpy.data.objects.new("flat_quad", me)
+    bpy.context.scene.collection.objects.link(ob)
+    activate(ob)
+    refused(bpy.ops.ecmaps.build_base_domain, "; in Blender's numbering: polygon 1")
+
+
 def test_empty_mesh_is_refused():
     fresh_scene()
     ob = bpy.data.objects.new("empty", bpy.data.meshes.new("empty"))
