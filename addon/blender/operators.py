@@ -421,6 +421,10 @@ def _select(context, made, active, sources):
     for name in made:
         ob = bpy.data.objects.get(name)
         if ob is not None and ob.name in layer.objects:
+            # A result hidden earlier is made again in place: shown, or the
+            # rerun looked like nothing happened, and selecting it would not hold.
+            ob.hide_viewport = False
+            ob.hide_set(False)
             ob.select_set(True)
     if not editing and active is not None and active in layer.objects:
         layer.objects.active = bpy.data.objects[active]

@@ -104,7 +104,9 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         col = layout.column(align=True)
         col.label(text="Remesh")
         col.prop(s, "levels")
-        col.prop(s, "smooth")
+        row = col.row(align=True)  # its own label: the dropdown's "Smooth" was cut to "Smo..." at the Sidebar's width
+        row.label(text="Smooth")
+        row.prop(s, "smooth", text="")
         if s.smooth == "REFINE":
             col.prop(s, "smooth_levels")
         row = col.row()

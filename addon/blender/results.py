@@ -51,6 +51,7 @@ def put(context, source, kind, data, matrix, collection_of=None):
         old.data = data
         if previous is not None and previous.users == 0:
             (bpy.data.meshes if isinstance(previous, bpy.types.Mesh) else bpy.data.curves).remove(previous)
+            data.name = old.name  # free again: not "Suzanne.remesh.001" beside the object "Suzanne.remesh"
         now = old.matrix_basis if old.parent is None else old.matrix_world  # basis: current before an update
         moved = [round(x, 5) for x in _flat(now)] != [round(x, 5) for x in old.get(PLACED, flat)]
         if not moved:

@@ -290,6 +290,29 @@ def test_each_defect_class_through_the_operators():
         assert snapshot(ob) == before, name  # the source is never changed
 
 
+def test_a_rerun_into_a_hidden_result_shows_and_selects_it():
+    """A user hid Suzanne.remesh (H) and ran Remesh again: the result was made
+    in place but stayed hidden and unselected, the panel greyed out (the
+    active object hidden), and it looked as if nothing happened."""
+    fresh_scene()
+    ob = add_torus()
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces, s.levels = False, 60, 1
+    assert bpy.ops.ecmaps.build_base_domain() == {"FINISHED"}
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    for kind in ("remesh", "base"):
+        made = bpy.data.objects[ob.name + "." + kind]
+        made.hide_set(True)
+        made.hide_viewport = True
+        activate(ob)
+        op = bpy.ops.ecmaps.remesh if kind == "remesh" else bpy.ops.ecmaps.build_base_domain
+        assert op() == {"FINISHED"}
+        made = bpy.data.objects[ob.name + "." + kind]
+        assert not made.hide_get() and not made.hide_viewport, kind
+        assert made.select_get() and bpy.context.view_layer.objects.active == made, kind
+        assert made.data.name == made.name, (made.data.name, made.name)
+
+
 def test_a_refusal_names_blenders_polygons_too():
     """The core counts Blender's triangles: "degenerate face ... (first: 2, 3)"
     on a mesh of two quads named faces the user does not have."""
