@@ -43,13 +43,19 @@ _API_NAMES = ("DEFAULTS", "CancelledError", "InvalidMeshError", "Parameterizatio
               "load", "parameterize", "remesh", "repair", "transfer", "transfer_corners")
 
 
+class CoreMissingError(AttributeError):
+    """ecmaps.parameterize and the rest without the compiled core: the message
+    says why; an AttributeError, so that hasattr() and getattr(..., default)
+    still answer (ImportError and AttributeError cannot both be its bases)."""
+
+
 def __getattr__(name):
     # Without the compiled core, ecmaps.parameterize and the rest say why
     # (an AttributeError named only the missing name).
     if _import_error is not None and name in _API_NAMES:
         from .api_guard import core_missing_message
 
-        raise ImportError(core_missing_message(_import_error)) from _import_error
+        raise CoreMissingError(core_missing_message(_import_error)) from _import_error
     raise AttributeError("module %r has no attribute %r" % (__name__, name))
 
 

@@ -86,11 +86,14 @@ class Parameterization:
         bary = np.asarray(bary, dtype=np.float64).reshape(-1, 3)
         if len(face) != len(bary):
             raise ValueError("got %d base faces but %d barycentrics" % (len(face), len(bary)))
-        if len(face) and (not np.issubdtype(face.dtype, np.integer) or face.min() < 0
-                          or face.max() >= len(self.base_faces)):
-            raise ValueError("base face index out of range: whole numbers in 0..%d expected, got %s"
-                             % (len(self.base_faces) - 1, face.dtype if not np.issubdtype(face.dtype, np.integer)
-                                else "%d..%d" % (face.min(), face.max())))
+        if len(face) and not np.issubdtype(face.dtype, np.integer):
+            whole = np.issubdtype(face.dtype, np.floating) and np.isfinite(face).all() and (face == np.floor(face)).all()
+            if not whole:
+                raise ValueError("base face indices must be whole numbers, got %s values" % face.dtype)
+            face = face.astype(np.int64)
+        if len(face) and (face.min() < 0 or face.max() >= len(self.base_faces)):
+            raise ValueError("base face index out of range: 0..%d expected, got %d..%d"
+                             % (len(self.base_faces) - 1, face.min(), face.max()))
         if len(bary) and (not np.isfinite(bary).all() or bary.min() < -1e-6
                           or np.abs(bary.sum(axis=1) - 1).max() > 1e-6):
             bad = int(np.flatnonzero(~np.isfinite(bary).all(1) | (bary.min(1) < -1e-6)
@@ -178,6 +181,10 @@ class Parameterization:
         np.savez_compressed(path, stats=np.array(json.dumps(self.stats)), **arrays)
 
 
+# Arrays that maps written by older versions lack: load() fills them in.
+_FILLED_ON_LOAD = ("source_vertex", "source_face", "source_corner", "base_corners")
+
+
 def load(path, threads=DEFAULTS["threads"]) -> Parameterization:
     """Reads a map written by Parameterization.save() or `--map-out`.
     threads: as parameterize()'s, for the inverse direction (0: every core)."""
@@ -188,15 +195,14 @@ def load(path, threads=DEFAULTS["threads"]) -> Parameterization:
     what = "%s is not an EC-MAPS map (an .npz written by save() or --map-out)" % (path,)
     try:
         z = np.load(path, allow_pickle=False)
-    except (ValueError, OSError, zipfile.BadZipFile) as e:
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as e:
         if isinstance(e, FileNotFoundError):
             raise
         raise ValueError("%s: %s" % (what, e)) from None
     if not isinstance(z, np.lib.npyio.NpzFile):
         raise ValueError(what + ": it holds one array")
     with z:
-        missing = [name for name in ("stats", "vertices", "faces", "base_vertices", "base_faces", "vertex_face",
-                                     "vertex_bary") if name not in z]
+        missing = [name for name in ("stats",) + tuple(_ARRAYS) if name not in z and name not in _FILLED_ON_LOAD]
         if missing:
             raise ValueError("%s: it has no %s" % (what, ", ".join(missing)))
         arrays = {name: z[name] for name in _ARRAYS if name in z}
@@ -219,7 +225,8 @@ def _whole(name, value, lo, hi):
     """value as an int, or a ValueError naming the argument: a string, a bool,
     None, NaN, infinity, a fraction (250.7 was cut to 250) or a number out of
     [lo, hi] (past the core's integers pybind11 printed every array)."""
-    if (isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value)
+    value = _scalar(value)
+    if (isinstance(value, bool) or not isinstance(value, numbers.Real) or not _isfinite(value)
             or int(value) != value or not lo <= value <= hi):
         raise ValueError("%s must be a whole number from %d to %d, got %r" % (name, lo, hi, value))
     return int(value)
@@ -227,9 +234,22 @@ def _whole(name, value, lo, hi):
 
 def _finite(name, value, lo=0.0):
     """value as a float >= lo, or a ValueError naming the argument."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (math.isfinite(value) and value >= lo):
+    value = _scalar(value)
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (_isfinite(value) and value >= lo):
         raise ValueError("%s must be a finite number >= %g, got %r" % (name, lo, value))
     return float(value)
+
+
+def _scalar(value):
+    """A 0-d numpy array as its number (np.array(0.2) was a valid ratio)."""
+    return value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
+
+
+def _isfinite(value):
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an int past any float (10**400)
+        return False
 
 
 def _threads(threads):
@@ -455,8 +475,8 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     if smooth not in ("none", "limit", "refine"):
         raise ValueError("smooth must be 'none', 'limit' or 'refine', got %r" % (smooth,))
     levels = _whole("levels", levels, 0, DEFAULTS["max_levels"])
-    smooth_levels = _whole("smooth_levels", smooth_levels, 1 if smooth == "refine" else 0,
-                           DEFAULTS["max_smooth_levels"])
+    if smooth == "refine":  # read only there (any value is fine otherwise, as before)
+        smooth_levels = _whole("smooth_levels", smooth_levels, 1, DEFAULTS["max_smooth_levels"])
     d = p._inverse_map(progress).remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2))
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]

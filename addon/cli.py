@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import sys
 import time
 
@@ -145,6 +146,9 @@ def _check_writable(path):
         raise BadInput("%s: cannot write there (permission denied)" % path)
 
 
+# How the API and the core word a refused option value ("threads must be 0 ...").
+OPTION_REFUSAL = re.compile(r"^(\w+ must be |give target_faces or ratio|unknown scheme)")
+
 # What each output may be written as; checked before any work (an .stl name got OBJ text).
 OUTPUT_FORMATS = {"--base-out": (".obj", ".ply", ".off"), "--remesh-out": (".obj", ".ply", ".off"),
                   "--curves-out": (".obj",), "--map-out": (".npz",), "--report": (".json",)}
@@ -206,10 +210,11 @@ def run(args) -> int:
                              scheme=args.scheme, relax=args.relax, corner_angle=args.corner_angle,
                              threads=args.threads)
     except ValueError as e:
-        if isinstance(e, api.InvalidMeshError):
-            raise
         # An option's value the API refuses (--threads -2, --relax -1,
-        # --shape-weight nan): the user's input, not an internal error.
+        # --shape-weight nan): the user's input, not an internal error. Only
+        # those messages: any other ValueError stays an internal one.
+        if isinstance(e, api.InvalidMeshError) or not OPTION_REFUSAL.match(str(e)):
+            raise
         raise BadInput(str(e)) from None
     s = p.stats
     if "repair" in s and not args.quiet:

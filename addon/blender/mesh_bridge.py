@@ -51,47 +51,50 @@ def mend_flat_triangles(V, F, L, P):
     if not len(bad):
         return
     order = np.argsort(P, kind="stable")
-    starts = np.searchsorted(P[order], np.unique(P[bad]))
-    for start in starts:
-        end = start
-        while end < len(order) and P[order[end]] == P[order[start]]:
-            end += 1
-        rows = order[start:end]
+    sorted_p = P[order]
+    for poly in np.unique(P[bad]):
+        rows = order[np.searchsorted(sorted_p, poly):np.searchsorted(sorted_p, poly, side="right")]
         if len(rows) < 2:
             continue
         loop_of = {int(v): int(l) for r in rows for v, l in zip(F[r], L[r])}
         corners = V[F[rows]]
         normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]).sum(0)
+        # Directed edge (u, w) -> the row holding it: the triangle across an edge in O(1).
+        row_of = {(int(F[r][k]), int(F[r][(k + 1) % 3])): int(r) for r in rows for k in range(3)}
         for _ in range(4 * len(rows)):
-            flat = [r for r in rows if q[r] < FLAT_QUALITY]
-            if not flat or not _flip_one(V, F, L, q, rows, flat, normal, loop_of):
+            flat = rows[q[rows] < FLAT_QUALITY].tolist()
+            if not flat or not _flip_one(V, F, L, q, flat, normal, loop_of, row_of):
                 break
 
 
-def _flip_one(V, F, L, q, rows, flat, normal, loop_of):
+def _flip_one(V, F, L, q, flat, normal, loop_of, row_of):
     """One improving flip of a flat triangle's edge, longest edge first."""
     for t in flat:
-        a = F[t]
+        a = [int(x) for x in F[t]]
         lengths = [np.sum((V[a[(k + 1) % 3]] - V[a[k]]) ** 2) for k in range(3)]
         for k in np.argsort(lengths)[::-1]:
-            u, w, m = int(a[k]), int(a[(k + 1) % 3]), int(a[(k + 2) % 3])
-            for s in rows:
-                if s == t:
-                    continue
-                b = [int(x) for x in F[s]]
-                if w not in b or u not in b or b[(b.index(w) + 1) % 3] != u:
-                    continue
-                c = b[(b.index(u) + 1) % 3]
-                # The quad u, c, w, m: diagonal (u, w) becomes (c, m).
-                new = np.array([[u, c, m], [c, w, m]], dtype=F.dtype)
-                nq = _quality(V, new)
-                n = np.cross(V[new[:, 1]] - V[new[:, 0]], V[new[:, 2]] - V[new[:, 0]])
-                if nq.min() > min(q[t], q[s]) and (n @ normal > 0).all():
-                    F[t], F[s] = new
-                    L[t] = [loop_of[int(x)] for x in new[0]]
-                    L[s] = [loop_of[int(x)] for x in new[1]]
-                    q[t], q[s] = nq
-                    return True
+            u, w, m = a[k], a[(k + 1) % 3], a[(k + 2) % 3]
+            s = row_of.get((w, u))  # the polygon's triangle across (u, w), if any
+            if s is None:
+                continue
+            b = [int(x) for x in F[s]]
+            c = b[(b.index(u) + 1) % 3]
+            # The quad u, c, w, m: diagonal (u, w) becomes (c, m).
+            new = np.array([[u, c, m], [c, w, m]], dtype=F.dtype)
+            nq = _quality(V, new)
+            n = np.cross(V[new[:, 1]] - V[new[:, 0]], V[new[:, 2]] - V[new[:, 0]])
+            if nq.min() > min(q[t], q[s]) and (n @ normal > 0).all():
+                for r in (t, s):
+                    for i in range(3):
+                        del row_of[(int(F[r][i]), int(F[r][(i + 1) % 3]))]
+                F[t], F[s] = new
+                L[t] = [loop_of[int(x)] for x in new[0]]
+                L[s] = [loop_of[int(x)] for x in new[1]]
+                q[t], q[s] = nq
+                for r in (t, s):
+                    for i in range(3):
+                        row_of[(int(F[r][i]), int(F[r][(i + 1) % 3]))] = r
+                return True
     return False
 
 

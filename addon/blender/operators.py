@@ -276,6 +276,8 @@ class _LongRunning:
         if isinstance(e, api.CancelledError):
             self.report({"WARNING"}, "EC-MAPS: cancelled; nothing was created")
             print("ecmaps: cancelled; nothing was created")  # the console too: a cancelled modal's reports are not
+        elif isinstance(e, _TooLarge):
+            self.report({"ERROR"}, "EC-MAPS: %s (nothing was created)" % e)
         elif isinstance(e, ValueError):
             self.report({"ERROR"}, "EC-MAPS refused %s: %s" % (name or "the mesh", e))
             # The panel offers to select what is wrong (ECMAPS_OT_select_defects).
@@ -363,9 +365,27 @@ def _parameterize(src, st, progress, threads):
     try:
         p = api.parameterize(src.V, src.F, progress=progress, **_core_options(st, src, threads))
     except api.InvalidMeshError as e:
+        if st["repair"]:  # the message counts the mended mesh's triangles, not Blender's
+            raise
         raise api.InvalidMeshError(_with_polygons(str(e), src)) from None
     p._inverse_map(progress)  # built now, in the worker: Remesh and Show Patches then start at once
     return p, _base_face_tris(p)
+
+
+class _TooLarge(Exception):
+    """A remesh past the Largest remesh preference, found once its base is built."""
+
+
+def _remesh_size(base_faces, levels, smooth, smooth_levels):
+    """(faces, 1:4 splits) of a remesh of base_faces faces."""
+    splits = levels + (smooth_levels if smooth == "refine" else 0)
+    return base_faces * 4 ** splits, splits
+
+
+def _too_large(name, faces, base_faces, splits, limit):
+    return ("the remesh of %s would have %s faces (%d base faces x 4^%d), more than the %s of Preferences > "
+            "Add-ons > EC-MAPS > Largest remesh: lower Levels or build a coarser base"
+            % (name, format(faces, ","), base_faces, splits, format(limit, ",")))
 
 
 def _with_polygons(message, src):
@@ -512,10 +532,15 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                 uv = {}
             matrix = src.matrix if src is not None else [list(r) for r in base.matrix_world]
 
-            def compute(progress, p=p, st=st, src=src, build=build, uv=uv, threads=prefs.threads()):
+            def compute(progress, p=p, st=st, src=src, build=build, uv=uv, threads=prefs.threads(),
+                        limit=prefs.max_remesh_faces(), name=name):
                 tris = None
                 if build:
                     p, tris = _parameterize(src, st, progress, threads)
+                    # Judged by its target in plan(); a base may stop well above it.
+                    faces, splits = _remesh_size(len(p.base_faces), levels, smooth, smooth_levels)
+                    if faces > limit:
+                        raise _TooLarge(_too_large(name, faces, len(p.base_faces), splits, limit))
                 progress("remesh", 0.0)
                 r = api.remesh(p, levels=levels, smooth=smooth, smooth_levels=smooth_levels, progress=progress)
                 plain = r if smooth != "refine" else api.remesh(p, levels=levels, smooth="none")
@@ -536,20 +561,18 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
 
     def _small_enough(self, name, p, st, src, levels, smooth, smooth_levels):
         """False, with an error, when the remesh would have more faces than the
-        preference allows: base faces (the target, for a base built now) x 4^levels."""
+        preference allows: base faces (the target, for a base built now; the
+        worker checks again once it is built) x 4^levels."""
         if p is not None:
             base_faces = len(p.base_faces)
         else:
             target = round(st["ratio"] * len(src.F)) if st["use_ratio"] else st["target_faces"]
             base_faces = max(1, min(target, len(src.F)))
-        splits = levels + (smooth_levels if smooth == "refine" else 0)
-        faces = base_faces * 4 ** splits
+        faces, splits = _remesh_size(base_faces, levels, smooth, smooth_levels)
         limit = prefs.max_remesh_faces()
         if faces <= limit:
             return True
-        self.report({"ERROR"}, "EC-MAPS: the remesh of %s would have %s faces (%d base faces x 4^%d), more than "
-                    "the %s of Preferences > Add-ons > EC-MAPS > Largest remesh: lower Levels or build a coarser "
-                    "base" % (name, format(faces, ","), base_faces, splits, format(limit, ",")))
+        self.report({"ERROR"}, "EC-MAPS: " + _too_large(name, faces, base_faces, splits, limit))
         return False
 
     def _finish(self, context, name, src, st, base, matrix, p, tris, r, face_tris, corner_uv):

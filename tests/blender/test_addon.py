@@ -573,6 +573,15 @@ def test_a_remesh_past_the_largest_is_refused_before_any_work():
         prefs().max_remesh_faces = 64 * base_faces
         assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
         assert len(bpy.data.objects[ob.name + ".remesh"].data.polygons) == 64 * base_faces
+        # A base built in the same run may stop well above its target: judged again once built.
+        fresh_scene()
+        ob = add_torus()
+        s = bpy.context.scene.ecmaps
+        s.use_ratio, s.target_faces, s.levels = False, 1, 1  # the torus stops far above 1 face
+        prefs().max_remesh_faces = 8
+        names = set(bpy.data.objects.keys())
+        refused(lambda: bpy.ops.ecmaps.remesh(), "Largest remesh")
+        assert set(bpy.data.objects.keys()) == names, "a refused remesh made objects"
     finally:
         prefs().max_remesh_faces = props.MAX_REMESH_FACES
 

@@ -28,13 +28,29 @@ def test_ratio_must_be_a_finite_non_negative_number(bad):
         ecmaps.parameterize(V, F, ratio=bad)
 
 
-@pytest.mark.parametrize("bad", [2 ** 70, float("inf"), 250.7, "250", True, -1])
+@pytest.mark.parametrize("bad", [2 ** 70, 10 ** 400, float("inf"), 250.7, "250", True, -1])
 def test_target_faces_must_be_a_whole_number(bad):
     """2**70 raised pybind11's TypeError printing both arrays, inf a raw
     OverflowError, and 250.7 was cut to 250."""
     V, F = torus()
     with pytest.raises(ValueError, match="^target_faces must be a whole number from 0"):
         ecmaps.parameterize(V, F, target_faces=bad)
+
+
+def test_numbers_numpy_gives_are_still_numbers():
+    """numpy scalars, 0-d arrays and whole-number floats stay valid wherever
+    Python numbers are."""
+    V, F = torus()
+    a = ecmaps.parameterize(V, F, target_faces=np.int64(60), relax=np.int32(2), threads=np.uint8(1))
+    b = ecmaps.parameterize(V, F, target_faces=60.0, relax=2, threads=1)
+    assert np.array_equal(a.base_faces, b.base_faces)
+    assert len(ecmaps.parameterize(V, F, ratio=np.array(0.1)).base_faces) == \
+        len(ecmaps.parameterize(V, F, ratio=np.float32(0.1)).base_faces)
+    r = ecmaps.remesh(a, levels=np.int64(1), smooth="none", smooth_levels=99)  # read with "refine" only
+    assert len(r.faces) == 4 * len(a.base_faces)
+    faces = np.array([0.0, 1.0])
+    assert np.array_equal(a.to_surface(faces, [[1, 0, 0], [0, 1, 0]]),
+                          a.to_surface(np.array([0, 1], dtype=np.uint16), [[1, 0, 0], [0, 1, 0]]))
 
 
 def test_a_target_at_or_above_the_mesh_is_said():
@@ -89,7 +105,15 @@ def test_load_of_a_file_that_is_no_map_names_it(tmp_path):
     np.savez(tmp_path / "other.npz", x=np.zeros(3))
     (tmp_path / "text.npz").write_text("not a map\n")
     np.save(tmp_path / "one.npy", np.zeros(3))
-    for name in ("other.npz", "text.npz", "one.npy"):
+    (tmp_path / "empty.npz").write_bytes(b"")
+    V, F = torus()
+    p = ecmaps.parameterize(V, F, target_faces=60)
+    p.save(tmp_path / "map.npz")
+    with np.load(tmp_path / "map.npz") as z:
+        np.savez(tmp_path / "no_kind.npz", **{k: z[k] for k in z.files if k != "vertex_kind"})
+    with pytest.raises(ValueError, match="it has no vertex_kind"):
+        ecmaps.load(tmp_path / "no_kind.npz")
+    for name in ("other.npz", "text.npz", "one.npy", "empty.npz"):
         with pytest.raises(ValueError, match="is not an EC-MAPS map"):
             ecmaps.load(tmp_path / name)
     with pytest.raises(FileNotFoundError):
@@ -110,7 +134,8 @@ def test_without_the_compiled_core_the_api_says_why(tmp_path):
     copy = tmp_path / "ecmaps"
     shutil.copytree(pkg, copy, ignore=shutil.ignore_patterns("_core*", "libs", "__pycache__"))
     code = ("import ecmaps\nassert ecmaps.core_import_error() is not None\n"
-            "try:\n    ecmaps.parameterize\nexcept ImportError as e:\n    print(e)\n")
+            "assert not hasattr(ecmaps, 'parameterize')\n"
+            "try:\n    ecmaps.parameterize\nexcept AttributeError as e:\n    print(e)\n")
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
                          env=dict(os.environ, PYTHONPATH=str(tmp_path)))
     assert out.returncode == 0, out.stderr

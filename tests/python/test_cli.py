@@ -184,12 +184,15 @@ def test_an_output_name_it_cannot_write_is_bad_input_before_any_work(tmp_path, o
 
 
 def test_an_output_that_fails_while_written_is_bad_input(tmp_path):
-    """--map-out /proc/x.npz: an internal error naming a FileNotFoundError."""
+    """--map-out /proc/x.npz (as root: the folder passes the check, the write
+    fails) was an internal error naming a FileNotFoundError. Here the map's
+    temporary file name is taken by a folder, for any user."""
     V, F = octahedron()
     src = write_off(tmp_path / "m.off", V, F)
-    code, _, err = run(src, "--faces", 4, "--map-out", "/proc/ecmaps-test.npz", "--quiet")
+    (tmp_path / "m.npz.tmp.npz").mkdir()
+    code, _, err = run(src, "--faces", 4, "--map-out", tmp_path / "m.npz", "--quiet")
     assert code == 2, (code, err)
-    assert err.startswith("ecmaps: error: ") and "internal" not in err, err
+    assert err.startswith("ecmaps: error: cannot write ") and "internal" not in err, err
 
 
 def test_options_this_run_ignores_are_noted(tmp_path):
