@@ -114,10 +114,12 @@ def steps():
     with ctx():
         assert bpy.ops.ed.undo_redo("EXEC_DEFAULT", True) == {"FINISHED"}
     assert faces("Torus.remesh") == 16 * nb, (faces("Torus.remesh"), nb)
-    before = bpy.data.objects["Torus.remesh"].data.name
+    # A mark on the mesh shown: Repeat Last puts a new mesh into the object (under the
+    # same name, since the old one is freed), which does not carry it.
+    bpy.data.objects["Torus.remesh"].data["gui_redo_before_repeat"] = True
     with ctx():
         bpy.ops.screen.repeat_last("EXEC_DEFAULT", True)
-    assert bpy.data.objects["Torus.remesh"].data.name != before, "Repeat Last did not run"
+    assert "gui_redo_before_repeat" not in bpy.data.objects["Torus.remesh"].data, "Repeat Last did not run"
     assert faces("Torus.remesh") == 16 * nb and len(ours("remesh")) == 1
     say("remesh, redo levels 2, repeat:", faces("Torus.remesh"))
     yield 0.3
