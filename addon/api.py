@@ -221,14 +221,15 @@ _MAX_INT32 = 2**31 - 1
 _MAX_INT62 = 2**62
 
 
-def _whole(name, value, lo, hi):
+def _whole(name, value, lo, hi, what=None):
     """value as an int, or a ValueError naming the argument: a string, a bool,
     None, NaN, infinity, a fraction (250.7 was cut to 250) or a number out of
-    [lo, hi] (past the core's integers pybind11 printed every array)."""
+    [lo, hi] (past the core's integers pybind11 printed every array).
+    what: the allowed values in words (default "a whole number from lo to hi")."""
     value = _scalar(value)
     if (isinstance(value, bool) or not isinstance(value, numbers.Real) or not _isfinite(value)
             or int(value) != value or not lo <= value <= hi):
-        raise ValueError("%s must be a whole number from %d to %d, got %r" % (name, lo, hi, value))
+        raise ValueError("%s must be %s, got %r" % (name, what or "a whole number from %d to %d" % (lo, hi), value))
     return int(value)
 
 
@@ -254,12 +255,7 @@ def _isfinite(value):
 
 def _threads(threads):
     """The one check of a threads= argument (0: every core)."""
-    # A string, None, NaN or infinity gets this message too, not int()'s; so
-    # does a count past the core's int (pybind11's TypeError printed every array).
-    if (isinstance(threads, bool) or not isinstance(threads, numbers.Real) or not math.isfinite(threads)
-            or int(threads) != threads or not 0 <= threads <= _MAX_INT32):
-        raise ValueError("threads must be 0 (every core) or a whole number up to %d, got %r" % (_MAX_INT32, threads))
-    return int(threads)
+    return _whole("threads", threads, 0, _MAX_INT32, what="0 (every core) or a whole number up to %d" % _MAX_INT32)
 
 
 def _as_mesh_arrays(V, F):
