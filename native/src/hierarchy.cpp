@@ -47,7 +47,7 @@ class LevelBuilder {
   // Plans the best collapse of edge (u, v) under the kind rules; false when the
   // rules or the geometry forbid every way of collapsing it.
   bool plan(int32_t u, int32_t v, Candidate& out, Refusal& why) const {
-    const Rule rule = kRules[int(map_.kind(u))][int(map_.kind(v))][map_.is_constraint_edge(u, v)];
+    const Rule rule = kRules[int(map_.constraints().kind(u))][int(map_.constraints().kind(v))][map_.constraints().has_edge(u, v)];
     struct Option {
       double priority = 0;
       CollapseMove move;
@@ -395,8 +395,8 @@ void check_invariants(const CollapseMesh& mesh, const SurfaceMap& map, int64_t e
 }
 
 bool sharp_chain_turn(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v, double corner_turn_cos) {
-  if (corner_turn_cos < -1.0 || map.kind(v) != VertexKind::Chain) return false;  // kNoTurnRule
-  const auto& chain = map.constraint_neighbours(v);
+  if (corner_turn_cos < -1.0 || map.constraints().kind(v) != VertexKind::Chain) return false;  // kNoTurnRule
+  const auto& chain = map.constraints().neighbours(v);
   const Vec3 in = mesh.position(v) - mesh.position(chain[0]), out = mesh.position(chain[1]) - mesh.position(v);
   const double len = in.norm() * out.norm();
   return len > 0 && in.dot(out) < corner_turn_cos * len;
@@ -411,8 +411,8 @@ bool sharp_chain_turn(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v
 constexpr double kInteriorReach = 2.0;
 
 bool boundary_strays(const CollapseMesh& mesh, const SurfaceMap& map, int32_t v, double reach) {
-  if (!(reach < INFINITY) || map.kind(v) != VertexKind::Chain || !mesh.is_boundary_vertex(v)) return false;
-  const auto& chain = map.constraint_neighbours(v);
+  if (!(reach < INFINITY) || map.constraints().kind(v) != VertexKind::Chain || !mesh.is_boundary_vertex(v)) return false;
+  const auto& chain = map.constraints().neighbours(v);
   const Vec3 a = mesh.position(chain[0]), e = mesh.position(chain[1]) - a, q = mesh.position(v) - a;
   const double l2 = e.squaredNorm();
   const double s = l2 > 0 ? std::clamp(q.dot(e) / l2, 0.0, 1.0) : 0.0;

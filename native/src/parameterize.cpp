@@ -142,9 +142,9 @@ void build_base(const MeshView& mesh, const ParameterizeOptions& options, const 
     out.base_vertex_origin.push_back(map.origin(v) >= 0 ? order.vertex_order[map.origin(v)] : -1);
     const Vec3& p = working.position(v);
     out.base_vertices.insert(out.base_vertices.end(), {p.x(), p.y(), p.z()});
-    for (int32_t w : map.constraint_neighbours(v))
+    for (int32_t w : map.constraints().neighbours(v))
       if (order.vertex_order[w] > i) out.base_constraint_edges.insert(out.base_constraint_edges.end(), {v, w});
-    if (map.kind(v) == VertexKind::Corner || sharp_chain_turn(working, map, v, ho.corner_turn_cos))
+    if (map.constraints().kind(v) == VertexKind::Corner || sharp_chain_turn(working, map, v, ho.corner_turn_cos))
       out.base_corners.push_back(base_id[v]);
   }
   for (auto& e : out.base_constraint_edges) e = base_id[e];

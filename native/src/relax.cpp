@@ -79,7 +79,7 @@ void flip_pass(CollapseMesh& mesh, SurfaceMap& map, const Progress& progress, Re
       const Face t = mesh.face(f);
       const int32_t a = t[k], c = t[(k + 1) % 3], b = t[(k + 2) % 3];
       int32_t two[2];
-      if (map.is_constraint_edge(a, c) || mesh.shared_faces(a, c, two) != 2) continue;
+      if (map.constraints().has_edge(a, c) || mesh.shared_faces(a, c, two) != 2) continue;
       const int32_t g = two[0] == f ? two[1] : two[0];
       if (g < f) continue;  // each edge once, from its lower face
       if (mesh.vertex_faces(a).size() <= kFlipMinValence || mesh.vertex_faces(c).size() <= kFlipMinValence) continue;
@@ -117,7 +117,7 @@ RelaxStats relax_base(CollapseMesh& mesh, SurfaceMap& map, double min_normal_cos
     int64_t moves = 0;
     for (int32_t v = 0; v < mesh.num_vertices(); ++v) {
       progress.poll("relax");
-      if (!mesh.vertex_alive(v) || map.kind(v) != VertexKind::Interior) continue;
+      if (!mesh.vertex_alive(v) || map.constraints().kind(v) != VertexKind::Interior) continue;
       if (2 * M_PI - angle_sum(mesh, v) > kMaxConeDeficit) continue;  // a tip: stays
       if (!map.removal_chart(mesh, v, ring, z) || !ring.closed) continue;
       Vec2 c = Vec2::Zero();

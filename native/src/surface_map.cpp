@@ -120,12 +120,8 @@ struct SurfaceMap::Chart {
 SurfaceMap::SurfaceMap(const MeshView& original, const FeatureGraph& features)
     : original_(original),
       original_kind_(features.kind),
-      point_face_(original.num_vertices, -1),
-      point_bary_(original.num_vertices, Eigen::Vector3d::Zero()),
-      vertex_of_(original.num_vertices),
-      origin_(original.num_vertices),
-      face_points_(original.num_faces),
-      constraint_(features.constraint_neighbours),
+      points_(original.num_vertices, original.num_faces),
+      constraints_(features.constraint_neighbours),
       workers_(1),
       normal_cache_(original.num_vertices),
       face_normal_cache_(original.num_faces),
@@ -135,7 +131,6 @@ SurfaceMap::SurfaceMap(const MeshView& original, const FeatureGraph& features)
   w.stamp.assign(original.num_faces, 0);
   w.moved_stamp.assign(original.num_vertices, 0);
   w.moved_slot.assign(original.num_vertices, 0);
-  for (int64_t v = 0; v < original.num_vertices; ++v) vertex_of_[v] = origin_[v] = int32_t(v);
   vf_start_.assign(original.num_vertices + 1, 0);
   for (int64_t i = 0; i < 3 * original.num_faces; ++i) ++vf_start_[original.faces[i] + 1];
   for (int64_t v = 0; v < original.num_vertices; ++v) vf_start_[v + 1] += vf_start_[v];
@@ -143,10 +138,6 @@ SurfaceMap::SurfaceMap(const MeshView& original, const FeatureGraph& features)
   std::vector<int64_t> fill(vf_start_.begin(), vf_start_.end() - 1);
   for (int64_t f = 0; f < original.num_faces; ++f)
     for (int k = 0; k < 3; ++k) vf_faces_[fill[original.faces[3 * f + k]]++] = int32_t(f);
-}
-
-bool SurfaceMap::is_constraint_edge(int32_t u, int32_t v) const {
-  return std::find(constraint_[u].begin(), constraint_[u].end(), v) != constraint_[u].end();
 }
 
 bool SurfaceMap::build_chart(const CollapseMesh& mesh, int32_t centre, int32_t other, Chart& chart) const {
@@ -161,7 +152,7 @@ bool SurfaceMap::build_chart(const CollapseMesh& mesh, int32_t centre, int32_t o
     std::rotate(r.faces.begin(), r.faces.begin() + io, r.faces.end());
   }
   std::array<int, 2> split = {-1, -1};
-  const auto& cn = constraint_[centre];
+  const auto& cn = constraints_.neighbours(centre);
   if (r.closed && cn.size() == 2) split = {r.index_of(cn[0]), r.index_of(cn[1])};
   std::vector<Vec3> ring_pos(n);
   for (int i = 0; i < n; ++i) ring_pos[i] = mesh.position(r.verts[i]);
@@ -196,9 +187,9 @@ void SurfaceMap::begin_parts(int workers, const std::vector<uint8_t>& vertex_hom
     w.moved_slot.assign(original_.num_vertices, 0);
     workers_.push_back(std::move(w));
   }
-  point_home_.resize(point_face_.size());
-  for (size_t q = 0; q < point_face_.size(); ++q)
-    point_home_[q] = point_face_[q] >= 0 ? face_home[point_face_[q]] : vertex_home[vertex_of_[q]];
+  point_home_.resize(points_.face.size());
+  for (size_t q = 0; q < points_.face.size(); ++q)
+    point_home_[q] = points_.face[q] >= 0 ? face_home[points_.face[q]] : vertex_home[points_.vertex_of[q]];
   vertex_home_ = vertex_home;
 }
 
@@ -213,10 +204,9 @@ Refusal SurfaceMap::try_collapse(CollapseMesh& mesh, const CollapseMove& m, doub
   const int32_t a = m.a, b = m.b;
   if (!mesh.can_collapse(a, b)) return Refusal::Topology;
   // A chain collapse b -> a must not close a constraint loop of length < 3.
-  if (kind(b) == VertexKind::Chain && is_constraint_edge(a, b)) {
-    int32_t c = constraint_[b][0] == a ? constraint_[b][1] : constraint_[b][0];
-    if (is_constraint_edge(a, c)) return Refusal::Topology;
-  }
+  if (constraints_.kind(b) == VertexKind::Chain && constraints_.has_edge(a, b) &&
+      constraints_.has_edge(a, constraints_.other(b, a)))
+    return Refusal::Topology;
   double quality;
   if (!m.checked_in_space && !mesh.collapsed_triangles_ok(a, b, m.target, min_normal_cos, quality))
     return Refusal::Flip3D;
@@ -308,12 +298,8 @@ void SurfaceMap::commit(CollapseMesh& mesh, Collapse& c) {
   c.deleted.clear();
   mesh.collapse(a, b, c.move.target, c.deleted, &c.edit.undo);
   forget_normals(c.edit.old_faces);  // every face of a and b, with their corners before
-  if (constraint_[b].size() == 2 && is_constraint_edge(a, b)) {  // the chain a-b-c becomes a-c
-    int32_t n = constraint_[b][0] == a ? constraint_[b][1] : constraint_[b][0];
-    std::replace(constraint_[a].begin(), constraint_[a].end(), b, n);
-    std::replace(constraint_[n].begin(), constraint_[n].end(), b, a);
-    constraint_[b].clear();
-  }
+  if (constraints_.kind(b) == VertexKind::Chain && constraints_.has_edge(a, b))
+    constraints_.splice_out(b);  // the chain a-b-c becomes a-c
 }
 
 void SurfaceMap::begin_edit(const CollapseMesh& mesh, const std::vector<int32_t>& faces, int32_t removed,
@@ -321,15 +307,13 @@ void SurfaceMap::begin_edit(const CollapseMesh& mesh, const std::vector<int32_t>
   e.old_faces.clear();
   for (int32_t f : faces) e.old_faces.push_back({f, mesh.face(f)});
   e.constraint_before.clear();
-  if (removed < 0) return;
-  for (int32_t v : constraint_[removed]) e.constraint_before.push_back({v, constraint_[v]});
-  e.constraint_before.push_back({removed, constraint_[removed]});
+  if (removed >= 0) constraints_.snapshot(removed, e.constraint_before);
 }
 
 void SurfaceMap::take_back(CollapseMesh& mesh, const Edit& e) {
   mesh.undo(e.undo);
   forget_normals(e.old_faces);
-  for (const auto& [v, l] : e.constraint_before) constraint_[v] = l;
+  constraints_.restore(e.constraint_before);
 }
 
 bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, std::vector<Placement>& moved,
@@ -343,8 +327,8 @@ bool SurfaceMap::apply_if_oriented(const CollapseMesh& mesh, const Collapse& c, 
   emptied = c.sources;
   emptied.insert(emptied.end(), c.deleted.begin(), c.deleted.end());
   if (settle(mesh, moved, ring.verts, emptied, part) != Refusal::None) return false;
-  if (origin_[c.move.b] >= 0) origin_[c.move.b] = -1;
-  if (c.move.t > 0 && origin_[c.move.a] >= 0) origin_[c.move.a] = -1;
+  if (points_.origin[c.move.b] >= 0) points_.origin[c.move.b] = -1;
+  if (c.move.t > 0 && points_.origin[c.move.a] >= 0) points_.origin[c.move.a] = -1;
   return true;
 }
 
@@ -415,12 +399,12 @@ Refusal SurfaceMap::joint_chart_placements(const CollapseMesh& mesh, Collapse& c
     if (!(orient2d(old_position(t3[0]), old_position(t3[1]), old_position(t3[2])) > 0)) return Refusal::Inverted2D;
 
   auto locate = [&](int32_t point, const Vec2& p) { return locate_in_fan(mesh, star, point, p, moved); };
-  if (origin_[b] >= 0 && !locate(origin_[b], pb)) return Refusal::Unlocated;
-  if (t > 0 && origin_[a] >= 0 && !locate(origin_[a], pa)) return Refusal::Unlocated;
+  if (points_.origin[b] >= 0 && !locate(points_.origin[b], pb)) return Refusal::Unlocated;
+  if (t > 0 && points_.origin[a] >= 0 && !locate(points_.origin[a], pa)) return Refusal::Unlocated;
   for (const auto& [f, t3] : c.edit.old_faces) {
     c.sources.push_back(f);
-    for (int32_t point : face_points_[f]) {
-      const Eigen::Vector3d& w = point_bary_[point];
+    for (int32_t point : points_.in_face[f]) {
+      const Eigen::Vector3d& w = points_.bary[point];
       Vec2 p = w[0] * old_position(t3[0]) + w[1] * old_position(t3[1]) + w[2] * old_position(t3[2]);
       if (!locate(point, p)) return Refusal::Unlocated;
     }
@@ -463,8 +447,8 @@ Refusal SurfaceMap::locate_all(const CollapseMesh& mesh, const CollapseMove& m, 
     return locate_in_fan(mesh, chart, point, p, out);
   };
   // The removed ends themselves sit at the origin of their own charts.
-  if (origin_[b] >= 0 && !locate(origin_[b], side_b, Vec2::Zero())) return Refusal::Unlocated;
-  if (side_a && origin_[a] >= 0 && !locate(origin_[a], *side_a, Vec2::Zero())) return Refusal::Unlocated;
+  if (points_.origin[b] >= 0 && !locate(points_.origin[b], side_b, Vec2::Zero())) return Refusal::Unlocated;
+  if (side_a && points_.origin[a] >= 0 && !locate(points_.origin[a], *side_a, Vec2::Zero())) return Refusal::Unlocated;
 
   const Chart* charts[2] = {side_a, &side_b};
   for (const Chart* chart : charts) {
@@ -474,8 +458,8 @@ Refusal SurfaceMap::locate_all(const CollapseMesh& mesh, const CollapseMove& m, 
       const Face& t = mesh.face(f);
       const bool shared = corner_of(t, a) >= 0 && corner_of(t, b) >= 0;
       if (shared && chart == &side_b && side_a) continue;  // done with side a
-      for (int32_t point : face_points_[f]) {
-        const Eigen::Vector3d& w = point_bary_[point];
+      for (int32_t point : points_.in_face[f]) {
+        const Eigen::Vector3d& w = points_.bary[point];
         const Chart* use = chart;
         if (shared && side_a) {
           // The split line V*-x of a shared face: the part towards a is a's.
@@ -495,7 +479,7 @@ SurfaceMap::Snap SurfaceMap::snap_to_chain(const CollapseMesh& mesh, Placement& 
   const Face& t = mesh.face(p.face);
   int best = -1;
   for (int k = 0; k < 3; ++k)
-    if (is_constraint_edge(t[(k + 1) % 3], t[(k + 2) % 3]) && (best < 0 || p.bary[k] < p.bary[best])) best = k;
+    if (constraints_.has_edge(t[(k + 1) % 3], t[(k + 2) % 3]) && (best < 0 || p.bary[k] < p.bary[best])) best = k;
   if (best < 0) return Snap::Lost;  // landed in a face that no chain edge bounds
   if (p.bary[best] == 0.0) return Snap::OnChain;
   p.bary[best] = 0.0;
@@ -535,7 +519,7 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
     // in different faces (inside one face it is the test above).
     if (!exact_everywhere_ && (watched_.empty() || !watched_[f])) return true;
     const Face t = original_.face(f);
-    if (point_face_[t[0]] >= 0 && point_face_[t[0]] == point_face_[t[1]] && point_face_[t[1]] == point_face_[t[2]])
+    if (points_.face[t[0]] >= 0 && points_.face[t[0]] == points_.face[t[1]] && points_.face[t[1]] == points_.face[t[2]])
       return true;
     bool reached = true;
     const double exact = exact_reading(mesh, f, w, reached);
@@ -576,8 +560,8 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
   // An image with no moved corner keeps its 3D corners and faces; only one with
   // a corner at a working vertex whose faces changed sees its reference normal change.
   for (int32_t r : changed)
-    if (origin_[r] >= 0)
-      for (int64_t k = vf_start_[origin_[r]]; k < vf_start_[origin_[r] + 1]; ++k)
+    if (points_.origin[r] >= 0)
+      for (int64_t k = vf_start_[points_.origin[r]]; k < vf_start_[points_.origin[r] + 1]; ++k)
         if (!oriented(vf_faces_[k])) return false;
   return true;
 }
@@ -591,13 +575,13 @@ bool SurfaceMap::removal_chart(const CollapseMesh& mesh, int32_t v, Ring& ring, 
 }
 
 Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<Face>& fill, double min_normal_cos) {
-  if (kind(v) == VertexKind::Corner) return Refusal::FeatureRule;
+  if (constraints_.kind(v) == VertexKind::Corner) return Refusal::FeatureRule;
   if (!mesh.can_remove(v, fill)) return Refusal::Topology;
   Ring ring;
   std::vector<Vec2> z;
   if (!removal_chart(mesh, v, ring, z)) return Refusal::Inverted2D;
   // A chain through v (a - v - b) must become the edge (a, b).
-  const std::vector<int32_t> chain = constraint_[v];
+  const std::vector<int32_t> chain = constraints_.neighbours(v);
   if (chain.size() == 2 && std::none_of(fill.begin(), fill.end(), [&](const Face& t) {
         return corner_of(t, chain[0]) >= 0 && corner_of(t, chain[1]) >= 0;
       }))
@@ -640,9 +624,7 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
   mesh.remove_vertex(v, fill, created, deleted, &edit.undo);
   forget_normals(edit.old_faces);
   if (chain.size() == 2) {
-    std::replace(constraint_[chain[0]].begin(), constraint_[chain[0]].end(), v, chain[1]);
-    std::replace(constraint_[chain[1]].begin(), constraint_[chain[1]].end(), v, chain[0]);
-    constraint_[v].clear();
+    constraints_.splice_out(v);
   }
   for (auto& p : moved) p.face = created[p.face];  // the new triangle's slot; its corners are fill's order
   const Refusal r = settle(mesh, moved, ring.verts, ring.faces, nullptr);
@@ -650,7 +632,7 @@ Refusal SurfaceMap::try_remove(CollapseMesh& mesh, int32_t v, const std::vector<
     take_back(mesh, edit);
     return r;
   }
-  origin_[v] = -1;
+  points_.origin[v] = -1;
   ++workers_[0].counters.removals;
   return Refusal::None;
 }
@@ -674,11 +656,11 @@ bool SurfaceMap::locate_ring_points(const CollapseMesh& mesh, int32_t v, const R
     moved.push_back(placed);
     return true;
   };
-  if (origin_[v] >= 0 && !locate(origin_[v], Vec2::Zero(), -1)) return false;
+  if (points_.origin[v] >= 0 && !locate(points_.origin[v], Vec2::Zero(), -1)) return false;
   for (int32_t f : ring.faces) {
     const Face& t = mesh.face(f);
-    for (int32_t q : face_points_[f]) {
-      const Eigen::Vector3d& w = point_bary_[q];
+    for (int32_t q : points_.in_face[f]) {
+      const Eigen::Vector3d& w = points_.bary[q];
       if (!locate(q, w[0] * old_at(t[0]) + w[1] * old_at(t[1]) + w[2] * old_at(t[2]), f)) return false;
     }
   }
@@ -701,19 +683,19 @@ Refusal SurfaceMap::settle(const CollapseMesh& mesh, std::vector<Placement>& mov
   std::vector<Before> before(moved.size());
   for (size_t i = 0; i < moved.size(); ++i) {
     const int32_t q = moved[i].point;
-    before[i] = {vertex_of_[q], point_face_[q], point_bary_[q]};
-    point_face_[q] = moved[i].face, point_bary_[q] = moved[i].bary, vertex_of_[q] = -1;
+    before[i] = {points_.vertex_of[q], points_.face[q], points_.bary[q]};
+    points_.face[q] = moved[i].face, points_.bary[q] = moved[i].bary, points_.vertex_of[q] = -1;
   }
   if (!orientation_kept(mesh, changed, moved, part)) {
     for (size_t i = 0; i < moved.size(); ++i) {
       const int32_t q = moved[i].point;
-      vertex_of_[q] = before[i].vertex, point_face_[q] = before[i].face, point_bary_[q] = before[i].bary;
+      points_.vertex_of[q] = before[i].vertex, points_.face[q] = before[i].face, points_.bary[q] = before[i].bary;
     }
     return Refusal::Orientation;
   }
   // The emptied faces lose their points, then every moved point lands anew.
-  for (int32_t f : emptied) face_points_[f].clear();
-  for (const auto& p : moved) face_points_[p.face].push_back(p.point);
+  for (int32_t f : emptied) points_.in_face[f].clear();
+  for (const auto& p : moved) points_.in_face[p.face].push_back(p.point);
   return Refusal::None;
 }
 
@@ -732,7 +714,7 @@ bool SurfaceMap::relocation_point(const CollapseMesh& mesh, int32_t v, const Rin
 }
 
 Refusal SurfaceMap::try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, double min_normal_cos) {
-  if (kind(v) != VertexKind::Interior) return Refusal::FeatureRule;
+  if (constraints_.kind(v) != VertexKind::Interior) return Refusal::FeatureRule;
   Ring ring;
   std::vector<Vec2> z;
   if (!removal_chart(mesh, v, ring, z) || !ring.closed) return Refusal::Topology;
@@ -772,13 +754,13 @@ Refusal SurfaceMap::try_relocate(CollapseMesh& mesh, int32_t v, const Vec2& c, d
     take_back(mesh, edit);  // the cached normals saw v at P
     return r;
   }
-  origin_[v] = -1;
+  points_.origin[v] = -1;
   ++workers_[0].counters.relocations;
   return Refusal::None;
 }
 
 Refusal SurfaceMap::try_flip(CollapseMesh& mesh, int32_t a, int32_t c, double min_normal_cos) {
-  if (is_constraint_edge(a, c)) return Refusal::FeatureRule;
+  if (constraints_.has_edge(a, c)) return Refusal::FeatureRule;
   int32_t two[2];
   if (mesh.shared_faces(a, c, two) != 2) return Refusal::Topology;
   int32_t f = two[0], g = two[1];
@@ -817,8 +799,8 @@ Refusal SurfaceMap::try_flip(CollapseMesh& mesh, int32_t a, int32_t c, double mi
   std::vector<Placement> moved;
   for (int32_t h : {f, g}) {
     const Face& t = mesh.face(h);
-    for (int32_t q : face_points_[h]) {
-      const Eigen::Vector3d& w = point_bary_[q];
+    for (int32_t q : points_.in_face[h]) {
+      const Eigen::Vector3d& w = points_.bary[q];
       const Vec2 p = w[0] * at(t[0]) + w[1] * at(t[1]) + w[2] * at(t[2]);
       double best = -INFINITY;
       // One flat layout for both faces: chart a, so that a triangle inside
@@ -900,19 +882,19 @@ double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const
   // Corners relative to a working vertex under the first one: far from the
   // origin, absolute points would lose the digits a small image is made of.
   const Face tri = original_.face(of);
-  const Vec3 origin = point_face_[tri[0]] >= 0 ? mesh.position(mesh.face(point_face_[tri[0]])[0])
-                                                : mesh.position(vertex_of_[tri[0]]);
+  const Vec3 origin = points_.face[tri[0]] >= 0 ? mesh.position(mesh.face(points_.face[tri[0]])[0])
+                                                : mesh.position(points_.vertex_of[tri[0]]);
   Vec3 p[3], reference = Vec3::Zero();
   for (int c = 0; c < 3; ++c) {
-    const int32_t q = tri[c], f = point_face_[q];
+    const int32_t q = tri[c], f = points_.face[q];
     if (f >= 0) {
       const Face& t = mesh.face(f);
-      const auto& w = point_bary_[q];
+      const auto& w = points_.bary[q];
       p[c] = w[0] * (mesh.position(t[0]) - origin) + w[1] * (mesh.position(t[1]) - origin) +
              w[2] * (mesh.position(t[2]) - origin);
       reference += face_unit_normal(mesh, f);
     } else {
-      const int32_t v = vertex_of_[q];
+      const int32_t v = points_.vertex_of[q];
       p[c] = mesh.position(v) - origin;
       reference += vertex_normal(mesh, v);
     }
@@ -930,10 +912,10 @@ double SurfaceMap::exact_reading(const CollapseMesh& mesh, int64_t of, Worker& w
   std::array<ImageCorner, 3> c;
   for (int i = 0; i < 3; ++i) {
     const int32_t q = tri[i];
-    if (point_face_[q] >= 0) {
-      c[i] = {point_face_[q], point_bary_[q]};
+    if (points_.face[q] >= 0) {
+      c[i] = {points_.face[q], points_.bary[q]};
     } else {  // still a working vertex: a corner of any of its faces
-      const int32_t v = vertex_of_[q], f = mesh.vertex_faces(v).front();
+      const int32_t v = points_.vertex_of[q], f = mesh.vertex_faces(v).front();
       c[i] = {f, Eigen::Vector3d::Zero()};
       c[i].bary[corner_of(mesh.face(f), v)] = 1.0;
     }

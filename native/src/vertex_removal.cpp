@@ -131,7 +131,7 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
   for (int32_t v = 0; v < mesh.num_vertices(); ++v) {
     progress.poll("hierarchy");
     if (!mesh.vertex_alive(v)) continue;
-    if (map.kind(v) == VertexKind::Corner) {  // §2.5: corners are never removed
+    if (map.constraints().kind(v) == VertexKind::Corner) {  // §2.5: corners are never removed
       ++stats.refusals[int(Refusal::FeatureRule)];
       continue;
     }
@@ -170,7 +170,7 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
     // The hole's polygons: the whole ring, or the two sides of a chain a - v - b
     // (an open ring: the boundary closes it, from its last vertex to its first).
     std::vector<std::vector<int>> holes;
-    const std::vector<int32_t>& chain = map.constraint_neighbours(v);
+    const std::vector<int32_t>& chain = map.constraints().neighbours(v);
     const int n = int(ring.verts.size());
     if (ring.closed && chain.size() == 2) {
       const int ia = ring.index_of(chain[0]), ib = ring.index_of(chain[1]);

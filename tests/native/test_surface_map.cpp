@@ -48,8 +48,8 @@ TEST(SurfaceMap, BoundaryVertexCollapsedAlongTheBoundaryStaysOnIt) {
   CollapseMesh mesh(m.view());
   SurfaceMap map(m.view(), g);
   const int32_t b = 17, a = 18;  // neighbours on the outer ring
-  ASSERT_EQ(map.kind(b), VertexKind::Chain);
-  ASSERT_TRUE(map.is_constraint_edge(a, b));
+  ASSERT_EQ(map.constraints().kind(b), VertexKind::Chain);
+  ASSERT_TRUE(map.constraints().has_edge(a, b));
   ASSERT_EQ(map.try_collapse(mesh, {a, b, 0.0, mesh.position(a)}, 0.0), Refusal::None);
   const Face& t = mesh.face(map.point_face(b));
   const auto& w = map.point_bary(b);
@@ -57,7 +57,7 @@ TEST(SurfaceMap, BoundaryVertexCollapsedAlongTheBoundaryStaysOnIt) {
   for (int k = 0; k < 3; ++k)
     if (w[k] == 0.0) zero = k;
   ASSERT_GE(zero, 0) << "the removed boundary vertex is inside a face";
-  EXPECT_TRUE(map.is_constraint_edge(t[(zero + 1) % 3], t[(zero + 2) % 3]));
+  EXPECT_TRUE(map.constraints().has_edge(t[(zero + 1) % 3], t[(zero + 2) % 3]));
 }
 
 TEST(SurfaceMap, RefusedCollapseChangesNothing) {

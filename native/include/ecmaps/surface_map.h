@@ -20,8 +20,9 @@
 #include <functional>
 #include <memory>
 
-#include "ecmaps/features.h"
+#include "ecmaps/constraint_graph.h"
 #include "ecmaps/mesh.h"
+#include "ecmaps/point_locations.h"
 
 namespace ecmaps {
 
@@ -133,14 +134,13 @@ class SurfaceMap {
 
   // Original vertex -> working face and barycentric (corner order of the face),
   // or face -1 when it is still the working vertex vertex_of(i).
-  int32_t point_face(int64_t i) const { return point_face_[i]; }
-  const Eigen::Vector3d& point_bary(int64_t i) const { return point_bary_[i]; }
-  int32_t vertex_of(int64_t i) const { return vertex_of_[i]; }
+  int32_t point_face(int64_t i) const { return points_.face[i]; }
+  const Eigen::Vector3d& point_bary(int64_t i) const { return points_.bary[i]; }
+  int32_t vertex_of(int64_t i) const { return points_.vertex_of[i]; }
   // Working vertex -> the original vertex it still coincides with, or -1.
-  int32_t origin(int32_t v) const { return origin_[v]; }
-  const std::vector<int32_t>& constraint_neighbours(int32_t v) const { return constraint_[v]; }
-  VertexKind kind(int32_t v) const { return kind_from_degree(constraint_[v].size()); }
-  bool is_constraint_edge(int32_t u, int32_t v) const;
+  int32_t origin(int32_t v) const { return points_.origin[v]; }
+  // The feature chains and boundaries as they are on the working mesh now.
+  const ConstraintGraph& constraints() const { return constraints_; }
 
   // The signed area of the image of original face f: the triangle through its
   // corners' points on the working mesh, against the outside there (the summed
@@ -188,7 +188,7 @@ class SurfaceMap {
   struct Edit {
     CollapseMesh::Undo undo;                          // the mesh's faces and the moved vertex
     std::vector<std::pair<int32_t, Face>> old_faces;  // the faces that change, as they were (normals)
-    std::vector<std::pair<int32_t, std::vector<int32_t>>> constraint_before;  // the last entry is the removed vertex's
+    ConstraintGraph::Snapshot constraint_before;     // the last entry is the removed vertex's
   };
   // Records the faces and the constraint lists (of `removed` and its chain
   // neighbours) that an edit is about to change.
@@ -238,11 +238,8 @@ class SurfaceMap {
   std::vector<VertexKind> original_kind_;
   std::vector<int64_t> vf_start_;  // original vertex -> faces, CSR
   std::vector<int32_t> vf_faces_;
-  std::vector<int32_t> point_face_;
-  std::vector<Eigen::Vector3d> point_bary_;
-  std::vector<int32_t> vertex_of_, origin_;
-  std::vector<std::vector<int32_t>> face_points_;
-  std::vector<std::vector<int32_t>> constraint_;
+  PointLocations points_;
+  ConstraintGraph constraints_;
   std::vector<Worker> workers_;     // workers_[0] serves every call without a PartWork
   std::vector<uint8_t> point_home_;  // original vertex -> the part it may be read from (begin_parts)
   std::vector<uint8_t> vertex_home_;  // working vertex -> the part owning its whole fan (begin_parts)
