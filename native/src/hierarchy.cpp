@@ -1,6 +1,7 @@
 // hierarchy: the level-by-level collapse of §2.2. See hierarchy.h.
 #include "ecmaps/hierarchy.h"
 
+#include "ecmaps/level_passes.h"
 #include "ecmaps/threads.h"
 #include "ecmaps/vertex_removal.h"
 
@@ -15,13 +16,6 @@
 
 namespace ecmaps {
 namespace {
-
-// A ranked edge, kept small (a level ranks every edge): the move's V* is
-// a + t (b - a), computed again when it is tried (LevelBuilder::move_of).
-struct Candidate {
-  double priority = 0, t = 0;
-  int32_t a = -1, b = -1;
-};
 
 // The collapse rules by vertex kind (hierarchy.h; §2.5, docs/DESIGN.md
 // decision 7), indexed [kind of u][kind of v][edge (u, v) on a chain].
@@ -41,6 +35,13 @@ constexpr Rule kRules[3][3][2] = {
 
 class LevelBuilder {
  public:
+  // A ranked edge, kept small (a level ranks every edge): the move's V* is
+  // a + t (b - a), computed again when it is tried (move_of).
+  struct Candidate {
+    double priority = 0, t = 0;
+    int32_t a = -1, b = -1;
+  };
+
   LevelBuilder(CollapseMesh& mesh, SurfaceMap& map, std::vector<Quadric>& q, const HierarchyOptions& o, double diag)
       : mesh_(mesh), map_(map), quadrics_(q), options_(o), diag_(diag), locked_(mesh.num_vertices(), 0) {}
 
@@ -98,13 +99,17 @@ class LevelBuilder {
     return any;
   }
 
+  // One level (level_passes.h), with the steps below.
   LevelStats run_level(int level, int64_t target, const Progress& progress, int64_t euler) {
-    LevelStats stats;
-    auto start = std::chrono::steady_clock::now();
-    stats.faces_before = mesh_.num_alive_faces();
-    // Every edge once, as (u, v) with u < v, in order: per vertex u, its
-    // neighbours above it, sorted (no sort of the whole edge list).
-    std::vector<uint64_t> edges;
+    lock_ = level + 1, target_ = target, euler_ = euler;
+    return run_level_passes(*this, mesh_, progress, options_.threads);
+  }
+
+  // The scheme's steps for run_level_passes.
+  using Key = uint64_t;  // an edge (u, v), u < v: u in the high half
+  // Every edge once, in order: per vertex u, its neighbours above it, sorted
+  // (no sort of the whole edge list).
+  void list(std::vector<Key>& edges, const Progress& progress) const {
     edges.reserve(3 * size_t(mesh_.num_alive_faces()) / 2 + 16);
     std::vector<int32_t> above;
     for (int32_t u = 0; u < mesh_.num_vertices(); ++u) {
@@ -117,70 +122,35 @@ class LevelBuilder {
       above.erase(std::unique(above.begin(), above.end()), above.end());
       for (int32_t w : above) edges.push_back(uint64_t(uint32_t(u)) << 32 | uint32_t(w));
     }
-    const auto listed = std::chrono::steady_clock::now();
-    // Rank on every core: plan() only reads, and each thread fills its own
-    // slice of one list (no copies to join), compacted in place afterwards, so
-    // the result does not depend on the thread count.
-    const size_t slices = edges.size() < 4096 ? 1 : size_t(std::clamp(options_.threads, 1, 8));
-    std::vector<Candidate> ranked(edges.size());
-    std::vector<char> ranked_ok(edges.size(), 0);
-    std::vector<LevelStats> slice_stats(slices);
-    std::atomic<bool> stop{false};
-    auto rank_slice = [&](int worker) {
-      const size_t p = size_t(worker);
-      const size_t begin = edges.size() * p / slices, end = edges.size() * (p + 1) / slices;
-      for (size_t i = begin; i < end && !stop.load(std::memory_order_relaxed); ++i) {
-        if (p == 0) progress.poll("hierarchy");
-        Refusal why = Refusal::None;
-        if (plan(int32_t(edges[i] >> 32), int32_t(edges[i] & 0xffffffffu), ranked[i], why))
-          ranked_ok[i] = 1;
-        else
-          ++slice_stats[p].refusals[int(why)];
-      }
-    };
-    run_on_threads(int(slices), rank_slice, stop, progress, "hierarchy");
-    size_t kept = 0;
-    for (size_t i = 0; i < ranked.size(); ++i)
-      if (ranked_ok[i]) ranked[kept++] = ranked[i];
-    ranked.resize(kept);
-    for (size_t p = 0; p < slices; ++p)
-      for (int r = 0; r < int(Refusal::Count); ++r) stats.refusals[r] += slice_stats[p].refusals[r];
-    stats.candidates = int64_t(edges.size());
-    edges = {};  // ranked holds what is needed from here on
-    const auto rated = std::chrono::steady_clock::now();
-    // Deterministic order: priority, then the edge's vertex ids.
-    sort_polled(
-        ranked, progress, "hierarchy",
-        [](const Candidate& x, const Candidate& y) {
-          if (x.priority != y.priority) return x.priority < y.priority;
-          if (x.a != y.a) return x.a < y.a;
-          return x.b < y.b;
-        },
-        options_.threads);
-    const auto sorted = std::chrono::steady_clock::now();
-    const int32_t lock = level + 1;
-    // Perform. A big level runs in parts, on every core (decision 14); what a
-    // part could not decide alone, and every edge between parts, follows in
-    // priority order on one thread, as a small level does entirely.
+  }
+  bool plan(Key edge, Candidate& out, Refusal& why) const {
+    return plan(int32_t(edge >> 32), int32_t(edge & 0xffffffffu), out, why);
+  }
+  void ranked(std::vector<Candidate>&) const {}
+  // Deterministic order: priority, then the edge's vertex ids.
+  static bool before(const Candidate& x, const Candidate& y) {
+    if (x.priority != y.priority) return x.priority < y.priority;
+    if (x.a != y.a) return x.a < y.a;
+    return x.b < y.b;
+  }
+  // A big level runs in parts, on every core (decision 14); what a part
+  // could not decide alone, and every edge between parts, follows in
+  // priority order on one thread, as a small level does entirely.
+  std::chrono::steady_clock::time_point perform(const std::vector<Candidate>& ranked, LevelStats& stats,
+                                                const Progress& progress) {
     std::vector<uint32_t> rest;  // indices into ranked, in priority order
-    if (parts_allowed(target)) {
-      rest = perform_in_parts(ranked, lock, stats, progress, euler);
+    if (parts_allowed(target_)) {
+      rest = perform_in_parts(ranked, lock_, stats, progress, euler_);
     } else {
       rest.resize(ranked.size());
       for (size_t i = 0; i < rest.size(); ++i) rest[i] = uint32_t(i);
     }
     const auto in_parts = std::chrono::steady_clock::now();
-    for (size_t k = 0; k < rest.size() && mesh_.num_alive_faces() > target; ++k) {
+    for (size_t k = 0; k < rest.size() && mesh_.num_alive_faces() > target_; ++k) {
       progress.poll("hierarchy");
-      perform(move_of(ranked[rest[k]]), lock, stats, nullptr, euler);
+      perform_one(move_of(ranked[rest[k]]), lock_, stats, nullptr, euler_);
     }
-    stats.faces_after = mesh_.num_alive_faces();
-    const auto end = std::chrono::steady_clock::now();
-    stats.seconds = seconds_between(start, end);
-    stats.phase_seconds = {seconds_between(start, listed), seconds_between(listed, rated),
-                           seconds_between(rated, sorted), seconds_between(sorted, in_parts),
-                           seconds_between(in_parts, end)};
-    return stats;
+    return in_parts;
   }
 
   // The move a ranked edge was planned as, V* exactly as plan() computed it.
@@ -199,7 +169,7 @@ class LevelBuilder {
   // One candidate: skipped when an end is locked (R_e); otherwise the
   // collapse, and a full collapse refused for its V* retried at either end.
   // On success Q(V*) = Q(a) + Q(b) and the closed 1-ring of V* is locked.
-  Outcome perform(const CollapseMove& m, int32_t lock, LevelStats& stats, PartWork* part, int64_t euler) {
+  Outcome perform_one(const CollapseMove& m, int32_t lock, LevelStats& stats, PartWork* part, int64_t euler) {
     if (locked_[m.a] == lock || locked_[m.b] == lock) return Outcome::Skipped;
     Refusal r = map_.try_collapse(mesh_, m, options_.min_normal_cos, part);
     if (part && part->deferred) return Outcome::Deferred;
@@ -326,7 +296,7 @@ class LevelBuilder {
           if (stop.load(std::memory_order_relaxed)) return;
           if (worker == 0) progress.poll("hierarchy");
           pw.deferred = false;
-          if (perform(move_of(ranked[i]), lock, part_stats[p], &pw, euler) == Outcome::Deferred)
+          if (perform_one(move_of(ranked[i]), lock, part_stats[p], &pw, euler) == Outcome::Deferred)
             deferred[p].push_back(i);
         }
       }
@@ -356,6 +326,8 @@ class LevelBuilder {
   const HierarchyOptions& options_;
   const double diag_;
   std::vector<int32_t> locked_;
+  int32_t lock_ = 0;  // this level's lock (R_e), its target and the Euler characteristic to keep
+  int64_t target_ = 0, euler_ = 0;
 };
 
 }  // namespace

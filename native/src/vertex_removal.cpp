@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "ecmaps/flatten.h"
+#include "ecmaps/level_passes.h"
 
 namespace ecmaps {
 namespace {
@@ -115,68 +116,85 @@ void priority_terms(const CollapseMesh& mesh, int32_t v, double& area, double& c
 
 }  // namespace
 
-LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const HierarchyOptions& options, double diag,
-                             int level, std::vector<int32_t>& locked, const Progress& progress) {
-  LevelStats stats;
-  const auto start = std::chrono::steady_clock::now();
-  stats.faces_before = mesh.num_alive_faces();
-  // Rank: MAPS' area and curvature terms, each against the level's largest.
+namespace {
+
+// Vertex removal's steps for run_level_passes (level_passes.h).
+class RemovalLevel {
+ public:
+  using Key = int32_t;  // a live vertex
   struct Candidate {
-    double priority;
-    int32_t v;
+    double priority = 0;         // set once ranked (below)
+    double area = 0, curvature = 0;  // MAPS' terms: the star's area, its angle defect
+    int32_t v = -1;
   };
-  std::vector<Candidate> ranked;
-  std::vector<std::pair<double, double>> terms;
-  double max_area = 0, max_curvature = 0;
-  for (int32_t v = 0; v < mesh.num_vertices(); ++v) {
-    progress.poll("hierarchy");
-    if (!mesh.vertex_alive(v)) continue;
-    if (map.constraints().kind(v) == VertexKind::Corner) {  // §2.5: corners are never removed
-      ++stats.refusals[int(Refusal::FeatureRule)];
-      continue;
+
+  RemovalLevel(CollapseMesh& mesh, SurfaceMap& map, const HierarchyOptions& options, double diag, int32_t lock,
+               std::vector<int32_t>& locked)
+      : mesh_(mesh), map_(map), options_(options), diag_(diag), lock_(lock), locked_(locked) {}
+
+  void list(std::vector<Key>& vertices, const Progress& progress) const {
+    for (int32_t v = 0; v < mesh_.num_vertices(); ++v) {
+      progress.poll("hierarchy");
+      if (mesh_.vertex_alive(v)) vertices.push_back(v);
     }
-    double a, k;
-    priority_terms(mesh, v, a, k);
-    ranked.push_back({0.0, v});
-    terms.push_back({a, k});
-    max_area = std::max(max_area, a), max_curvature = std::max(max_curvature, k);
   }
-  for (size_t i = 0; i < ranked.size(); ++i)
-    ranked[i].priority = (max_area > 0 ? terms[i].first / max_area : 0.0) +
-                         (max_curvature > 0 ? terms[i].second / max_curvature : 0.0);
-  stats.candidates = int64_t(ranked.size());
-  const auto rated = std::chrono::steady_clock::now();
-  sort_polled(ranked, progress, "hierarchy", [](const Candidate& x, const Candidate& y) {
-    return x.priority != y.priority ? x.priority < y.priority : x.v < y.v;
-  });
-  const auto sorted = std::chrono::steady_clock::now();
-  const int32_t lock = level + 1;
-  Ring ring;
-  std::vector<Vec2> z;
-  std::vector<Face> fill;
-  for (const Candidate& c : ranked) {
-    if (mesh.num_alive_faces() <= options.target_faces) break;
-    progress.poll("hierarchy");
-    const int32_t v = c.v;
-    if (locked[v] == lock || !mesh.vertex_alive(v)) continue;
-    if (const Refusal kept = kept_chain_vertex(mesh, map, v, options); kept != Refusal::None) {  // hierarchy.h
-      ++stats.refusals[int(kept)];
-      continue;
+  bool plan(Key v, Candidate& out, Refusal& why) const {
+    if (map_.constraints().kind(v) == VertexKind::Corner) {  // §2.5: corners are never removed
+      why = Refusal::FeatureRule;
+      return false;
     }
-    if (!map.removal_chart(mesh, v, ring, z)) {
+    out.v = v;
+    priority_terms(mesh_, v, out.area, out.curvature);
+    return true;
+  }
+  // MAPS' area and curvature terms, each against the level's largest.
+  void ranked(std::vector<Candidate>& ranked) const {
+    double max_area = 0, max_curvature = 0;
+    for (const Candidate& c : ranked) {
+      max_area = std::max(max_area, c.area);
+      max_curvature = std::max(max_curvature, c.curvature);
+    }
+    for (Candidate& c : ranked)
+      c.priority = (max_area > 0 ? c.area / max_area : 0.0) + (max_curvature > 0 ? c.curvature / max_curvature : 0.0);
+  }
+  static bool before(const Candidate& x, const Candidate& y) {
+    return x.priority != y.priority ? x.priority < y.priority : x.v < y.v;
+  }
+  // Every removal in priority order, on one thread.
+  std::chrono::steady_clock::time_point perform(const std::vector<Candidate>& ranked, LevelStats& stats,
+                                                const Progress& progress) {
+    const auto start = std::chrono::steady_clock::now();
+    for (const Candidate& c : ranked) {
+      if (mesh_.num_alive_faces() <= options_.target_faces) break;
+      progress.poll("hierarchy");
+      if (locked_[c.v] == lock_ || !mesh_.vertex_alive(c.v)) continue;
+      remove(c.v, stats);
+    }
+    return start;
+  }
+
+ private:
+  // v's hole triangulated (the best of MAPS' rating) and the removal tried;
+  // on success its ring is locked: this level's removals are independent.
+  void remove(int32_t v, LevelStats& stats) {
+    if (const Refusal kept = kept_chain_vertex(mesh_, map_, v, options_); kept != Refusal::None) {  // hierarchy.h
+      ++stats.refusals[int(kept)];
+      return;
+    }
+    if (!map_.removal_chart(mesh_, v, ring, z)) {
       ++stats.refusals[int(Refusal::Topology)];
-      continue;
+      return;
     }
     // The hole's polygons: the whole ring, or the two sides of a chain a - v - b
     // (an open ring: the boundary closes it, from its last vertex to its first).
     std::vector<std::vector<int>> holes;
-    const std::vector<int32_t>& chain = map.constraints().neighbours(v);
+    const std::vector<int32_t>& chain = map_.constraints().neighbours(v);
     const int n = int(ring.verts.size());
     if (ring.closed && chain.size() == 2) {
       const int ia = ring.index_of(chain[0]), ib = ring.index_of(chain[1]);
       if (ia < 0 || ib < 0) {
         ++stats.refusals[int(Refusal::Topology)];
-        continue;
+        return;
       }
       for (const auto& [from, to] : {std::pair<int, int>{ia, ib}, std::pair<int, int>{ib, ia}}) {
         std::vector<int> side;
@@ -195,8 +213,8 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
     // using that pair as a new edge would give it three faces.
     std::vector<char> joined(size_t(n) * n, 0);
     for (int i = 0; i < n; ++i)
-      for (int32_t f : mesh.vertex_faces(ring.verts[i])) {
-        const Face& t = mesh.face(f);
+      for (int32_t f : mesh_.vertex_faces(ring.verts[i])) {
+        const Face& t = mesh_.face(f);
         if (corner_of(t, v) >= 0) continue;
         for (int32_t w : t) {
           const int j = ring.index_of(w);
@@ -209,8 +227,8 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
     // v's star normal: a triangle turned against it (as try_remove refuses) is forbidden here too.
     Vec3 star = Vec3::Zero();
     for (int32_t f : ring.faces) {
-      const Face& t = mesh.face(f);
-      star += (mesh.position(t[1]) - mesh.position(t[0])).cross(mesh.position(t[2]) - mesh.position(t[0]));
+      const Face& t = mesh_.face(f);
+      star += (mesh_.position(t[1]) - mesh_.position(t[0])).cross(mesh_.position(t[2]) - mesh_.position(t[0]));
     }
     fill.clear();
     bool ok = true;
@@ -224,14 +242,15 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
         if (!(orient2d(z[i], z[j], z[k]) > 0)) return std::numeric_limits<double>::infinity();
         for (const auto& [x, y] : {std::pair<int, int>{i, j}, {j, k}, {k, i}})
           if (!ring_edge(x, y) && joined[size_t(x) * n + y]) return std::numeric_limits<double>::infinity();
-        const Vec3 &p = mesh.position(ring.verts[i]), &q = mesh.position(ring.verts[j]), &r = mesh.position(ring.verts[k]);
+        const Vec3 &p = mesh_.position(ring.verts[i]), &q = mesh_.position(ring.verts[j]),
+                   &r = mesh_.position(ring.verts[k]);
         const Vec3 normal = (q - p).cross(r - p);
-        if (normal.dot(star) < options.min_normal_cos * normal.norm() * star.norm() || !(normal.norm() > 0))
+        if (normal.dot(star) < options_.min_normal_cos * normal.norm() * star.norm() || !(normal.norm() > 0))
           return std::numeric_limits<double>::infinity();
-        const double distance = normal.norm() > 0 ? std::abs(normal.normalized().dot(mesh.position(v) - p)) : 0.0;
-        return options.shape_weight * (1.0 - quality(p, q, r)) + distance / diag;
+        const double distance = normal.norm() > 0 ? std::abs(normal.normalized().dot(mesh_.position(v) - p)) : 0.0;
+        return options_.shape_weight * (1.0 - quality(p, q, r)) + distance / diag_;
       };
-      const TriangulationChoice choice = best_triangulation(int(hole.size()), score, options.max_valence);
+      const TriangulationChoice choice = best_triangulation(int(hole.size()), score, options_.max_valence);
       stats.triangulations_rated += choice.rated;
       stats.greedy_holes += choice.greedy;
       if (!std::isfinite(choice.score)) {
@@ -243,23 +262,34 @@ LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const Hierarch
     }
     if (!ok) {
       ++stats.refusals[int(Refusal::Inverted2D)];
-      continue;
+      return;
     }
-    const Refusal r = map.try_remove(mesh, v, fill, options.min_normal_cos);
+    const Refusal r = map_.try_remove(mesh_, v, fill, options_.min_normal_cos);
     if (r != Refusal::None) {
       ++stats.refusals[int(r)];
-      continue;
+      return;
     }
     ++stats.removals;
-    for (int32_t x : ring.verts) locked[x] = lock;  // this level's removals are independent
+    for (int32_t x : ring.verts) locked_[x] = lock_;
   }
-  stats.faces_after = mesh.num_alive_faces();
-  const auto end = std::chrono::steady_clock::now();
-  stats.seconds = seconds_between(start, end);
-  stats.phase_seconds.rank = seconds_between(start, rated);
-  stats.phase_seconds.sort = seconds_between(rated, sorted);
-  stats.phase_seconds.sequential = seconds_between(sorted, end);
-  return stats;
+
+  CollapseMesh& mesh_;
+  SurfaceMap& map_;
+  const HierarchyOptions& options_;
+  const double diag_;
+  const int32_t lock_;
+  std::vector<int32_t>& locked_;
+  Ring ring;  // scratch kept from one removal to the next
+  std::vector<Vec2> z;
+  std::vector<Face> fill;
+};
+
+}  // namespace
+
+LevelStats run_removal_level(CollapseMesh& mesh, SurfaceMap& map, const HierarchyOptions& options, double diag,
+                             int level, std::vector<int32_t>& locked, const Progress& progress) {
+  RemovalLevel scheme(mesh, map, options, diag, level + 1, locked);
+  return run_level_passes(scheme, mesh, progress, options.threads);
 }
 
 }  // namespace ecmaps

@@ -8,6 +8,10 @@
 //           on success: lock the closed 1-ring of V* (R_e), Q(V*) = Q(a) + Q(b)
 //       stop when a level collapses nothing (the topology allows no smaller base)
 //
+// Each level runs as the named passes of level_passes.h (list, rank, sort,
+// perform), the same for vertex removal; a big level performs in parts, on
+// every core (docs/DESIGN.md decision 14).
+//
 // Collapse rules by vertex kind (features.h; §2.5 and docs/DESIGN.md decision 7):
 //   interior - interior          full collapse, V* at the quadric's best ratio
 //   interior - chain/corner      half-edge collapse into the chain/corner end
