@@ -136,8 +136,8 @@ class LevelBuilder {
   // A big level runs in parts, on every core (decision 14); what a part
   // could not decide alone, and every edge between parts, follows in
   // priority order on one thread, as a small level does entirely.
-  std::chrono::steady_clock::time_point perform(const std::vector<Candidate>& ranked, LevelStats& stats,
-                                                const Progress& progress) {
+  double perform(const std::vector<Candidate>& ranked, LevelStats& stats, const Progress& progress) {
+    const auto start = std::chrono::steady_clock::now();
     std::vector<uint32_t> rest;  // indices into ranked, in priority order
     if (parts_allowed(target_)) {
       rest = perform_in_parts(ranked, lock_, stats, progress, euler_);
@@ -150,7 +150,7 @@ class LevelBuilder {
       progress.poll("hierarchy");
       perform_one(move_of(ranked[rest[k]]), lock_, stats, nullptr, euler_);
     }
-    return in_parts;
+    return seconds_between(start, in_parts);
   }
 
   // The move a ranked edge was planned as, V* exactly as plan() computed it.

@@ -5,7 +5,6 @@
 #include "ecmaps/geometry.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -161,16 +160,14 @@ class RemovalLevel {
     return x.priority != y.priority ? x.priority < y.priority : x.v < y.v;
   }
   // Every removal in priority order, on one thread.
-  std::chrono::steady_clock::time_point perform(const std::vector<Candidate>& ranked, LevelStats& stats,
-                                                const Progress& progress) {
-    const auto start = std::chrono::steady_clock::now();
+  double perform(const std::vector<Candidate>& ranked, LevelStats& stats, const Progress& progress) {
     for (const Candidate& c : ranked) {
       if (mesh_.num_alive_faces() <= options_.target_faces) break;
       progress.poll("hierarchy");
       if (locked_[c.v] == lock_ || !mesh_.vertex_alive(c.v)) continue;
       remove(c.v, stats);
     }
-    return start;
+    return 0.0;  // nothing in parallel
   }
 
  private:

@@ -43,8 +43,8 @@ def test_each_level_says_where_its_time_went(scheme):
         assert sum(phases.values()) == pytest.approx(level["seconds"], rel=1e-9, abs=1e-9)
         if level["part_collapses"] > 0:
             assert phases["parts"] > 0
-        if scheme == "vertex_removal":
-            assert phases["list"] == phases["parts"] == 0 and phases["sequential"] > 0
+        if scheme == "vertex_removal":  # the same passes (level_passes.h), none of them in parts
+            assert phases["parts"] == 0 and phases["list"] > 0 and phases["sequential"] > 0
     if scheme == "edge_collapse":
         assert any(level["part_collapses"] > 0 for level in p.stats["levels"])
 

@@ -10,8 +10,8 @@
 //   sort     by priority, then ids (Scheme::before): one order for any
 //            number of threads
 //   perform  in that order (Scheme::perform): a candidate whose lock is
-//            taken (R_e) waits for the next level; it returns when the part
-//            of it run in parallel ended
+//            taken (R_e) waits for the next level; it returns the seconds of
+//            it that ran in parallel (edge collapse's parts; 0 for removal)
 //
 // A scheme gives Key (what is listed), Candidate (a planned candidate) and
 // the five steps; hierarchy.cpp (edge collapse) and vertex_removal.cpp are
@@ -72,13 +72,14 @@ LevelStats run_level_passes(Scheme& scheme, const CollapseMesh& mesh, const Prog
       ranked, progress, "hierarchy", [](const Candidate& x, const Candidate& y) { return Scheme::before(x, y); },
       threads);
   const auto sorted = Clock::now();
-  const auto in_parts = scheme.perform(ranked, stats, progress);
+  const double in_parts = scheme.perform(ranked, stats, progress);
   stats.faces_after = mesh.num_alive_faces();
   const auto end = Clock::now();
   stats.seconds = seconds_between(start, end);
+  const double performed = seconds_between(sorted, end);
   stats.phase_seconds = {seconds_between(start, listed), seconds_between(listed, rated),
-                         seconds_between(rated, sorted), seconds_between(sorted, in_parts),
-                         seconds_between(in_parts, end)};
+                         seconds_between(rated, sorted), std::min(in_parts, performed),
+                         std::max(0.0, performed - in_parts)};
   return stats;
 }
 
