@@ -74,7 +74,7 @@ class Parameterization:
         if getattr(self, "_inverse", None) is None:
             self._inverse = _core.InverseMap(self.vertices, self.faces, self.base_vertices, self.base_faces,
                                              self.vertex_face, self.vertex_bary, self.base_vertex_origin,
-                                             progress=progress, threads=self.threads)
+                                             progress=_progress(progress), threads=self.threads)
         return self._inverse
 
     def locate_on_surface(self, face, bary):
@@ -178,7 +178,10 @@ class Parameterization:
         arrays = {name: getattr(self, name) for name in _ARRAYS}
         for name in _DERIVED:
             arrays[name] = getattr(self, name)
-        np.savez_compressed(path, stats=np.array(json.dumps(self.stats)), **arrays)
+        # Through an open file: numpy would add ".npz" to a name without it,
+        # and load(path) would then not find what save(path) wrote.
+        with open(path, "wb") as f:
+            np.savez_compressed(f, stats=np.array(json.dumps(self.stats)), **arrays)
 
 
 # Arrays that maps written by older versions lack: load() fills them in.
@@ -286,6 +289,23 @@ def _as_mesh_arrays(V, F):
     return V, F
 
 
+def _progress(progress):
+    """The caller's progress(stage, fraction) as the core calls it: None or
+    True goes on, False cancels; anything else is named, not a cast error."""
+    if progress is None:
+        return None
+    if not callable(progress):
+        raise TypeError("progress must be a function progress(stage, fraction) -> bool, got %s"
+                        % type(progress).__name__)
+
+    def call(stage, fraction):
+        result = progress(stage, fraction)
+        if result is None or isinstance(result, (bool, np.bool_)):
+            return True if result is None else bool(result)
+        raise TypeError("progress must return True to go on or False to cancel, got %r" % (result,))
+    return call
+
+
 def _feature_array(feature_edges):
     if feature_edges is None:
         return None
@@ -295,6 +315,12 @@ def _feature_array(feature_edges):
     if E.ndim != 2 or E.shape[1] != 2 or not np.issubdtype(E.dtype, np.integer):
         raise InvalidMeshError("bad feature edges: expected (k, 2) vertex index pairs, got %s %s"
                                % (E.shape, E.dtype))
+    # Checked before the cast to the core's int32, which would wrap 2^32 + 1 to 1.
+    wide = (E.astype(np.int64) if E.dtype != np.uint64 else np.minimum(E, np.iinfo(np.int64).max).astype(np.int64))
+    out = np.flatnonzero(((wide < 0) | (wide > np.iinfo(np.int32).max)).any(axis=1))
+    if len(out):
+        raise InvalidMeshError("bad feature edges: %d name a vertex index out of range (first: (%d, %d))"
+                               % (len(out), wide[out[0], 0], wide[out[0], 1]))
     return np.ascontiguousarray(E, dtype=np.int32)
 
 
@@ -414,15 +440,15 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
                                    "every face was merged away; use a smaller tolerance" % float(repair_tolerance))
         V, F, E = mended.vertices, mended.faces, _feature_edges_after_repair(E, mended)
     for name, angle in (("feature_angle", feature_angle), ("corner_angle", corner_angle)):
-        if angle is not None and not (float(angle) >= 0):
-            raise ValueError("%s must be a non-negative number of degrees, or None for off; got %r" % (name, angle))
+        if angle is not None:
+            _finite(name, angle)  # degrees, or None for off
     out = _core.parameterize(
         V, F, feature_edges=E,
         feature_angle=None if feature_angle is None else float(feature_angle),
         target_faces=-1 if target_faces is None else int(target_faces),
         ratio=DEFAULTS["ratio"] if ratio is None else float(ratio),
         shape_weight=float(shape_weight), constraint_weight=float(constraint_weight),
-        max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=progress,
+        max_normal_turn=float(max_normal_turn), debug_checks=bool(debug_checks), progress=_progress(progress),
         scheme=scheme, max_valence=int(max_valence),
         corner_angle=None if corner_angle is None else float(corner_angle),
         relax_passes=None if relax is None else int(relax), threads=_threads(threads),
@@ -486,22 +512,34 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
         if extra:  # new vertices have no parameter point of their own
             vf, vb = np.full(len(V), -1, np.int32), np.zeros((len(V), 3))
     r = Remesh(V, F, vf, vb, creases, corners, levels, smooth, smooth_levels if smooth == "refine" else 0)
-    r.made_from = _map_shape(p)  # transfer() refuses a remesh of another map
+    r.made_from = _map_identity(p)  # transfer() refuses a remesh of another map
     return r
 
 
 def _same_map(p: Parameterization, r: Remesh, what):
     """r must be a remesh of p's base (its parameter points are p's base faces)."""
     made_from = getattr(r, "made_from", None)
-    if made_from is not None and made_from != _map_shape(p):
-        raise ValueError("%s: this remesh was made from another parameterization (%d original and %d base faces, "
-                         "not %d and %d)" % (what, made_from[1], made_from[2], len(p.faces), len(p.base_faces)))
+    if made_from is not None and made_from != _map_identity(p):
+        if made_from[:3] != _map_identity(p)[:3]:
+            raise ValueError("%s: this remesh was made from another parameterization (%d original and %d base faces, "
+                             "not %d and %d)" % (what, made_from[1], made_from[2], len(p.faces), len(p.base_faces)))
+        raise ValueError("%s: this remesh was made from another parameterization (another base of as many faces)"
+                         % what)
     if len(r.vertex_face) and np.asarray(r.vertex_face).max() >= len(p.base_faces):
         raise ValueError("%s: this remesh was made from another parameterization" % what)
 
 
-def _map_shape(p: Parameterization):
-    return (len(p.vertices), len(p.faces), len(p.base_faces))
+def _map_identity(p: Parameterization):
+    """Sizes, and a digest of the base and the map onto it: two maps of one
+    mesh with as many base faces differ there (a saved and loaded map does not)."""
+    if getattr(p, "_identity", None) is None:
+        import hashlib
+
+        h = hashlib.blake2b(digest_size=16)
+        for a in (p.base_vertices, p.base_faces, p.vertex_face, p.vertex_bary):
+            h.update(np.ascontiguousarray(a).tobytes())
+        p._identity = (len(p.vertices), len(p.faces), len(p.base_faces), h.hexdigest())
+    return p._identity
 
 
 def transfer_corners(p: Parameterization, r: Remesh, corner_values):
@@ -510,7 +548,9 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
     (len(r.faces), 3, ...). Each remesh corner reads the original triangle on
     its own face's side of a seam (its point nudged towards the face's centre),
     evaluated at the corner's exact surface point, so a face never mixes two
-    sides of a seam it does not cross."""
+    sides of a seam it does not cross. After repair=True the original is the
+    mended mesh: pass values[p.source_face[:, None], p.source_corner] (a mend
+    that keeps the face count still reorders corners)."""
     _same_map(p, r, "transfer_corners")
     corner_values = np.asarray(corner_values, dtype=np.float64)
     if corner_values.shape[:2] != (len(p.faces), 3):
@@ -557,12 +597,14 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
 def transfer(p: Parameterization, r: Remesh, values):
     """Carries any per-original-vertex array (UVs, colours, weights; shape (n, ...))
     onto the remesh vertices, by barycentric interpolation at each vertex's
-    parameter point on the original surface."""
+    parameter point on the original surface. After repair=True the original
+    is the mended mesh: pass values[p.source_vertex]."""
     _same_map(p, r, "transfer")
     values = np.asarray(values)
     if len(values) != len(p.vertices):
-        raise ValueError("transfer: expected one value per original vertex (%d), got %d"
-                         % (len(p.vertices), len(values)))
+        raise ValueError("transfer: expected one value per original vertex (%d), got %d%s"
+                         % (len(p.vertices), len(values), "; the map is of the mended mesh: pass your "
+                            "values[p.source_vertex]" if "repair" in p.stats else ""))
     if (np.asarray(r.vertex_face) < 0).any():
         raise ValueError("transfer: this remesh has vertices without parameter points (smooth='refine')")
     of, ob = p.locate_on_surface(r.vertex_face, r.vertex_bary)

@@ -52,7 +52,7 @@ def _parser(defaults=None):
     p = argparse.ArgumentParser(
         prog="python3 -m ecmaps",
         description="EC-MAPS: parameterize a triangle mesh over an edge-collapse base domain.")
-    p.add_argument("input", help="mesh file: .off, .obj or .ply (polygons are fan-triangulated)")
+    p.add_argument("input", help="mesh file: .off, .obj or .ply (polygons are triangulated in their plane)")
     size = p.add_mutually_exclusive_group(required=True)
     size.add_argument("--faces", type=int, metavar="N", help="base face count to reach")
     size.add_argument("--ratio", type=float, metavar="R", help="base face count as R x the input's faces")
@@ -104,7 +104,7 @@ def _parser(defaults=None):
 def read_features(path):
     try:
         rows = []
-        with open(path) as f:
+        with open(path, encoding="utf-8-sig") as f:  # a byte-order mark (Windows editors) is not an index
             for lineno, line in enumerate(f, 1):
                 line = line.split("#", 1)[0].strip()
                 if not line:
@@ -118,6 +118,8 @@ def read_features(path):
                     raise BadInput("%s:%d: vertex indices must be integers, got %r" % (path, lineno, line)) from None
     except OSError as e:
         raise BadInput("%s: cannot read feature edges (%s)" % (path, e.strerror)) from None
+    except UnicodeDecodeError:
+        raise BadInput("%s: not a text file of vertex index pairs (it is binary or not UTF-8)" % path) from None
     return np.asarray(rows, dtype=np.int64).reshape(-1, 2)
 
 
@@ -161,6 +163,25 @@ def _check_output(option, path):
     _check_writable(path)
 
 
+def _same_file(a, b):
+    if os.path.exists(a) and os.path.exists(b):
+        return os.path.samefile(a, b)
+    return os.path.realpath(a) == os.path.realpath(b)
+
+
+def _check_distinct(args, outputs):
+    """No output overwrites the input, the feature list or another output."""
+    inputs = [("the input", args.input)] + ([("the --features file", args.features)] if args.features else [])
+    for option, out in outputs:
+        for what, path in inputs:
+            if _same_file(out, path):
+                raise BadInput("%s %s: is %s; writing it would destroy it (choose another name)" % (option, out, what))
+    for i, (option, out) in enumerate(outputs):
+        for other, path in outputs[:i]:
+            if _same_file(out, path):
+                raise BadInput("%s and %s are both %s: one would overwrite the other" % (other, option, out))
+
+
 def _unused_options(args, d):
     """Options given that this run would silently ignore."""
     notes = []
@@ -179,10 +200,12 @@ def _unused_options(args, d):
 def run(args) -> int:
     from . import api, meshio
 
-    for option, out in (("--base-out", args.base_out), ("--map-out", args.map_out), ("--report", args.report),
-                        ("--curves-out", args.curves_out), ("--remesh-out", args.remesh_out)):
-        if out:
-            _check_output(option, out)
+    outputs = [(option, out) for option, out in (
+        ("--base-out", args.base_out), ("--map-out", args.map_out), ("--report", args.report),
+        ("--curves-out", args.curves_out), ("--remesh-out", args.remesh_out)) if out]
+    for option, out in outputs:
+        _check_output(option, out)
+    _check_distinct(args, outputs)
     d = api.DEFAULTS
     for note in _unused_options(args, d):
         sys.stderr.write("ecmaps: note: %s\n" % note)

@@ -1,7 +1,9 @@
 """Reading and writing OFF, OBJ and PLY (ASCII and binary) for the CLI.
 
-Polygons are fan-triangulated on the way in. A malformed file raises
-MeshFileError (a ValueError) whose message names the file and the problem.
+Polygons are triangulated on the way in: a convex one as a fan, any other
+by ear clipping in its plane, so a concave n-gon keeps its shape and facing.
+A malformed file raises MeshFileError (a ValueError) whose message names the
+file and the problem.
 """
 from __future__ import annotations
 
@@ -15,16 +17,69 @@ class MeshFileError(ValueError):
     pass
 
 
-def _fan(polys):
+def _fan(p):
+    return [(p[0], p[k], p[k + 1]) for k in range(1, len(p) - 1)]
+
+
+def _ear_clip(p, V):
+    """Triangles of polygon p (vertex ids) laid out in its own plane (Newell's
+    normal), ears cut where no other corner lies inside; a polygon with no ear
+    left (it crosses itself) is fanned from there."""
+    P = V[p]
+    n = np.cross(P, np.roll(P, -1, axis=0)).sum(axis=0)
+    if not np.linalg.norm(n) > 0:
+        return _fan(p)
+    n = n / np.linalg.norm(n)
+    u = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+    u /= np.linalg.norm(u)
+    Q = np.stack([P @ u, P @ np.cross(n, u)], axis=1)  # counter-clockwise seen along n
+
+    def cross(a, b, c):
+        return (Q[b, 0] - Q[a, 0]) * (Q[c, 1] - Q[a, 1]) - (Q[b, 1] - Q[a, 1]) * (Q[c, 0] - Q[a, 0])
+
+    left, tris = list(range(len(p))), []
+    while len(left) > 3:
+        for i in range(len(left)):
+            a, b, c = left[i - 1], left[i], left[(i + 1) % len(left)]
+            if cross(a, b, c) <= 0:
+                continue  # a reflex (or straight) corner is no ear
+            if any(cross(a, b, d) >= 0 and cross(b, c, d) >= 0 and cross(c, a, d) >= 0
+                   for d in left if d not in (a, b, c)):
+                continue
+            tris.append((p[a], p[b], p[c]))
+            del left[i]
+            break
+        else:
+            return tris + _fan([p[k] for k in left])
+    return tris + [tuple(p[k] for k in left)]
+
+
+def _triangulate(polys, V):
+    """Triangles of the polygons; V (#V, 3) gives their shapes."""
+    nv = len(V)
+    quads = [p for p in polys if len(p) == 4 and min(p) >= 0 and max(p) < nv]
+    convex = iter(_convex_quads(V, np.asarray(quads, dtype=np.int64).reshape(-1, 4)).tolist())
     tris = []
     for p in polys:
-        for k in range(1, len(p) - 1):
-            tris.append((p[0], p[k], p[k + 1]))
-    return tris
-
-
-def _faces_array(tris):
+        if len(p) == 3:
+            tris.append(p)
+        elif min(p) < 0 or max(p) >= nv:
+            tris.extend(_fan(p))  # validation names the missing vertex; a shape needs it
+        elif (next(convex) if len(p) == 4 else False):
+            tris.extend(_fan(p))
+        else:
+            tris.extend(_ear_clip(p, V))
     return np.asarray(tris, dtype=np.int64).reshape(-1, 3)
+
+
+def _convex_quads(V, Q):
+    """Per quad: both diagonals split it into triangles facing one way, so the fan is right."""
+    P = V[Q]
+    def same(i, j, k, l):  # triangles (i, j, k) and (i, k, l) face the same way
+        a = np.cross(P[:, j] - P[:, i], P[:, k] - P[:, i])
+        b = np.cross(P[:, k] - P[:, i], P[:, l] - P[:, i])
+        return (a * b).sum(axis=1) > 0
+    return same(0, 1, 2, 3) & same(1, 2, 3, 0)
 
 
 def read_off(path):
@@ -60,13 +115,21 @@ def read_off(path):
     if len(V) != nv or len(polys) != nf:
         raise MeshFileError("%s: OFF file truncated: expected %d vertices and %d faces, found %d and %d"
                             % (path, nv, nf, len(V), len(polys)))
-    return V, _faces_array(_fan(polys))
+    return V, _triangulate(polys, V)
 
 
 def read_obj(path):
     verts, polys = [], []
     with open(path, "rb") as f:
+        pending, first = b"", None
         for lineno, raw in enumerate(f, 1):
+            if lineno == 1 and raw.startswith(b"\xef\xbb\xbf"):  # a UTF-8 byte-order mark
+                raw = raw[3:]
+            if raw.rstrip(b"\r\n").endswith(b"\\"):  # continued on the next line
+                pending, first = pending + raw.rstrip(b"\r\n")[:-1] + b" ", first or lineno
+                continue
+            raw, pending = pending + raw, b""
+            lineno, first = first or lineno, None
             parts = raw.split(b"#", 1)[0].split()
             if not parts:
                 continue
@@ -85,7 +148,8 @@ def read_obj(path):
                     polys.append(idx)
             except ValueError as e:
                 raise MeshFileError("%s:%d: malformed OBJ line (%s)" % (path, lineno, e)) from None
-    return np.asarray(verts, dtype=np.float64).reshape(-1, 3), _faces_array(_fan(polys))
+    V = np.asarray(verts, dtype=np.float64).reshape(-1, 3)
+    return V, _triangulate(polys, V)
 
 
 _PLY_TYPES = {
@@ -107,14 +171,20 @@ def read_ply(path):
             parts = line.decode("ascii", "replace").split()
             if not parts or parts[0] in ("comment", "obj_info"):
                 continue
-            if parts[0] == "format":
-                fmt = parts[1]
-            elif parts[0] == "element":
-                elements.append((parts[1], int(parts[2]), []))
-            elif parts[0] == "property":
-                elements[-1][2].append(parts[1:])
-            elif parts[0] == "end_header":
-                break
+            try:
+                if parts[0] == "format":
+                    fmt = parts[1]
+                elif parts[0] == "element":
+                    elements.append((parts[1], int(parts[2]), []))
+                elif parts[0] == "property":
+                    if not elements:
+                        raise ValueError("a property before any element")
+                    elements[-1][2].append(parts[1:])
+                elif parts[0] == "end_header":
+                    break
+            except (ValueError, IndexError) as e:
+                raise MeshFileError("%s: malformed PLY header line %r (%s)" % (path, line.decode("ascii", "replace").strip(),
+                                                                              e)) from None
         body = f.read()
     if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
         raise MeshFileError("%s: unknown PLY format %r" % (path, fmt))
@@ -148,7 +218,7 @@ def _ply_ascii(elements, tokens):
             polys = [r[key] for r in rows]
     if V is None:
         raise MeshFileError("PLY file has no vertex element")
-    return V, _faces_array(_fan(polys))
+    return V, _triangulate(polys, V)
 
 
 def _ply_binary(elements, body, endian):
@@ -174,11 +244,11 @@ def _ply_binary(elements, body, endian):
                     pos += np.dtype(_PLY_TYPES[p[0]]).itemsize
     if V is None:
         raise MeshFileError("PLY file has no vertex element")
-    return V, _faces_array(_fan(polys))
+    return V, _triangulate(polys, V)
 
 
 def read_mesh(path):
-    """(V, F) of an OFF, OBJ or PLY file; F fan-triangulated, int64."""
+    """(V, F) of an OFF, OBJ or PLY file; F triangulated (see above), int64."""
     if not os.path.isfile(path):
         raise MeshFileError("%s: no such file" % path)
     ext = os.path.splitext(path)[1].lower()

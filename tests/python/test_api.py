@@ -276,3 +276,20 @@ def test_an_edited_map_file_is_refused_not_read_out_of_bounds(tmp_path):
     bad.base_constraint_edges = np.array([[0, len(bad.base_vertices) + 3]], dtype=np.int32)
     with pytest.raises(ValueError, match="constraint edge"):
         ecmaps.remesh(bad, levels=1)
+
+
+def test_the_readmes_python_example_runs_as_written(tmp_path, monkeypatch):
+    """A new user pasting the README's block met NameError: faces, barys, uv
+    and face_uv were never defined."""
+    import os
+    import re
+
+    from conftest import ROOT
+
+    block = re.search(r"## Python API.*?```python\n(.*?)```", open(os.path.join(ROOT, "README.md")).read(), re.S)
+    os.symlink(os.path.join(ROOT, "data"), tmp_path / "data")
+    monkeypatch.chdir(tmp_path)
+    scope = {}
+    exec(compile(block.group(1), "README.md", "exec"), scope)
+    assert scope["corner_uv"].shape == (len(scope["r"].faces), 3, 2)
+    assert (tmp_path / "fandisk_map.npz").is_file()

@@ -140,3 +140,63 @@ def test_without_the_compiled_core_the_api_says_why(tmp_path):
                          env=dict(os.environ, PYTHONPATH=str(tmp_path)))
     assert out.returncode == 0, out.stderr
     assert "the compiled core (ecmaps/_core) could not be loaded" in out.stdout, out.stdout
+
+
+def test_transfer_refuses_a_remesh_of_another_map_of_as_many_faces():
+    """Two maps of one mesh with as many base faces (other shape weights)
+    passed the counts check; the transfer was up to 0.84 off on a 1.45
+    diagonal, silently."""
+    V, F = torus()
+    p1 = ecmaps.parameterize(V, F, target_faces=60)
+    p2 = ecmaps.parameterize(V, F, target_faces=60, shape_weight=0.2)
+    assert len(p1.base_faces) == len(p2.base_faces) and not np.array_equal(p1.base_vertices, p2.base_vertices)
+    with pytest.raises(ValueError, match="made from another parameterization"):
+        ecmaps.transfer(p1, ecmaps.remesh(p2, levels=1), V)
+    ecmaps.transfer(p1, ecmaps.remesh(p1, levels=1), V)  # its own remesh goes through
+
+
+def test_a_remesh_of_a_saved_and_loaded_map_still_transfers(p, tmp_path):
+    path = str(tmp_path / "m.npz")
+    p.save(path)
+    q = ecmaps.load(path)
+    ecmaps.transfer(p, ecmaps.remesh(q, levels=1), p.vertices)
+
+
+@pytest.mark.parametrize("name", ["fandisk.map", "m.NPZ", "m.npz"])
+def test_save_writes_the_name_given_and_load_reads_it(p, tmp_path, name):
+    """numpy appended .npz to 'fandisk.map': load('fandisk.map') then found nothing."""
+    path = tmp_path / name
+    p.save(str(path))
+    assert sorted(os.listdir(tmp_path)) == [name]
+    assert np.array_equal(ecmaps.load(str(path)).base_faces, p.base_faces)
+
+
+@pytest.mark.parametrize("shift", [2 ** 31, 2 ** 32])
+def test_feature_edges_past_int32_are_refused_not_wrapped(shift):
+    """[[a + 2**32, b + 2**32]] gave exactly the result of [[a, b]]."""
+    V, F = torus()
+    a, b = int(F[0, 0]), int(F[0, 1])
+    with pytest.raises(ecmaps.InvalidMeshError, match=r"out of range \(first: \(%d, %d\)\)" % (a + shift, b + shift)):
+        ecmaps.parameterize(V, F, target_faces=60, feature_edges=[[a + shift, b + shift]])
+
+
+def test_a_progress_that_is_no_function_or_returns_no_bool_is_named():
+    """A string result raised pybind11's 'Unable to cast Python instance of
+    type str to C++ type ?'; progress=5 failed only when first called."""
+    V, F = torus()
+    with pytest.raises(TypeError, match="^progress must be a function"):
+        ecmaps.parameterize(V, F, target_faces=60, progress=5)
+    with pytest.raises(TypeError, match="^progress must return True to go on or False to cancel, got 'ok'"):
+        ecmaps.parameterize(V, F, target_faces=60, progress=lambda stage, fraction: "ok")
+    seen = []
+    ecmaps.parameterize(V, F, target_faces=60, progress=lambda stage, fraction: seen.append(stage))  # None: go on
+    assert "hierarchy" in seen
+    with pytest.raises(ecmaps.CancelledError):
+        ecmaps.parameterize(V, F, target_faces=60, progress=lambda stage, fraction: np.bool_(False))
+
+
+@pytest.mark.parametrize("name", ["corner_angle", "feature_angle"])
+def test_an_angle_that_is_no_number_is_named(name):
+    V, F = torus()
+    with pytest.raises(ValueError, match="^%s must be a finite number >= 0, got 'x'" % name):
+        ecmaps.parameterize(V, F, target_faces=60, **{name: "x"})

@@ -294,3 +294,84 @@ def test_relax_flag_reaches_the_core(tmp_path):
         assert code == 0, err
         moves.append(json.load(open(tmp_path / "r.json"))["stats"]["relax_moves"])
     assert moves[0] == 0 < moves[1]
+
+
+@pytest.mark.parametrize("case", ["base over input", "remesh over input", "two outputs", "features file"])
+def test_an_output_that_would_destroy_the_input_or_another_output_is_refused(tmp_path, case):
+    """--base-out mine.off over the input mine.off exited 0 with the input
+    replaced by the base; --base-out and --remesh-out on one name kept only
+    the remesh. Refused before any work, the input untouched."""
+    V, F = octahedron()
+    src = write_off(tmp_path / "mine.off", V, F)
+    feats = tmp_path / "f.txt"
+    feats.write_text("0 1\n")
+    before = src.read_bytes()
+    args = {"base over input": ["--base-out", src],
+            "remesh over input": ["--remesh-out", tmp_path / "." / "mine.off"],
+            "two outputs": ["--base-out", tmp_path / "same.obj", "--remesh-out", tmp_path / "same.obj"],
+            "features file": ["--features", feats, "--report", tmp_path / "f.txt"]}[case]
+    if case == "features file":
+        args[-1] = tmp_path / "f.json"
+        os.symlink(feats, args[-1])  # the same file under a name the report may have
+    code, _, err = run(src, "--faces", 4, "--quiet", *args)
+    assert code == 2, (code, err)
+    expected = {"base over input": "is the input", "remesh over input": "is the input",
+                "two outputs": "one would overwrite the other", "features file": "is the --features file"}[case]
+    assert expected in err and len(err.strip().splitlines()) == 1, err
+    assert src.read_bytes() == before and feats.read_text() == "0 1\n"
+    assert not (tmp_path / "same.obj").exists()
+
+
+def test_a_concave_polygon_keeps_its_shape_and_facing(tmp_path):
+    """An L-shaped hexagon was fan-triangulated into 4 triangles of total
+    area 4 (the L has 3), one facing the other way, and accepted."""
+    path = tmp_path / "L.obj"
+    path.write_text("v 0 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\n"
+                    "v 0.5 0.5 0.25\nf 1 2 3 4 5 6\nf 7 4 3\n")
+    V, F = meshio.read_mesh(str(path))
+    P = V[F[:4]]
+    z = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])[:, 2] / 2
+    assert len(F) == 5 and (z > 0).all() and z.sum() == pytest.approx(3.0)
+    # A dart (a concave quad) is split along its inner diagonal (a fan from
+    # its first corner, (2, 0), crosses the outside and turns one triangle over).
+    path.write_text("v 0 0 0\nv 2 0 0\nv 0.5 0.5 0\nv 0 2 0\nf 2 3 4 1\n")
+    V, F = meshio.read_mesh(str(path))
+    P = V[F]
+    z = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])[:, 2] / 2
+    assert (z > 0).all() and z.sum() == pytest.approx(1.0)
+
+
+def test_obj_byte_order_mark_and_continued_lines(tmp_path):
+    """A BOM before the first 'v' dropped that vertex (every index shifted:
+    'faces refer to missing vertices'); a '\\' line continuation was 'malformed'."""
+    V, F = octahedron()
+    text = "".join("v %r %r %r\n" % tuple(v) for v in V) + "".join("f %d %d \\\n  %d\n" % tuple(t + 1) for t in F)
+    path = tmp_path / "m.obj"
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    RV, RF = meshio.read_mesh(str(path))
+    assert np.array_equal(RV, V) and np.array_equal(RF, F)
+
+
+@pytest.mark.parametrize("header, expected", [
+    (b"element vertex abc\n", "malformed PLY header line 'element vertex abc'"),
+    (b"property float x\n", "a property before any element")])
+def test_a_malformed_ply_header_is_bad_input(tmp_path, header, expected):
+    """Both were internal errors asking for the mesh to be sent in."""
+    path = tmp_path / "m.ply"
+    path.write_bytes(b"ply\nformat ascii 1.0\n" + header + b"end_header\n")
+    code, _, err = run(path, "--faces", 4)
+    assert code == 2 and expected in err and "internal" not in err, err
+
+
+def test_feature_files_with_a_byte_order_mark_or_binary(tmp_path):
+    """Notepad's BOM: 'vertex indices must be integers, got \\ufeff0 1'; a
+    binary file: an internal UnicodeDecodeError."""
+    V, F = octahedron()
+    src = write_off(tmp_path / "m.off", V, F)
+    feats = tmp_path / "f.txt"
+    feats.write_bytes(b"\xef\xbb\xbf%d %d\n" % (F[0, 0], F[0, 1]))
+    code, _, err = run(src, "--faces", 4, "--features", feats, "--quiet")
+    assert code == 0, err
+    feats.write_bytes(bytes(range(256)))
+    code, _, err = run(src, "--faces", 4, "--features", feats, "--quiet")
+    assert code == 2 and "not a text file" in err and "internal" not in err, err
