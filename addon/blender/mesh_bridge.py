@@ -187,7 +187,9 @@ class Source:
                 self.notes.append("%s's modifiers are not applied (tick Evaluated mesh to apply them)" % ob.name)
         # Names, not the materials: a run's plan outlives undo steps.
         self.materials = [slot.material.name if slot.material is not None else None for slot in ob.material_slots]
-        self.matrix = [list(row) for row in ob.matrix_world]
+        from . import results
+
+        self.placement = results.placement(ob)  # where its results go: its transform and parent
         d = ob.dimensions
         self.size = math.sqrt(d.x * d.x + d.y * d.y + d.z * d.z) or 1.0
         self.fingerprint = _fingerprint(self.V, self.F, self.E, self.core_angle)

@@ -240,6 +240,9 @@ class _LongRunning:
                 context.workspace.status_text_set("EC-MAPS: %s %d%% (Esc to cancel)" % (w.stage, 100 * w.fraction))
             return {"PASS_THROUGH"}
         self._stop(context)
+        if w.cancel or isinstance(w.error, api.CancelledError):
+            # Esc came in while the last of the work ran: it stands, and nothing is created.
+            return self._fail(context, api.CancelledError("cancelled"), None)
         if w.error is not None:
             return self._fail(context, w.error, None)
         return self._finish_all(context, self._jobs, w.result)
@@ -290,6 +293,23 @@ class _LongRunning:
 
     # -- planning, shared by the three ---------------------------------------------------------------
 
+    def _small_enough(self, name, p, st, src, levels, smooth="none", smooth_levels=0, what="remesh"):
+        """False, with an error, when the remesh (or Multires) would have more
+        faces than the preference allows: base faces (the target, for a base
+        built now; the worker checks again once it is built) x 4^levels."""
+        if p is not None:
+            base_faces = len(p.base_faces)
+        else:
+            target = round(st["ratio"] * len(src.F)) if st["use_ratio"] else st["target_faces"]
+            base_faces = max(1, min(target, len(src.F)))
+        faces, splits = _remesh_size(base_faces, levels, smooth, smooth_levels)
+        limit = prefs.max_remesh_faces()
+        if faces <= limit:
+            return True
+        self.report({"ERROR"}, "EC-MAPS: " + _too_large(name, faces, base_faces, splits, limit, what))
+        return False
+
+
     def _sources(self, context):
         """(source name, source object or None, base object or None) per object to process."""
         out, seen = [], set()
@@ -304,11 +324,36 @@ class _LongRunning:
                 base = None
             if src is not None and src.type != "MESH":
                 src = None
+            if base is None and src is not None:
+                base = self._renamed_base(context, name, src)
             if src is None and base is None:
                 self._notes.append("%s: its source %s is gone" % (ob.name, name))
                 continue
             out.append((name, src, base))
         return out
+
+    def _renamed_base(self, context, name, src_ob):
+        """The base of an object renamed since it was built (its results still
+        name the old name): the one base whose source no object has now and
+        that was built from exactly this mesh. Its results follow the rename."""
+        matches = []
+        for old in results.orphans():
+            base = results.find(old, "base")
+            if base is None or not storage.has_map(base.data):
+                continue
+            meta = storage.meta(base.data)
+            try:
+                same = _read(context, src_ob, meta["settings"]).fingerprint == meta["fingerprint"]
+            except Exception:  # noqa: BLE001 - a mesh it cannot read is not that source
+                same = False
+            if same:
+                matches.append((old, base))
+        if len(matches) != 1:
+            return None
+        old, base = matches[0]
+        results.follow_rename(old, name)
+        self._notes.append("%s was renamed from %s: %s, built from it, is its base" % (name, old, base.name))
+        return base
 
     def _check(self, src_ob):
         if len(src_ob.data.polygons) == 0 and src_ob.mode != "EDIT":
@@ -382,10 +427,10 @@ def _remesh_size(base_faces, levels, smooth, smooth_levels):
     return base_faces * 4 ** splits, splits
 
 
-def _too_large(name, faces, base_faces, splits, limit):
-    return ("the remesh of %s would have %s faces (%d base faces x 4^%d), more than the %s of Preferences > "
+def _too_large(name, faces, base_faces, splits, limit, what="remesh"):
+    return ("the %s of %s would have %s faces (%d base faces x 4^%d), more than the %s of Preferences > "
             "Add-ons > EC-MAPS > Largest remesh: lower Levels or build a coarser base"
-            % (name, format(faces, ","), base_faces, splits, format(limit, ",")))
+            % (what, name, format(faces, ","), base_faces, splits, format(limit, ",")))
 
 
 def _with_polygons(message, src):
@@ -416,7 +461,7 @@ def _make_base(context, src, st, p, tris):
     mesh_bridge.give_look(me, src, tris)
     storage.store(me, p, {"source": src.name, "fingerprint": src.fingerprint, "settings": st,
                           "input_triangles": int(len(src.F)), "input_polygons": int(src.num_polygons)})
-    return results.put(context, src.name, "base", me, src.matrix)
+    return results.put(context, src.name, "base", me, src.placement)
 
 
 def _record(context, p):
@@ -530,7 +575,7 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                 self._notes.append("Loop refine cannot carry UVs over (its new vertices have no parameter "
                                    "points): use Loop limit for UVs")
                 uv = {}
-            matrix = src.matrix if src is not None else [list(r) for r in base.matrix_world]
+            matrix = src.placement if src is not None else results.placement(base)
 
             def compute(progress, p=p, st=st, src=src, build=build, uv=uv, threads=prefs.threads(),
                         limit=prefs.max_remesh_faces(), name=name):
@@ -558,22 +603,6 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                          "finish": lambda context, out, name=name, src=src, st=st, base=base and base.name,
                          matrix=matrix: self._finish(context, name, src, st, base, matrix, *out)})
         return jobs
-
-    def _small_enough(self, name, p, st, src, levels, smooth, smooth_levels):
-        """False, with an error, when the remesh would have more faces than the
-        preference allows: base faces (the target, for a base built now; the
-        worker checks again once it is built) x 4^levels."""
-        if p is not None:
-            base_faces = len(p.base_faces)
-        else:
-            target = round(st["ratio"] * len(src.F)) if st["use_ratio"] else st["target_faces"]
-            base_faces = max(1, min(target, len(src.F)))
-        faces, splits = _remesh_size(base_faces, levels, smooth, smooth_levels)
-        limit = prefs.max_remesh_faces()
-        if faces <= limit:
-            return True
-        self.report({"ERROR"}, "EC-MAPS: " + _too_large(name, faces, base_faces, splits, limit))
-        return False
 
     def _finish(self, context, name, src, st, base, matrix, p, tris, r, face_tris, corner_uv):
         if src is not None and _gone(src.name) or src is None and (base is None or _gone(base)):
@@ -631,12 +660,18 @@ original surface through the map and whose lower levels are its smooth coarser v
                 self._notes.append("%s is in %s Mode: leave it for Object Mode first" % (old.name, old.mode.title()))
                 continue
             p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild, _settings(self))
-            matrix = src.matrix if src is not None else [list(r) for r in base.matrix_world]
+            if not self._small_enough(name, p, st, src, self.levels, what="Multires"):
+                continue
+            matrix = src.placement if src is not None else results.placement(base)
 
-            def compute(progress, p=p, st=st, src=src, build=build, threads=prefs.threads()):
+            def compute(progress, p=p, st=st, src=src, build=build, threads=prefs.threads(),
+                        limit=prefs.max_remesh_faces(), name=name, levels=self.levels):
                 tris = None
                 if build:
                     p, tris = _parameterize(src, st, progress, threads)
+                    faces, splits = _remesh_size(len(p.base_faces), levels, "none", 0)
+                    if faces > limit:  # judged by its target in plan(); a base may stop well above it
+                        raise _TooLarge(_too_large(name, faces, len(p.base_faces), splits, limit, "Multires"))
                 p._inverse_map(progress)
                 progress("multires", 1.0)
                 return p, tris, tris if tris is not None else _base_face_tris(p)
@@ -721,7 +756,7 @@ class ECMAPS_OT_show_patches(_LongRunning, bpy.types.Operator):
             if src_ob is not None and base is None and not self._check(src_ob):
                 continue
             p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild)
-            matrix = src.matrix if src is not None else [list(r) for r in base.matrix_world]
+            matrix = src.placement if src is not None else results.placement(base)
 
             def compute(progress, p=p, st=st, src=src, build=build, threads=prefs.threads()):
                 tris = None

@@ -3,7 +3,11 @@
     ob["ecmaps_role"]    "base", "remesh", "multires", "patches" or "curves"
     ob["ecmaps_source"]  the name of the object it was made from
     ob["ecmaps_name"]    the name it was given (renamed: it is the user's now)
-    ob["ecmaps_placed"]  the transform it was given (moved: the user's choice)
+    ob["ecmaps_placed"]  the transform it was given (moved: the user's choice);
+                         a new result is parented as its source is
+
+A source renamed since is followed where its mesh is exactly the one a base
+was built from (operators.py `_renamed_base`: follow_rename).
 
 Only an object with all of these, and still under the name it was given, is
 ever replaced, and then in place (its data swapped), so a rerun keeps what
@@ -32,17 +36,42 @@ def find(source, kind):
     return None
 
 
+def orphans():
+    """Source names our results carry that no object has now (renamed or deleted)."""
+    names = {ob.get(SOURCE) for ob in bpy.data.objects if role(ob)}
+    return sorted(n for n in names if isinstance(n, str) and bpy.data.objects.get(n) is None)
+
+
+def follow_rename(old, new):
+    """Our results of the object once named `old` are now those of `new`."""
+    for ob in bpy.data.objects:
+        if role(ob) and ob.get(SOURCE) == old:
+            ob[SOURCE] = new
+
+
 def _flat(matrix):
     return [float(x) for row in matrix for x in row]
 
 
-def put(context, source, kind, data, matrix, collection_of=None):
+def placement(ob):
+    """Where results of ob go, as plain values (a job's plan outlives undo
+    steps): its world matrix (rows), and its parent (name, type, bone and
+    parent inverse) or None, so that they follow a rig as ob does."""
+    parent = None
+    if ob.parent is not None:
+        parent = (ob.parent.name, ob.parent_type, ob.parent_bone, [list(r) for r in ob.matrix_parent_inverse])
+    return [list(r) for r in ob.matrix_world], parent
+
+
+def put(context, source, kind, data, placed, collection_of=None):
     """Puts `data` (a mesh or curve) in the scene as the `kind` result of
-    `source` (a name): into the earlier result of ours if there is one (its
-    transform kept when the user moved it), else into a new object with a
-    free name. Returns the object's name."""
+    `source` (a name), at `placed` (placement()): into the earlier result of
+    ours if there is one (its transform and parent kept when the user moved
+    it), else into a new object with a free name, parented as the source is.
+    Returns the object's name."""
     from mathutils import Matrix
 
+    matrix, parent = placed
     matrix = Matrix(matrix)  # rows
     old = find(source, kind)
     flat = _flat(matrix)
@@ -59,6 +88,12 @@ def put(context, source, kind, data, matrix, collection_of=None):
             old[PLACED] = flat
         return old.name
     ob = bpy.data.objects.new("%s.%s" % (source, kind), data)
+    if parent is not None and bpy.data.objects.get(parent[0]) is not None:
+        ob.parent = bpy.data.objects[parent[0]]
+        ob.parent_type = parent[1]
+        if parent[2]:
+            ob.parent_bone = parent[2]
+        ob.matrix_parent_inverse = Matrix(parent[3])
     ob.matrix_world = matrix
     ob[ROLE], ob[SOURCE], ob[NAME], ob[PLACED] = kind, source, ob.name, flat
     holder = bpy.data.objects.get(collection_of or source)

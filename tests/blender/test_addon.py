@@ -570,6 +570,9 @@ def test_a_remesh_past_the_largest_is_refused_before_any_work():
         base_faces = len(bpy.data.objects[ob.name + ".base"].data.polygons)
         refused(lambda: bpy.ops.ecmaps.remesh(), "(%d base faces x 4^3)" % base_faces)
         assert ob.name + ".remesh" not in bpy.data.objects
+        # Make Multires builds as many faces: the same limit (it built 20M faces in 718 s unasked).
+        refused(lambda: bpy.ops.ecmaps.multires(levels=3), "the Multires of %s would have" % ob.name)
+        assert ob.name + ".multires" not in bpy.data.objects
         prefs().max_remesh_faces = 64 * base_faces
         assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
         assert len(bpy.data.objects[ob.name + ".remesh"].data.polygons) == 64 * base_faces
@@ -584,6 +587,89 @@ def test_a_remesh_past_the_largest_is_refused_before_any_work():
         assert set(bpy.data.objects.keys()) == names, "a refused remesh made objects"
     finally:
         prefs().max_remesh_faces = props.MAX_REMESH_FACES
+
+
+def test_a_renamed_source_keeps_its_base():
+    """Renaming the source cut it off from its base: the next Remesh quietly
+    built a new base from the panel's settings (an unexpected full rebuild),
+    leaving the old results behind. A source whose mesh is exactly the one a
+    base was built from follows its results under its new name; an edited
+    one does not (it is another mesh now)."""
+    fresh_scene()
+    ob = add_torus()
+    old = ob.name
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    base = bpy.data.objects[old + ".base"]
+    nb = len(base.data.polygons)
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces = False, 200  # the panel now asks for another base
+    ob.name = "Renamed"
+    activate(ob)
+    names = set(bpy.data.objects.keys())
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert set(bpy.data.objects.keys()) - names == {"Renamed.remesh"}, set(bpy.data.objects.keys()) - names
+    assert _faces("Renamed.remesh") == 4 * nb
+    assert _results("Renamed", "base") == [base] and _results(old, "base") == []
+    assert bpy.ops.ecmaps.remesh(levels=2) == {"FINISHED"}  # into the same result
+    assert _faces("Renamed.remesh") == 16 * nb and len(_results("Renamed", "remesh")) == 1
+    # Renamed and edited: not that source any more; a base of its own is built.
+    ob.name = "Edited"
+    ob.data.vertices[0].co.x += 0.05
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert len(_results("Edited", "base")) == 1 and _results("Edited", "base")[0] != base
+    assert _results("Renamed", "base") == [base]
+
+
+def test_results_of_a_parented_object_follow_its_parent():
+    """The results got the source's world matrix but no parent: moving the rig
+    left them behind."""
+    fresh_scene()
+    bpy.ops.object.empty_add(location=(5.0, 0.0, 0.0))
+    rig = bpy.context.active_object
+    ob = add_torus()
+    ob.parent = rig
+    ob.matrix_parent_inverse = rig.matrix_world.inverted()
+    bpy.context.view_layer.update()
+    activate(ob)
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    made = [bpy.data.objects[ob.name + suffix] for suffix in (".base", ".remesh")]
+    for r in made:
+        assert r.parent == rig, r.name
+        assert np.allclose(np.array(r.matrix_world), np.array(ob.matrix_world), atol=1e-6), r.name
+    rig.location.x += 3.0
+    bpy.context.view_layer.update()
+    for r in made:
+        assert np.allclose(np.array(r.matrix_world), np.array(ob.matrix_world), atol=1e-6), r.name
+
+
+def test_esc_while_the_last_of_the_work_runs_is_honoured():
+    """Esc sets the cancel flag; when the worker had already finished by the
+    next timer event, the results were made anyway, with no word that the
+    cancel was dropped."""
+    operators = _module(".blender.operators")
+    reports = []
+
+    class Run(operators._LongRunning):  # the modal logic, without Blender's operator around it
+        bl_idname = "ecmaps.test_run"
+
+        def report(self, kinds, message):
+            reports.append(message)
+
+    class Event:
+        def __init__(self, type_, value="NOTHING"):
+            self.type, self.value = type_, value
+
+    run = Run()
+    run._jobs, run._timer = [], None
+    run._worker = operators._Worker(lambda progress: [])
+    run._worker.thread.start()
+    run._worker.thread.join()  # the work is done ...
+    assert run.modal(bpy.context, Event("ESC", "PRESS")) == {"RUNNING_MODAL"}  # ... when Esc comes in
+    assert run.modal(bpy.context, Event("TIMER")) == {"CANCELLED"}
+    assert reports == ["EC-MAPS: cancelled; nothing was created"], reports
 
 
 def test_mark_features_keeps_the_users_seams_and_reads_the_panel():
