@@ -5,8 +5,10 @@
 
 Installs and enables the add-on, builds a base domain of a torus, opens the
 Sidebar (gui_smoke.sh clicks its EC-MAPS tab: Blender 3.4 has no API for
-that), takes a screenshot and quits. The caller checks the log for Python
-errors and that the screenshot exists.
+that), takes a screenshot and quits. It fails unless Blender drew the panel
+in that window (a click that missed the tab, as one without the window's
+focus does, left the Item tab showing and the test green). The caller checks
+the log for Python errors and that the screenshot exists.
 """
 import sys
 
@@ -23,9 +25,28 @@ def view3d():
     return None, None
 
 
+DRAWN = []
+
+
+def count_draws():
+    """The add-on's panel, registered again with its draw counted."""
+    import ecmaps.blender.panel as panel
+
+    cls = panel.VIEW3D_PT_ecmaps
+    bpy.utils.unregister_class(cls)
+    draw = cls.draw
+
+    def counted(self, context):
+        DRAWN.append(1)
+        draw(self, context)
+    cls.draw = counted
+    bpy.utils.register_class(cls)
+
+
 def setup():
     bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
     bpy.ops.preferences.addon_enable(module="ecmaps")
+    count_draws()
     for ob in list(bpy.data.objects):
         bpy.data.objects.remove(ob)
     bpy.ops.mesh.primitive_torus_add()
@@ -46,6 +67,10 @@ def shoot():
     with bpy.context.temp_override(window=window):
         bpy.ops.screen.screenshot(filepath=OUT)
     print("ecmaps gui smoke: screenshot written")
+    if not DRAWN:
+        print("ecmaps gui smoke: FAIL: the EC-MAPS panel was never drawn (the click missed its tab)")
+    else:
+        print("ecmaps gui smoke: the panel was drawn %d times" % len(DRAWN))
     bpy.ops.wm.quit_blender()
     return None
 

@@ -18,6 +18,9 @@ xvfb-run -a -s "-screen 0 1600x1000x24" bash -c "
   pid=\$!
   for i in \$(seq 1 80); do grep -q 'gui smoke: ready' '$PROFILE/gui.log' 2>/dev/null && break; sleep 0.1; done
   sleep 1
+  # The window must have the focus first, or the click goes nowhere.
+  xdotool windowfocus --sync \$(xdotool search --sync --name Blender | head -1) || true
+  sleep 0.5
   xdotool mousemove 1308 240 click 1  # the Sidebar's EC-MAPS tab in the default layout at 1600x1000
   wait \$pid
 "
@@ -27,4 +30,8 @@ if grep -E "Traceback|Error: Python|AttributeError|TypeError|ValueError" "$PROFI
   exit 1
 fi
 test -s "$OUT" || { echo "gui smoke: no screenshot" >&2; exit 1; }
+if ! grep -q "gui smoke: the panel was drawn" "$PROFILE/gui.log"; then
+  echo "gui smoke: the EC-MAPS panel was never drawn" >&2
+  exit 1
+fi
 echo "gui smoke: ok, $OUT"
