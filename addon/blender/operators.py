@@ -163,6 +163,7 @@ class _LongRunning:
         if "use_ratio" in self.OPTIONS and not set_("use_ratio"):  # a target given is the target meant
             if set_("target_faces") != set_("ratio"):
                 self.use_ratio = set_("ratio")
+        self._given = {name for name in self.OPTIONS if set_(name)}  # by the caller, not from the panel
         _from_scene(self, context, self.OPTIONS)
         self._notes = []
         jobs = self.plan(context)
@@ -572,8 +573,9 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                 continue
             uv = src.uv if (src is not None and self.transfer_uv) else {}
             if uv and smooth == "refine":
-                self._notes.append("Loop refine cannot carry UVs over (its new vertices have no parameter "
-                                   "points): use Loop limit for UVs")
+                if "transfer_uv" in self._given:  # asked for: say why not (the panel greys it out)
+                    self._notes.append("Loop refine cannot carry UVs over (its new vertices have no parameter "
+                                       "points): use Loop limit for UVs")
                 uv = {}
             matrix = src.placement if src is not None else results.placement(base)
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -304,12 +305,27 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
   st.distortion = distortion(mesh, base_images(mesh, base, out.vertex_face.data(), out.vertex_bary.data(), chord));
   st.distortion.chord_images = chord;
   if (!st.target_reached) {
-    // Where the hierarchy stopped is the collapse rules' and the map's checks'
-    // floor, not the topology's (which would allow fewer: 4 faces for a sphere).
-    st.warnings.push_back("target of " + std::to_string(st.target_faces) + " faces not reached: at " +
-                          std::to_string(st.base_faces) +
-                          " faces the collapse rules (topology, features) and the map's checks refuse every "
-                          "remaining collapse");
+    // A target from a ratio says so (1% of a 12-face cube is "0 faces", which
+    // reads like a bug); a base at the fewest faces its topology allows (a
+    // tetrahedron for a sphere, one triangle for a disc) is said to be that,
+    // elsewhere the collapse rules' and the map's checks are the floor.
+    char ratio[32];
+    std::snprintf(ratio, sizeof ratio, "%g", options.ratio);
+    const std::string asked = "target of " + std::to_string(st.target_faces) + " faces" +
+                              (options.target_faces >= 0 ? std::string()
+                                                         : " (ratio " + std::string(ratio) + " of " +
+                                                               std::to_string(mesh.num_faces) + ")");
+    const Topology& t = st.base_topology;
+    const int64_t fewest = t.components != 1 || t.genus != 0 ? -1 : t.boundary_loops == 0 ? 4
+                                                              : t.boundary_loops == 1   ? 1
+                                                                                        : -1;
+    if (st.base_faces == fewest)
+      st.warnings.push_back(asked + " not reached: " + std::to_string(st.base_faces) + " faces are the fewest a " +
+                            (fewest == 4 ? "closed surface of genus 0" : "disc") + " can have");
+    else
+      st.warnings.push_back(asked + " not reached: at " + std::to_string(st.base_faces) +
+                            " faces the collapse rules (topology, features) and the map's checks refuse every "
+                            "remaining collapse");
   } else if (st.target_faces >= mesh.num_faces) {
     st.warnings.push_back("target of " + std::to_string(st.target_faces) + " faces is not below the input's " +
                           std::to_string(mesh.num_faces) + ": nothing was collapsed, the base is the input mesh");

@@ -67,7 +67,19 @@ def test_a_missed_target_says_where_it_stopped_and_no_contradicting_estimate():
     p = ecmaps.parameterize(V, F, target_faces=1)
     assert len(p.base_faces) == 4 and not p.stats["target_reached"]
     (w,) = p.stats["warnings"]
-    assert w.startswith("target of 1 faces not reached: at 4 faces the collapse rules") and "estimate" not in w, w
+    assert w == "target of 1 faces not reached: 4 faces are the fewest a closed surface of genus 0 can have", w
+
+
+def test_a_target_from_a_ratio_says_so():
+    """The panel's default ratio on the default cube warned of a 'target of 0
+    faces', which read like a bug."""
+    V, F = octahedron()
+    (w,) = ecmaps.parameterize(V, F, ratio=0.01).stats["warnings"]
+    assert w.startswith("target of 0 faces (ratio 0.01 of 8) not reached: 4 faces are the fewest"), w
+    V, F = torus()
+    p = ecmaps.parameterize(V, F, target_faces=1)
+    (w,) = p.stats["warnings"]
+    assert w.startswith("target of 1 faces not reached: at %d faces the collapse rules" % len(p.base_faces)), w
 
 
 @pytest.mark.parametrize("option, bad", [("levels", 2.5), ("levels", "3"), ("levels", -1), ("levels", 99),
