@@ -137,7 +137,12 @@ class _LongRunning:
             cls.poll_message_set("EC-MAPS is still working (Esc cancels)")
             return False
         if not _candidates(context):
-            cls.poll_message_set("select a mesh object")
+            hidden = getattr(context.view_layer.objects, "active", None) if context.view_layer else None
+            if hidden is not None and hidden.type == "MESH" and not hidden.visible_get():
+                # A hidden object is no active object to Blender: say so, or the greyed buttons puzzle.
+                cls.poll_message_set("%s is hidden: show it (Alt+H) or select one of its results" % hidden.name)
+            else:
+                cls.poll_message_set("select a mesh object")
             return False
         return True
 
