@@ -440,8 +440,10 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
                                    "every face was merged away; use a smaller tolerance" % float(repair_tolerance))
         V, F, E = mended.vertices, mended.faces, _feature_edges_after_repair(E, mended)
     for name, angle in (("feature_angle", feature_angle), ("corner_angle", corner_angle)):
-        if angle is not None:
-            _finite(name, angle)  # degrees, or None for off
+        value = _scalar(angle)
+        if angle is not None and (isinstance(value, bool) or not isinstance(value, numbers.Real)
+                                  or not (_isfinite(value) and value >= 0)):
+            raise ValueError("%s must be a finite number >= 0 (degrees), or None for off; got %r" % (name, angle))
     out = _core.parameterize(
         V, F, feature_edges=E,
         feature_angle=None if feature_angle is None else float(feature_angle),
