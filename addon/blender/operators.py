@@ -315,7 +315,6 @@ class _LongRunning:
         self.report({"ERROR"}, "EC-MAPS: " + _too_large(name, faces, base_faces, splits, limit, what))
         return False
 
-
     def _sources(self, context):
         """(source name, source object or None, base object or None) per object to process."""
         out, seen = [], set()
