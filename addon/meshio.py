@@ -4,11 +4,17 @@ Polygons are triangulated on the way in: a convex one as a fan, any other
 by ear clipping in its plane, so a concave n-gon keeps its shape and facing.
 A malformed file raises MeshFileError (a ValueError) whose message names the
 file and the problem.
+
+Large files take a vectorised path (the common layouts: one vertex or face
+per line, triangles, or quads in OBJ); anything else, or anything it cannot
+read, goes line by line, which also words the errors.
 """
 from __future__ import annotations
 
 import os
+import re
 import sys
+import warnings
 
 import numpy as np
 
@@ -56,6 +62,8 @@ def _ear_clip(p, V):
 
 def _triangulate(polys, V):
     """Triangles of the polygons; V (#V, 3) gives their shapes."""
+    if isinstance(polys, np.ndarray):  # triangles already
+        return polys.astype(np.int64).reshape(-1, 3)
     nv = len(V)
     quads = [p for p in polys if len(p) == 4 and min(p) >= 0 and max(p) < nv]
     convex = iter(_convex_quads(V, np.asarray(quads, dtype=np.int64).reshape(-1, 4)).tolist())
@@ -82,13 +90,91 @@ def _convex_quads(V, Q):
     return same(0, 1, 2, 3) & same(1, 2, 3, 0)
 
 
+_BOM = b"\xef\xbb\xbf"
+
+
+def _numbers(text, dtype, count):
+    """The whitespace-separated numbers of text, when there are exactly count
+    and every one parses as dtype; else None."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a token that does not parse: a warning in numpy 1.x, an error in 2.x
+        try:
+            a = np.fromstring(text, dtype=dtype, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+    return a if len(a) == count else None
+
+
+def _each_has(lines, k):
+    """Every line holds exactly k tokens (a count that only adds up is not enough)."""
+    return all(len(line.split()) == k for line in lines)
+
+
+def _uncommented(data):
+    if data.startswith(_BOM):
+        data = data[3:]
+    return re.sub(rb"#[^\n]*", b"", data) if b"#" in data else data
+
+
+def _off_fast(data):
+    """(V, F) of an OFF file of triangles, one vertex or face per line, or None."""
+    lines = [line for line in _uncommented(data).split(b"\n") if line.strip()]
+    if len(lines) < 2 or lines[0].strip() != b"OFF":
+        return None
+    counts = lines[1].split()
+    try:
+        nv, nf = int(counts[0]), int(counts[1])
+    except (ValueError, IndexError):
+        return None
+    if len(lines) < 2 + nv + nf:
+        return None
+    vs, fs = lines[2:2 + nv], lines[2 + nv:2 + nv + nf]
+    if not (_each_has(vs, 3) and _each_has(fs, 4)):
+        return None
+    V = _numbers(b" ".join(vs), np.float64, 3 * nv)
+    F = _numbers(b" ".join(fs), np.int64, 4 * nf)
+    if V is None or F is None:
+        return None
+    F = F.reshape(-1, 4)
+    if not (F[:, 0] == 3).all():
+        return None
+    return V.reshape(-1, 3), F[:, 1:].copy()
+
+
+def _obj_fast(data):
+    """(V, F) of an OBJ file whose faces are all triangles or all quads, with
+    positive indices, one element per line, or None."""
+    data = _uncommented(data)
+    if b"\\\n" in data or b"\\\r\n" in data or re.search(rb"^(?:[ \t]+[vf]\s|[vf]\t)", data, re.M):
+        return None  # continued lines, indented or tab-separated elements
+    lines = data.split(b"\n")
+    vs = [line[2:] for line in lines if line.startswith(b"v ")]
+    fs = [line[2:] for line in lines if line.startswith(b"f ")]
+    corners = len(fs[0].split()) if fs else 3
+    if corners not in (3, 4) or not (_each_has(vs, 3) and _each_has(fs, corners)):
+        return None
+    V = _numbers(b" ".join(vs), np.float64, 3 * len(vs))
+    faces = b" ".join(fs)
+    if b"/" in faces:
+        faces = re.sub(rb"/\S*", b"", faces)  # texture and normal indices
+    F = _numbers(faces, np.int64, corners * len(fs))
+    if V is None or F is None or (len(F) and F.min() <= 0):
+        return None
+    V, F = V.reshape(-1, 3), F.reshape(-1, corners) - 1
+    return V, F if corners == 3 else _triangulate(F.tolist(), V)
+
+
 def read_off(path):
     with open(path, "rb") as f:
-        tokens = []
-        for raw in f:
-            line = raw.split(b"#", 1)[0].strip()
-            if line:
-                tokens.append(line.split())
+        data = f.read()
+    fast = _off_fast(data)
+    if fast is not None:
+        return fast
+    tokens = []
+    for raw in data.splitlines():
+        line = raw.split(b"#", 1)[0].strip()
+        if line:
+            tokens.append(line.split())
     if not tokens or not tokens[0][0].upper().endswith(b"OFF"):
         raise MeshFileError("%s: not an OFF file (no OFF header)" % path)
     head = tokens[0][1:] if len(tokens[0]) > 1 else None
@@ -119,6 +205,10 @@ def read_off(path):
 
 
 def read_obj(path):
+    with open(path, "rb") as f:
+        fast = _obj_fast(f.read())
+    if fast is not None:
+        return fast
     verts, polys = [], []
     with open(path, "rb") as f:
         pending, first = b"", None
@@ -190,12 +280,34 @@ def read_ply(path):
         raise MeshFileError("%s: unknown PLY format %r" % (path, fmt))
     try:
         if fmt == "ascii":
-            return _ply_ascii(elements, body.split())
+            fast = _ply_ascii_fast(elements, body)
+            return fast if fast is not None else _ply_ascii(elements, body.split())
         return _ply_binary(elements, body, "<" if fmt == "binary_little_endian" else ">")
     except (ValueError, IndexError, KeyError) as e:
         if isinstance(e, MeshFileError):
             raise
         raise MeshFileError("%s: malformed PLY data (%s)" % (path, e)) from None
+
+
+def _ply_ascii_fast(elements, body):
+    """(V, F) of an ASCII PLY of a vertex element of numbers and a face
+    element of one list, all triangles, or None."""
+    if [e[0] for e in elements] != ["vertex", "face"]:
+        return None
+    (_, nv, vprops), (_, nf, fprops) = elements
+    names = [p[-1] for p in vprops]
+    if any(p[0] == "list" for p in vprops) or len(fprops) != 1 or fprops[0][0] != "list" \
+            or not {"x", "y", "z"} <= set(names):
+        return None
+    k = len(vprops)
+    a = _numbers(body, np.float64, k * nv + 4 * nf)
+    if a is None:
+        return None
+    F = a[k * nv:].reshape(-1, 4)
+    if not (F[:, 0] == 3).all() or not (F == np.round(F)).all():
+        return None
+    Vk = a[:k * nv].reshape(-1, k)
+    return Vk[:, [names.index(c) for c in "xyz"]].copy(), F[:, 1:].astype(np.int64)
 
 
 def _ply_ascii(elements, tokens):
@@ -231,6 +343,15 @@ def _ply_binary(elements, body, endian):
             if name == "vertex":
                 V = np.stack([data["x"], data["y"], data["z"]], axis=1).astype(np.float64)
             continue
+        if name == "face" and len(props) == 1 and props[0][0] == "list":
+            # All triangles, as nearly every file is: one fixed-size record per face.
+            dt = np.dtype([("n", endian + _PLY_TYPES[props[0][1]]), ("i", endian + _PLY_TYPES[props[0][2]], (3,))])
+            if pos + dt.itemsize * count <= len(body):
+                rec = np.frombuffer(body, dtype=dt, count=count, offset=pos)
+                if (rec["n"] == 3).all():
+                    polys = rec["i"].astype(np.int64)
+                    pos += dt.itemsize * count
+                    continue
         for _ in range(count):
             for p in props:
                 if p[0] == "list":

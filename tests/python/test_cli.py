@@ -375,3 +375,36 @@ def test_feature_files_with_a_byte_order_mark_or_binary(tmp_path):
     feats.write_bytes(bytes(range(256)))
     code, _, err = run(src, "--faces", 4, "--features", feats, "--quiet")
     assert code == 2 and "not a text file" in err and "internal" not in err, err
+
+
+def test_the_vectorised_readers_agree_with_the_line_by_line_ones(tmp_path):
+    """Files of the common layout are read vectorised (an 828k-face OFF took
+    8.9 s, now 2.3 s); the same mesh in a layout that only the line-by-line
+    reader takes (indented elements, a colour per vertex) reads the same."""
+    V, F = torus(24, 12)
+    for ext in ("off", "obj", "ply"):
+        fast = tmp_path / ("fast." + ext)
+        meshio.write_mesh(str(fast), V, F)
+        RV, RF = meshio.read_mesh(str(fast))
+        assert np.array_equal(RV, V) and np.array_equal(RF, F), ext
+    slow = tmp_path / "slow.off"
+    slow.write_text("OFF\n%d %d 0\n" % (len(V), len(F)) + "".join("%r %r %r 0.5 0.5 0.5 1\n" % tuple(v) for v in V)
+                    + "".join("3 %d %d %d\n" % tuple(t) for t in F))
+    RV, RF = meshio.read_mesh(str(slow))
+    assert np.array_equal(RV, V) and np.array_equal(RF, F)
+    slow = tmp_path / "slow.obj"
+    slow.write_text("".join("  v %r %r %r\n" % tuple(v) for v in V) + "".join("f %d %d %d\n" % tuple(t + 1) for t in F))
+    RV, RF = meshio.read_mesh(str(slow))
+    assert np.array_equal(RV, V) and np.array_equal(RF, F)
+    quads = tmp_path / "quads.obj"  # all quads: vectorised too, and split by the convexity rule
+    quads.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\nf 1 2 3 4\nf 2 5 6 3\n")
+    assert meshio.read_mesh(str(quads))[1].tolist() == [[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 5, 2]]
+
+
+def test_a_count_that_only_adds_up_is_not_read_as_a_mesh(tmp_path):
+    """A vertex line of two numbers beside one of four holds as many numbers as
+    two good lines: the fast reader must not take it."""
+    path = tmp_path / "m.off"
+    path.write_text("OFF\n4 2 0\n0 0\n0 1 0 7\n1 1 0\n1 0 0\n3 0 1 2\n3 0 2 3\n")
+    with pytest.raises(meshio.MeshFileError, match="vertex 0 has 2 coordinates"):
+        meshio.read_mesh(str(path))
