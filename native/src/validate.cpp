@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <type_traits>
 
@@ -105,6 +106,17 @@ ValidationReport check_elements(const MeshView& m, const Progress& progress, std
   report.bbox_diagonal = (hi - lo).norm();
   if (!std::isfinite(report.bbox_diagonal))
     throw InvalidMeshError("coordinate overflow: the bounding box diagonal is not finite");
+  // The collapse error is an area times a squared distance, a 4th power of
+  // the size: past these it overflows or underflows a double, and nothing
+  // collapses (1e80) or every face reads as degenerate (1e-80).
+  if (report.bbox_diagonal > kMaxDiagonal || (report.bbox_diagonal > 0 && report.bbox_diagonal < kMinDiagonal)) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "coordinate scale: the bounding box diagonal is %.3g, outside the %.0e to %.0e EC-MAPS works in: "
+                  "scale the mesh",
+                  report.bbox_diagonal, kMinDiagonal, kMaxDiagonal);
+    throw InvalidMeshError(text);
+  }
   return report;
 }
 

@@ -50,6 +50,22 @@ def test_nan_and_inf_coordinates():
     expect(V, F, "NaN/Inf coordinate", "2 vertices", "first: 1, 4")
 
 
+@pytest.mark.parametrize("scale", [1e80, 1e-80])
+def test_a_size_the_arithmetic_cannot_hold_is_named(scale):
+    """At 1e80 nothing collapsed (the collapse error, a 4th power of the size,
+    overflowed) and the warning blamed the collapse rules; at 1e-80 every face
+    read as degenerate."""
+    V, F = torus()
+    expect(V * scale, F, "coordinate scale: the bounding box diagonal is", "outside the 1e-60 to 1e+60")
+
+
+@pytest.mark.parametrize("scale", [1e55, 1e-55])
+def test_sizes_far_from_one_still_work(scale):
+    V, F = torus()
+    p = ecmaps.parameterize(V * scale, F, target_faces=60)
+    assert p.stats["target_reached"] and p.stats["inverted_images"] == 0
+
+
 def test_degenerate_faces_repeated_index_and_zero_area():
     V, F = octahedron()
     V = np.vstack([V, [[2, 0, 0], [3, 0, 0], [4, 0, 0]]])

@@ -15,6 +15,11 @@
 
 namespace ecmaps {
 
+// The sizes (bounding box diagonal) a mesh may have: validate() refuses any
+// other ("coordinate scale"), since the collapse error, a 4th power of the
+// size, would overflow or underflow a double.
+constexpr double kMinDiagonal = 1e-60, kMaxDiagonal = 1e60;
+
 struct ValidationReport {
   int64_t unreferenced_vertices = 0;
   int64_t boundary_edges = 0;
