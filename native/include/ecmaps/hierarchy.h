@@ -59,7 +59,7 @@ struct HierarchyOptions {
 
 struct LevelStats {
   int64_t faces_before = 0, faces_after = 0;
-  int64_t candidates = 0;  // edges ranked
+  int64_t candidates = 0;  // candidates listed: edges (vertex removal: live vertices)
   int64_t collapses = 0, half_collapses = 0;  // edge collapses (half-edge ones among them)
   int64_t removals = 0;                        // vertex removals (scheme VertexRemoval)
   int64_t half_collapse_retries = 0;  // full collapses refused, then done as half-edge collapses
