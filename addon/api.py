@@ -236,11 +236,12 @@ def _whole(name, value, lo, hi, what=None):
     return int(value)
 
 
-def _finite(name, value, lo=0.0):
-    """value as a float >= lo, or a ValueError naming the argument."""
+def _finite(name, value, lo=0.0, what=None):
+    """value as a float >= lo, or a ValueError naming the argument.
+    what: the allowed values in words (default "a finite number >= lo")."""
     value = _scalar(value)
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (_isfinite(value) and value >= lo):
-        raise ValueError("%s must be a finite number >= %g, got %r" % (name, lo, value))
+        raise ValueError("%s must be %s, got %r" % (name, what or "a finite number >= %g" % lo, value))
     return float(value)
 
 
@@ -315,12 +316,11 @@ def _feature_array(feature_edges):
     if E.ndim != 2 or E.shape[1] != 2 or not np.issubdtype(E.dtype, np.integer):
         raise InvalidMeshError("bad feature edges: expected (k, 2) vertex index pairs, got %s %s"
                                % (E.shape, E.dtype))
-    # Checked before the cast to the core's int32, which would wrap 2^32 + 1 to 1.
-    wide = (E.astype(np.int64) if E.dtype != np.uint64 else np.minimum(E, np.iinfo(np.int64).max).astype(np.int64))
-    out = np.flatnonzero(((wide < 0) | (wide > np.iinfo(np.int32).max)).any(axis=1))
+    # Checked in E's own type, before the cast to the core's int32 would wrap 2^32 + 1 to 1.
+    out = np.flatnonzero(((E < 0) | (E > np.iinfo(np.int32).max)).any(axis=1))
     if len(out):
         raise InvalidMeshError("bad feature edges: %d name a vertex index out of range (first: (%d, %d))"
-                               % (len(out), wide[out[0], 0], wide[out[0], 1]))
+                               % (len(out), E[out[0], 0], E[out[0], 1]))
     return np.ascontiguousarray(E, dtype=np.int32)
 
 
@@ -440,10 +440,8 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
                                    "every face was merged away; use a smaller tolerance" % float(repair_tolerance))
         V, F, E = mended.vertices, mended.faces, _feature_edges_after_repair(E, mended)
     for name, angle in (("feature_angle", feature_angle), ("corner_angle", corner_angle)):
-        value = _scalar(angle)
-        if angle is not None and (isinstance(value, bool) or not isinstance(value, numbers.Real)
-                                  or not (_isfinite(value) and value >= 0)):
-            raise ValueError("%s must be a finite number >= 0 (degrees), or None for off; got %r" % (name, angle))
+        if angle is not None:
+            _finite(name, angle, what="a finite number >= 0 (degrees), or None for off")
     out = _core.parameterize(
         V, F, feature_edges=E,
         feature_angle=None if feature_angle is None else float(feature_angle),

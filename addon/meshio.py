@@ -206,38 +206,38 @@ def read_off(path):
 
 def read_obj(path):
     with open(path, "rb") as f:
-        fast = _obj_fast(f.read())
+        data = f.read()
+    fast = _obj_fast(data)
     if fast is not None:
         return fast
     verts, polys = [], []
-    with open(path, "rb") as f:
-        pending, first = b"", None
-        for lineno, raw in enumerate(f, 1):
-            if lineno == 1 and raw.startswith(b"\xef\xbb\xbf"):  # a UTF-8 byte-order mark
-                raw = raw[3:]
-            if raw.rstrip(b"\r\n").endswith(b"\\"):  # continued on the next line
-                pending, first = pending + raw.rstrip(b"\r\n")[:-1] + b" ", first or lineno
-                continue
-            raw, pending = pending + raw, b""
-            lineno, first = first or lineno, None
-            parts = raw.split(b"#", 1)[0].split()
-            if not parts:
-                continue
-            try:
-                if parts[0] == b"v":
-                    verts.append([float(x) for x in parts[1:4]])
-                    if len(verts[-1]) != 3:
-                        raise ValueError("a vertex needs three coordinates")
-                elif parts[0] == b"f":
-                    idx = []
-                    for p in parts[1:]:
-                        i = int(p.split(b"/")[0])
-                        idx.append(i - 1 if i > 0 else len(verts) + i)  # OBJ: 1-based or negative
-                    if len(idx) < 3:
-                        raise ValueError("a face needs three corners")
-                    polys.append(idx)
-            except ValueError as e:
-                raise MeshFileError("%s:%d: malformed OBJ line (%s)" % (path, lineno, e)) from None
+    if data.startswith(_BOM):
+        data = data[3:]
+    pending, first = b"", None
+    for lineno, raw in enumerate(data.split(b"\n"), 1):  # the bytes read once above
+        if raw.rstrip(b"\r\n").endswith(b"\\"):  # continued on the next line
+            pending, first = pending + raw.rstrip(b"\r\n")[:-1] + b" ", first or lineno
+            continue
+        raw, pending = pending + raw, b""
+        lineno, first = first or lineno, None
+        parts = raw.split(b"#", 1)[0].split()
+        if not parts:
+            continue
+        try:
+            if parts[0] == b"v":
+                verts.append([float(x) for x in parts[1:4]])
+                if len(verts[-1]) != 3:
+                    raise ValueError("a vertex needs three coordinates")
+            elif parts[0] == b"f":
+                idx = []
+                for p in parts[1:]:
+                    i = int(p.split(b"/")[0])
+                    idx.append(i - 1 if i > 0 else len(verts) + i)  # OBJ: 1-based or negative
+                if len(idx) < 3:
+                    raise ValueError("a face needs three corners")
+                polys.append(idx)
+        except ValueError as e:
+            raise MeshFileError("%s:%d: malformed OBJ line (%s)" % (path, lineno, e)) from None
     V = np.asarray(verts, dtype=np.float64).reshape(-1, 3)
     return V, _triangulate(polys, V)
 
@@ -273,8 +273,8 @@ def read_ply(path):
                 elif parts[0] == "end_header":
                     break
             except (ValueError, IndexError) as e:
-                raise MeshFileError("%s: malformed PLY header line %r (%s)" % (path, line.decode("ascii", "replace").strip(),
-                                                                              e)) from None
+                text = line.decode("ascii", "replace").strip()
+                raise MeshFileError("%s: malformed PLY header line %r (%s)" % (path, text, e)) from None
         body = f.read()
     if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
         raise MeshFileError("%s: unknown PLY format %r" % (path, fmt))

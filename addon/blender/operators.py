@@ -308,12 +308,10 @@ class _LongRunning:
         else:
             target = round(st["ratio"] * len(src.F)) if st["use_ratio"] else st["target_faces"]
             base_faces = max(1, min(target, len(src.F)))
-        faces, splits = _remesh_size(base_faces, levels, smooth, smooth_levels)
-        limit = prefs.max_remesh_faces()
-        if faces <= limit:
-            return True
-        self.report({"ERROR"}, "EC-MAPS: " + _too_large(name, faces, base_faces, splits, limit, what))
-        return False
+        why = _too_large(name, base_faces, levels, smooth, smooth_levels, prefs.max_remesh_faces(), what)
+        if why is not None:
+            self.report({"ERROR"}, "EC-MAPS: " + why)
+        return why is None
 
     def _sources(self, context):
         """(source name, source object or None, base object or None) per object to process."""
@@ -347,6 +345,9 @@ class _LongRunning:
             if base is None or not storage.has_map(base.data):
                 continue
             meta = storage.meta(base.data)
+            counted = not meta["settings"]["use_evaluated"] and src_ob.mode == "OBJECT"  # the data is the mesh
+            if counted and meta.get("input_polygons") not in (None, len(src_ob.data.polygons)):
+                continue  # another mesh, known without reading it
             try:
                 same = _read(context, src_ob, meta["settings"]).fingerprint == meta["fingerprint"]
             except Exception:  # noqa: BLE001 - a mesh it cannot read is not that source
@@ -432,7 +433,12 @@ def _remesh_size(base_faces, levels, smooth, smooth_levels):
     return base_faces * 4 ** splits, splits
 
 
-def _too_large(name, faces, base_faces, splits, limit, what="remesh"):
+def _too_large(name, base_faces, levels, smooth, smooth_levels, limit, what="remesh"):
+    """Why a remesh (or Multires) of base_faces faces is past the Largest
+    remesh preference, or None when it is not."""
+    faces, splits = _remesh_size(base_faces, levels, smooth, smooth_levels)
+    if faces <= limit:
+        return None
     return ("the %s of %s would have %s faces (%d base faces x 4^%d), more than the %s of Preferences > "
             "Add-ons > EC-MAPS > Largest remesh: lower Levels or build a coarser base"
             % (what, name, format(faces, ","), base_faces, splits, format(limit, ",")))
@@ -589,9 +595,9 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                 if build:
                     p, tris = _parameterize(src, st, progress, threads)
                     # Judged by its target in plan(); a base may stop well above it.
-                    faces, splits = _remesh_size(len(p.base_faces), levels, smooth, smooth_levels)
-                    if faces > limit:
-                        raise _TooLarge(_too_large(name, faces, len(p.base_faces), splits, limit))
+                    why = _too_large(name, len(p.base_faces), levels, smooth, smooth_levels, limit)
+                    if why is not None:
+                        raise _TooLarge(why)
                 progress("remesh", 0.0)
                 r = api.remesh(p, levels=levels, smooth=smooth, smooth_levels=smooth_levels, progress=progress)
                 plain = r if smooth != "refine" else api.remesh(p, levels=levels, smooth="none")
@@ -675,9 +681,9 @@ original surface through the map and whose lower levels are its smooth coarser v
                 tris = None
                 if build:
                     p, tris = _parameterize(src, st, progress, threads)
-                    faces, splits = _remesh_size(len(p.base_faces), levels, "none", 0)
-                    if faces > limit:  # judged by its target in plan(); a base may stop well above it
-                        raise _TooLarge(_too_large(name, faces, len(p.base_faces), splits, limit, "Multires"))
+                    why = _too_large(name, len(p.base_faces), levels, "none", 0, limit, "Multires")
+                    if why is not None:  # judged by its target in plan(); a base may stop well above it
+                        raise _TooLarge(why)
                 p._inverse_map(progress)
                 progress("multires", 1.0)
                 return p, tris, tris if tris is not None else _base_face_tris(p)

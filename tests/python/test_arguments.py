@@ -210,6 +210,6 @@ def test_a_progress_that_is_no_function_or_returns_no_bool_is_named():
 @pytest.mark.parametrize("name", ["corner_angle", "feature_angle"])
 def test_an_angle_that_is_no_number_is_named(name):
     V, F = torus()
-    words = r"^%s must be a finite number >= 0 \(degrees\), or None for off; got 'x'" % name
+    words = r"^%s must be a finite number >= 0 \(degrees\), or None for off, got 'x'" % name
     with pytest.raises(ValueError, match=words):
         ecmaps.parameterize(V, F, target_faces=60, **{name: "x"})
