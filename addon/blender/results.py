@@ -81,6 +81,8 @@ def put(context, source, kind, data, placed, collection_of=None):
         if previous is not None and previous.users == 0:
             (bpy.data.meshes if isinstance(previous, bpy.types.Mesh) else bpy.data.curves).remove(previous)
             data.name = old.name  # free again: not "Suzanne.remesh.001" beside the object "Suzanne.remesh"
+        if not any(_shown(context, c) for c in old.users_collection):  # its collection excluded or hidden since
+            _home(context, collection_of or source).objects.link(old)
         now = old.matrix_basis if old.parent is None else old.matrix_world  # basis: current before an update
         moved = [round(x, 5) for x in _flat(now)] != [round(x, 5) for x in old.get(PLACED, flat)]
         if not moved:
@@ -96,7 +98,36 @@ def put(context, source, kind, data, placed, collection_of=None):
         ob.matrix_parent_inverse = Matrix(parent[3])
     ob.matrix_world = matrix
     ob[ROLE], ob[SOURCE], ob[NAME], ob[PLACED] = kind, source, ob.name, flat
-    holder = bpy.data.objects.get(collection_of or source)
-    collection = holder.users_collection[0] if holder is not None and holder.users_collection else None
-    (collection or context.scene.collection).objects.link(ob)
+    _home(context, collection_of or source).objects.link(ob)
     return ob.name
+
+
+def _path(layer_collection, collection):
+    """The layer collections from the view layer's top down to `collection`'s, or None."""
+    if layer_collection.collection == collection:
+        return [layer_collection]
+    for child in layer_collection.children:
+        below = _path(child, collection)
+        if below is not None:
+            return [layer_collection] + below
+    return None
+
+
+def _shown(context, collection):
+    """Whether objects in `collection` show in the viewport of this view layer
+    (it and every collection above it neither excluded nor hidden)."""
+    path = _path(context.view_layer.layer_collection, collection)
+    return path is not None and not any(lc.exclude or lc.hide_viewport or lc.collection.hide_viewport
+                                        for lc in path)
+
+
+def _home(context, holder_name):
+    """Where a new result goes: the first of the holder's collections that
+    shows, else the active collection if it shows, else the scene's own (a
+    result put in an excluded or hidden collection looked like nothing)."""
+    holder = bpy.data.objects.get(holder_name)
+    for collection in holder.users_collection if holder is not None else []:
+        if _shown(context, collection):
+            return collection
+    active = context.view_layer.active_layer_collection.collection
+    return active if _shown(context, active) else context.scene.collection

@@ -128,6 +128,45 @@ def test_uv_seams_stay_seams_on_the_remesh():
     assert spanning <= 0.005 * len(extent), (spanning, len(extent))
 
 
+def _uv_triangles(me):
+    """(faces, 3, 2) UVs of the active map of a mesh of triangles."""
+    uv = np.empty(2 * len(me.loops))
+    me.uv_layers.active.data.foreach_get("uv", uv)
+    return uv.reshape(-1, 3, 2)
+
+
+def _uv_area(me):
+    """The total UV area of the active map (polygons as fans)."""
+    uv = np.empty(2 * len(me.loops))
+    me.uv_layers.active.data.foreach_get("uv", uv)
+    uv = uv.reshape(-1, 2)
+    area = 0.0
+    for poly in me.polygons:
+        q = uv[poly.loop_start:poly.loop_start + poly.loop_total]
+        area += 0.5 * float(np.sum(q[:, 0] * np.roll(q[:, 1], -1) - np.roll(q[:, 0], -1) * q[:, 1]))
+    return area
+
+
+def test_uv_breaks_that_are_no_seams_do_not_wrap_the_remesh():
+    """Found by a user: a default UV sphere (its UV map breaks at u = 0 | 1,
+    with no seam marked) gave 66 of 1,600 remesh faces spanning the whole
+    texture, 62 turned over, and a UV area of 1.84 for the sphere's 0.94.
+    A face across the break now takes its centre's side of it."""
+    fresh_scene()
+    bpy.ops.mesh.primitive_uv_sphere_add()
+    ob = bpy.context.active_object
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=100) == {"FINISHED"}
+    assert bpy.ops.ecmaps.remesh(levels=2) == {"FINISHED"}
+    rm = bpy.data.objects[ob.name + ".remesh"].data
+    uv = _uv_triangles(rm)
+    extent = (uv.max(axis=1) - uv.min(axis=1)).max(axis=1)
+    assert extent.max() < 0.25, int((extent >= 0.25).sum())
+    a, b = uv[:, 1] - uv[:, 0], uv[:, 2] - uv[:, 0]
+    twice = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]  # numpy 2 has no 2-D cross
+    assert (twice < 0).sum() == 0, int((twice < 0).sum())  # the sphere's UVs all face one way
+    assert abs(_uv_area(rm) / _uv_area(ob.data) - 1) < 0.03, (_uv_area(rm), _uv_area(ob.data))
+
+
 def test_suzanne_subdivided_open_with_several_parts():
     fresh_scene()
     bpy.ops.mesh.primitive_monkey_add()
@@ -311,6 +350,41 @@ def test_a_rerun_into_a_hidden_result_shows_and_selects_it():
         assert not made.hide_get() and not made.hide_viewport, kind
         assert made.select_get() and bpy.context.view_layer.objects.active == made, kind
         assert made.data.name == made.name, (made.data.name, made.name)
+
+
+def test_results_land_where_they_show():
+    """Found by a user: a source linked first to an excluded (or hidden)
+    collection got its results there, invisible, though the run said it had
+    made them; a rerun kept them there. Results go to a collection that shows."""
+    for how in ("exclude", "hide"):
+        fresh_scene()
+        ob = add_torus()
+        stash = bpy.data.collections.new("Stash")
+        bpy.context.scene.collection.children.link(stash)
+        bpy.context.scene.collection.objects.unlink(ob)
+        stash.objects.link(ob)  # Stash first ...
+        bpy.context.scene.collection.objects.link(ob)  # ... and the scene's own collection second
+        layer = bpy.context.view_layer.layer_collection.children["Stash"]
+        setattr(layer, "exclude" if how == "exclude" else "hide_viewport", True)
+        activate(ob)
+        s = bpy.context.scene.ecmaps
+        s.target_faces, s.use_ratio = 100, False
+        assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+        for role in ("base", "remesh"):
+            made = bpy.data.objects[ob.name + "." + role]
+            assert made.name in bpy.context.view_layer.objects and made.visible_get(), (how, role)
+        # A result whose collection is excluded later shows again on a rerun.
+        made = bpy.data.objects[ob.name + ".remesh"]
+        hidden = bpy.data.collections.new("Later")
+        bpy.context.scene.collection.children.link(hidden)
+        for c in list(made.users_collection):
+            c.objects.unlink(made)
+        hidden.objects.link(made)
+        bpy.context.view_layer.layer_collection.children["Later"].exclude = True
+        activate(ob)
+        assert bpy.ops.ecmaps.remesh(levels=2) == {"FINISHED"}
+        made = bpy.data.objects[ob.name + ".remesh"]
+        assert made.name in bpy.context.view_layer.objects and made.visible_get(), how
 
 
 def test_a_refusal_names_blenders_polygons_too():
