@@ -83,7 +83,10 @@ class Parameterization:
         each coordinate >= 0 and their sum 1 (within 1e-6): anything else is
         not a point of the base and raises ValueError."""
         face = np.asarray(face).reshape(-1)
-        bary = np.asarray(bary, dtype=np.float64).reshape(-1, 3)
+        bary = np.asarray(bary, dtype=np.float64)
+        if bary.shape[-1:] != (3,) or bary.ndim > 2:
+            raise ValueError("barycentrics must have shape (k, 3) (or (3,) for one point), got %s" % (bary.shape,))
+        bary = bary.reshape(-1, 3)
         if len(face) != len(bary):
             raise ValueError("got %d base faces but %d barycentrics" % (len(face), len(bary)))
         if len(face) and not np.issubdtype(face.dtype, np.integer):
@@ -236,11 +239,12 @@ def _whole(name, value, lo, hi, what=None):
     return int(value)
 
 
-def _finite(name, value, lo=0.0, what=None):
-    """value as a float >= lo, or a ValueError naming the argument.
+def _finite(name, value, lo=0.0, hi=math.inf, what=None):
+    """value as a float in [lo, hi], or a ValueError naming the argument.
     what: the allowed values in words (default "a finite number >= lo")."""
     value = _scalar(value)
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (_isfinite(value) and value >= lo):
+    if (isinstance(value, bool) or not isinstance(value, numbers.Real)
+            or not (_isfinite(value) and lo <= value <= hi)):
         raise ValueError("%s must be %s, got %r" % (name, what or "a finite number >= %g" % lo, value))
     return float(value)
 
@@ -262,11 +266,33 @@ def _threads(threads):
     return _whole("threads", threads, 0, _MAX_INT32, what="0 (every core) or a whole number up to %d" % _MAX_INT32)
 
 
+def _array(value, error, message):
+    """np.asarray(value), or error(message) for a ragged list (numpy's own
+    words are about an "inhomogeneous shape")."""
+    try:
+        return np.asarray(value)
+    except ValueError:
+        raise error(message) from None
+
+
+def _values(what, values, shape):
+    """Values to carry onto a remesh as float64 (complex128 when complex), or
+    a ValueError naming what they are not (numpy read None as NaN, cast
+    complex to real, and left a scalar to fail on len()).
+    shape: the expected values in words."""
+    values = _array(values, ValueError, "%s: expected %s, got rows of different lengths" % (what, shape))
+    if values.ndim == 0:
+        raise ValueError("%s: expected %s, an array, got %r" % (what, shape, values.item()))
+    if not (np.issubdtype(values.dtype, np.number) or values.dtype == bool):
+        raise ValueError("%s: expected real or complex numbers, got dtype %s" % (what, values.dtype))
+    return values.astype(np.complex128 if np.iscomplexobj(values) else np.float64, copy=False)
+
+
 def _as_mesh_arrays(V, F):
     """Float64 (n,3) and int32 (m,3) C-contiguous views; copies only when the
     caller's arrays have another dtype or layout."""
-    V = np.asarray(V)
-    F = np.asarray(F)
+    V = _array(V, InvalidMeshError, "bad vertex array: rows of different lengths")
+    F = _array(F, InvalidMeshError, "bad face array: rows of different lengths")
     if V.ndim != 2 or V.shape[1] != 3:
         raise InvalidMeshError("bad vertex array: expected shape (n, 3), got %s" % (V.shape,))
     if F.ndim != 2 or F.shape[1] != 3:
@@ -441,7 +467,8 @@ def parameterize(V, F, feature_edges=None, feature_angle=DEFAULTS["feature_angle
         V, F, E = mended.vertices, mended.faces, _feature_edges_after_repair(E, mended)
     for name, angle in (("feature_angle", feature_angle), ("corner_angle", corner_angle)):
         if angle is not None:
-            _finite(name, angle, what="a finite number >= 0 (degrees), or None for off")
+            # Past 180 no two normals (or chain directions) differ: "off" in disguise.
+            _finite(name, angle, hi=180.0, what="a number from 0 to 180 (degrees), or None for off")
     out = _core.parameterize(
         V, F, feature_edges=E,
         feature_angle=None if feature_angle is None else float(feature_angle),
@@ -494,6 +521,7 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     stay sharp (OpenSubdiv creases of sharpness 10, boundaries EDGE_ONLY).
     progress(stage, fraction) -> bool: as in parameterize(), while the inverse
     map is built (the first time it is needed)."""
+    _is_map(p, "remesh")
     if smooth not in ("none", "limit", "refine"):
         raise ValueError("smooth must be 'none', 'limit' or 'refine', got %r" % (smooth,))
     levels = _whole("levels", levels, 0, DEFAULTS["max_levels"])
@@ -518,6 +546,9 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
 
 def _same_map(p: Parameterization, r: Remesh, what):
     """r must be a remesh of p's base (its parameter points are p's base faces)."""
+    _is_map(p, what)
+    if not isinstance(r, Remesh):
+        raise TypeError("%s: expected a Remesh (from remesh()), got %s" % (what, type(r).__name__))
     made_from = getattr(r, "made_from", None)
     if made_from is not None and made_from != _map_identity(p):
         if made_from[:3] != _map_identity(p)[:3]:
@@ -527,6 +558,12 @@ def _same_map(p: Parameterization, r: Remesh, what):
                          % what)
     if len(r.vertex_face) and np.asarray(r.vertex_face).max() >= len(p.base_faces):
         raise ValueError("%s: this remesh was made from another parameterization" % what)
+
+
+def _is_map(p, what):
+    if not isinstance(p, Parameterization):
+        raise TypeError("%s: expected a Parameterization (from parameterize() or load()), got %s"
+                        % (what, type(p).__name__))
 
 
 def _map_identity(p: Parameterization):
@@ -552,7 +589,7 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
     mended mesh: pass values[p.source_face[:, None], p.source_corner] (a mend
     that keeps the face count still reorders corners)."""
     _same_map(p, r, "transfer_corners")
-    corner_values = np.asarray(corner_values, dtype=np.float64)
+    corner_values = _values("transfer_corners", corner_values, "(%d, 3, ...) values" % len(p.faces))
     if corner_values.shape[:2] != (len(p.faces), 3):
         raise ValueError("transfer_corners: expected (%d, 3, ...) values, one per original face corner, got %s"
                          % (len(p.faces), corner_values.shape))
@@ -575,23 +612,121 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
     X = np.einsum("ki,kij->kj", exact_bary, p.vertices[p.faces[exact_face]])  # the corners' surface points
     T = p.vertices[p.faces[of]]  # (k*3, 3, 3)
     # X's barycentrics in that triangle's plane (X lies on it, or on its edge at a seam).
-    e1, e2, d = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0], X - T[:, 0]
-    d00, d01, d11 = (e1 * e1).sum(1), (e1 * e2).sum(1), (e2 * e2).sum(1)
-    d20, d21 = (d * e1).sum(1), (d * e2).sum(1)
-    den = np.where(d00 * d11 - d01 * d01 > 0, d00 * d11 - d01 * d01, 1.0)
-    b1, b2 = (d11 * d20 - d01 * d21) / den, (d00 * d21 - d01 * d20) / den
-    lam = np.stack([1 - b1 - b2, b1, b2], axis=1)
+    lam = _plane_bary(T, X)
     # Where the nudge crossed into a triangle that does not hold X (the map is
     # not continuous everywhere: X outside it, or off its plane), the corner's
     # own triangle answers instead.
     # (The inverse map may put a point of a seam a hair, ~1e-6, to its other
     # side: X just outside the nudged triangle still counts as on it.)
     off = np.linalg.norm(np.einsum("ki,kij->kj", lam, T) - X, axis=1)
-    own = (lam.min(axis=1) < -1e-5) | (off > 1e-5 * np.sqrt(np.maximum(d00, d11)))
+    e1, e2 = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
+    longer = np.maximum(np.einsum("ij,ij->i", e1, e1), np.einsum("ij,ij->i", e2, e2))
+    own = (lam.min(axis=1) < -1e-5) | (off > 1e-5 * np.sqrt(longer))
     of = np.where(own, exact_face, of)
     lam[own] = exact_bary[own]
     vals = np.einsum("ki,ki...->k...", lam, corner_values[of])
+    _one_side(p, g, bary, X, of, corner_values, vals)
     return vals.reshape((len(r.faces), 3) + corner_values.shape[2:])
+
+
+# Samples on the way from a remesh face's centre to each corner, for telling a
+# discontinuity of the values crossed on the way (_one_side).
+_SIDE_SAMPLES = 8
+
+
+def _plane_bary(T, X):
+    """Barycentrics of X in the plane of triangles T ((k, 3, 3)): outside the triangle when X is."""
+    e1, e2, d = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0], X - T[:, 0]
+    dot = lambda a, b: np.einsum("ij,ij->i", a, b)  # noqa: E731  (far faster than (a * b).sum(1))
+    d00, d01, d11, d20, d21 = dot(e1, e1), dot(e1, e2), dot(e2, e2), dot(d, e1), dot(d, e2)
+    den = d00 * d11 - d01 * d01
+    den[~(den > 0)] = 1.0
+    out = np.empty((len(T), 3))
+    out[:, 1] = (d11 * d20 - d01 * d21) / den
+    out[:, 2] = (d00 * d21 - d01 * d20) / den
+    out[:, 0] = 1 - out[:, 1] - out[:, 2]
+    return out
+
+
+def _broken_triangles(F, values):
+    """(m,) bool: the original triangles with a corner at a vertex where the
+    corner values differ between its faces (a UV island's border runs there)."""
+    flat = values.reshape(len(F) * 3, -1)
+    order = np.argsort(F.ravel(), kind="stable")
+    ids, sorted_values = F.ravel()[order], flat[order]
+    scale = 1e-9 * (1.0 + np.abs(flat).max()) if flat.size else 0.0
+    differ = (ids[1:] == ids[:-1]) & (np.abs(sorted_values[1:] - sorted_values[:-1]).max(axis=1) > scale)
+    broken = np.zeros(F.max() + 1 if F.size else 0, dtype=bool)
+    broken[ids[1:][differ]] = True
+    return broken[F].any(axis=1), scale
+
+
+def _jumps(F, values, s, t, scale):
+    """(k,) bool: original triangles s and t share a vertex at which their corner values differ."""
+    flat = values.reshape(len(values), 3, -1)
+    jump = np.zeros(len(s), dtype=bool)
+    for a in range(3):
+        for b in range(3):
+            same = np.flatnonzero((F[s, a] == F[t, b]) & (s != t))
+            if len(same):
+                jump[same[np.abs(flat[s[same], a] - flat[t[same], b]).max(axis=1) > scale]] = True
+    return jump
+
+
+def _one_side(p, g, bary, X, of, corner_values, vals):
+    """A remesh face across a discontinuity of the values that is no feature
+    (a UV island's border not marked as a seam) would stretch over both sides,
+    wrapping its texture; its corners beyond the discontinuity read the
+    values of the triangle on the centre's side instead, extended to them.
+    A discontinuity is found where the original triangles met on the way from
+    the face's centre to a corner share a vertex with different values there."""
+    F = p.faces
+    broken, scale = _broken_triangles(F, corner_values)
+    if not broken.any():
+        return  # the values are continuous everywhere
+    k = len(g)
+    # Only faces with a corner in a triangle by a break, or whose corners lie
+    # apart (a break may run between them), can cross one.
+    corner_tri = of.reshape(k, 3)
+    spans = (corner_tri != corner_tri[:, :1]).any(axis=1)
+    faces = np.flatnonzero(spans & (broken[corner_tri].any(axis=1) | _apart(F, corner_tri)))
+    if not len(faces):
+        return
+    centre = bary[faces].mean(axis=1)
+    start, _ = p.locate_on_surface(g[faces], centre)
+    corners = (3 * faces[:, None] + np.arange(3)).ravel()  # indices into of, X and vals
+    last = np.repeat(start, 3)  # per corner: the last triangle on the centre's side
+    cut = np.zeros(len(corners), dtype=bool)
+    # A corner in the centre's triangle or in one beside it: checked directly.
+    tri = of[corners]
+    near = (tri == last) | (F[tri][:, :, None] == F[last][:, None, :]).any(axis=(1, 2))
+    direct = np.flatnonzero(near & broken[tri] & broken[last])
+    cut[direct] = _jumps(F, corner_values, last[direct], tri[direct], scale)
+    # The others: walk from the centre to the corner through samples of the way.
+    far = np.flatnonzero(~near)
+    if len(far):
+        face, corner = far // 3, far % 3
+        for step in range(1, _SIDE_SAMPLES + 1):
+            at = centre[face] + step / _SIDE_SAMPLES * (bary[faces[face], corner] - centre[face])
+            on = p.locate_on_surface(g[faces[face]], at)[0] if step < _SIDE_SAMPLES else tri[far]
+            go = ~cut[far]
+            jump = _jumps(F, corner_values, last[far], on, scale) & go
+            cut[far[jump]] = True
+            last[far[go & ~jump]] = on[go & ~jump]
+    if not cut.any():
+        return
+    at = corners[cut]
+    lam = _plane_bary(p.vertices[F[last[cut]]], X[at])
+    vals[at] = np.einsum("ki,ki...->k...", lam, corner_values[last[cut]])
+
+
+def _apart(F, corner_tri):
+    """(k,) bool: some two of a face's corner triangles share no vertex."""
+    apart = np.zeros(len(corner_tri), dtype=bool)
+    for a, b in ((0, 1), (1, 2), (0, 2)):
+        s, t = corner_tri[:, a], corner_tri[:, b]
+        apart |= (s != t) & ~(F[s][:, :, None] == F[t][:, None, :]).any(axis=(1, 2))
+    return apart
 
 
 def transfer(p: Parameterization, r: Remesh, values):
@@ -600,7 +735,7 @@ def transfer(p: Parameterization, r: Remesh, values):
     parameter point on the original surface. After repair=True the original
     is the mended mesh: pass values[p.source_vertex]."""
     _same_map(p, r, "transfer")
-    values = np.asarray(values)
+    values = _values("transfer", values, "one value per original vertex (%d)" % len(p.vertices))
     if len(values) != len(p.vertices):
         raise ValueError("transfer: expected one value per original vertex (%d), got %d%s"
                          % (len(p.vertices), len(values), "; the map is of the mended mesh: pass your "
@@ -609,4 +744,4 @@ def transfer(p: Parameterization, r: Remesh, values):
         raise ValueError("transfer: this remesh has vertices without parameter points (smooth='refine')")
     of, ob = p.locate_on_surface(r.vertex_face, r.vertex_bary)
     corners = values[p.faces[of]]  # (k, 3, ...)
-    return np.einsum("ki,ki...->k...", ob, corners.astype(np.float64))
+    return np.einsum("ki,ki...->k...", ob, corners)

@@ -29,15 +29,13 @@ OFF = "off"  # the command line's one spelling of an option that is off (None in
 
 
 def _angle(text):
-    """DEG >= 0, or `off`."""
+    """DEG, or `off` (the range is the API's to refuse, in its one line)."""
     if text.strip().lower() == OFF:
         return None
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError("expected degrees or '%s', got %r" % (OFF, text)) from None
-    if not value >= 0:
-        raise argparse.ArgumentTypeError("expected non-negative degrees or '%s' (to turn it off), got %r" % (OFF, text))
     return value
 
 

@@ -210,6 +210,71 @@ def test_a_progress_that_is_no_function_or_returns_no_bool_is_named():
 @pytest.mark.parametrize("name", ["corner_angle", "feature_angle"])
 def test_an_angle_that_is_no_number_is_named(name):
     V, F = torus()
-    words = r"^%s must be a finite number >= 0 \(degrees\), or None for off, got 'x'" % name
+    words = r"^%s must be a number from 0 to 180 \(degrees\), or None for off, got 'x'" % name
     with pytest.raises(ValueError, match=words):
         ecmaps.parameterize(V, F, target_faces=60, **{name: "x"})
+
+
+@pytest.mark.parametrize("name, bad", [("corner_angle", 400), ("feature_angle", 181), ("feature_angle", -1)])
+def test_an_angle_past_a_half_turn_is_refused(name, bad):
+    """feature_angle=400 was accepted: no two face normals differ by more than
+    180 degrees, so it silently meant "no features"."""
+    V, F = torus()
+    with pytest.raises(ValueError, match=r"^%s must be a number from 0 to 180 \(degrees\)" % name):
+        ecmaps.parameterize(V, F, target_faces=60, **{name: bad})
+    assert len(ecmaps.parameterize(V, F, target_faces=60, **{name: 180}).base_faces)
+
+
+def test_faces_of_different_lengths_are_named():
+    """A ragged face list gave numpy's "inhomogeneous shape" error."""
+    V, F = octahedron()
+    with pytest.raises(ecmaps.InvalidMeshError, match="^bad face array: rows of different lengths"):
+        ecmaps.parameterize(V, [list(f) for f in F[:-1]] + [[0, 1]], target_faces=8)
+    with pytest.raises(ecmaps.InvalidMeshError, match="^bad vertex array: rows of different lengths"):
+        ecmaps.parameterize([list(v) for v in V[:-1]] + [[0.0, 1.0]], F, target_faces=8)
+
+
+@pytest.mark.parametrize("bary", [[[0.5, 0.5]], [0.5, 0.5], [[[1.0, 0.0, 0.0]]]])
+def test_a_parameter_point_of_the_wrong_shape_is_named(p, bary):
+    """[[0.5, 0.5]] gave numpy's "cannot reshape array of size 2"."""
+    with pytest.raises(ValueError, match=r"^barycentrics must have shape \(k, 3\)"):
+        p.to_surface([0], bary)
+
+
+@pytest.mark.parametrize("bad, words", [
+    (3.0, "an array"), (None, "an array"), (["u", "v"], "real or complex numbers"), ([[1.0], [2.0, 3.0]], "rows of different lengths")])
+def test_values_to_transfer_that_are_no_array_of_numbers_are_named(p, bad, words):
+    """A float gave a TypeError about len(), and an object array of None came
+    back as NaN without a word."""
+    r = ecmaps.remesh(p, levels=1)
+    with pytest.raises(ValueError, match="^transfer: expected .*%s" % words):
+        ecmaps.transfer(p, r, bad)
+    with pytest.raises(ValueError, match="^transfer_corners: expected .*%s" % words):
+        ecmaps.transfer_corners(p, r, bad)
+    nones = np.full(len(p.vertices), None, dtype=object)
+    with pytest.raises(ValueError, match="^transfer: expected real or complex numbers, got dtype object"):
+        ecmaps.transfer(p, r, nones)
+
+
+def test_complex_values_keep_their_imaginary_part(p):
+    """Complex values were cast to real silently."""
+    r = ecmaps.remesh(p, levels=1)
+    z = p.vertices[:, 0] + 1j * p.vertices[:, 1]
+    out = ecmaps.transfer(p, r, z)
+    assert np.iscomplexobj(out)
+    assert np.allclose(out.real, ecmaps.transfer(p, r, p.vertices[:, 0]))
+    assert np.allclose(out.imag, ecmaps.transfer(p, r, p.vertices[:, 1]))
+    zc = z[p.faces]
+    outc = ecmaps.transfer_corners(p, r, zc)
+    assert np.allclose(outc.imag, ecmaps.transfer_corners(p, r, p.vertices[p.faces][:, :, 1]))
+
+
+@pytest.mark.parametrize("call", ["remesh", "transfer", "transfer_corners"])
+def test_a_map_that_is_no_parameterization_is_named(p, call):
+    """remesh("hello") raised an AttributeError about _inverse_map."""
+    args = {"remesh": ("hello",), "transfer": ("hello", None, None), "transfer_corners": ("hello", None, None)}[call]
+    with pytest.raises(TypeError, match="^%s: expected a Parameterization .*got str" % call):
+        getattr(ecmaps, call)(*args)
+    if call != "remesh":
+        with pytest.raises(TypeError, match="^%s: expected a Remesh .*got int" % call):
+            getattr(ecmaps, call)(p, 3, p.vertices)

@@ -145,7 +145,8 @@ def test_bad_input_exits_2_with_one_line(tmp_path, case):
 @pytest.mark.parametrize("option, value, expected", [
     ("--threads", -2, "threads must be 0"), ("--threads", 2**31, "threads must be 0"),
     ("--relax", -1, "relax must be a whole number from 0"), ("--shape-weight", "nan", "shape_weight must be"),
-    ("--shape-weight", -1, "shape_weight must be")])
+    ("--shape-weight", -1, "shape_weight must be"), ("--feature-angle", 400, "feature_angle must be a number from 0 to 180"),
+    ("--corner-angle", -1, "corner_angle must be a number from 0 to 180")])
 def test_a_bad_option_value_is_bad_input_not_an_internal_error(tmp_path, option, value, expected):
     """An option's value the API refuses exits 2 with its one line (it was
     reported as an internal error, exit 1, asking for the mesh to be sent in;

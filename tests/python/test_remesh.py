@@ -192,3 +192,54 @@ def test_transfer_corners_is_exact_for_positions_and_keeps_seams(maps):
         uniform = np.isclose(U.min(axis=1), U.max(axis=1))
         assert uniform.mean() > 0.9, (name, uniform.mean())
         assert set(np.unique(np.round(U, 9))) <= {0.0, 1.0}, name  # no blends of the two sides
+
+
+def twice_area(T):
+    """Twice the signed area of (n, 3, 2) triangles (numpy 2 has no 2-D cross)."""
+    a, b = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
+    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+
+
+def uv_sphere(segments=32, rings=16):
+    """Blender's UV sphere with its UV map: a lat-long grid whose u runs 0 to 1
+    around, so the meridian at u = 0 | 1 is a UV discontinuity that is no seam."""
+    V = [[0.0, 0.0, 1.0]]
+    for i in range(1, rings):
+        th = np.pi * i / rings
+        V += [[np.sin(th) * np.cos(2 * np.pi * j / segments), np.sin(th) * np.sin(2 * np.pi * j / segments),
+               np.cos(th)] for j in range(segments)]
+    V.append([0.0, 0.0, -1.0])
+    at = lambda i, j: 1 + (i - 1) * segments + j % segments  # noqa: E731
+    F, UV = [], []
+    for j in range(segments):
+        u0, u1 = j / segments, (j + 1) / segments
+        F.append([0, at(1, j), at(1, j + 1)])
+        UV.append([[(u0 + u1) / 2, 1], [u0, 1 - 1 / rings], [u1, 1 - 1 / rings]])
+        for i in range(1, rings - 1):
+            v0, v1 = 1 - i / rings, 1 - (i + 1) / rings
+            F += [[at(i, j), at(i + 1, j), at(i + 1, j + 1)], [at(i, j), at(i + 1, j + 1), at(i, j + 1)]]
+            UV += [[[u0, v0], [u0, v1], [u1, v1]], [[u0, v0], [u1, v1], [u1, v0]]]
+        F.append([at(rings - 1, j), len(V) - 1, at(rings - 1, j + 1)])
+        UV.append([[u0, 1 / rings], [(u0 + u1) / 2, 0], [u1, 1 / rings]])
+    return np.array(V), np.array(F, dtype=np.int32), np.array(UV)
+
+
+def test_transfer_corners_takes_one_side_of_a_uv_break_that_is_no_feature():
+    """A user's UV sphere, no seams marked (found by a user: 66 of 1,600 remesh
+    faces spanned the whole texture, 62 turned over, UV area 1.84 for 0.94).
+    A remesh face across the u = 0 | 1 break takes the UVs of its centre's
+    side for every corner: no face spans the texture, none turns over, the
+    UV area is the original's; values that are continuous stay exact."""
+    V, F, UV = uv_sphere()
+    p = ecmaps.parameterize(V, F, target_faces=100)
+    for levels in (1, 2, 3):
+        r = ecmaps.remesh(p, levels=levels)
+        U = ecmaps.transfer_corners(p, r, UV)
+        span = np.ptp(U[:, :, 0], axis=1)
+        assert span.max() < 0.25, (levels, int((span > 0.25).sum()))
+        twice, original = twice_area(U), twice_area(UV)
+        assert (twice <= 0).sum() == 0 and (original > 0).all()  # the sphere's UVs face one way
+        assert abs(twice.sum() / original.sum() - 1) < 0.02, levels
+        # The positions, a continuous value, still come back exactly.
+        X = ecmaps.transfer_corners(p, r, V[F])
+        assert np.abs(X - r.vertices[r.faces]).max() < 1e-6
