@@ -150,6 +150,76 @@ def uv_maps(me):
     return maps, active
 
 
+# How each attribute type is read and written (its foreach field, its
+# components) and whether its values blend (interpolated across a remesh face)
+# or are picked (whole numbers and flags: the nearest original's value).
+ATTRIBUTE_FIELDS = {"FLOAT": ("value", 1, True), "FLOAT2": ("vector", 2, True), "FLOAT_VECTOR": ("vector", 3, True),
+                    "FLOAT_COLOR": ("color", 4, True), "BYTE_COLOR": ("color", 4, True),
+                    "INT": ("value", 1, False), "INT8": ("value", 1, False), "BOOLEAN": ("value", 1, False)}
+# Blender's own layers (positions, materials, shading, marks on edges and
+# vertices; UV maps are read apart) and the add-on's: not carried as attributes.
+_BUILTIN = {"position", "material_index", "sharp_face", "sharp_edge", "crease_vert", "crease_edge",
+            "bevel_weight_vert", "bevel_weight_edge", "freestyle_edge", "freestyle_face", "custom_normal",
+            props.FEATURE_ATTRIBUTE, props.PATCH_ATTRIBUTE}
+
+
+class Attribute:
+    """One generic attribute of the source: values (domain size, width) in its own order."""
+
+    def __init__(self, name, domain, data_type, values):
+        self.name, self.domain, self.data_type, self.values = name, domain, data_type, values
+        self.blends = ATTRIBUTE_FIELDS[data_type][2]
+
+
+def read_attributes(me, uv_names):
+    """([Attribute] the remesh carries over, [names of those it cannot]): point
+    and face attributes of every type above, corner ones that blend; edge
+    attributes and custom split normals are not carried."""
+    carried, left = [], []
+    for a in me.attributes:
+        if (a.name.startswith(".") or a.name in uv_names or getattr(a, "is_internal", False)
+                or getattr(a, "is_required", False)):
+            continue
+        if a.name in _BUILTIN:
+            if a.name == "custom_normal":
+                left.append("custom split normals")
+            continue
+        how = ATTRIBUTE_FIELDS.get(a.data_type)
+        if how is None or a.domain not in ("POINT", "FACE", "CORNER") or a.domain == "CORNER" and not how[2]:
+            left.append("%s (%s %s)" % (a.name, a.domain.lower(), a.data_type.lower()))
+            continue
+        field, width, blends = how
+        values = np.empty(len(a.data) * width, dtype=np.float32 if blends else (bool if a.data_type == "BOOLEAN"
+                                                                              else np.int32))
+        a.data.foreach_get(field, values)
+        carried.append(Attribute(a.name, a.domain, a.data_type, values.reshape(len(a.data), width)))
+    if getattr(me, "has_custom_normals", False) and "custom split normals" not in left:
+        left.append("custom split normals")
+    return carried, left
+
+
+def color_names(me):
+    """(active, render) colour attribute names, or None."""
+    colors = getattr(me, "color_attributes", None)
+    if colors is None:
+        return None, None
+    active = colors.active_color.name if colors.active_color is not None else None
+    render = colors[colors.render_color_index].name if 0 <= colors.render_color_index < len(colors) else None
+    return active, render
+
+
+def vertex_weights(names, me):
+    """(vertices, groups) float32 weights of the groups `names` (the object's,
+    in order); 0 outside a group."""
+    W = np.zeros((len(me.vertices), len(names)), dtype=np.float32)
+    if names:
+        for v in me.vertices:  # Blender has no bulk access to weights
+            for g in v.groups:
+                if g.group < len(names):
+                    W[v.index, g.group] = g.weight
+    return W
+
+
 class Source:
     """Everything a run needs from a source object, read in the main thread:
     arrays only, no bpy reference survives the read."""
@@ -161,6 +231,7 @@ class Source:
 
         self.name = ob.name
         self.notes = []
+        self.group_names = [g.name for g in ob.vertex_groups]  # the weights are the mesh's, read with it
         if ob.mode == "EDIT":
             ob.update_from_editmode()  # the edit in progress, not the mesh as it was on entering Edit Mode
         if evaluated:
@@ -209,6 +280,9 @@ class Source:
         self.tri_material, self.tri_smooth = mat[tri_poly], smooth[tri_poly]
         self.auto_smooth = (me.use_auto_smooth, me.auto_smooth_angle) if hasattr(me, "use_auto_smooth") else None
         self.uv, self.active_uv = uv_maps(me)
+        self.attributes, self.not_carried = read_attributes(me, set(self.uv))
+        self.colors = color_names(me)
+        self.weights = vertex_weights(self.group_names, me)
         self.core_angle = None
         if features is None:
             self.E = None
@@ -239,6 +313,87 @@ def build_mesh(name, V, F):
     me.update()
     me.validate()
     return me
+
+
+# Weights are written by value (Blender has no bulk weight access): interpolated
+# ones to this step, so that one call adds every vertex of the same weight.
+WEIGHT_STEP = 1.0 / 4096
+
+
+def carry(p, r, src, face_tris, api):
+    """In the worker: the source's attributes and vertex weights on remesh r
+    ({name: values in r's domain}, (r vertices, groups) weights or None, [what
+    could not be carried]). Blending values are interpolated at each remesh
+    vertex's or corner's point of the original (api.transfer and, for corners,
+    api.transfer_corners); picked ones (whole numbers, flags) are the nearest
+    original vertex's; face values are those of the face's source triangle."""
+    out, weights, left = {}, None, []
+    points = getattr(r, "vertex_face", None) is not None and (np.asarray(r.vertex_face) >= 0).all()
+    # A stale source whose vertices changed (its triangles did not) has no values for the map's vertices.
+    same_vertices = len(p.source_vertex) == 0 or p.source_vertex.max() < len(src.V)
+    nearest = None
+    for a in src.attributes:
+        if a.domain == "FACE":
+            known = face_tris >= 0
+            rows = src.tri_poly[np.where(known, face_tris, 0)]
+            out[a.name] = np.where(known[:, None], a.values[rows], 0)
+        elif not points or a.domain == "POINT" and not same_vertices:
+            left.append(a.name)
+        elif a.domain == "POINT" and a.blends:
+            out[a.name] = api.transfer(p, r, a.values[p.source_vertex])
+        elif a.domain == "POINT":
+            if nearest is None:
+                of, ob = p.locate_on_surface(r.vertex_face, r.vertex_bary)
+                nearest = p.source_vertex[p.faces[of, ob.argmax(axis=1)]]
+            out[a.name] = a.values[nearest]
+        else:  # CORNER, blending: per map corner through its source loop
+            loops = src.L[p.source_face[:, None], p.source_corner]
+            out[a.name] = api.transfer_corners(p, r, a.values[loops]).reshape(-1, a.values.shape[1])
+    if src.group_names:
+        if points and same_vertices:
+            weights = api.transfer(p, r, src.weights[p.source_vertex])
+        else:
+            left.append("vertex groups")
+    return out, weights, left
+
+
+def give_attributes(me, attributes, src):
+    """Writes carried attributes (carry()) onto the remesh mesh me, as the
+    source's types and domains, and makes the source's active and render
+    colours the remesh's."""
+    kinds = {a.name: a for a in src.attributes}
+    for name, values in attributes.items():
+        a = kinds[name]
+        field, width, blends = ATTRIBUTE_FIELDS[a.data_type]
+        layer = me.attributes.new(name, a.data_type, a.domain)
+        dtype = np.float32 if blends else (bool if a.data_type == "BOOLEAN" else np.int32)
+        if a.data_type == "INT8":
+            values = np.clip(values, -128, 127)
+        layer.data.foreach_set(field, np.ascontiguousarray(values, dtype=dtype).ravel())
+    colors = getattr(me, "color_attributes", None)
+    active, render = src.colors
+    if colors is not None and active is not None and active in colors:
+        colors.active_color = colors[active]
+    if colors is not None and render is not None and render in colors:
+        colors.render_color_index = list(colors.keys()).index(render)
+    me.update()
+
+
+def give_weights(ob, names, weights):
+    """The source's vertex groups on object ob, with the carried weights
+    (to WEIGHT_STEP; a vertex of weight 0 stays out of the group)."""
+    ob.vertex_groups.clear()  # a rerun's object: the groups of its last mesh
+    if weights is None:
+        return
+    steps = np.rint(np.clip(weights, 0.0, 1.0) / WEIGHT_STEP).astype(np.int64)
+    for g, name in enumerate(names):
+        group = ob.vertex_groups.new(name=name)
+        column = steps[:, g]
+        order = np.argsort(column, kind="stable")
+        values, starts = np.unique(column[order], return_index=True)
+        for value, chunk in zip(values, np.split(order, starts[1:])):
+            if value > 0:
+                group.add(chunk.tolist(), float(value * WEIGHT_STEP), "REPLACE")
 
 
 def give_look(me, src, tri, corner_uv=None):

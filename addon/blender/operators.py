@@ -605,18 +605,18 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                 corner_uv = {}
                 if uv:
                     loops = src.L[p.source_face[:, None], p.source_corner]  # (m, 3) loops of each map corner
-                    names = list(uv)
-                    stacked = np.concatenate([uv[n][loops] for n in names], axis=2)  # (m, 3, 2 * maps)
-                    moved = api.transfer_corners(p, r, stacked)
-                    corner_uv = {n: moved[:, :, 2 * i:2 * i + 2] for i, n in enumerate(names)}
-                return p, tris, r, face_tris, corner_uv
+                    # One map at a time: a face across one map's island border takes one side of it,
+                    # which must not bend another map that runs on across it.
+                    corner_uv = {n: api.transfer_corners(p, r, uv[n][loops]) for n in uv}
+                carried = mesh_bridge.carry(p, r, src, face_tris, api) if src is not None else ({}, None, [])
+                return p, tris, r, face_tris, corner_uv, carried
 
             jobs.append({"name": name, "compute": compute,
                          "finish": lambda context, out, name=name, src=src, st=st, base=base and base.name,
                          matrix=matrix: self._finish(context, name, src, st, base, matrix, *out)})
         return jobs
 
-    def _finish(self, context, name, src, st, base, matrix, p, tris, r, face_tris, corner_uv):
+    def _finish(self, context, name, src, st, base, matrix, p, tris, r, face_tris, corner_uv, carried):
         if src is not None and _gone(src.name) or src is None and (base is None or _gone(base)):
             self.report({"WARNING"}, "EC-MAPS: %s is gone; nothing created" % name)
             return []
@@ -625,9 +625,18 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
             made.append(_make_base(context, src, st, p, tris))
             _record(context, p)
         me = mesh_bridge.build_mesh(name + ".remesh", r.vertices, r.faces)
+        attributes, weights, left = carried
         if src is not None:
             mesh_bridge.give_look(me, src, face_tris, corner_uv)
+            mesh_bridge.give_attributes(me, attributes, src)
         made.insert(0, results.put(context, name, "remesh", me, matrix, collection_of=base if src is None else None))
+        if src is not None:
+            mesh_bridge.give_weights(bpy.data.objects[made[0]], src.group_names, weights)
+            left = src.not_carried + left
+        if left:  # said, not silently dropped
+            self.report({"WARNING"}, "EC-MAPS: %s.remesh: not carried over: %s%s"
+                        % (name, ", ".join(left), " (Loop refine's new vertices have no points of the original)"
+                           if r.smooth == "refine" and any(n not in src.not_carried for n in left) else ""))
         self.report({"INFO"}, "EC-MAPS: %s: remesh with %d faces over %d base faces" % (name, len(r.faces),
                                                                                        len(p.base_faces)))
         return made
@@ -733,7 +742,7 @@ def _patch_material():
         nodes = mat.node_tree.nodes
         bsdf = next((n for n in nodes if n.type == "BSDF_PRINCIPLED"), None)
         attr = nodes.new("ShaderNodeAttribute")
-        attr.attribute_name = "ecmaps_patch"
+        attr.attribute_name = props.PATCH_ATTRIBUTE
         if bsdf is not None:
             mat.node_tree.links.new(attr.outputs["Color"], bsdf.inputs["Base Color"])
     return mat
@@ -795,7 +804,7 @@ class ECMAPS_OT_show_patches(_LongRunning, bpy.types.Operator):
         palette = np.concatenate([rng.uniform(0.25, 1.0, (len(p.base_faces), 3)),
                                   np.ones((len(p.base_faces), 1))], axis=1)
         # Per corner (each triangle's three loops), which every Blender since 3.2 can display.
-        colors = me.attributes.new("ecmaps_patch", "FLOAT_COLOR", "CORNER")
+        colors = me.attributes.new(props.PATCH_ATTRIBUTE, "FLOAT_COLOR", "CORNER")
         colors.data.foreach_set("color", np.repeat(palette[patch], 3, axis=0).astype(np.float32).ravel())
         try:  # shown in the viewport's attribute / vertex colour shading
             me.attributes.active_color = colors

@@ -102,6 +102,7 @@ FEATURE_SOURCES = (
 )
 FEATURE_SOURCE_DEFAULT = "SEAM"  # seams as features, as the add-on always read them
 FEATURE_ATTRIBUTE = "ecmaps_feature"
+PATCH_ATTRIBUTE = "ecmaps_patch"  # the base patch colours on a base or remesh (Show Patches)
 CURVE_BEVEL = 0.002  # the curves' bevel depth, as a fraction of the object's bounding-box diagonal
 MAPS_KEPT = 2  # parameterizations (with their inverse maps) held in memory
 # The largest remesh Remesh makes without being told otherwise (preferences):

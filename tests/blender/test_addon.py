@@ -877,6 +877,89 @@ def test_the_remesh_keeps_the_look():
     assert not any(p.use_smooth for p in bpy.data.objects[ob.name + ".remesh"].data.polygons)
 
 
+def _vertex_co(me):
+    co = np.empty(3 * len(me.vertices))
+    me.vertices.foreach_get("co", co)
+    return co.reshape(-1, 3)
+
+
+def test_the_remesh_keeps_attributes_and_vertex_groups():
+    """Found by a user: a remesh dropped colour attributes, other attributes
+    and vertex groups. Values that are linear in the position come back as
+    that function of the remesh vertex's position (it lies on the original);
+    flags and whole numbers are the nearest vertex's or the face's own; what
+    cannot be carried (edge attributes) is named."""
+    fresh_scene()
+    ob = add_torus()
+    me = ob.data
+    V = _vertex_co(me)
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    unit = (V - lo) / (hi - lo)
+    color = me.attributes.new("scan", "FLOAT_COLOR", "POINT")
+    color.data.foreach_set("color", np.column_stack([unit, np.ones(len(V))]).astype(np.float32).ravel())
+    me.attributes.new("height", "FLOAT", "POINT").data.foreach_set("value", V[:, 2].astype(np.float32))
+    me.attributes.new("up", "BOOLEAN", "POINT").data.foreach_set("value", V[:, 2] > 0)
+    loops = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("vertex_index", loops)
+    me.attributes.new("flat", "FLOAT2", "CORNER").data.foreach_set("vector", V[loops, :2].astype(np.float32).ravel())
+    me.attributes.new("part", "INT", "FACE").data.foreach_set("value", np.arange(len(me.polygons), dtype=np.int32))
+    me.attributes.new("edge_wear", "FLOAT", "EDGE")
+    me.color_attributes.active_color = me.color_attributes["scan"]
+    ramp = ob.vertex_groups.new(name="ramp")
+    for i, w in enumerate(unit[:, 0]):
+        ramp.add([i], float(w), "REPLACE")
+    right = ob.vertex_groups.new(name="right")
+    right.add([int(i) for i in np.flatnonzero(V[:, 0] > 0)], 1.0, "REPLACE")
+    me.update()
+    before = snapshot(ob)
+    carried, left = _module(".blender.mesh_bridge").read_attributes(me, {l.name for l in me.uv_layers})
+    assert left == ["edge_wear (edge float)"], left
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces, s.levels, s.smooth = False, 100, 2, "NONE"
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    assert snapshot(ob) == before
+    rob = bpy.data.objects[ob.name + ".remesh"]
+    rm = rob.data
+    R = _vertex_co(rm)
+    got = np.empty(4 * len(R), dtype=np.float32)
+    rm.attributes["scan"].data.foreach_get("color", got)
+    want = (R - lo) / (hi - lo)
+    assert np.abs(got.reshape(-1, 4)[:, :3] - want).max() < 1e-4
+    assert rm.color_attributes.active_color.name == "scan"
+    height = np.empty(len(R), dtype=np.float32)
+    rm.attributes["height"].data.foreach_get("value", height)
+    assert np.abs(height - R[:, 2]).max() < 1e-4
+    up = np.empty(len(R), dtype=bool)
+    rm.attributes["up"].data.foreach_get("value", up)
+    clear = np.abs(R[:, 2]) > 0.1  # farther from z = 0 than an original edge is long
+    assert clear.sum() > len(R) / 4 and (up == (R[:, 2] > 0))[clear].all()
+    rloops = np.empty(len(rm.loops), dtype=np.int64)
+    rm.loops.foreach_get("vertex_index", rloops)
+    flat = np.empty(2 * len(rm.loops), dtype=np.float32)
+    rm.attributes["flat"].data.foreach_get("vector", flat)
+    assert rm.attributes["flat"].domain == "CORNER"
+    assert np.abs(flat.reshape(-1, 2) - R[rloops, :2]).max() < 1e-4
+    part = np.empty(len(rm.polygons), dtype=np.int32)
+    rm.attributes["part"].data.foreach_get("value", part)
+    centres = np.array([list(p.center) for p in me.polygons])
+    rcentres = np.array([list(p.center) for p in rm.polygons])
+    assert np.linalg.norm(centres[part] - rcentres, axis=1).max() < 0.25  # its own face's, nearby
+    assert len(np.unique(part)) > len(rm.polygons) / 4
+    assert "edge_wear" not in rm.attributes
+    assert [g.name for g in rob.vertex_groups] == ["ramp", "right"]
+    weights = np.zeros((len(R), 2))
+    for v in rm.vertices:
+        for g in v.groups:
+            weights[v.index, g.group] = g.weight
+    assert np.abs(weights[:, 0] - (R[:, 0] - lo[0]) / (hi[0] - lo[0])).max() < 1e-3
+    away = np.abs(R[:, 0]) > 0.2  # farther from x = 0 than an original edge is long
+    assert (weights[:, 1] == (R[:, 0] > 0))[away].all()
+    # A rerun keeps one set of groups.
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert [g.name for g in bpy.data.objects[ob.name + ".remesh"].vertex_groups] == ["ramp", "right"]
+
+
 def test_an_edit_mode_edit_is_used_and_the_mode_kept():
     import bmesh
 
