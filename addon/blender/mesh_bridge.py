@@ -134,6 +134,25 @@ def set_edge_flags(me, kind, flags):
     me.update()
 
 
+def mark_features(me, pairs, kind):
+    """Marks the interior edges of me between the vertex pairs (k, 2) (the
+    feature chains a base or remesh kept) the way the source's features were
+    marked: seams, sharp edges or the ecmaps_feature attribute (nothing for
+    features by angle, which no mark holds), so they can be run again."""
+    if kind not in ("SEAM", "SHARP", "ATTRIBUTE") or not len(me.edges):
+        return
+    E = np.empty(2 * len(me.edges), dtype=np.int64)
+    me.edges.foreach_get("vertices", E)
+    E = np.sort(E.reshape(-1, 2), axis=1)
+    pairs = np.sort(np.asarray(pairs, dtype=np.int64).reshape(-1, 2), axis=1)
+    n = len(me.vertices)
+    flags = np.isin(E[:, 0] * n + E[:, 1], pairs[:, 0] * n + pairs[:, 1])
+    on_edge = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("edge_index", on_edge)
+    flags &= np.bincount(on_edge, minlength=len(me.edges)) == 2  # a boundary needs no mark
+    set_edge_flags(me, kind, flags)
+
+
 def seam_edges(me):
     """(k,2) vertex pairs of the edges marked as seams."""
     return _edge_pairs(me, edge_flags(me, "SEAM"))

@@ -62,7 +62,7 @@ def _core_options(st, src, threads):
 
 
 def _read(context, ob, st):
-    features = st["feature_source"] if st["use_seams"] else None
+    features = _feature_kind(st)
     return mesh_bridge.Source(context, ob, features, st["feature_angle"], st["use_evaluated"])
 
 
@@ -470,9 +470,15 @@ def _with_polygons(message, src):
 def _make_base(context, src, st, p, tris):
     me = mesh_bridge.build_mesh(src.name + ".base", p.base_vertices, p.base_faces)
     mesh_bridge.give_look(me, src, tris)
+    mesh_bridge.mark_features(me, p.base_constraint_edges, _feature_kind(st))
     storage.store(me, p, {"source": src.name, "fingerprint": src.fingerprint, "settings": st,
                           "input_triangles": int(len(src.F)), "input_polygons": int(src.num_polygons)})
     return results.put(context, src.name, "base", me, src.placement)
+
+
+def _feature_kind(st):
+    """How the features of a run's settings were marked (None: not read)."""
+    return st["feature_source"] if st["use_seams"] else None
 
 
 def _record(context, p):
@@ -629,6 +635,8 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
         if src is not None:
             mesh_bridge.give_look(me, src, face_tris, corner_uv)
             mesh_bridge.give_attributes(me, attributes, src)
+        if r.smooth != "refine":  # the crease edges are numbered in the lattice, before Loop refinement
+            mesh_bridge.mark_features(me, r.crease_edges, _feature_kind(st))
         made.insert(0, results.put(context, name, "remesh", me, matrix, collection_of=base if src is None else None))
         if src is not None:
             mesh_bridge.give_weights(bpy.data.objects[made[0]], src.group_names, weights)

@@ -126,6 +126,28 @@ def test_uv_seams_stay_seams_on_the_remesh():
     # where the two seams cross (the inverse map near a feature corner, #4).
     spanning = int((extent >= 0.25).sum())
     assert spanning <= 0.005 * len(extent), (spanning, len(extent))
+    # The seams, the features kept, are seams on the base and the remesh too
+    # (they were dropped): each marked edge runs along a source seam, and the
+    # source's seam length is all there.
+    E = np.empty(2 * len(me.edges), dtype=np.int64)
+    me.edges.foreach_get("vertices", E)
+    S = _vertex_co(me)[E.reshape(-1, 2)[seams]]  # (k, 2 ends, 3)
+    for suffix in (".base", ".remesh"):
+        out = bpy.data.objects[ob.name + suffix].data
+        marked = np.zeros(len(out.edges), dtype=bool)
+        out.edges.foreach_get("use_seam", marked)
+        RE = np.empty(2 * len(out.edges), dtype=np.int64)
+        out.edges.foreach_get("vertices", RE)
+        M = _vertex_co(out)[RE.reshape(-1, 2)[marked]]
+        length = lambda seg: float(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1).sum())  # noqa: E731
+        assert abs(length(M) / length(S) - 1) < 0.05, (suffix, length(M), length(S))
+        # Its ends (and a remesh edge's middle: it is short) on a seam, off it by less than a sliver.
+        points = [M[:, 0], M[:, 1]] + ([M.mean(axis=1)] if suffix == ".remesh" else [])
+        ab = S[:, 1] - S[:, 0]
+        for X in points:
+            t = np.clip(np.einsum("kij,ij->ki", X[:, None] - S[None, :, 0], ab) / (ab * ab).sum(1), 0, 1)
+            gap = np.linalg.norm(X[:, None] - (S[None, :, 0] + t[..., None] * ab[None]), axis=2).min(axis=1)
+            assert gap.max() < 0.02, (suffix, gap.max())
 
 
 def _uv_triangles(me):
