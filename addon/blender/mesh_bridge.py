@@ -134,6 +134,16 @@ def set_edge_flags(me, kind, flags):
     me.update()
 
 
+def edges_between(me, pairs):
+    """(edges,) bool: the edges of me that join one of the vertex pairs (k, 2)."""
+    E = np.empty(2 * len(me.edges), dtype=np.int64)
+    me.edges.foreach_get("vertices", E)
+    E = np.sort(E.reshape(-1, 2), axis=1)
+    pairs = np.sort(np.asarray(pairs, dtype=np.int64).reshape(-1, 2), axis=1)
+    n = max(len(me.vertices), 1)
+    return np.isin(E[:, 0] * n + E[:, 1], pairs[:, 0] * n + pairs[:, 1])
+
+
 def mark_features(me, pairs, kind):
     """Marks the interior edges of me between the vertex pairs (k, 2) (the
     feature chains a base or remesh kept) the way the source's features were
@@ -141,12 +151,7 @@ def mark_features(me, pairs, kind):
     features by angle, which no mark holds), so they can be run again."""
     if kind not in ("SEAM", "SHARP", "ATTRIBUTE") or not len(me.edges):
         return
-    E = np.empty(2 * len(me.edges), dtype=np.int64)
-    me.edges.foreach_get("vertices", E)
-    E = np.sort(E.reshape(-1, 2), axis=1)
-    pairs = np.sort(np.asarray(pairs, dtype=np.int64).reshape(-1, 2), axis=1)
-    n = len(me.vertices)
-    flags = np.isin(E[:, 0] * n + E[:, 1], pairs[:, 0] * n + pairs[:, 1])
+    flags = edges_between(me, pairs)
     on_edge = np.empty(len(me.loops), dtype=np.int64)
     me.loops.foreach_get("edge_index", on_edge)
     flags &= np.bincount(on_edge, minlength=len(me.edges)) == 2  # a boundary needs no mark
@@ -413,6 +418,19 @@ def give_weights(ob, names, weights):
         for value, chunk in zip(values, np.split(order, starts[1:])):
             if value > 0:
                 group.add(chunk.tolist(), float(value * WEIGHT_STEP), "REPLACE")
+
+
+def built_as(me, V, F):
+    """Whether mesh me still has the vertices V (to float32, as build_mesh
+    wrote them) and the triangles F it was built with."""
+    if len(me.vertices) != len(V) or len(me.polygons) != len(F) or len(me.loops) != 3 * len(F):
+        return False
+    co = np.empty(3 * len(V), dtype=np.float32)
+    me.vertices.foreach_get("co", co)
+    loops = np.empty(len(me.loops), dtype=np.int32)
+    me.loops.foreach_get("vertex_index", loops)
+    return (np.array_equal(co, np.asarray(V, dtype=np.float32).ravel())
+            and np.array_equal(loops, np.asarray(F, dtype=np.int32).ravel()))
 
 
 def give_look(me, src, tri, corner_uv=None):

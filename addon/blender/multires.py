@@ -21,6 +21,8 @@ has built the map."""
 import bpy
 import numpy as np
 
+from . import mesh_bridge
+
 MODIFIER = "Multires"
 
 
@@ -47,13 +49,7 @@ def _coords(me):
 
 def set_creases(me, pairs):
     """Edge crease 1 on the edges of me joining the vertex pairs (k,2); 0 elsewhere."""
-    ev = np.empty(2 * len(me.edges), dtype=np.int64)
-    me.edges.foreach_get("vertices", ev)
-    ev = np.sort(ev.reshape(-1, 2), axis=1)
-    n = max(len(me.vertices), 1)
-    keys = ev[:, 0] * n + ev[:, 1]
-    pairs = np.sort(np.asarray(pairs, dtype=np.int64).reshape(-1, 2), axis=1)
-    crease = np.isin(keys, pairs[:, 0] * n + pairs[:, 1]).astype(np.float32)
+    crease = mesh_bridge.edges_between(me, pairs).astype(np.float32)
     if bpy.app.version >= (4, 0, 0):
         a = me.attributes.get("crease_edge")
         if a is None:

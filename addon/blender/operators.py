@@ -385,7 +385,11 @@ class _LongRunning:
                 src = None  # its faces no longer match the map's: no materials or UVs from it
                 self._notes.append("%s's faces no longer match %s: materials and UVs are not carried over"
                                    % (name, base.name))
-            return storage.load(base.data), st, src, False
+            p = storage.load(base.data)
+            if base.mode == "OBJECT" and not mesh_bridge.built_as(base.data, p.base_vertices, p.base_faces):
+                self._notes.append("%s was edited since it was built: the base as built, whose map it holds, "
+                                   "is used (Build Base Domain again for a new one)" % base.name)
+            return p, st, src, False
         st = settings or _settings(context.scene.ecmaps)
         src = _read(context, src_ob, st)
         self._notes += src.notes

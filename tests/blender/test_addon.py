@@ -566,6 +566,51 @@ def test_the_map_survives_save_and_reload():
     assert held == 0, "maps of the closed file were still held"
 
 
+class _Reports:
+    """Collects the lines an operator prints while it runs: in the background
+    Blender prints each report ("Warning: EC-MAPS: ...") and keeps no log a
+    script can read, so stdout and stderr go to a file meanwhile."""
+
+    def __enter__(self):
+        import tempfile
+
+        self.file = tempfile.TemporaryFile()
+        sys.stdout.flush(), sys.stderr.flush()
+        self.saved = [os.dup(1), os.dup(2)]
+        os.dup2(self.file.fileno(), 1), os.dup2(self.file.fileno(), 2)
+        self.messages = []
+        return self.messages
+
+    def __exit__(self, *exc):
+        sys.stdout.flush(), sys.stderr.flush()
+        for fd, saved in zip((1, 2), self.saved):
+            os.dup2(saved, fd)
+            os.close(saved)
+        self.file.seek(0)
+        text = self.file.read().decode("utf-8", "replace")
+        self.file.close()
+        sys.stdout.write(text)  # still in the test's log
+        self.messages += [line for line in text.splitlines() if "EC-MAPS" in line]
+
+
+def test_an_edited_base_is_said():
+    """Found by a user: moving a vertex of <name>.base and remeshing gave the
+    remesh of the base as built, without a word."""
+    fresh_scene()
+    ob = add_torus()
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    base = bpy.data.objects[ob.name + ".base"]
+    with _Reports() as said:
+        activate(ob)
+        assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert not any("edited" in m for m in said), said
+    base.data.vertices[0].co.z += 0.05
+    with _Reports() as said:
+        activate(base)
+        assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert any("%s was edited since it was built" % base.name in m for m in said), said
+
+
 def test_a_changed_source_is_said_and_rebuilt_only_on_request():
     fresh_scene()
     ob = add_torus()
@@ -938,7 +983,9 @@ def test_the_remesh_keeps_attributes_and_vertex_groups():
     assert left == ["edge_wear (edge float)"], left
     s = bpy.context.scene.ecmaps
     s.use_ratio, s.target_faces, s.levels, s.smooth = False, 100, 2, "NONE"
-    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    with _Reports() as said:
+        assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    assert any("not carried over: edge_wear (edge float)" in m for m in said), said
     assert snapshot(ob) == before
     rob = bpy.data.objects[ob.name + ".remesh"]
     rm = rob.data
