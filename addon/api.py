@@ -84,7 +84,7 @@ class Parameterization:
         not a point of the base and raises ValueError."""
         face = np.asarray(face).reshape(-1)
         bary = np.asarray(bary, dtype=np.float64)
-        if bary.shape[-1:] != (3,) or bary.ndim > 2:
+        if bary.size and (bary.shape[-1:] != (3,) or bary.ndim > 2):
             raise ValueError("barycentrics must have shape (k, 3) (or (3,) for one point), got %s" % (bary.shape,))
         bary = bary.reshape(-1, 3)
         if len(face) != len(bary):
@@ -270,13 +270,16 @@ def _array(value, error, message):
     """np.asarray(value), or error(message) for a ragged list (numpy's own
     words are about an "inhomogeneous shape")."""
     try:
-        return np.asarray(value)
+        out = np.asarray(value)
     except ValueError:
         raise error(message) from None
+    if out.dtype == object and out.ndim == 1 and any(isinstance(row, (list, tuple, np.ndarray)) for row in out):
+        raise error(message)  # numpy before 1.24 makes an array of the rows instead
+    return out
 
 
 def _values(what, values, shape):
-    """Values to carry onto a remesh as float64 (complex128 when complex), or
+    """Values to carry onto a remesh as floats (complex128 when complex), or
     a ValueError naming what they are not (numpy read None as NaN, cast
     complex to real, and left a scalar to fail on len()).
     shape: the expected values in words."""
@@ -285,7 +288,10 @@ def _values(what, values, shape):
         raise ValueError("%s: expected %s, an array, got %r" % (what, shape, values.item()))
     if not (np.issubdtype(values.dtype, np.number) or values.dtype == bool):
         raise ValueError("%s: expected real or complex numbers, got dtype %s" % (what, values.dtype))
-    return values.astype(np.complex128 if np.iscomplexobj(values) else np.float64, copy=False)
+    if np.iscomplexobj(values):
+        return values.astype(np.complex128, copy=False)
+    # Floats as they are (float32 weights stay half the size), the rest as float64.
+    return values if np.issubdtype(values.dtype, np.floating) else values.astype(np.float64)
 
 
 def _as_mesh_arrays(V, F):
@@ -585,7 +591,10 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
     (len(r.faces), 3, ...). Each remesh corner reads the original triangle on
     its own face's side of a seam (its point nudged towards the face's centre),
     evaluated at the corner's exact surface point, so a face never mixes two
-    sides of a seam it does not cross. After repair=True the original is the
+    sides of a seam it does not cross. A face across a break of the values
+    that is no seam (a UV island's border not marked) takes its centre's side
+    of it for all the values passed together: pass maps that break in
+    different places (two UV maps) in separate calls. After repair=True the original is the
     mended mesh: pass values[p.source_face[:, None], p.source_corner] (a mend
     that keeps the face count still reorders corners)."""
     _same_map(p, r, "transfer_corners")
@@ -630,8 +639,11 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
 
 
 # Samples on the way from a remesh face's centre to each corner, for telling a
-# discontinuity of the values crossed on the way (_one_side).
+# discontinuity of the values crossed on the way (_one_side): two per shortest
+# original edge at either end, so that triangles met one after the other share
+# a vertex, at least _SIDE_SAMPLES and at most _MAX_SIDE_SAMPLES.
 _SIDE_SAMPLES = 8
+_MAX_SIDE_SAMPLES = 512
 
 
 def _plane_bary(T, X):
@@ -681,6 +693,8 @@ def _one_side(p, g, bary, X, of, corner_values, vals):
     A discontinuity is found where the original triangles met on the way from
     the face's centre to a corner share a vertex with different values there."""
     F = p.faces
+    if corner_values.size == 0:
+        return  # no values to break
     broken, scale = _broken_triangles(F, corner_values)
     if not broken.any():
         return  # the values are continuous everywhere
@@ -693,7 +707,7 @@ def _one_side(p, g, bary, X, of, corner_values, vals):
     if not len(faces):
         return
     centre = bary[faces].mean(axis=1)
-    start, _ = p.locate_on_surface(g[faces], centre)
+    start, start_bary = p.locate_on_surface(g[faces], centre)
     corners = (3 * faces[:, None] + np.arange(3)).ravel()  # indices into of, X and vals
     last = np.repeat(start, 3)  # per corner: the last triangle on the centre's side
     cut = np.zeros(len(corners), dtype=bool)
@@ -706,18 +720,43 @@ def _one_side(p, g, bary, X, of, corner_values, vals):
     far = np.flatnonzero(~near)
     if len(far):
         face, corner = far // 3, far % 3
-        for step in range(1, _SIDE_SAMPLES + 1):
-            at = centre[face] + step / _SIDE_SAMPLES * (bary[faces[face], corner] - centre[face])
-            on = p.locate_on_surface(g[faces[face]], at)[0] if step < _SIDE_SAMPLES else tri[far]
-            go = ~cut[far]
-            jump = _jumps(F, corner_values, last[far], on, scale) & go
-            cut[far[jump]] = True
-            last[far[go & ~jump]] = on[go & ~jump]
+        steps = _side_steps(p, start[face], start_bary[face], tri[far], X[corners[far]])
+        for step in range(1, int(steps.max()) + 1):
+            live = np.flatnonzero((step <= steps) & ~cut[far])  # far corners still walking
+            if not len(live):
+                break
+            ends = step == steps[live]
+            t = (step / steps[live])[:, None]
+            at = centre[face[live]] + t * (bary[faces[face[live]], corner[live]] - centre[face[live]])
+            on = tri[far[live]].copy()
+            if (~ends).any():
+                on[~ends] = p.locate_on_surface(g[faces[face[live[~ends]]]], at[~ends])[0]
+            walking = far[live]
+            jump = _jumps(F, corner_values, last[walking], on, scale)
+            cut[walking[jump]] = True
+            last[walking[~jump]] = on[~jump]
     if not cut.any():
         return
     at = corners[cut]
     lam = _plane_bary(p.vertices[F[last[cut]]], X[at])
     vals[at] = np.einsum("ki,ki...->k...", lam, corner_values[last[cut]])
+
+
+def _side_steps(p, start, start_bary, tri, X):
+    """(k,) samples for each walk from a centre (in original triangle `start`
+    at `start_bary`) to a corner X (in triangle `tri`): two per shortest edge
+    of the two triangles along the straight distance, within the bounds."""
+    V, F = p.vertices, p.faces
+    centre = np.einsum("ki,kij->kj", start_bary, V[F[start]])
+
+    def shortest(t):
+        T = V[F[t]]
+        return np.linalg.norm(T - np.roll(T, 1, axis=1), axis=2).min(axis=1)
+
+    h = np.minimum(shortest(start), shortest(tri))
+    length = np.linalg.norm(X - centre, axis=1)
+    want = np.ceil(2 * length / np.where(h > 0, h, np.inf))
+    return np.clip(want, _SIDE_SAMPLES, _MAX_SIDE_SAMPLES).astype(np.int64)
 
 
 def _apart(F, corner_tri):
@@ -742,6 +781,22 @@ def transfer(p: Parameterization, r: Remesh, values):
                             "values[p.source_vertex]" if "repair" in p.stats else ""))
     if (np.asarray(r.vertex_face) < 0).any():
         raise ValueError("transfer: this remesh has vertices without parameter points (smooth='refine')")
-    of, ob = p.locate_on_surface(r.vertex_face, r.vertex_bary)
-    corners = values[p.faces[of]]  # (k, 3, ...)
-    return np.einsum("ki,ki...->k...", ob, corners)
+    of, ob = _located(p, r)
+    tri = p.faces[of]
+    flat = values.reshape(len(values), -1)
+    out = np.empty((len(of), flat.shape[1]), dtype=np.result_type(ob, flat))
+    for c in range(0, flat.shape[1], _COLUMNS):  # (k, 3, columns) at a time: 80 vertex groups stay small
+        out[:, c:c + _COLUMNS] = np.einsum("ki,kij->kj", ob, flat[:, c:c + _COLUMNS][tri])
+    return out.reshape((len(of),) + values.shape[1:])
+
+
+_COLUMNS = 16
+
+
+def _located(p, r):
+    """Each remesh vertex's point of the original (face, barycentrics), found
+    once per remesh and map (transfer() is called once per attribute)."""
+    key = _map_identity(p)
+    if getattr(r, "_located", None) is None or r._located[0] != key:
+        r._located = (key,) + tuple(p.locate_on_surface(r.vertex_face, r.vertex_bary))
+    return r._located[1:]

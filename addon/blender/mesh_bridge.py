@@ -180,11 +180,19 @@ def uv_maps(me):
 ATTRIBUTE_FIELDS = {"FLOAT": ("value", 1, True), "FLOAT2": ("vector", 2, True), "FLOAT_VECTOR": ("vector", 3, True),
                     "FLOAT_COLOR": ("color", 4, True), "BYTE_COLOR": ("color", 4, True),
                     "INT": ("value", 1, False), "INT8": ("value", 1, False), "BOOLEAN": ("value", 1, False)}
-# Blender's own layers (positions, materials, shading, marks on edges and
-# vertices; UV maps are read apart) and the add-on's: not carried as attributes.
-_BUILTIN = {"position", "material_index", "sharp_face", "sharp_edge", "crease_vert", "crease_edge",
-            "bevel_weight_vert", "bevel_weight_edge", "freestyle_edge", "freestyle_face", "custom_normal",
-            props.FEATURE_ATTRIBUTE, props.PATCH_ATTRIBUTE}
+# Blender's own layers (positions, materials, shading; UV maps are read apart)
+# and the add-on's: not carried as attributes.
+_BUILTIN = {"position", "material_index", "sharp_face", props.FEATURE_ATTRIBUTE, props.PATCH_ATTRIBUTE}
+# Blender's marks, as attributes (Blender 4 and later): named when they are not carried.
+_MARKS = {"sharp_edge": "sharp edges", "uv_seam": "seams", "crease_edge": "edge creases",
+          "crease_vert": "vertex creases", "bevel_weight_edge": "bevel weights", "bevel_weight_vert": "bevel weights",
+          "freestyle_edge": "Freestyle marks", "freestyle_face": "Freestyle marks", "custom_normal":
+          "custom split normals"}
+
+
+def _buffer_type(data_type):
+    """The numpy type Blender's foreach_get / foreach_set take for an attribute type."""
+    return np.float32 if ATTRIBUTE_FIELDS[data_type][2] else bool if data_type == "BOOLEAN" else np.int32
 
 
 class Attribute:
@@ -195,30 +203,42 @@ class Attribute:
         self.blends = ATTRIBUTE_FIELDS[data_type][2]
 
 
-def read_attributes(me, uv_names):
-    """([Attribute] the remesh carries over, [names of those it cannot]): point
-    and face attributes of every type above, corner ones that blend; edge
-    attributes and custom split normals are not carried."""
+def read_attributes(me, uv_names, kept_marks=()):
+    """([Attribute] the remesh carries over, [names of what it cannot]): point
+    and face attributes of every type above, corner ones that blend. Edge
+    attributes, Blender's marks other than kept_marks (the features, which
+    are marked again: "seams", "sharp edges") and custom split normals are
+    not carried."""
     carried, left = [], []
+
+    def leave(what):
+        if what not in left and what not in kept_marks:
+            left.append(what)
     for a in me.attributes:
-        if (a.name.startswith(".") or a.name in uv_names or getattr(a, "is_internal", False)
-                or getattr(a, "is_required", False)):
+        if (a.name.startswith(".") or a.name in uv_names or a.name in _BUILTIN
+                or getattr(a, "is_internal", False) or getattr(a, "is_required", False)):
             continue
-        if a.name in _BUILTIN:
-            if a.name == "custom_normal":
-                left.append("custom split normals")
+        if a.name in _MARKS:
+            leave(_MARKS[a.name])
             continue
         how = ATTRIBUTE_FIELDS.get(a.data_type)
         if how is None or a.domain not in ("POINT", "FACE", "CORNER") or a.domain == "CORNER" and not how[2]:
-            left.append("%s (%s %s)" % (a.name, a.domain.lower(), a.data_type.lower()))
+            leave("%s (%s %s)" % (a.name, a.domain.lower(), a.data_type.lower()))
             continue
-        field, width, blends = how
-        values = np.empty(len(a.data) * width, dtype=np.float32 if blends else (bool if a.data_type == "BOOLEAN"
-                                                                              else np.int32))
+        field, width, _ = how
+        values = np.empty(len(a.data) * width, dtype=_buffer_type(a.data_type))
         a.data.foreach_get(field, values)
         carried.append(Attribute(a.name, a.domain, a.data_type, values.reshape(len(a.data), width)))
-    if getattr(me, "has_custom_normals", False) and "custom split normals" not in left:
-        left.append("custom split normals")
+    if getattr(me, "has_custom_normals", False):
+        leave("custom split normals")
+    # Marks as edge properties (Blender 3 has no attributes for them).
+    for field, what, dtype in (("use_seam", "seams", bool), ("use_edge_sharp", "sharp edges", bool),
+                               ("crease", "edge creases", np.float32), ("bevel_weight", "bevel weights", np.float32)):
+        if len(me.edges) and hasattr(me.edges[0], field):
+            values = np.zeros(len(me.edges), dtype=dtype)
+            me.edges.foreach_get(field, values)
+            if values.any():
+                leave(what)
     return carried, left
 
 
@@ -232,30 +252,31 @@ def color_names(me):
     return active, render
 
 
-def vertex_weights(names, me):
-    """(vertices, groups) float32 weights of the groups `names` (the object's,
-    in order); 0 outside a group."""
-    W = np.zeros((len(me.vertices), len(names)), dtype=np.float32)
-    if names:
+def vertex_weights(count, me):
+    """The weights of the first `count` vertex groups (the object's) as
+    (vertex, group, weight) arrays, one entry per vertex in a group."""
+    vertex, group, weight = [], [], []
+    if count:
         for v in me.vertices:  # Blender has no bulk access to weights
             for g in v.groups:
-                if g.group < len(names):
-                    W[v.index, g.group] = g.weight
-    return W
+                if g.group < count:
+                    vertex.append(v.index), group.append(g.group), weight.append(g.weight)
+    return np.array(vertex, dtype=np.int64), np.array(group, dtype=np.int64), np.array(weight, dtype=np.float32)
 
 
 class Source:
     """Everything a run needs from a source object, read in the main thread:
     arrays only, no bpy reference survives the read."""
 
-    def __init__(self, context, ob, features, feature_angle, evaluated):
+    def __init__(self, context, ob, features, feature_angle, evaluated, carry=False):
         import math
 
         import bpy
 
         self.name = ob.name
         self.notes = []
-        self.group_names = [g.name for g in ob.vertex_groups]  # the weights are the mesh's, read with it
+        self.carry = carry  # read the attributes and the vertex weights too (a remesh carries them over)
+        self.group_names = [g.name for g in ob.vertex_groups] if carry else []  # the weights: the mesh's
         if ob.mode == "EDIT":
             ob.update_from_editmode()  # the edit in progress, not the mesh as it was on entering Edit Mode
         if evaluated:
@@ -290,8 +311,6 @@ class Source:
         self.fingerprint = _fingerprint(self.V, self.F, self.E, self.core_angle)
 
     def _read(self, me, features, feature_angle):
-        import math
-
         self.V, self.F, self.L = triangles(me)
         self.num_polygons = len(me.polygons)
         tri_poly = np.empty(len(me.loop_triangles), dtype=np.int32)
@@ -304,14 +323,17 @@ class Source:
         self.tri_material, self.tri_smooth = mat[tri_poly], smooth[tri_poly]
         self.auto_smooth = (me.use_auto_smooth, me.auto_smooth_angle) if hasattr(me, "use_auto_smooth") else None
         self.uv, self.active_uv = uv_maps(me)
-        self.attributes, self.not_carried = read_attributes(me, set(self.uv))
-        self.colors = color_names(me)
-        self.weights = vertex_weights(self.group_names, me)
+        self.attributes, self.not_carried, self.colors = [], [], (None, None)
+        if self.carry:
+            kept = {"SEAM": ("seams",), "SHARP": ("sharp edges",)}.get(features, ())
+            self.attributes, self.not_carried = read_attributes(me, set(self.uv), kept)
+            self.colors = color_names(me)
+        self.weights = vertex_weights(len(self.group_names), me)
         self.core_angle = None
         if features is None:
             self.E = None
         elif features == "ANGLE":
-            self.E, self.core_angle = None, math.degrees(feature_angle)
+            self.E, self.core_angle = None, props.degrees(feature_angle)
         else:
             self.E = _edge_pairs(me, edge_flags(me, features))
 
@@ -344,17 +366,26 @@ def build_mesh(name, V, F):
 WEIGHT_STEP = 1.0 / 4096
 
 
-def carry(p, r, src, face_tris, api):
-    """In the worker: the source's attributes and vertex weights on remesh r
-    ({name: values in r's domain}, (r vertices, groups) weights or None, [what
-    could not be carried]). Blending values are interpolated at each remesh
-    vertex's or corner's point of the original (api.transfer and, for corners,
-    api.transfer_corners); picked ones (whole numbers, flags) are the nearest
-    original vertex's; face values are those of the face's source triangle."""
-    out, weights, left = {}, None, []
-    points = getattr(r, "vertex_face", None) is not None and (np.asarray(r.vertex_face) >= 0).all()
-    # A stale source whose vertices changed (its triangles did not) has no values for the map's vertices.
+def carry(p, r, src, face_tris, uv):
+    """In the worker: the source's UV maps (uv: whether to), attributes and
+    vertex weights on remesh r: ({UV map: (faces, 3, 2)}, {attribute: values
+    in r's domain}, (r vertices, groups) weights or None, [what could not be
+    carried]). Blending values are interpolated at each remesh vertex's or
+    corner's point of the original (api.transfer, api.transfer_corners);
+    picked ones (whole numbers, flags) are the nearest original vertex's;
+    face values are those of the face's source triangle."""
+    from .. import api
+
+    corner_uv, out, weights, left = {}, {}, None, []
+    points = (np.asarray(r.vertex_face) >= 0).all()  # none after Loop refine
+    # A source whose vertices changed since (not its triangles) has no values
+    # for the map's vertices (a base of an older version stored no vertex count).
     same_vertices = len(p.source_vertex) == 0 or p.source_vertex.max() < len(src.V)
+    loops = src.L[p.source_face[:, None], p.source_corner]  # (m, 3) the source loop of each map corner
+    if uv and points:
+        # One map at a time: a face across one map's island border takes one
+        # side of it, which must not bend another map that runs on across it.
+        corner_uv = {n: api.transfer_corners(p, r, src.uv[n][loops]) for n in src.uv}
     nearest = None
     for a in src.attributes:
         if a.domain == "FACE":
@@ -367,18 +398,26 @@ def carry(p, r, src, face_tris, api):
             out[a.name] = api.transfer(p, r, a.values[p.source_vertex])
         elif a.domain == "POINT":
             if nearest is None:
-                of, ob = p.locate_on_surface(r.vertex_face, r.vertex_bary)
+                of, ob = api._located(p, r)
                 nearest = p.source_vertex[p.faces[of, ob.argmax(axis=1)]]
             out[a.name] = a.values[nearest]
         else:  # CORNER, blending: per map corner through its source loop
-            loops = src.L[p.source_face[:, None], p.source_corner]
             out[a.name] = api.transfer_corners(p, r, a.values[loops]).reshape(-1, a.values.shape[1])
     if src.group_names:
         if points and same_vertices:
-            weights = api.transfer(p, r, src.weights[p.source_vertex])
+            vertex, group, weight = src.weights
+            weights = np.zeros((len(r.vertices), len(src.group_names)), dtype=np.float32)
+            for g0 in range(0, len(src.group_names), _GROUPS):  # a few groups at a time: a rig has many
+                dense = np.zeros((len(src.V), min(_GROUPS, len(src.group_names) - g0)), dtype=np.float32)
+                mine = (group >= g0) & (group < g0 + dense.shape[1])
+                dense[vertex[mine], group[mine] - g0] = weight[mine]
+                weights[:, g0:g0 + dense.shape[1]] = api.transfer(p, r, dense[p.source_vertex])
         else:
             left.append("vertex groups")
-    return out, weights, left
+    return corner_uv, out, weights, left
+
+
+_GROUPS = 16  # vertex groups carried at a time
 
 
 def give_attributes(me, attributes, src):
@@ -388,12 +427,11 @@ def give_attributes(me, attributes, src):
     kinds = {a.name: a for a in src.attributes}
     for name, values in attributes.items():
         a = kinds[name]
-        field, width, blends = ATTRIBUTE_FIELDS[a.data_type]
+        field = ATTRIBUTE_FIELDS[a.data_type][0]
+        if me.attributes.get(name) is not None:  # Blender's own by that name (a source's never reach here)
+            continue
         layer = me.attributes.new(name, a.data_type, a.domain)
-        dtype = np.float32 if blends else (bool if a.data_type == "BOOLEAN" else np.int32)
-        if a.data_type == "INT8":
-            values = np.clip(values, -128, 127)
-        layer.data.foreach_set(field, np.ascontiguousarray(values, dtype=dtype).ravel())
+        layer.data.foreach_set(field, np.ascontiguousarray(values, dtype=_buffer_type(a.data_type)).ravel())
     colors = getattr(me, "color_attributes", None)
     active, render = src.colors
     if colors is not None and active is not None and active in colors:

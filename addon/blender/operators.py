@@ -53,7 +53,7 @@ def _settings(s):
 def _core_options(st, src, threads):
     options = dict(feature_edges=src.E, feature_angle=src.core_angle, shape_weight=st["shape_weight"],
                    repair=st["repair"], threads=threads,
-                   corner_angle=math.degrees(st["corner_angle"]) if st["use_corner_angle"] else None)
+                   corner_angle=props.degrees(st["corner_angle"]) if st["use_corner_angle"] else None)
     if st["use_ratio"]:
         options["ratio"] = st["ratio"]
     else:
@@ -61,9 +61,11 @@ def _core_options(st, src, threads):
     return options
 
 
-def _read(context, ob, st):
+def _read(context, ob, st, carry=False):
+    """The source as the settings st read it; carry: with its attributes and
+    vertex weights too (for a remesh)."""
     features = _feature_kind(st)
-    return mesh_bridge.Source(context, ob, features, st["feature_angle"], st["use_evaluated"])
+    return mesh_bridge.Source(context, ob, features, st["feature_angle"], st["use_evaluated"], carry)
 
 
 def _subject(context):
@@ -130,6 +132,7 @@ class _LongRunning:
     """Mixin: plan(context) -> jobs {"name", "compute"(progress), "finish"(context, result) -> names}."""
 
     OPTIONS = ()
+    CARRIES = False  # whether a run reads the source's attributes and vertex weights (Remesh's do)
 
     @classmethod
     def poll(cls, context):
@@ -373,7 +376,7 @@ class _LongRunning:
         if base is not None:
             meta = storage.meta(base.data)
             st = meta["settings"]
-            src = _read(context, src_ob, st) if src_ob is not None else None
+            src = _read(context, src_ob, st, self.CARRIES) if src_ob is not None else None
             self._notes += src.notes if src is not None else []
             stale = src is not None and src.fingerprint != meta["fingerprint"]
             if stale and rebuild:
@@ -381,17 +384,18 @@ class _LongRunning:
             if stale:
                 self._notes.append("%s changed since %s was built: the base as built is used (Build Base Domain "
                                    "again, or tick Rebuild stale base, to follow the change)" % (name, base.name))
-            if src is not None and len(src.F) != meta["input_triangles"]:
-                src = None  # its faces no longer match the map's: no materials or UVs from it
-                self._notes.append("%s's faces no longer match %s: materials and UVs are not carried over"
-                                   % (name, base.name))
+            if src is not None and (len(src.F) != meta["input_triangles"]
+                                    or len(src.V) != meta.get("input_vertices", len(src.V))):
+                src = None  # its faces or vertices no longer match the map's: nothing carried from it
+                self._notes.append("%s's faces no longer match %s: materials, UVs, attributes and vertex groups "
+                                   "are not carried over" % (name, base.name))
             p = storage.load(base.data)
             if base.mode == "OBJECT" and not mesh_bridge.built_as(base.data, p.base_vertices, p.base_faces):
                 self._notes.append("%s was edited since it was built: the base as built, whose map it holds, "
                                    "is used (Build Base Domain again for a new one)" % base.name)
             return p, st, src, False
         st = settings or _settings(context.scene.ecmaps)
-        src = _read(context, src_ob, st)
+        src = _read(context, src_ob, st, self.CARRIES)
         self._notes += src.notes
         return None, st, src, True
 
@@ -476,7 +480,8 @@ def _make_base(context, src, st, p, tris):
     mesh_bridge.give_look(me, src, tris)
     mesh_bridge.mark_features(me, p.base_constraint_edges, _feature_kind(st))
     storage.store(me, p, {"source": src.name, "fingerprint": src.fingerprint, "settings": st,
-                          "input_triangles": int(len(src.F)), "input_polygons": int(src.num_polygons)})
+                          "input_triangles": int(len(src.F)), "input_polygons": int(src.num_polygons),
+                          "input_vertices": int(len(src.V))})
     return results.put(context, src.name, "base", me, src.placement)
 
 
@@ -575,6 +580,7 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
     bl_label = "Remesh"
     bl_options = {"REGISTER", "UNDO"}
     OPTIONS = ("levels", "smooth", "smooth_levels", "transfer_uv")
+    CARRIES = True  # reads the source's attributes and vertex weights
 
     levels: props.levels()
     smooth: props.smooth()
@@ -587,6 +593,8 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
         levels, smooth, smooth_levels = self.levels, self.smooth.lower(), self.smooth_levels
         for name, src_ob, base in self._sources(context):
             if src_ob is not None and base is None and not self._check(src_ob):
+                continue
+            if not self._replaceable(name):
                 continue
             p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild)
             if not self._small_enough(name, p, st, src, levels, smooth, smooth_levels):
@@ -612,30 +620,35 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                 r = api.remesh(p, levels=levels, smooth=smooth, smooth_levels=smooth_levels, progress=progress)
                 plain = r if smooth != "refine" else api.remesh(p, levels=levels, smooth="none")
                 face_tris = np.repeat(_remesh_face_tris(p, plain), len(r.faces) // max(1, len(plain.faces)))
-                corner_uv = {}
-                if uv:
-                    loops = src.L[p.source_face[:, None], p.source_corner]  # (m, 3) loops of each map corner
-                    # One map at a time: a face across one map's island border takes one side of it,
-                    # which must not bend another map that runs on across it.
-                    corner_uv = {n: api.transfer_corners(p, r, uv[n][loops]) for n in uv}
-                carried = mesh_bridge.carry(p, r, src, face_tris, api) if src is not None else ({}, None, [])
-                return p, tris, r, face_tris, corner_uv, carried
+                carried = mesh_bridge.carry(p, r, src, face_tris, bool(uv)) if src is not None else ({}, {}, None, [])
+                return p, tris, r, face_tris, carried
 
             jobs.append({"name": name, "compute": compute,
                          "finish": lambda context, out, name=name, src=src, st=st, base=base and base.name,
                          matrix=matrix: self._finish(context, name, src, st, base, matrix, *out)})
         return jobs
 
-    def _finish(self, context, name, src, st, base, matrix, p, tris, r, face_tris, corner_uv, carried):
+    def _replaceable(self, name):
+        """Whether the last remesh of `name` (if any) can take a new mesh: not
+        while it is edited (its mesh would change under Edit Mode)."""
+        old = results.find(name, "remesh")
+        if old is not None and old.mode != "OBJECT":
+            self._notes.append("%s is in %s Mode: leave it for Object Mode first" % (old.name, old.mode.title()))
+            return False
+        return True
+
+    def _finish(self, context, name, src, st, base, matrix, p, tris, r, face_tris, carried):
         if src is not None and _gone(src.name) or src is None and (base is None or _gone(base)):
             self.report({"WARNING"}, "EC-MAPS: %s is gone; nothing created" % name)
+            return []
+        if not self._replaceable(name):  # entered meanwhile (a modal job)
             return []
         made = []
         if tris is not None:  # no base yet (or a stale one, on request): built now, with its map
             made.append(_make_base(context, src, st, p, tris))
             _record(context, p)
         me = mesh_bridge.build_mesh(name + ".remesh", r.vertices, r.faces)
-        attributes, weights, left = carried
+        corner_uv, attributes, weights, left = carried
         if src is not None:
             mesh_bridge.give_look(me, src, face_tris, corner_uv)
             mesh_bridge.give_attributes(me, attributes, src)

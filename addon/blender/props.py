@@ -121,6 +121,12 @@ def feature_source():
                         description="where the feature edges come from")
 
 
+def degrees(angle):
+    """An angle property in degrees, for the core: Blender keeps it as float32
+    radians, and pi (the largest, 180 degrees) comes back as 180.000005."""
+    return min(180.0, math.degrees(angle))
+
+
 def feature_angle():
     return FloatProperty(name="Feature angle", default=math.radians(MARK_FEATURE_ANGLE), min=0.0, max=math.pi,
                          subtype="ANGLE",

@@ -593,6 +593,37 @@ class _Reports:
         self.messages += [line for line in text.splitlines() if "EC-MAPS" in line]
 
 
+def test_a_remesh_in_edit_mode_is_not_replaced():
+    """Found in review: a rerun gave a new mesh to the remesh object while it
+    was in Edit Mode (Make Multires already refused that)."""
+    fresh_scene()
+    ob = add_torus()
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces = False, 60
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    rob = bpy.data.objects[ob.name + ".remesh"]
+    mesh = rob.data.name
+    activate(rob)
+    bpy.ops.object.mode_set(mode="EDIT")
+    try:
+        with _Reports() as said:
+            refused(lambda: bpy.ops.ecmaps.remesh(levels=2), "is in Edit Mode: leave it for Object Mode first")
+    finally:
+        bpy.ops.object.mode_set(mode="OBJECT")
+    assert rob.data.name == mesh and len(rob.data.polygons) == 4 * 60, said
+
+
+def test_the_largest_angles_the_panel_allows_are_accepted():
+    """Found in review: 180 degrees, the panel's largest feature and corner
+    angle, came to the core as 180.000005 (float32 radians) and was refused."""
+    fresh_scene()
+    ob = add_torus()
+    s = bpy.context.scene.ecmaps
+    s.feature_source, s.feature_angle, s.use_corner_angle, s.corner_angle = "ANGLE", math.pi, True, math.pi
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60) == {"FINISHED"}
+    assert _faces(ob.name + ".base") == 60
+
+
 def test_an_edited_base_is_said():
     """Found by a user: moving a vertex of <name>.base and remeshing gave the
     remesh of the base as built, without a word."""
@@ -970,6 +1001,13 @@ def test_the_remesh_keeps_attributes_and_vertex_groups():
     me.loops.foreach_get("vertex_index", loops)
     me.attributes.new("flat", "FLOAT2", "CORNER").data.foreach_set("vector", V[loops, :2].astype(np.float32).ravel())
     me.attributes.new("part", "INT", "FACE").data.foreach_set("value", np.arange(len(me.polygons), dtype=np.int32))
+    # A corner colour (generic in every Blender; a corner float2 is a UV map from 3.5 on) and a byte colour.
+    wear = np.column_stack([unit[loops], np.full(len(loops), 0.5)]).astype(np.float32)
+    me.attributes.new("wear", "FLOAT_COLOR", "CORNER").data.foreach_set("color", wear.ravel())
+    me.attributes.new("paint", "BYTE_COLOR", "POINT").data.foreach_set(
+        "color", np.column_stack([unit, np.ones(len(V))]).astype(np.float32).ravel())
+    side = (np.array([p.center.x for p in me.polygons]) > 0).astype(np.int32)
+    me.attributes.new("side", "INT8", "FACE").data.foreach_set("value", side)
     me.attributes.new("edge_wear", "FLOAT", "EDGE")
     me.color_attributes.active_color = me.color_attributes["scan"]
     ramp = ob.vertex_groups.new(name="ramp")
@@ -1008,6 +1046,19 @@ def test_the_remesh_keeps_attributes_and_vertex_groups():
     rm.attributes["flat"].data.foreach_get("vector", flat)
     assert rm.attributes["flat"].domain == "CORNER"
     assert np.abs(flat.reshape(-1, 2) - R[rloops, :2]).max() < 1e-4
+    got = np.empty(4 * len(rm.loops), dtype=np.float32)
+    rm.attributes["wear"].data.foreach_get("color", got)
+    assert rm.attributes["wear"].domain == "CORNER"
+    assert np.abs(got.reshape(-1, 4)[:, :3] - want[rloops]).max() < 1e-4
+    got = np.empty(4 * len(R), dtype=np.float32)
+    rm.attributes["paint"].data.foreach_get("color", got)
+    assert rm.attributes["paint"].data_type == "BYTE_COLOR"
+    assert np.abs(got.reshape(-1, 4)[:, :3] - want).max() < 0.02  # 8 bits, stored as sRGB
+    side = np.empty(len(rm.polygons), dtype=np.int32)
+    rm.attributes["side"].data.foreach_get("value", side)
+    assert rm.attributes["side"].data_type == "INT8"
+    x = np.array([p.center.x for p in rm.polygons])
+    assert (side == (x > 0))[np.abs(x) > 0.2].all()  # its face's side, away from where the sides meet
     part = np.empty(len(rm.polygons), dtype=np.int32)
     rm.attributes["part"].data.foreach_get("value", part)
     centres = np.array([list(p.center) for p in me.polygons])
@@ -1027,6 +1078,20 @@ def test_the_remesh_keeps_attributes_and_vertex_groups():
     activate(ob)
     assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
     assert [g.name for g in bpy.data.objects[ob.name + ".remesh"].vertex_groups] == ["ramp", "right"]
+    # Loop limit: the same points of the original, so everything is carried.
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(levels=1, smooth="LIMIT") == {"FINISHED"}
+    rm = bpy.data.objects[ob.name + ".remesh"].data
+    assert {"scan", "height", "up", "wear", "paint", "part", "side"} <= set(rm.attributes.keys())
+    # Loop refine: its new vertices have no point of the original; face values still come.
+    activate(ob)
+    with _Reports() as said:
+        assert bpy.ops.ecmaps.remesh(levels=1, smooth="REFINE") == {"FINISHED"}
+    rob = bpy.data.objects[ob.name + ".remesh"]
+    assert {"part", "side"} <= set(rob.data.attributes.keys()) and "scan" not in rob.data.attributes
+    assert len(rob.vertex_groups) == 0
+    assert any("not carried over" in m and "scan" in m and "vertex groups" in m and "Loop refine" in m
+               for m in said), said
 
 
 def test_an_edit_mode_edit_is_used_and_the_mode_kept():

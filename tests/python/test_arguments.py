@@ -278,3 +278,12 @@ def test_a_map_that_is_no_parameterization_is_named(p, call):
     if call != "remesh":
         with pytest.raises(TypeError, match="^%s: expected a Remesh .*got int" % call):
             getattr(ecmaps, call)(p, 3, p.vertices)
+
+
+def test_no_values_and_no_points_give_empty_answers(p):
+    """Found in review: zero columns to transfer_corners and no points to
+    to_surface raised (a reduction of a zero-size array, a shape error)."""
+    r = ecmaps.remesh(p, levels=1)
+    assert ecmaps.transfer_corners(p, r, np.zeros((len(p.faces), 3, 0))).shape == (len(r.faces), 3, 0)
+    assert ecmaps.transfer(p, r, np.zeros((len(p.vertices), 0))).shape == (len(r.vertices), 0)
+    assert p.to_surface([], []).shape == (0, 3)

@@ -240,6 +240,23 @@ def test_transfer_corners_takes_one_side_of_a_uv_break_that_is_no_feature():
         twice, original = twice_area(U), twice_area(UV)
         assert (twice <= 0).sum() == 0 and (original > 0).all()  # the sphere's UVs face one way
         assert abs(twice.sum() / original.sum() - 1) < 0.02, levels
-        # The positions, a continuous value, still come back exactly.
+        # The positions, values without a break, come back exactly (those of
+        # a break are taken from one side, which bends any value passed with
+        # them: hence one UV map at a time in the add-on).
         X = ecmaps.transfer_corners(p, r, V[F])
         assert np.abs(X - r.vertices[r.faces]).max() < 1e-6
+
+
+def test_one_side_of_a_uv_break_on_a_fine_mesh_under_large_faces():
+    """Found in review: with faces many original triangles across (a 128 x 64
+    sphere under 60 base faces), 8 samples on the way to a corner stepped
+    over the break: 7 faces turned over and a UV area of 0.34 at level 0.
+    Near the poles a face may span much of u (the meridians meet there), but
+    none turns over or spans the whole texture."""
+    V, F, UV = uv_sphere(128, 64)
+    p = ecmaps.parameterize(V, F, target_faces=60)
+    for levels in (0, 1, 2):
+        U = ecmaps.transfer_corners(p, ecmaps.remesh(p, levels=levels), UV)
+        assert (twice_area(U) <= 0).sum() == 0, levels
+        assert np.ptp(U[:, :, 0], axis=1).max() < 0.75, levels
+        assert abs(twice_area(U).sum() / twice_area(UV).sum() - 1) < 0.15, levels
