@@ -11,6 +11,7 @@ focus does, left the Item tab showing and the test green). The caller checks
 the log for Python errors and that the screenshot exists.
 """
 import sys
+import time
 
 import bpy
 
@@ -59,10 +60,21 @@ def setup():
         if region.type == "UI" and hasattr(region, "active_panel_category"):
             region.active_panel_category = "EC-MAPS"
     print("ecmaps gui smoke: ready")
+    global READY  # noqa: PLW0603  (shoot() waits from here)
+    READY = time.monotonic()
+    bpy.app.timers.register(shoot, first_interval=2.0)
     return None
 
 
+READY = None
+# How long after "ready" the click may take to show the panel: on a loaded
+# machine Blender and xdotool are slow (a fixed 10 s from the start missed it).
+WAIT = 30.0
+
+
 def shoot():
+    if not DRAWN and time.monotonic() - READY < WAIT:
+        return 0.5  # again in half a second
     window, area = view3d()
     with bpy.context.temp_override(window=window):
         bpy.ops.screen.screenshot(filepath=OUT)
@@ -76,4 +88,3 @@ def shoot():
 
 
 bpy.app.timers.register(setup, first_interval=1.0)
-bpy.app.timers.register(shoot, first_interval=10.0)

@@ -16,7 +16,7 @@ xvfb-run -a -s "-screen 0 1600x1000x24" bash -c "
   blender --factory-startup '$PROFILE/start.blend' --python '$HERE/gui_smoke.py' -- '$ZIP' '$OUT' \
     > '$PROFILE/gui.log' 2>&1 &
   pid=\$!
-  for i in \$(seq 1 80); do grep -q 'gui smoke: ready' '$PROFILE/gui.log' 2>/dev/null && break; sleep 0.1; done
+  for i in \$(seq 1 600); do grep -q 'gui smoke: ready' '$PROFILE/gui.log' 2>/dev/null && break; sleep 0.1; done
   sleep 1
   # The window must have the focus first, or the click goes nowhere.
   xdotool windowfocus --sync \$(xdotool search --sync --name Blender | head -1) || true
