@@ -181,13 +181,17 @@ ATTRIBUTE_FIELDS = {"FLOAT": ("value", 1, True), "FLOAT2": ("vector", 2, True), 
                     "FLOAT_COLOR": ("color", 4, True), "BYTE_COLOR": ("color", 4, True),
                     "INT": ("value", 1, False), "INT8": ("value", 1, False), "BOOLEAN": ("value", 1, False)}
 # Blender's own layers (positions, materials, shading; UV maps are read apart)
-# and the add-on's: not carried as attributes.
-_BUILTIN = {"position", "material_index", "sharp_face", props.FEATURE_ATTRIBUTE, props.PATCH_ATTRIBUTE}
-# Blender's marks, as attributes (Blender 4 and later): named when they are not carried.
-_MARKS = {"sharp_edge": "sharp edges", "uv_seam": "seams", "crease_edge": "edge creases",
-          "crease_vert": "vertex creases", "bevel_weight_edge": "bevel weights", "bevel_weight_vert": "bevel weights",
-          "freestyle_edge": "Freestyle marks", "freestyle_face": "Freestyle marks", "custom_normal":
-          "custom split normals"}
+# and the add-on's, by domain and type: not carried as attributes (a user's
+# attribute of such a name on another domain is).
+_BUILTIN = {"position": ("POINT", "FLOAT_VECTOR"), "material_index": ("FACE", "INT"),
+            "sharp_face": ("FACE", "BOOLEAN"), props.FEATURE_ATTRIBUTE: ("EDGE", "BOOLEAN"),
+            props.PATCH_ATTRIBUTE: ("CORNER", "FLOAT_COLOR")}
+# Blender's marks, as attributes (Blender 4 and later): named when they are not
+# carried and mark something (Blender keeps layers of nothing but False, 0).
+_MARKS = {"sharp_edge": ("EDGE", "sharp edges"), "uv_seam": ("EDGE", "seams"), "crease_edge": ("EDGE", "edge creases"),
+          "crease_vert": ("POINT", "vertex creases"), "bevel_weight_edge": ("EDGE", "bevel weights"),
+          "bevel_weight_vert": ("POINT", "bevel weights"), "freestyle_edge": ("EDGE", "Freestyle marks"),
+          "freestyle_face": ("FACE", "Freestyle marks"), "custom_normal": ("CORNER", "custom split normals")}
 
 
 def _buffer_type(data_type):
@@ -215,20 +219,18 @@ def read_attributes(me, uv_names, kept_marks=()):
         if what not in left and what not in kept_marks:
             left.append(what)
     for a in me.attributes:
-        if (a.name.startswith(".") or a.name in uv_names or a.name in _BUILTIN
+        if (a.name.startswith(".") or a.name in uv_names or _BUILTIN.get(a.name) == (a.domain, a.data_type)
                 or getattr(a, "is_internal", False) or getattr(a, "is_required", False)):
             continue
-        if a.name in _MARKS:
-            leave(_MARKS[a.name])
-            continue
         how = ATTRIBUTE_FIELDS.get(a.data_type)
+        if a.name in _MARKS and _MARKS[a.name][0] == a.domain:
+            if how is None or _values(a).any():  # custom normals are there or not
+                leave(_MARKS[a.name][1])
+            continue
         if how is None or a.domain not in ("POINT", "FACE", "CORNER") or a.domain == "CORNER" and not how[2]:
             leave("%s (%s %s)" % (a.name, a.domain.lower(), a.data_type.lower()))
             continue
-        field, width, _ = how
-        values = np.empty(len(a.data) * width, dtype=_buffer_type(a.data_type))
-        a.data.foreach_get(field, values)
-        carried.append(Attribute(a.name, a.domain, a.data_type, values.reshape(len(a.data), width)))
+        carried.append(Attribute(a.name, a.domain, a.data_type, _values(a)))
     if getattr(me, "has_custom_normals", False):
         leave("custom split normals")
     # Marks as edge properties (Blender 3 has no attributes for them).
@@ -240,6 +242,14 @@ def read_attributes(me, uv_names, kept_marks=()):
             if values.any():
                 leave(what)
     return carried, left
+
+
+def _values(a):
+    """(domain size, width) values of attribute a, of a type in ATTRIBUTE_FIELDS."""
+    field, width, _ = ATTRIBUTE_FIELDS[a.data_type]
+    values = np.empty(len(a.data) * width, dtype=_buffer_type(a.data_type))
+    a.data.foreach_get(field, values)
+    return values.reshape(len(a.data), width)
 
 
 def color_names(me):
@@ -276,7 +286,15 @@ class Source:
         self.name = ob.name
         self.notes = []
         self.carry = carry  # read the attributes and the vertex weights too (a remesh carries them over)
-        self.group_names = [g.name for g in ob.vertex_groups] if carry else []  # the weights: the mesh's
+        # The vertex groups (names, locks, the active one's index); their weights are the mesh's, read with it.
+        self.group_names = [g.name for g in ob.vertex_groups] if carry else []
+        self.groups = (self.group_names, [g.lock_weight for g in ob.vertex_groups] if carry else [],
+                       ob.vertex_groups.active_index)
+        # Its Armature modifiers, given to the remesh with the weights so that it follows the rig (not
+        # with the evaluated mesh, where the pose is already applied).
+        rigs = [m for m in ob.modifiers if m.type == "ARMATURE" and m.object is not None]
+        self.armatures = [dict({key: getattr(m, key) for key in ARMATURE_SETTINGS}, name=m.name, object=m.object.name)
+                          for m in rigs] if carry and not evaluated else []
         if ob.mode == "EDIT":
             ob.update_from_editmode()  # the edit in progress, not the mesh as it was on entering Edit Mode
         if evaluated:
@@ -423,12 +441,15 @@ _GROUPS = 16  # vertex groups carried at a time
 def give_attributes(me, attributes, src):
     """Writes carried attributes (carry()) onto the remesh mesh me, as the
     source's types and domains, and makes the source's active and render
-    colours the remesh's."""
+    colours the remesh's. Returns the names it could not write (a name
+    Blender's own layers of the remesh already use, as "material_index")."""
     kinds = {a.name: a for a in src.attributes}
+    skipped = []
     for name, values in attributes.items():
         a = kinds[name]
         field = ATTRIBUTE_FIELDS[a.data_type][0]
-        if me.attributes.get(name) is not None:  # Blender's own by that name (a source's never reach here)
+        if me.attributes.get(name) is not None:
+            skipped.append("%s (a name Blender's own layer has)" % name)
             continue
         layer = me.attributes.new(name, a.data_type, a.domain)
         layer.data.foreach_set(field, np.ascontiguousarray(values, dtype=_buffer_type(a.data_type)).ravel())
@@ -439,15 +460,39 @@ def give_attributes(me, attributes, src):
     if colors is not None and render is not None and render in colors:
         colors.render_color_index = list(colors.keys()).index(render)
     me.update()
+    return skipped
 
 
-def give_weights(ob, names, weights):
-    """The source's vertex groups on object ob, with the carried weights
-    (to WEIGHT_STEP; a vertex of weight 0 stays out of the group)."""
+# What an Armature modifier of the source passes on to the remesh's.
+ARMATURE_SETTINGS = ("use_vertex_groups", "use_bone_envelopes", "use_deform_preserve_volume", "show_viewport",
+                     "show_render")
+
+
+def give_rig(ob, armatures):
+    """The source's Armature modifiers (Source.armatures) on the remesh object
+    ob, unless it has one for that armature already (a rerun keeps its own)."""
+    import bpy
+
+    have = {m.object.name for m in ob.modifiers if m.type == "ARMATURE" and m.object is not None}
+    for a in armatures:
+        rig = bpy.data.objects.get(a["object"])
+        if rig is None or a["object"] in have:
+            continue
+        mod = ob.modifiers.new(a["name"], "ARMATURE")
+        mod.object = rig
+        for key in ARMATURE_SETTINGS:
+            setattr(mod, key, a[key])
+
+
+def give_weights(ob, groups, weights):
+    """The source's vertex groups (groups: names, locks and the active one's
+    index, as Source.groups) on object ob, with the carried weights (to
+    WEIGHT_STEP; a vertex of weight 0 stays out of the group)."""
     ob.vertex_groups.clear()  # a rerun's object: the groups of its last mesh
     if weights is None:
         return
     steps = np.rint(np.clip(weights, 0.0, 1.0) / WEIGHT_STEP).astype(np.int64)
+    names, locks, active = groups
     for g, name in enumerate(names):
         group = ob.vertex_groups.new(name=name)
         column = steps[:, g]
@@ -456,6 +501,9 @@ def give_weights(ob, names, weights):
         for value, chunk in zip(values, np.split(order, starts[1:])):
             if value > 0:
                 group.add(chunk.tolist(), float(value * WEIGHT_STEP), "REPLACE")
+        group.lock_weight = locks[g]  # after the weights are in
+    if 0 <= active < len(names):
+        ob.vertex_groups.active_index = active
 
 
 def built_as(me, V, F):

@@ -384,11 +384,22 @@ class _LongRunning:
             if stale:
                 self._notes.append("%s changed since %s was built: the base as built is used (Build Base Domain "
                                    "again, or tick Rebuild stale base, to follow the change)" % (name, base.name))
+            corners = storage.corners(src.F, src.L) if src is not None else None
             if src is not None and (len(src.F) != meta["input_triangles"]
-                                    or len(src.V) != meta.get("input_vertices", len(src.V))):
-                src = None  # its faces or vertices no longer match the map's: nothing carried from it
+                                    or len(src.V) != meta.get("input_vertices", len(src.V))
+                                    or meta.get("corners", corners) != corners):
+                # Its faces or vertices no longer match the map's (other counts, or reordered, or edges
+                # rotated: found by a user, every colour and weight scrambled): nothing carried from it.
+                src = None
                 self._notes.append("%s's faces no longer match %s: materials, UVs, attributes and vertex groups "
                                    "are not carried over" % (name, base.name))
+            wanted = settings or _settings(context.scene.ecmaps)
+            changed = ["%s %s" % (words, "on" if st.get(key) else "off")
+                       for key, words in (("use_evaluated", "Evaluated mesh"), ("repair", "Repair"))
+                       if key in wanted and bool(wanted[key]) != bool(st.get(key))]
+            if changed:  # the panel's ticks were ignored without a word (found by a user)
+                self._notes.append("%s was built with %s, not as the panel says: the base as built is used "
+                                   "(Build Base Domain applies the panel's)" % (base.name, " and ".join(changed)))
             p = storage.load(base.data)
             if base.mode == "OBJECT" and not mesh_bridge.built_as(base.data, p.base_vertices, p.base_faces):
                 self._notes.append("%s was edited since it was built: the base as built, whose map it holds, "
@@ -481,7 +492,7 @@ def _make_base(context, src, st, p, tris):
     mesh_bridge.mark_features(me, p.base_constraint_edges, _feature_kind(st))
     storage.store(me, p, {"source": src.name, "fingerprint": src.fingerprint, "settings": st,
                           "input_triangles": int(len(src.F)), "input_polygons": int(src.num_polygons),
-                          "input_vertices": int(len(src.V))})
+                          "input_vertices": int(len(src.V)), "corners": storage.corners(src.F, src.L)})
     return results.put(context, src.name, "base", me, src.placement)
 
 
@@ -651,17 +662,22 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
         corner_uv, attributes, weights, left = carried
         if src is not None:
             mesh_bridge.give_look(me, src, face_tris, corner_uv)
-            mesh_bridge.give_attributes(me, attributes, src)
+            skipped = mesh_bridge.give_attributes(me, attributes, src)
         if r.smooth != "refine":  # the crease edges are numbered in the lattice, before Loop refinement
             mesh_bridge.mark_features(me, r.crease_edges, _feature_kind(st))
         made.insert(0, results.put(context, name, "remesh", me, matrix, collection_of=base if src is None else None))
         if src is not None:
-            mesh_bridge.give_weights(bpy.data.objects[made[0]], src.group_names, weights)
-            left = src.not_carried + left
+            mesh_bridge.give_weights(bpy.data.objects[made[0]], src.groups, weights)
+            if weights is not None:  # weights to deform by
+                mesh_bridge.give_rig(bpy.data.objects[made[0]], src.armatures)
+            left = src.not_carried + skipped + left
+        if r.smooth == "refine" and _feature_kind(st) in ("SEAM", "SHARP", "ATTRIBUTE") and len(r.crease_edges):
+            left = left + ["the feature marks"]
         if left:  # said, not silently dropped
+            refined = src is None or any(n not in src.not_carried for n in left)
             self.report({"WARNING"}, "EC-MAPS: %s.remesh: not carried over: %s%s"
                         % (name, ", ".join(left), " (Loop refine's new vertices have no points of the original)"
-                           if r.smooth == "refine" and any(n not in src.not_carried for n in left) else ""))
+                           if r.smooth == "refine" and refined else ""))
         self.report({"INFO"}, "EC-MAPS: %s: remesh with %d faces over %d base faces" % (name, len(r.faces),
                                                                                        len(p.base_faces)))
         return made

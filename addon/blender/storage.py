@@ -38,6 +38,15 @@ def fingerprint(V, F, E, angle):
     return h.hexdigest()
 
 
+def corners(F, L):
+    """A digest of which vertex and which loop each triangle corner is: what
+    values carried by index (UVs, attributes, weights) rely on, which a
+    reordering or an edge rotation changes while the counts stay."""
+    h = hashlib.sha1(np.ascontiguousarray(F, dtype=np.int32).tobytes())
+    h.update(np.ascontiguousarray(L, dtype=np.int32).tobytes())
+    return h.hexdigest()
+
+
 def store(me, p, meta):
     """Writes p (and meta: source name, fingerprint, settings, ...) onto mesh me."""
     arrays = {}

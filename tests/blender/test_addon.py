@@ -126,6 +126,12 @@ def test_uv_seams_stay_seams_on_the_remesh():
     # where the two seams cross (the inverse map near a feature corner, #4).
     spanning = int((extent >= 0.25).sum())
     assert spanning <= 0.005 * len(extent), (spanning, len(extent))
+    with _Reports() as said:  # Loop refine cannot mark them (found by a user: dropped silently)
+        activate(ob)
+        assert bpy.ops.ecmaps.remesh(levels=1, smooth="REFINE") == {"FINISHED"}
+    assert any("not carried over" in m and "the feature marks" in m for m in said), said
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(levels=2, smooth="NONE") == {"FINISHED"}
     # The seams, the features kept, are seams on the base and the remesh too
     # (they were dropped): each marked edge runs along a source seam, and the
     # source's seam length is all there.
@@ -1009,6 +1015,9 @@ def test_the_remesh_keeps_attributes_and_vertex_groups():
     side = (np.array([p.center.x for p in me.polygons]) > 0).astype(np.int32)
     me.attributes.new("side", "INT8", "FACE").data.foreach_set("value", side)
     me.attributes.new("edge_wear", "FLOAT", "EDGE")
+    # Marks cleared (in Blender 5 a layer of nothing but False stays): not named (found by a user).
+    me.edges.foreach_set("use_seam", np.zeros(len(me.edges), dtype=bool))
+    me.edges.foreach_set("use_edge_sharp", np.zeros(len(me.edges), dtype=bool))
     me.color_attributes.active_color = me.color_attributes["scan"]
     ramp = ob.vertex_groups.new(name="ramp")
     for i, w in enumerate(unit[:, 0]):
@@ -1092,6 +1101,126 @@ def test_the_remesh_keeps_attributes_and_vertex_groups():
     assert len(rob.vertex_groups) == 0
     assert any("not carried over" in m and "scan" in m and "vertex groups" in m and "Loop refine" in m
                for m in said), said
+
+
+def test_a_reordered_source_carries_nothing_by_index():
+    """Found by a user: Sort Mesh Elements (or Rotate Edge) keeps the counts,
+    and the next remesh over the stale base read every colour and weight of
+    the wrong vertex (1600 of 1600 wrong). Now nothing is carried, and said."""
+    fresh_scene()
+    ob = add_torus()
+    me = ob.data
+    me.attributes.new("height", "FLOAT", "POINT").data.foreach_set("value", _vertex_co(me)[:, 2].astype(np.float32))
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces, s.levels, s.smooth = False, 100, 1, "NONE"
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    bpy.ops.object.select_all(action="DESELECT")
+    activate(ob)
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_all(action="SELECT")
+    bpy.ops.mesh.sort_elements(type="REVERSE", elements={"VERT", "FACE"})
+    bpy.ops.object.mode_set(mode="OBJECT")
+    activate(ob)
+    with _Reports() as said:
+        assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    assert any("faces no longer match" in m for m in said), said
+    rm = bpy.data.objects[ob.name + ".remesh"].data
+    assert "height" not in rm.attributes
+    # Only moved (the same vertices and faces): still carried, and right.
+    me.vertices[0].co.x += 0.01
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(rebuild=True) == {"FINISHED"}
+    me.vertices[0].co.x -= 0.02
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    rm = bpy.data.objects[ob.name + ".remesh"].data
+    height = np.empty(len(rm.vertices), dtype=np.float32)
+    rm.attributes["height"].data.foreach_get("value", height)
+    assert np.abs(height - _vertex_co(rm)[:, 2]).max() < 1e-4
+
+
+def test_the_remesh_of_a_rigged_mesh_follows_the_rig():
+    """Found by a user: the remesh was parented to the armature but had no
+    Armature modifier, so posed it was up to 1.79 away from the posed source."""
+    fresh_scene()
+    # An open tube of 21 rings (fine along its length, so that the source
+    # itself bends smoothly with the bone).
+    around, rings = 24, 21
+    t = 2 * np.pi * np.arange(around) / around
+    V = [(0.5 * math.cos(a), 0.5 * math.sin(a), -1.0 + 2.0 * k / (rings - 1)) for k in range(rings) for a in t]
+    F = []
+    for k in range(rings - 1):
+        for i in range(around):
+            a, b = k * around + i, k * around + (i + 1) % around
+            F += [(a, b, b + around), (a, b + around, a + around)]
+    me = bpy.data.meshes.new("Tube")
+    me.from_pydata(V, [], F)
+    me.update()
+    ob = bpy.data.objects.new("Tube", me)
+    bpy.context.scene.collection.objects.link(ob)
+    arm_data = bpy.data.armatures.new("Rig")
+    rig = bpy.data.objects.new("Rig", arm_data)
+    bpy.context.scene.collection.objects.link(rig)
+    activate(rig)
+    bpy.context.view_layer.objects.active = rig
+    bpy.ops.object.mode_set(mode="EDIT")
+    lower = arm_data.edit_bones.new("Lower")
+    lower.head, lower.tail = (0.0, 0.0, -1.0), (0.0, 0.0, 0.0)
+    bone = arm_data.edit_bones.new("Bone")
+    bone.head, bone.tail = (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    # Weights that sum to 1 over the bones, as a rig's do (Blender divides by the sum).
+    up = np.clip(_vertex_co(ob.data)[:, 2] + 0.5, 0.0, 1.0)
+    for name, weights in (("Bone", up), ("Lower", 1.0 - up)):
+        group = ob.vertex_groups.new(name=name)
+        for i, w in enumerate(weights):
+            if w > 0:
+                group.add([i], float(w), "REPLACE")
+    ob.vertex_groups.new(name="locked").lock_weight = True
+    ob.vertex_groups.active_index = 0
+    mod = ob.modifiers.new("Armature", "ARMATURE")
+    mod.object = rig
+    ob.parent = rig
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces, s.levels, s.smooth, s.use_evaluated = False, 60, 2, "NONE", False
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    rob = bpy.data.objects[ob.name + ".remesh"]
+    assert [(m.type, m.object) for m in rob.modifiers] == [("ARMATURE", rig)]
+    assert [g.lock_weight for g in rob.vertex_groups] == [False, False, True] and rob.vertex_groups.active_index == 0
+    rig.pose.bones["Bone"].rotation_mode = "XYZ"
+    rig.pose.bones["Bone"].rotation_euler = (0.8, 0.0, 0.0)
+    bpy.context.view_layer.update()
+    from mathutils.bvhtree import BVHTree
+
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    posed = ob.evaluated_get(depsgraph)
+    tree = BVHTree.FromObject(posed, depsgraph)
+    moved = rob.evaluated_get(depsgraph).to_mesh()
+    try:
+        gap = max(tree.find_nearest(v.co)[3] for v in moved.vertices)
+    finally:
+        rob.evaluated_get(depsgraph).to_mesh_clear()
+    assert gap < 0.05, gap  # posed, the remesh lies on the posed source (was 1.79 off)
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}  # a rerun keeps one modifier
+    assert [m.type for m in bpy.data.objects[ob.name + ".remesh"].modifiers] == ["ARMATURE"]
+
+
+def test_the_panels_reading_ticks_on_a_built_base_are_said():
+    """Found by a user: with a base built, ticking Evaluated mesh (or Repair)
+    in the panel and remeshing used the base as built without a word."""
+    fresh_scene()
+    ob = add_torus()
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces, s.use_evaluated = False, 60, False
+    assert bpy.ops.ecmaps.build_base_domain() == {"FINISHED"}
+    s.use_evaluated = True
+    activate(ob)
+    with _Reports() as said:
+        assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    s.use_evaluated = False
+    assert any("was built with Evaluated mesh off, not as the panel says" in m for m in said), said
 
 
 def test_an_edit_mode_edit_is_used_and_the_mode_kept():
