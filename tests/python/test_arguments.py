@@ -242,7 +242,8 @@ def test_a_parameter_point_of_the_wrong_shape_is_named(p, bary):
 
 
 @pytest.mark.parametrize("bad, words", [
-    (3.0, "an array"), (None, "an array"), (["u", "v"], "real or complex numbers"), ([[1.0], [2.0, 3.0]], "rows of different lengths")])
+    (3.0, "an array"), (None, "an array"), (["u", "v"], "real or complex numbers"),
+    ([[1.0], [2.0, 3.0]], "rows of different lengths")])
 def test_values_to_transfer_that_are_no_array_of_numbers_are_named(p, bad, words):
     """A float gave a TypeError about len(), and an object array of None came
     back as NaN without a word."""
