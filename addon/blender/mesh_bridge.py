@@ -262,6 +262,59 @@ def color_names(me):
     return active, render
 
 
+# What a shape key passes on to the remesh's (its data is carried apart).
+SHAPE_KEY_SETTINGS = ("slider_min", "slider_max", "value", "mute", "vertex_group", "interpolation")
+
+
+def shape_keys(ob):
+    """The shape keys of object ob as (key settings, [(settings of each key block,
+    its (n, 3) positions)]), or None: a key's positions are its mesh's vertices'
+    when it is at rest, so a remesh can take each key's offsets from the basis."""
+    key = ob.data.shape_keys
+    if key is None or len(key.key_blocks) < 2:
+        return None
+    blocks = []
+    for b in key.key_blocks:
+        co = np.empty(3 * len(b.data), dtype=np.float32)
+        b.data.foreach_get("co", co)
+        blocks.append((dict({k: getattr(b, k) for k in SHAPE_KEY_SETTINGS}, name=b.name,
+                            relative_key=b.relative_key.name), co.reshape(-1, 3)))
+    anim = key.animation_data
+    action = anim.action.name if anim is not None and anim.action is not None else None
+    drivers = anim is not None and len(anim.drivers) > 0
+    return dict(use_relative=key.use_relative, eval_time=key.eval_time, active=ob.active_shape_key_index,
+                action=action, drivers=drivers), blocks
+
+
+def give_shape_keys(ob, keys, offsets):
+    """The source's shape keys (shape_keys()) on the remesh object ob, each
+    key block at the remesh's vertices plus its carried offsets from the
+    basis (offsets: [(r vertices, 3)] per key block)."""
+    import bpy
+
+    settings, blocks = keys
+    made = []
+    for (block, _), offset in zip(blocks, offsets):
+        b = ob.shape_key_add(name=block["name"], from_mix=False)
+        co = np.empty(3 * len(b.data), dtype=np.float32)
+        b.data.foreach_get("co", co)  # the remesh's vertices
+        b.data.foreach_set("co", (co.reshape(-1, 3) + offset).astype(np.float32).ravel())
+        made.append(b)
+    key = ob.data.shape_keys
+    for b, (block, _) in zip(made, blocks):
+        b.relative_key = key.key_blocks.get(block["relative_key"], made[0])
+        # The slider range before the value it clamps; the top first when the range moves up.
+        b.slider_max = max(block["slider_max"], b.slider_max)
+        for name in SHAPE_KEY_SETTINGS:
+            setattr(b, name, block[name])
+    key.use_relative, key.eval_time = settings["use_relative"], settings["eval_time"]
+    if 0 <= settings["active"] < len(made):
+        ob.active_shape_key_index = settings["active"]
+    action = bpy.data.actions.get(settings["action"]) if settings["action"] else None
+    if action is not None:  # the same key names, so the same paths
+        key.animation_data_create().action = action
+
+
 def vertex_weights(count, me):
     """The weights of the first `count` vertex groups (the object's) as
     (vertex, group, weight) arrays, one entry per vertex in a group."""
@@ -297,9 +350,17 @@ class Source:
                           for m in rigs] if carry and not evaluated else []
         if ob.mode == "EDIT":
             ob.update_from_editmode()  # the edit in progress, not the mesh as it was on entering Edit Mode
+        # Its shape keys, carried onto the remesh as offsets from the basis (the
+        # evaluated mesh has them applied, and no keys).
+        self.shape_keys = shape_keys(ob) if carry and not evaluated else None
         if evaluated:
             depsgraph = context.evaluated_depsgraph_get()
             ob_eval = ob.evaluated_get(depsgraph)
+            if not ob_eval.is_evaluated and (ob.data.shape_keys is not None or any(
+                    m.show_viewport for m in ob.modifiers)):  # found by a user: modifiers silently not applied
+                self.notes.append("%s is disabled in viewports (or its collection is excluded), so Blender has not "
+                                  "evaluated it: its mesh is used without modifiers and shape keys (enable it in "
+                                  "viewports for the evaluated mesh)" % ob.name)
             me = ob_eval.to_mesh()
             try:
                 self._read(me, features, feature_angle)
@@ -314,7 +375,7 @@ class Source:
         else:
             self._read(ob.data, features, feature_angle)
         if not evaluated:
-            if ob.data.shape_keys is not None and len(ob.data.shape_keys.key_blocks) > 1:
+            if not carry and ob.data.shape_keys is not None and len(ob.data.shape_keys.key_blocks) > 1:
                 self.notes.append("%s has shape keys: its Basis shape is used (tick Evaluated mesh for the "
                                   "shape as shown)" % ob.name)
             if any(m.show_viewport for m in ob.modifiers):
@@ -385,10 +446,11 @@ WEIGHT_STEP = 1.0 / 4096
 
 
 def carry(p, r, src, face_tris, uv):
-    """In the worker: the source's UV maps (uv: whether to), attributes and
-    vertex weights on remesh r: ({UV map: (faces, 3, 2)}, {attribute: values
-    in r's domain}, (r vertices, groups) weights or None, [what could not be
-    carried]). Blending values are interpolated at each remesh vertex's or
+    """In the worker: the source's UV maps (uv: whether to), attributes,
+    vertex weights and shape keys on remesh r: ({UV map: (faces, 3, 2)},
+    {attribute: values in r's domain}, (r vertices, groups) weights or None,
+    [(r vertices, 3) offsets from the basis per key block] or None, [what
+    could not be carried]). Blending values are interpolated at each remesh vertex's or
     corner's point of the original (api.transfer, api.transfer_corners);
     picked ones (whole numbers, flags) are the nearest original vertex's;
     face values are those of the face's source triangle."""
@@ -432,7 +494,17 @@ def carry(p, r, src, face_tris, uv):
                 weights[:, g0:g0 + dense.shape[1]] = api.transfer(p, r, dense[p.source_vertex])
         else:
             left.append("vertex groups")
-    return corner_uv, out, weights, left
+    offsets = None
+    if src.shape_keys is not None:
+        settings, blocks = src.shape_keys
+        if points and same_vertices and all(len(co) == len(src.V) for _, co in blocks):
+            # Offsets, not positions: under Loop limit the remesh's vertices are not on the original.
+            offsets = [api.transfer(p, r, (co - blocks[0][1])[p.source_vertex]) for _, co in blocks]
+        else:
+            left.append("shape keys")
+        if settings["drivers"]:
+            left.append("the shape keys' drivers")
+    return corner_uv, out, weights, offsets, left
 
 
 _GROUPS = 16  # vertex groups carried at a time

@@ -631,7 +631,8 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                 r = api.remesh(p, levels=levels, smooth=smooth, smooth_levels=smooth_levels, progress=progress)
                 plain = r if smooth != "refine" else api.remesh(p, levels=levels, smooth="none")
                 face_tris = np.repeat(_remesh_face_tris(p, plain), len(r.faces) // max(1, len(plain.faces)))
-                carried = mesh_bridge.carry(p, r, src, face_tris, bool(uv)) if src is not None else ({}, {}, None, [])
+                carried = (mesh_bridge.carry(p, r, src, face_tris, bool(uv)) if src is not None
+                           else ({}, {}, None, None, []))
                 return p, tris, r, face_tris, carried
 
             jobs.append({"name": name, "compute": compute,
@@ -659,7 +660,7 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
             made.append(_make_base(context, src, st, p, tris))
             _record(context, p)
         me = mesh_bridge.build_mesh(name + ".remesh", r.vertices, r.faces)
-        corner_uv, attributes, weights, left = carried
+        corner_uv, attributes, weights, offsets, left = carried
         if src is not None:
             mesh_bridge.give_look(me, src, face_tris, corner_uv)
             skipped = mesh_bridge.give_attributes(me, attributes, src)
@@ -670,6 +671,8 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
             mesh_bridge.give_weights(bpy.data.objects[made[0]], src.groups, weights)
             if weights is not None:  # weights to deform by
                 mesh_bridge.give_rig(bpy.data.objects[made[0]], src.armatures)
+            if offsets is not None:  # after the groups, which a key may name
+                mesh_bridge.give_shape_keys(bpy.data.objects[made[0]], src.shape_keys, offsets)
             left = src.not_carried + skipped + left
         if r.smooth == "refine" and _feature_kind(st) in ("SEAM", "SHARP", "ATTRIBUTE") and len(r.crease_edges):
             left = left + ["the feature marks"]

@@ -1207,6 +1207,64 @@ def test_the_remesh_of_a_rigged_mesh_follows_the_rig():
     assert [m.type for m in bpy.data.objects[ob.name + ".remesh"].modifiers] == ["ARMATURE"]
 
 
+def test_the_remesh_keeps_shape_keys():
+    """Found by a user: a remesh of a mesh with shape keys had none. Each key
+    comes back with its settings, as the remesh's vertices plus the key's
+    offset there; offsets linear in the position come back exactly."""
+    fresh_scene()
+    ob = add_torus()
+    V = _vertex_co(ob.data)
+    ob.vertex_groups.new(name="mask")
+    ob.shape_key_add(name="Basis", from_mix=False)
+    up = ob.shape_key_add(name="Up", from_mix=False)
+    up.data.foreach_set("co", (V + np.column_stack([0 * V[:, 0], 0 * V[:, 0], 0.2 * V[:, 0]])).astype(np.float32).ravel())
+    wide = ob.shape_key_add(name="Wide", from_mix=False)
+    wide.data.foreach_set("co", (V * [1.5, 1.0, 1.0]).astype(np.float32).ravel())
+    wide.relative_key = up
+    wide.slider_min, wide.slider_max, wide.value, wide.vertex_group = -1.0, 2.0, 1.5, "mask"
+    up.value, up.mute = 0.25, True
+    ob.active_shape_key_index = 1
+    before = snapshot(ob)
+    s = bpy.context.scene.ecmaps
+    s.use_ratio, s.target_faces, s.levels, s.smooth, s.use_evaluated = False, 120, 2, "NONE", False
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh() == {"FINISHED"}
+    assert snapshot(ob) == before
+    rob = bpy.data.objects[ob.name + ".remesh"]
+    blocks = rob.data.shape_keys.key_blocks
+    assert [b.name for b in blocks] == ["Basis", "Up", "Wide"]
+    assert [b.relative_key.name for b in blocks] == ["Basis", "Basis", "Up"]
+    assert (blocks["Wide"].slider_min, blocks["Wide"].slider_max, blocks["Wide"].value) == (-1.0, 2.0, 1.5)
+    assert blocks["Wide"].vertex_group == "mask" and blocks["Up"].mute and abs(blocks["Up"].value - 0.25) < 1e-6
+    assert rob.active_shape_key_index == 1
+    R = _vertex_co(rob.data)
+    for b, expect in (("Basis", R), ("Up", R + np.column_stack([0 * R[:, 0], 0 * R[:, 0], 0.2 * R[:, 0]])),
+                      ("Wide", R * [1.5, 1.0, 1.0])):
+        co = np.empty(3 * len(R))
+        blocks[b].data.foreach_get("co", co)
+        assert np.abs(co.reshape(-1, 3) - expect).max() < 1e-4, b  # linear offsets, exact on the surface
+    with _Reports() as said:  # Loop refine's new vertices have no points: said
+        assert bpy.ops.ecmaps.remesh(smooth="REFINE") == {"FINISHED"}
+    assert any("shape keys" in line and "not carried" in line for line in said), said
+    assert bpy.data.objects[ob.name + ".remesh"].data.shape_keys is None
+
+
+def test_an_evaluated_source_blender_did_not_evaluate_is_said():
+    """Found by a user: with Evaluated mesh ticked, a source disabled in
+    viewports (the monitor icon) was read without its modifiers, silently."""
+    fresh_scene()
+    ob = add_torus()
+    ob.modifiers.new("sub", "SUBSURF").levels = 1
+    with _Reports() as said:
+        assert bpy.ops.ecmaps.build_base_domain(target_faces=60, use_evaluated=True) == {"FINISHED"}
+    assert not any("disabled in viewports" in line for line in said), said
+    ob.hide_viewport = True  # the source put away; its base remeshed
+    activate(bpy.data.objects[ob.name + ".base"])
+    with _Reports() as said:
+        assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert any("disabled in viewports" in line for line in said), said
+
+
 def test_the_panels_reading_ticks_on_a_built_base_are_said():
     """Found by a user: with a base built, ticking Evaluated mesh (or Repair)
     in the panel and remeshing used the base as built without a word."""
