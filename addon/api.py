@@ -604,6 +604,17 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
                          % (len(p.faces), corner_values.shape))
     if (np.asarray(r.vertex_face) < 0).any():
         raise ValueError("transfer_corners: this remesh has vertices without parameter points (smooth='refine')")
+    g, bary = _corner_bary(p, r)
+    of, lam = _corner_points(p, r, g, bary)
+    X = np.einsum("ki,kij->kj", lam, p.vertices[p.faces[of]])  # the corners' surface points
+    vals = np.einsum("ki,ki...->k...", lam, corner_values[of])
+    _one_side(p, g, bary, X, of, corner_values, vals)
+    return vals.reshape((len(r.faces), 3) + corner_values.shape[2:])
+
+
+def _corner_bary(p, r):
+    """(g, bary): each remesh face's base face, and its corners' parameter
+    points in it ((k, 3, 3), in g's corner order)."""
     per_base = 4 ** r.levels  # remesh() emits each base face's 4^levels faces in turn
     g = np.arange(len(r.faces)) // per_base
     BF = p.base_faces
@@ -612,7 +623,17 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
     ids = BF[r.vertex_face[v]]  # (k, 3 corners, 3)
     w = r.vertex_bary[v]  # (k, 3, 3)
     target = BF[g][:, None, :, None] == ids[:, :, None, :]  # (k, corner, g's corner, v's corner)
-    bary = (target * w[:, :, None, :]).sum(axis=3)  # (k, 3, 3) in g's corner order
+    return g, (target * w[:, :, None, :]).sum(axis=3)
+
+
+def _corner_points(p, r, g, bary):
+    """(of, lam): the original triangle each remesh corner reads, on its
+    face's side of a seam, and the corner's surface point's barycentrics in
+    it ((3k,), (3k, 3)). Found once per remesh and map (transfer_corners() is
+    called once per UV map); read only."""
+    key = _map_identity(p)
+    if getattr(r, "_corners", None) is not None and r._corners[0] == key:
+        return r._corners[1:]
     centre = bary.mean(axis=1, keepdims=True)
     nudged = bary + 1e-3 * (centre - bary)
     faces = np.repeat(g, 3)
@@ -633,9 +654,8 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
     own = (lam.min(axis=1) < -1e-5) | (off > 1e-5 * np.sqrt(longer))
     of = np.where(own, exact_face, of)
     lam[own] = exact_bary[own]
-    vals = np.einsum("ki,ki...->k...", lam, corner_values[of])
-    _one_side(p, g, bary, X, of, corner_values, vals)
-    return vals.reshape((len(r.faces), 3) + corner_values.shape[2:])
+    r._corners = (key, of, lam)
+    return of, lam
 
 
 # Samples on the way from a remesh face's centre to each corner, for telling a
@@ -768,20 +788,30 @@ def _apart(F, corner_tri):
     return apart
 
 
-def transfer(p: Parameterization, r: Remesh, values):
+def transfer(p: Parameterization, r: Remesh, values, interpolate=True):
     """Carries any per-original-vertex array (UVs, colours, weights; shape (n, ...))
     onto the remesh vertices, by barycentric interpolation at each vertex's
-    parameter point on the original surface. After repair=True the original
+    parameter point on the original surface; interpolate=False picks the
+    value of the nearest corner of the original triangle there instead
+    (labels, ids, flags: any dtype, kept). After repair=True the original
     is the mended mesh: pass values[p.source_vertex]."""
     _same_map(p, r, "transfer")
+    if not isinstance(interpolate, (bool, np.bool_)):
+        raise ValueError("transfer: interpolate must be True or False, got %r" % (interpolate,))
+    if not interpolate:
+        picked = _array(values, ValueError, "transfer: expected one value per original vertex (%d), got rows of "
+                        "different lengths" % len(p.vertices))
+        if picked.ndim == 0 or len(picked) != len(p.vertices):
+            raise ValueError("transfer: expected one value per original vertex (%d), got %s"
+                             % (len(p.vertices), picked.shape))
+        of, ob = _remesh_points(p, r, "transfer")
+        return picked[p.faces[of, ob.argmax(axis=1)]]
     values = _values("transfer", values, "one value per original vertex (%d)" % len(p.vertices))
     if len(values) != len(p.vertices):
         raise ValueError("transfer: expected one value per original vertex (%d), got %d%s"
                          % (len(p.vertices), len(values), "; the map is of the mended mesh: pass your "
                             "values[p.source_vertex]" if "repair" in p.stats else ""))
-    if (np.asarray(r.vertex_face) < 0).any():
-        raise ValueError("transfer: this remesh has vertices without parameter points (smooth='refine')")
-    of, ob = _located(p, r)
+    of, ob = _remesh_points(p, r, "transfer")
     tri = p.faces[of]
     flat = values.reshape(len(values), -1)
     out = np.empty((len(of), flat.shape[1]), dtype=np.result_type(ob, flat))
@@ -793,9 +823,11 @@ def transfer(p: Parameterization, r: Remesh, values):
 _COLUMNS = 16
 
 
-def _located(p, r):
+def _remesh_points(p, r, what):
     """Each remesh vertex's point of the original (face, barycentrics), found
     once per remesh and map (transfer() is called once per attribute)."""
+    if (np.asarray(r.vertex_face) < 0).any():
+        raise ValueError("%s: this remesh has vertices without parameter points (smooth='refine')" % what)
     key = _map_identity(p)
     if getattr(r, "_located", None) is None or r._located[0] != key:
         r._located = (key,) + tuple(p.locate_on_surface(r.vertex_face, r.vertex_bary))

@@ -281,9 +281,12 @@ def shape_keys(ob):
                             relative_key=b.relative_key.name), co.reshape(-1, 3)))
     anim = key.animation_data
     action = anim.action.name if anim is not None and anim.action is not None else None
-    drivers = anim is not None and len(anim.drivers) > 0
+    # Blender 4.4 and later play an action through its slot (found by a user: a remesh's keys stood still).
+    slot = getattr(anim, "action_slot", None) if action else None
+    left = [what for what, there in (("the shape keys' drivers", anim is not None and len(anim.drivers)),
+                                     ("the shape keys' NLA strips", anim is not None and len(anim.nla_tracks))) if there]
     return dict(use_relative=key.use_relative, eval_time=key.eval_time, active=ob.active_shape_key_index,
-                action=action, drivers=drivers), blocks
+                action=action, slot=slot.identifier if slot is not None else None, left=left), blocks
 
 
 def give_shape_keys(ob, keys, offsets):
@@ -312,7 +315,11 @@ def give_shape_keys(ob, keys, offsets):
         ob.active_shape_key_index = settings["active"]
     action = bpy.data.actions.get(settings["action"]) if settings["action"] else None
     if action is not None:  # the same key names, so the same paths
-        key.animation_data_create().action = action
+        anim = key.animation_data_create()
+        anim.action = action
+        slots = getattr(action, "slots", None)
+        if settings["slot"] is not None and slots is not None and slots.get(settings["slot"]) is not None:
+            anim.action_slot = slots[settings["slot"]]
 
 
 def vertex_weights(count, me):
@@ -325,6 +332,10 @@ def vertex_weights(count, me):
                 if g.group < count:
                     vertex.append(v.index), group.append(g.group), weight.append(g.weight)
     return np.array(vertex, dtype=np.int64), np.array(group, dtype=np.int64), np.array(weight, dtype=np.float32)
+
+
+class NotEvaluated(Exception):
+    """The evaluated mesh was asked for and Blender has none (the object is not in the depsgraph)."""
 
 
 class Source:
@@ -353,14 +364,18 @@ class Source:
         # Its shape keys, carried onto the remesh as offsets from the basis (the
         # evaluated mesh has them applied, and no keys).
         self.shape_keys = shape_keys(ob) if carry and not evaluated else None
+        if carry and evaluated and ob.data.shape_keys is not None and len(ob.data.shape_keys.key_blocks) > 1:
+            self.notes.append("%s's shape keys are applied as shown (Evaluated mesh), not carried as shape keys"
+                              % ob.name)
         if evaluated:
             depsgraph = context.evaluated_depsgraph_get()
             ob_eval = ob.evaluated_get(depsgraph)
             if not ob_eval.is_evaluated and (ob.data.shape_keys is not None or any(
-                    m.show_viewport for m in ob.modifiers)):  # found by a user: modifiers silently not applied
-                self.notes.append("%s is disabled in viewports (or its collection is excluded), so Blender has not "
-                                  "evaluated it: its mesh is used without modifiers and shape keys (enable it in "
-                                  "viewports for the evaluated mesh)" % ob.name)
+                    m.show_viewport for m in ob.modifiers)):
+                # Found by a user: read without its modifiers, silently, and then taken for a changed source.
+                raise NotEvaluated("%s is disabled in viewports (or its collection is excluded), so Blender has "
+                                   "no evaluated mesh of it: enable it in viewports, or untick Evaluated mesh"
+                                   % ob.name)
             me = ob_eval.to_mesh()
             try:
                 self._read(me, features, feature_angle)
@@ -448,7 +463,8 @@ WEIGHT_STEP = 1.0 / 4096
 def carry(p, r, src, face_tris, uv):
     """In the worker: the source's UV maps (uv: whether to), attributes,
     vertex weights and shape keys on remesh r: ({UV map: (faces, 3, 2)},
-    {attribute: values in r's domain}, (r vertices, groups) weights or None,
+    {attribute: values in r's domain}, (r vertices, groups) weights or None
+    (NaN: a member of weight 0),
     [(r vertices, 3) offsets from the basis per key block] or None, [what
     could not be carried]). Blending values are interpolated at each remesh vertex's or
     corner's point of the original (api.transfer, api.transfer_corners);
@@ -466,7 +482,6 @@ def carry(p, r, src, face_tris, uv):
         # One map at a time: a face across one map's island border takes one
         # side of it, which must not bend another map that runs on across it.
         corner_uv = {n: api.transfer_corners(p, r, src.uv[n][loops]) for n in src.uv}
-    nearest = None
     for a in src.attributes:
         if a.domain == "FACE":
             known = face_tris >= 0
@@ -476,11 +491,8 @@ def carry(p, r, src, face_tris, uv):
             left.append(a.name)
         elif a.domain == "POINT" and a.blends:
             out[a.name] = api.transfer(p, r, a.values[p.source_vertex])
-        elif a.domain == "POINT":
-            if nearest is None:
-                of, ob = api._located(p, r)
-                nearest = p.source_vertex[p.faces[of, ob.argmax(axis=1)]]
-            out[a.name] = a.values[nearest]
+        elif a.domain == "POINT":  # picked: the nearest original vertex's
+            out[a.name] = api.transfer(p, r, a.values[p.source_vertex], interpolate=False)
         else:  # CORNER, blending: per map corner through its source loop
             out[a.name] = api.transfer_corners(p, r, a.values[loops]).reshape(-1, a.values.shape[1])
     if src.group_names:
@@ -492,6 +504,13 @@ def carry(p, r, src, face_tris, uv):
                 mine = (group >= g0) & (group < g0 + dense.shape[1])
                 dense[vertex[mine], group[mine] - g0] = weight[mine]
                 weights[:, g0:g0 + dense.shape[1]] = api.transfer(p, r, dense[p.source_vertex])
+            # Members of weight 0 (a mask's, found by a user: they were dropped): a remesh vertex
+            # whose nearest original vertex is such a member is one too, at weight 0 (NaN here).
+            for g in np.unique(group[weight <= 0]):
+                member = np.zeros(len(src.V), dtype=bool)
+                member[vertex[group == g]] = True
+                zero = api.transfer(p, r, member[p.source_vertex], interpolate=False) & (weights[:, g] <= 0)
+                weights[zero, g] = np.nan
         else:
             left.append("vertex groups")
     offsets = None
@@ -502,8 +521,7 @@ def carry(p, r, src, face_tris, uv):
             offsets = [api.transfer(p, r, (co - blocks[0][1])[p.source_vertex]) for _, co in blocks]
         else:
             left.append("shape keys")
-        if settings["drivers"]:
-            left.append("the shape keys' drivers")
+        left += settings["left"]
     return corner_uv, out, weights, offsets, left
 
 
@@ -559,11 +577,13 @@ def give_rig(ob, armatures):
 def give_weights(ob, groups, weights):
     """The source's vertex groups (groups: names, locks and the active one's
     index, as Source.groups) on object ob, with the carried weights (to
-    WEIGHT_STEP; a vertex of weight 0 stays out of the group)."""
+    WEIGHT_STEP; a vertex of weight 0 stays out of the group, one of NaN is
+    in it at weight 0)."""
     ob.vertex_groups.clear()  # a rerun's object: the groups of its last mesh
     if weights is None:
         return
-    steps = np.rint(np.clip(weights, 0.0, 1.0) / WEIGHT_STEP).astype(np.int64)
+    steps = np.rint(np.clip(np.nan_to_num(weights), 0.0, 1.0) / WEIGHT_STEP).astype(np.int64)
+    steps[np.isnan(weights)] = -1  # a member of weight 0
     names, locks, active = groups
     for g, name in enumerate(names):
         group = ob.vertex_groups.new(name=name)
@@ -571,8 +591,8 @@ def give_weights(ob, groups, weights):
         order = np.argsort(column, kind="stable")
         values, starts = np.unique(column[order], return_index=True)
         for value, chunk in zip(values, np.split(order, starts[1:])):
-            if value > 0:
-                group.add(chunk.tolist(), float(value * WEIGHT_STEP), "REPLACE")
+            if value != 0:
+                group.add(chunk.tolist(), float(max(value, 0) * WEIGHT_STEP), "REPLACE")
         group.lock_weight = locks[g]  # after the weights are in
     if 0 <= active < len(names):
         ob.vertex_groups.active_index = active

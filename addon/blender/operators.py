@@ -316,6 +316,14 @@ class _LongRunning:
             self.report({"ERROR"}, "EC-MAPS: " + why)
         return why is None
 
+    def _reading(self, read):
+        """read(), or None with the reason noted when the source cannot be read as asked."""
+        try:
+            return read()
+        except mesh_bridge.NotEvaluated as e:
+            self._notes.append(str(e))
+            return None
+
     def _sources(self, context):
         """(source name, source object or None, base object or None) per object to process."""
         out, seen = [], set()
@@ -391,8 +399,8 @@ class _LongRunning:
                 # Its faces or vertices no longer match the map's (other counts, or reordered, or edges
                 # rotated: found by a user, every colour and weight scrambled): nothing carried from it.
                 src = None
-                self._notes.append("%s's faces no longer match %s: materials, UVs, attributes and vertex groups "
-                                   "are not carried over" % (name, base.name))
+                self._notes.append("%s's faces no longer match %s: materials, UVs, attributes, vertex groups "
+                                   "and shape keys are not carried over" % (name, base.name))
             wanted = settings or _settings(context.scene.ecmaps)
             changed = ["%s %s" % (words, "on" if st.get(key) else "off")
                        for key, words in (("use_evaluated", "Evaluated mesh"), ("repair", "Repair"))
@@ -565,7 +573,9 @@ class ECMAPS_OT_build_base_domain(_LongRunning, bpy.types.Operator):
                 continue
             if not self._check(src_ob):
                 continue
-            src = _read(context, src_ob, st)
+            src = self._reading(lambda: _read(context, src_ob, st))
+            if src is None:
+                continue
             self._notes += src.notes
             jobs.append({"name": name, "compute": lambda progress, src=src, threads=prefs.threads():
                          _parameterize(src, st, progress, threads),
@@ -607,7 +617,10 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                 continue
             if not self._replaceable(name):
                 continue
-            p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild)
+            planned = self._reading(lambda: self._base_plan(context, name, src_ob, base, self.rebuild))
+            if planned is None:
+                continue
+            p, st, src, build = planned
             if not self._small_enough(name, p, st, src, levels, smooth, smooth_levels):
                 continue
             uv = src.uv if (src is not None and self.transfer_uv) else {}
@@ -724,7 +737,11 @@ original surface through the map and whose lower levels are its smooth coarser v
             if old is not None and old.mode != "OBJECT":  # Multires cannot be rebuilt under Edit or Sculpt Mode
                 self._notes.append("%s is in %s Mode: leave it for Object Mode first" % (old.name, old.mode.title()))
                 continue
-            p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild, _settings(self))
+            planned = self._reading(lambda: self._base_plan(context, name, src_ob, base, self.rebuild,
+                                                            _settings(self)))
+            if planned is None:
+                continue
+            p, st, src, build = planned
             if not self._small_enough(name, p, st, src, self.levels, what="Multires"):
                 continue
             matrix = src.placement if src is not None else results.placement(base)
@@ -820,7 +837,10 @@ class ECMAPS_OT_show_patches(_LongRunning, bpy.types.Operator):
         for name, src_ob, base in self._sources(context):
             if src_ob is not None and base is None and not self._check(src_ob):
                 continue
-            p, st, src, build = self._base_plan(context, name, src_ob, base, self.rebuild)
+            planned = self._reading(lambda: self._base_plan(context, name, src_ob, base, self.rebuild))
+            if planned is None:
+                continue
+            p, st, src, build = planned
             matrix = src.placement if src is not None else results.placement(base)
 
             def compute(progress, p=p, st=st, src=src, build=build, threads=prefs.threads()):

@@ -93,9 +93,12 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
             box = col.box()
             _lines(box, "Show Patches, Remesh and Make Multires use %s (%d faces)" % (base.name, len(base.data.polygons)),
                    context, icon="MESH_ICOSPHERE")
-            if src is not None and src.mode == "OBJECT" and len(src.data.polygons) != meta.get("input_polygons"):
-                _lines(box, "%s changed since: Build Base Domain again, or tick Rebuild stale base" % src.name,
-                       context, icon="ERROR")
+            # A quick check of the polygon count (hashing on every redraw costs too much), of the data
+            # only: an evaluated mesh's count is not the data's (found by a user: a false warning).
+            counted = src is not None and src.mode == "OBJECT" and not meta["settings"].get("use_evaluated")
+            if counted and len(src.data.polygons) != meta.get("input_polygons"):
+                _lines(box, "%s changed since %s was built: Build Base Domain again to follow the change"
+                       % (src.name, base.name), context, icon="ERROR")
         elif src is not None:
             _lines(col, "No base yet: Show Patches, Remesh and Make Multires build one with these settings", context,
                    icon="INFO")

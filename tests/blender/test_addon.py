@@ -457,6 +457,46 @@ def test_panel_draws():
     panel.draw(Fake(), bpy.context)
 
 
+def _panel_lines():
+    """The labels the Sidebar panel draws now."""
+    texts = []
+
+    class Layout:  # records the labels; a headless Blender has no UI regions
+        def label(self, text="", **_):
+            texts.append(text)
+            return self
+
+        def __getattr__(self, name):
+            return lambda *a, **k: self
+
+    class Fake:
+        layout = Layout()
+
+    bpy.types.VIEW3D_PT_ecmaps.draw(Fake(), bpy.context)
+    return " ".join(texts)
+
+
+def test_the_panel_says_a_source_changed_only_when_it_did():
+    """Found by a user: right after a build with Evaluated mesh the panel said
+    the source had changed (it compared the data's polygons with the evaluated
+    mesh's), and pointed to a Rebuild tick the Sidebar does not have."""
+    fresh_scene()
+    ob = add_torus()
+    ob.modifiers.new("sub", "SUBSURF").levels = 1
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60, use_evaluated=True) == {"FINISHED"}
+    activate(ob)
+    assert "changed since" not in _panel_lines()
+    assert bpy.ops.ecmaps.build_base_domain(target_faces=60, use_evaluated=False) == {"FINISHED"}
+    activate(ob)
+    assert "changed since" not in _panel_lines()
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_all(action="SELECT")
+    bpy.ops.mesh.subdivide()
+    bpy.ops.object.mode_set(mode="OBJECT")
+    said = _panel_lines()
+    assert "changed since %s.base was built: Build Base Domain again" % ob.name in said, said
+
+
 def test_a_named_target_is_the_one_aimed_at():
     """The default target is the core's ratio; naming a face count (operator
     argument or panel field) aims at that count, and naming a ratio at that."""
@@ -1024,6 +1064,8 @@ def test_the_remesh_keeps_attributes_and_vertex_groups():
         ramp.add([i], float(w), "REPLACE")
     right = ob.vertex_groups.new(name="right")
     right.add([int(i) for i in np.flatnonzero(V[:, 0] > 0)], 1.0, "REPLACE")
+    # Members of weight 0 (a mask's; found by a user: dropped).
+    ob.vertex_groups.new(name="mask").add([int(i) for i in np.flatnonzero(V[:, 1] > 0)], 0.0, "REPLACE")
     me.update()
     before = snapshot(ob)
     carried, left = _module(".blender.mesh_bridge").read_attributes(me, {l.name for l in me.uv_layers})
@@ -1075,18 +1117,20 @@ def test_the_remesh_keeps_attributes_and_vertex_groups():
     assert np.linalg.norm(centres[part] - rcentres, axis=1).max() < 0.25  # its own face's, nearby
     assert len(np.unique(part)) > len(rm.polygons) / 4
     assert "edge_wear" not in rm.attributes
-    assert [g.name for g in rob.vertex_groups] == ["ramp", "right"]
-    weights = np.zeros((len(R), 2))
+    assert [g.name for g in rob.vertex_groups] == ["ramp", "right", "mask"]
+    weights, member = np.zeros((len(R), 3)), np.zeros((len(R), 3), dtype=bool)
     for v in rm.vertices:
         for g in v.groups:
-            weights[v.index, g.group] = g.weight
+            weights[v.index, g.group], member[v.index, g.group] = g.weight, True
+    clear = np.abs(R[:, 1]) > 0.2  # farther from y = 0 than an original edge is long
+    assert (member[:, 2] == (R[:, 1] > 0))[clear].all() and not weights[:, 2].any()
     assert np.abs(weights[:, 0] - (R[:, 0] - lo[0]) / (hi[0] - lo[0])).max() < 1e-3
     away = np.abs(R[:, 0]) > 0.2  # farther from x = 0 than an original edge is long
     assert (weights[:, 1] == (R[:, 0] > 0))[away].all()
     # A rerun keeps one set of groups.
     activate(ob)
     assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
-    assert [g.name for g in bpy.data.objects[ob.name + ".remesh"].vertex_groups] == ["ramp", "right"]
+    assert [g.name for g in bpy.data.objects[ob.name + ".remesh"].vertex_groups] == ["ramp", "right", "mask"]
     # Loop limit: the same points of the original, so everything is carried.
     activate(ob)
     assert bpy.ops.ecmaps.remesh(levels=1, smooth="LIMIT") == {"FINISHED"}
@@ -1217,13 +1261,19 @@ def test_the_remesh_keeps_shape_keys():
     ob.vertex_groups.new(name="mask")
     ob.shape_key_add(name="Basis", from_mix=False)
     up = ob.shape_key_add(name="Up", from_mix=False)
-    up.data.foreach_set("co", (V + np.column_stack([0 * V[:, 0], 0 * V[:, 0], 0.2 * V[:, 0]])).astype(np.float32).ravel())
+    lift = np.column_stack([0 * V[:, 0], 0 * V[:, 0], 0.2 * V[:, 0]])
+    up.data.foreach_set("co", (V + lift).astype(np.float32).ravel())
     wide = ob.shape_key_add(name="Wide", from_mix=False)
     wide.data.foreach_set("co", (V * [1.5, 1.0, 1.0]).astype(np.float32).ravel())
     wide.relative_key = up
     wide.slider_min, wide.slider_max, wide.value, wide.vertex_group = -1.0, 2.0, 1.5, "mask"
     up.value, up.mute = 0.25, True
     ob.active_shape_key_index = 1
+    # Wide animated from 0 to 2 (found by a user: in Blender 5.2 the remesh's keys stood still).
+    for frame, value in ((1, 0.0), (21, 2.0)):
+        wide.value = value
+        wide.keyframe_insert("value", frame=frame)
+    bpy.context.scene.frame_set(11)
     before = snapshot(ob)
     s = bpy.context.scene.ecmaps
     s.use_ratio, s.target_faces, s.levels, s.smooth, s.use_evaluated = False, 120, 2, "NONE", False
@@ -1234,9 +1284,13 @@ def test_the_remesh_keeps_shape_keys():
     blocks = rob.data.shape_keys.key_blocks
     assert [b.name for b in blocks] == ["Basis", "Up", "Wide"]
     assert [b.relative_key.name for b in blocks] == ["Basis", "Basis", "Up"]
-    assert (blocks["Wide"].slider_min, blocks["Wide"].slider_max, blocks["Wide"].value) == (-1.0, 2.0, 1.5)
+    assert (blocks["Wide"].slider_min, blocks["Wide"].slider_max) == (-1.0, 2.0)
+    assert abs(blocks["Wide"].value - 1.0) < 1e-5, blocks["Wide"].value  # the value at frame 11
     assert blocks["Wide"].vertex_group == "mask" and blocks["Up"].mute and abs(blocks["Up"].value - 0.25) < 1e-6
     assert rob.active_shape_key_index == 1
+    for frame, value in ((1, 0.0), (21, 2.0), (11, 1.0)):  # it plays the source's action
+        bpy.context.scene.frame_set(frame)
+        assert abs(blocks["Wide"].value - value) < 1e-5 and abs(wide.value - value) < 1e-5, (frame, blocks["Wide"].value)
     R = _vertex_co(rob.data)
     for b, expect in (("Basis", R), ("Up", R + np.column_stack([0 * R[:, 0], 0 * R[:, 0], 0.2 * R[:, 0]])),
                       ("Wide", R * [1.5, 1.0, 1.0])):
@@ -1247,22 +1301,37 @@ def test_the_remesh_keeps_shape_keys():
         assert bpy.ops.ecmaps.remesh(smooth="REFINE") == {"FINISHED"}
     assert any("shape keys" in line and "not carried" in line for line in said), said
     assert bpy.data.objects[ob.name + ".remesh"].data.shape_keys is None
+    # Strips in the NLA are not carried, and said.
+    track = ob.data.shape_keys.animation_data.nla_tracks.new()
+    track.strips.new("wide", 1, ob.data.shape_keys.animation_data.action)
+    ob.data.shape_keys.animation_data.action = None
+    with _Reports() as said:
+        assert bpy.ops.ecmaps.remesh(smooth="NONE") == {"FINISHED"}
+    assert any("not carried over" in line and "NLA strips" in line for line in said), said
+    # The evaluated mesh has the keys applied: said too.
+    activate(ob)
+    assert bpy.ops.ecmaps.build_base_domain(use_evaluated=True) == {"FINISHED"}
+    activate(ob)
+    with _Reports() as said:
+        assert bpy.ops.ecmaps.remesh(smooth="NONE") == {"FINISHED"}
+    assert any("shape keys are applied as shown" in line for line in said), said
+    assert bpy.data.objects[ob.name + ".remesh"].data.shape_keys is None
 
 
-def test_an_evaluated_source_blender_did_not_evaluate_is_said():
+def test_an_evaluated_source_blender_did_not_evaluate_is_refused():
     """Found by a user: with Evaluated mesh ticked, a source disabled in
-    viewports (the monitor icon) was read without its modifiers, silently."""
+    viewports (the monitor icon) was read without its modifiers, silently,
+    then called changed, and its UVs and groups were not carried."""
     fresh_scene()
     ob = add_torus()
     ob.modifiers.new("sub", "SUBSURF").levels = 1
     with _Reports() as said:
         assert bpy.ops.ecmaps.build_base_domain(target_faces=60, use_evaluated=True) == {"FINISHED"}
     assert not any("disabled in viewports" in line for line in said), said
-    ob.hide_viewport = True  # the source put away; its base remeshed
+    ob.hide_viewport = True  # the source put away; its base remeshed: refused, nothing made
     activate(bpy.data.objects[ob.name + ".base"])
-    with _Reports() as said:
-        assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
-    assert any("disabled in viewports" in line for line in said), said
+    refused(lambda: bpy.ops.ecmaps.remesh(levels=1), "is disabled in viewports (or its collection is excluded)")
+    assert ob.name + ".remesh" not in bpy.data.objects
 
 
 def test_the_panels_reading_ticks_on_a_built_base_are_said():

@@ -158,6 +158,47 @@ def test_transfer_of_positions_reproduces_the_remesh(maps):
         assert ecmaps.transfer(p, r, uv).shape == (len(r.vertices), 2)
 
 
+def test_transfer_picks_labels_from_the_nearest_original_vertex(maps):
+    """interpolate=False: labels (any dtype) are not blended. Each remesh
+    vertex gets the label of a vertex of the original triangle it lies on,
+    the one it is nearest to in space among those three; a remesh vertex
+    at an original vertex (a base vertex kept from it) gets exactly its own."""
+    for name in ("fandisk", "cow"):
+        p = maps[name]
+        r = ecmaps.remesh(p, levels=2)
+        ids = ecmaps.transfer(p, r, np.arange(len(p.vertices)), interpolate=False)
+        assert ids.dtype == np.arange(1).dtype and ids.shape == (len(r.vertices),)
+        gap = np.linalg.norm(p.vertices[ids] - r.vertices, axis=1)
+        longest = max(np.linalg.norm(p.vertices[p.faces] - np.roll(p.vertices[p.faces], 1, axis=1), axis=2).max(), 1)
+        assert gap.max() <= longest, name
+        kept = np.flatnonzero(p.base_vertex_origin >= 0)
+        at = [np.flatnonzero(np.all(r.vertices == p.vertices[p.base_vertex_origin[b]], axis=1)) for b in kept]
+        pairs = [(a[0], p.base_vertex_origin[b]) for a, b in zip(at, kept) if len(a)]
+        assert len(pairs) > 0.9 * len(kept)
+        assert all(ids[v] == o for v, o in pairs), name
+        names = np.array(["part%d" % (i % 3) for i in range(len(p.vertices))])
+        picked = ecmaps.transfer(p, r, names, interpolate=False)
+        assert picked.dtype == names.dtype and set(picked) <= set(names)
+        assert (picked == names[ids]).all()
+        with pytest.raises(ValueError, match="interpolate must be True or False"):
+            ecmaps.transfer(p, r, names, interpolate="no")
+        with pytest.raises(ValueError, match="one value per original vertex"):
+            ecmaps.transfer(p, r, names[:-1], interpolate=False)
+
+
+def test_transfer_corners_locates_once_per_remesh(maps):
+    """A second map through the same remesh reads the corners found for the
+    first (each UV map is a call of its own) and gives what a fresh remesh does."""
+    p = maps["fandisk"]
+    r = ecmaps.remesh(p, levels=2)
+    corners = p.vertices[p.faces]
+    first = ecmaps.transfer_corners(p, r, corners)
+    assert getattr(r, "_corners", None) is not None
+    again = ecmaps.transfer_corners(p, r, corners[..., :2])
+    fresh = ecmaps.transfer_corners(p, ecmaps.remesh(p, levels=2), corners[..., :2])
+    assert np.array_equal(again, fresh) and np.array_equal(again, first[..., :2])
+
+
 def test_remesh_option_errors(maps):
     p = maps["knot1"]
     with pytest.raises(ValueError):
