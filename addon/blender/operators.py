@@ -522,7 +522,10 @@ def _gone(name):
 
 
 def _select(context, made, active, sources):
-    """The results selected and the first active; the sources hidden when the panel asks."""
+    """The results selected and the first active; the sources hidden when the panel asks.
+    From Edit Mode the results are shown, not selected: a selected result
+    would join the next Edit Mode (found by a user: Tab out and in made the
+    remesh edited too, and the next remesh was refused)."""
     layer = context.view_layer
     editing = context.active_object is not None and context.active_object.mode != "OBJECT"
     if not editing:
@@ -535,7 +538,7 @@ def _select(context, made, active, sources):
             # rerun looked like nothing happened, and selecting it would not hold.
             ob.hide_viewport = False
             ob.hide_set(False)
-            ob.select_set(True)
+            ob.select_set(not editing)
     if not editing and active is not None and active in layer.objects:
         layer.objects.active = bpy.data.objects[active]
     if context.scene.ecmaps.hide_source and not editing:

@@ -1366,6 +1366,14 @@ def test_an_edit_mode_edit_is_used_and_the_mode_kept():
     co = np.empty(3 * len(base.data.vertices))
     base.data.vertices.foreach_get("co", co)
     assert np.abs(co).max() > 2.0, "the edit in progress was not read"  # the torus reaches 1.25, scaled 2.5
+    # The result is not selected: Tab out and in would make it edited too (found by a user).
+    assert not base.select_get() and not base.hide_get()
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    assert not bpy.data.objects[ob.name + ".remesh"].select_get()
+    bpy.ops.object.mode_set(mode="OBJECT")
+    bpy.ops.object.mode_set(mode="EDIT")
+    assert bpy.data.objects[ob.name + ".remesh"].mode == "OBJECT" and base.mode == "OBJECT"
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
     assert bpy.ops.ecmaps.mark_features(angle=math.radians(10)) == {"FINISHED"}
     assert ob.mode == "EDIT", "Mark Features left Edit Mode"
     bpy.ops.object.mode_set(mode="OBJECT")
