@@ -270,10 +270,9 @@ def shape_keys(ob):
     """The shape keys of object ob as (key settings, [(settings of each key block,
     its (n, 3) positions)]), or None: a key's positions are its mesh's vertices'
     when it is at rest, so a remesh can take each key's offsets from the basis."""
-    key = ob.data.shape_keys
-    if key is None or len(key.key_blocks) < 2:
+    if not _has_shape_keys(ob):
         return None
-    blocks = []
+    key, blocks = ob.data.shape_keys, []
     for b in key.key_blocks:
         co = np.empty(3 * len(b.data), dtype=np.float32)
         b.data.foreach_get("co", co)
@@ -283,10 +282,16 @@ def shape_keys(ob):
     action = anim.action.name if anim is not None and anim.action is not None else None
     # Blender 4.4 and later play an action through its slot (found by a user: a remesh's keys stood still).
     slot = getattr(anim, "action_slot", None) if action else None
-    left = [what for what, there in (("the shape keys' drivers", anim is not None and len(anim.drivers)),
-                                     ("the shape keys' NLA strips", anim is not None and len(anim.nla_tracks))) if there]
+    left = [] if anim is None else [what for what, there in (("the shape keys' drivers", len(anim.drivers)),
+                                                             ("the shape keys' NLA strips", len(anim.nla_tracks)))
+                                    if there]
     return dict(use_relative=key.use_relative, eval_time=key.eval_time, active=ob.active_shape_key_index,
                 action=action, slot=slot.identifier if slot is not None else None, left=left), blocks
+
+
+def _has_shape_keys(ob):
+    """Whether object ob's mesh has shape keys beyond its basis."""
+    return ob.data.shape_keys is not None and len(ob.data.shape_keys.key_blocks) > 1
 
 
 def give_shape_keys(ob, keys, offsets):
@@ -364,14 +369,13 @@ class Source:
         # Its shape keys, carried onto the remesh as offsets from the basis (the
         # evaluated mesh has them applied, and no keys).
         self.shape_keys = shape_keys(ob) if carry and not evaluated else None
-        if carry and evaluated and ob.data.shape_keys is not None and len(ob.data.shape_keys.key_blocks) > 1:
+        if carry and evaluated and _has_shape_keys(ob):
             self.notes.append("%s's shape keys are applied as shown (Evaluated mesh), not carried as shape keys"
                               % ob.name)
         if evaluated:
             depsgraph = context.evaluated_depsgraph_get()
             ob_eval = ob.evaluated_get(depsgraph)
-            if not ob_eval.is_evaluated and (ob.data.shape_keys is not None or any(
-                    m.show_viewport for m in ob.modifiers)):
+            if not ob_eval.is_evaluated and (_has_shape_keys(ob) or any(m.show_viewport for m in ob.modifiers)):
                 # Found by a user: read without its modifiers, silently, and then taken for a changed source.
                 raise NotEvaluated("%s is disabled in viewports (or its collection is excluded), so Blender has "
                                    "no evaluated mesh of it: enable it in viewports, or untick Evaluated mesh"
@@ -390,7 +394,7 @@ class Source:
         else:
             self._read(ob.data, features, feature_angle)
         if not evaluated:
-            if not carry and ob.data.shape_keys is not None and len(ob.data.shape_keys.key_blocks) > 1:
+            if not carry and _has_shape_keys(ob):
                 self.notes.append("%s has shape keys: its Basis shape is used (tick Evaluated mesh for the "
                                   "shape as shown)" % ob.name)
             if any(m.show_viewport for m in ob.modifiers):
