@@ -366,6 +366,8 @@ class Source:
                           for m in rigs] if carry and not evaluated else []
         if ob.mode == "EDIT":
             ob.update_from_editmode()  # the edit in progress, not the mesh as it was on entering Edit Mode
+        # The data's own polygon count, whatever is read: the panel's quick check of a changed source.
+        self.data_polygons = len(ob.data.polygons)
         # Its shape keys, carried onto the remesh as offsets from the basis (the
         # evaluated mesh has them applied, and no keys).
         self.shape_keys = shape_keys(ob) if carry and not evaluated else None

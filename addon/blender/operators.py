@@ -85,6 +85,24 @@ def _candidates(context):
     return [o for o in obs if o.type == "MESH"]
 
 
+STATUS_SECONDS = 4.0  # how long a word in the status bar stays
+
+
+def _status(context, text, seconds):
+    """Shows text in the status bar for `seconds` (none in the background)."""
+    workspace = context.workspace
+    if workspace is None or bpy.app.background:
+        return
+    workspace.status_text_set(text)
+
+    def clear():
+        try:
+            workspace.status_text_set(None)
+        except ReferenceError:  # the workspace is gone (file loaded)
+            pass
+    bpy.app.timers.register(clear, first_interval=seconds)
+
+
 def _tag_redraw(context):
     wm = context.window_manager
     for window in wm.windows if wm is not None else []:
@@ -161,7 +179,10 @@ class _LongRunning:
                 continue
             if name == "smooth_levels" and self.smooth != "REFINE":
                 continue
-            layout.prop(self, name)
+            row = layout.row()
+            # Greyed as in the Sidebar: Loop refine carries no UVs (found by a user: offered, then refused).
+            row.active = not (name == "transfer_uv" and self.smooth == "REFINE")
+            row.prop(self, name)
         for name in ("rebuild",):
             if hasattr(self, name):
                 layout.prop(self, name)
@@ -228,6 +249,10 @@ class _LongRunning:
 
     def _stop(self, context):
         _busy.discard(self.bl_idname)
+        # Once more a moment later: the Sidebar's buttons stayed greyed (their poll reads _busy)
+        # until the mouse moved (found by a user).
+        if not bpy.app.background:
+            bpy.app.timers.register(lambda: _tag_redraw(bpy.context), first_interval=0.2)
         wm = context.window_manager
         if getattr(self, "_timer", None) is not None:
             wm.event_timer_remove(self._timer)
@@ -287,6 +312,9 @@ class _LongRunning:
     def _fail(self, context, e, name):
         if isinstance(e, api.CancelledError):
             self.report({"WARNING"}, "EC-MAPS: cancelled; nothing was created")
+            # The status bar too, for a while: a cancelled modal's reports are not shown (found by a user:
+            # after Esc nothing said that the work had stopped).
+            _status(context, "EC-MAPS: cancelled; nothing was created", STATUS_SECONDS)
             print("ecmaps: cancelled; nothing was created")  # the console too: a cancelled modal's reports are not
         elif isinstance(e, _TooLarge):
             self.report({"ERROR"}, "EC-MAPS: %s (nothing was created)" % e)
@@ -391,7 +419,8 @@ class _LongRunning:
                 return None, st, src, True
             if stale:
                 self._notes.append("%s changed since %s was built: the base as built is used (Build Base Domain "
-                                   "again, or tick Rebuild stale base, to follow the change)" % (name, base.name))
+                                   "again, or tick Rebuild stale base in Adjust Last Operation, to follow the change)"
+                                   % (name, base.name))
             corners = storage.corners(src.F, src.L) if src is not None else None
             if src is not None and (len(src.F) != meta["input_triangles"]
                                     or len(src.V) != meta.get("input_vertices", len(src.V))
@@ -500,7 +529,8 @@ def _make_base(context, src, st, p, tris):
     mesh_bridge.mark_features(me, p.base_constraint_edges, _feature_kind(st))
     storage.store(me, p, {"source": src.name, "fingerprint": src.fingerprint, "settings": st,
                           "input_triangles": int(len(src.F)), "input_polygons": int(src.num_polygons),
-                          "input_vertices": int(len(src.V)), "corners": storage.corners(src.F, src.L)})
+                          "data_polygons": int(src.data_polygons), "input_vertices": int(len(src.V)),
+                          "corners": storage.corners(src.F, src.L)})
     return results.put(context, src.name, "base", me, src.placement)
 
 
@@ -509,9 +539,9 @@ def _feature_kind(st):
     return st["feature_source"] if st["use_seams"] else None
 
 
-def _record(context, p):
+def _record(context, p, name):
     s = p.stats
-    context.scene.ecmaps.last_stats = json.dumps({
+    context.scene.ecmaps.last_stats = json.dumps({"source": name,
         "levels": s["num_levels"], "base_faces": s["base_faces"], "input_faces": s["input_faces"],
         "seconds": round(sum(s["seconds"].values()), 3), "refused": sum(s["refusals"].values()),
         "min_angle_mean": round(s["base_quality"]["min_angle_mean"], 1), "warnings": s["warnings"]})
@@ -590,7 +620,7 @@ class ECMAPS_OT_build_base_domain(_LongRunning, bpy.types.Operator):
             self.report({"WARNING"}, "EC-MAPS: %s is gone; nothing created" % src.name)
             return []
         name = _make_base(context, src, st, p, tris)
-        _record(context, p)
+        _record(context, p, src.name)
         for w in p.stats["warnings"]:
             self.report({"WARNING"}, "EC-MAPS: " + w)
         self.report({"INFO"}, "EC-MAPS: %s: %d faces -> %d base faces" % (src.name, len(p.faces),
@@ -674,7 +704,7 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
         made = []
         if tris is not None:  # no base yet (or a stale one, on request): built now, with its map
             made.append(_make_base(context, src, st, p, tris))
-            _record(context, p)
+            _record(context, p, src.name)
         me = mesh_bridge.build_mesh(name + ".remesh", r.vertices, r.faces)
         corner_uv, attributes, weights, offsets, left = carried
         if src is not None:
@@ -777,7 +807,7 @@ original surface through the map and whose lower levels are its smooth coarser v
         made = []
         if tris is not None:  # no base yet (or a stale one, on request): built now, with its map
             made.append(_make_base(context, src, st, p, tris))
-            _record(context, p)
+            _record(context, p, src.name)
         me = mesh_bridge.build_mesh(name + ".multires", p.base_vertices, p.base_faces)
         if src is not None:
             mesh_bridge.give_look(me, src, face_tris)

@@ -93,10 +93,12 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
             box = col.box()
             _lines(box, "Show Patches, Remesh and Make Multires use %s (%d faces)" % (base.name, len(base.data.polygons)),
                    context, icon="MESH_ICOSPHERE")
-            # A quick check of the polygon count (hashing on every redraw costs too much), of the data
-            # only: an evaluated mesh's count is not the data's (found by a user: a false warning).
-            counted = src is not None and src.mode == "OBJECT" and not meta["settings"].get("use_evaluated")
-            if counted and len(src.data.polygons) != meta.get("input_polygons"):
+            # A quick check of the data's polygon count (hashing on every redraw costs too much).
+            # (Its evaluated mesh's count is not the data's, found by a user: a false warning; a base
+            # stores the data's count, an older one only the count it read.)
+            evaluated = meta["settings"].get("use_evaluated")
+            data = meta.get("data_polygons", None if evaluated else meta.get("input_polygons"))
+            if src is not None and src.mode == "OBJECT" and data is not None and len(src.data.polygons) != data:
                 _lines(box, "%s changed since %s was built: Build Base Domain again to follow the change"
                        % (src.name, base.name), context, icon="ERROR")
         elif src is not None:
@@ -132,7 +134,8 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         if s.last_stats:
             st = json.loads(s.last_stats)
             box = layout.box()
-            box.label(text="Last base")
+            # Whose: the last base built may be another object's (found by a user).
+            box.label(text="Last base: %s" % st["source"] if st.get("source") else "Last base")
             box.label(text="%d -> %d faces" % (st["input_faces"], st["base_faces"]))
             box.label(text="%d levels, %.2f s" % (st["levels"], st["seconds"]))
             box.label(text="%d refused collapses" % st["refused"])

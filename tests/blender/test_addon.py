@@ -481,20 +481,20 @@ def test_the_panel_says_a_source_changed_only_when_it_did():
     the source had changed (it compared the data's polygons with the evaluated
     mesh's), and pointed to a Rebuild tick the Sidebar does not have."""
     fresh_scene()
-    ob = add_torus()
-    ob.modifiers.new("sub", "SUBSURF").levels = 1
-    assert bpy.ops.ecmaps.build_base_domain(target_faces=60, use_evaluated=True) == {"FINISHED"}
-    activate(ob)
-    assert "changed since" not in _panel_lines()
-    assert bpy.ops.ecmaps.build_base_domain(target_faces=60, use_evaluated=False) == {"FINISHED"}
-    activate(ob)
-    assert "changed since" not in _panel_lines()
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.mesh.select_all(action="SELECT")
-    bpy.ops.mesh.subdivide()
-    bpy.ops.object.mode_set(mode="OBJECT")
-    said = _panel_lines()
-    assert "changed since %s.base was built: Build Base Domain again" % ob.name in said, said
+    for evaluated in (True, False):  # a second user: after an evaluated build, a real edit was not said
+        ob = add_torus()
+        ob.modifiers.new("sub", "SUBSURF").levels = 1
+        assert bpy.ops.ecmaps.build_base_domain(target_faces=60, use_evaluated=evaluated) == {"FINISHED"}
+        activate(ob)
+        said = _panel_lines()
+        assert "changed since" not in said, said
+        assert "Last base: %s " % ob.name in said, said  # whose figures they are (found by a user)
+        bpy.ops.object.mode_set(mode="EDIT")
+        bpy.ops.mesh.select_all(action="SELECT")
+        bpy.ops.mesh.subdivide()
+        bpy.ops.object.mode_set(mode="OBJECT")
+        said = _panel_lines()
+        assert "changed since %s.base was built: Build Base Domain again" % ob.name in said, (evaluated, said)
 
 
 def test_a_named_target_is_the_one_aimed_at():
@@ -886,8 +886,48 @@ def test_esc_while_the_last_of_the_work_runs_is_honoured():
     run._worker.thread.start()
     run._worker.thread.join()  # the work is done ...
     assert run.modal(bpy.context, Event("ESC", "PRESS")) == {"RUNNING_MODAL"}  # ... when Esc comes in
-    assert run.modal(bpy.context, Event("TIMER")) == {"CANCELLED"}
+    shown = []  # the status bar says it too (found by a user: a cancelled modal's reports are not shown)
+    status, operators._status = operators._status, lambda context, text, seconds: shown.append(text)
+    try:
+        assert run.modal(bpy.context, Event("TIMER")) == {"CANCELLED"}
+    finally:
+        operators._status = status
     assert reports == ["EC-MAPS: cancelled; nothing was created"], reports
+    assert shown == ["EC-MAPS: cancelled; nothing was created"], shown
+
+
+def test_the_redo_panel_greys_uvs_for_loop_refine():
+    """Found by a user: the Sidebar greys Carry UVs over for Loop refine, the
+    redo panel offered it, and every redo then warned that it could not."""
+    operators = _module(".blender.operators")
+    rows = []
+
+    class Row:
+        active = True
+
+        def prop(self, owner, name, **_):
+            rows.append((name, self.active))
+
+    class Layout:
+        use_property_split = False
+
+        def row(self):
+            return Row()
+
+        def prop(self, owner, name, **_):
+            rows.append((name, True))
+
+    class Remesh:  # the operator's properties, as the redo panel has them
+        layout = Layout()
+        OPTIONS = operators.ECMAPS_OT_remesh.OPTIONS
+        levels, smooth, smooth_levels, transfer_uv, rebuild = 2, "REFINE", 1, True, False
+
+    operators.ECMAPS_OT_remesh.draw(Remesh(), bpy.context)
+    assert ("transfer_uv", False) in rows and ("levels", True) in rows and ("smooth_levels", True) in rows, rows
+    rows.clear()
+    Remesh.smooth = "LIMIT"
+    operators.ECMAPS_OT_remesh.draw(Remesh(), bpy.context)
+    assert ("transfer_uv", True) in rows and all(name != "smooth_levels" for name, _ in rows), rows
 
 
 def test_mark_features_keeps_the_users_seams_and_reads_the_panel():
