@@ -126,11 +126,15 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         col.prop(s, "multires_levels")
         col.operator("ecmaps.multires")
 
-        col = layout.column(align=True)
-        col.prop(s, "hide_source")
+        col = layout.column()  # apart: the tick and the button read as one control (found by a user)
+        col.prop(s, "hide_source", text="Hide source after each run")
         if ob is not None and results.role(ob) and src is not None and src != ob:
-            col.operator("ecmaps.toggle_source", text="Show Source" if src.hide_get() else "Hide Source",
-                         icon="HIDE_OFF" if src.hide_get() else "HIDE_ON")
+            if src.hide_viewport:  # the button would change nothing that shows
+                _lines(col, "%s is disabled in viewports (the monitor icon in the Outliner)" % src.name, context,
+                       icon="INFO")
+            else:
+                col.operator("ecmaps.toggle_source", text="Show Source" if src.hide_get() else "Hide Source",
+                             icon="HIDE_OFF" if src.hide_get() else "HIDE_ON")
         if s.last_stats:
             st = json.loads(s.last_stats)
             box = layout.box()

@@ -495,6 +495,10 @@ def test_the_panel_says_a_source_changed_only_when_it_did():
         bpy.ops.object.mode_set(mode="OBJECT")
         said = _panel_lines()
         assert "changed since %s.base was built: Build Base Domain again" % ob.name in said, (evaluated, said)
+    # A source disabled in viewports: no Hide Source button that would change nothing (found by a user).
+    ob.hide_viewport = True
+    activate(bpy.data.objects[ob.name + ".base"])
+    assert "%s is disabled in viewports" % ob.name in _panel_lines()
 
 
 def test_a_named_target_is_the_one_aimed_at():
