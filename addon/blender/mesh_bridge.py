@@ -282,11 +282,33 @@ def shape_keys(ob):
     action = anim.action.name if anim is not None and anim.action is not None else None
     # Blender 4.4 and later play an action through its slot (found by a user: a remesh's keys stood still).
     slot = getattr(anim, "action_slot", None) if action else None
-    left = [] if anim is None else [what for what, there in (("the shape keys' drivers", len(anim.drivers)),
-                                                             ("the shape keys' NLA strips", len(anim.nla_tracks)))
-                                    if there]
+    left = ["the shape keys' drivers"] if anim is not None and len(anim.drivers) else []
+    tracks = [] if anim is None else [
+        dict({k: getattr(t, k) for k in NLA_TRACK_SETTINGS},
+             strips=[dict({k: getattr(st, k) for k in NLA_STRIP_SETTINGS}, action=st.action.name,
+                          slot=_slot_name(st)) for st in t.strips if st.action is not None])
+        for t in anim.nla_tracks]
     return dict(use_relative=key.use_relative, eval_time=key.eval_time, active=ob.active_shape_key_index,
-                action=action, slot=slot.identifier if slot is not None else None, left=left), blocks
+                action=action, slot=slot.identifier if slot is not None else None, tracks=tracks,
+                left=left), blocks
+
+
+# What the keys' NLA tracks and their strips pass on (found by a user: dropped without a word).
+NLA_TRACK_SETTINGS = ("name", "mute", "lock", "is_solo")
+NLA_STRIP_SETTINGS = ("name", "frame_start", "action_frame_start", "action_frame_end", "scale", "repeat",
+                      "blend_type", "extrapolation", "influence", "blend_in", "blend_out", "mute", "use_reverse")
+
+
+def _slot_name(owner):
+    """The identifier of the action slot owner (AnimData or an NLA strip) plays, or None (Blender before 4.4)."""
+    slot = getattr(owner, "action_slot", None)
+    return slot.identifier if slot is not None else None
+
+
+def _give_slot(owner, action, name):
+    slots = getattr(action, "slots", None)
+    if name is not None and slots is not None and slots.get(name) is not None:
+        owner.action_slot = slots[name]
 
 
 def _has_shape_keys(ob):
@@ -322,9 +344,20 @@ def give_shape_keys(ob, keys, offsets):
     if action is not None:  # the same key names, so the same paths
         anim = key.animation_data_create()
         anim.action = action
-        slots = getattr(action, "slots", None)
-        if settings["slot"] is not None and slots is not None and slots.get(settings["slot"]) is not None:
-            anim.action_slot = slots[settings["slot"]]
+        _give_slot(anim, action, settings["slot"])
+    for track in settings["tracks"]:
+        anim = key.animation_data_create()
+        made_track = anim.nla_tracks.new()
+        for st in track["strips"]:
+            strip_action = bpy.data.actions.get(st["action"])
+            if strip_action is None:
+                continue
+            strip = made_track.strips.new(st["name"], int(st["frame_start"]), strip_action)
+            _give_slot(strip, strip_action, st["slot"])
+            for name in NLA_STRIP_SETTINGS:  # frame_end follows from the start, the range, scale and repeat
+                setattr(strip, name, st[name])
+        for name in NLA_TRACK_SETTINGS:
+            setattr(made_track, name, track[name])
 
 
 def vertex_weights(count, me):

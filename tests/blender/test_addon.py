@@ -1345,13 +1345,22 @@ def test_the_remesh_keeps_shape_keys():
         assert bpy.ops.ecmaps.remesh(smooth="REFINE") == {"FINISHED"}
     assert any("shape keys" in line and "not carried" in line for line in said), said
     assert bpy.data.objects[ob.name + ".remesh"].data.shape_keys is None
-    # Strips in the NLA are not carried, and said.
+    # Strips in the NLA come too (found by a user: dropped without a word): pushed down, at twice
+    # the speed from frame 1, the key reaches 2 at frame 11.
     track = ob.data.shape_keys.animation_data.nla_tracks.new()
-    track.strips.new("wide", 1, ob.data.shape_keys.animation_data.action)
+    track.name = "Wide track"
+    strip = track.strips.new("wide", 1, ob.data.shape_keys.animation_data.action)
+    strip.scale = 0.5
     ob.data.shape_keys.animation_data.action = None
-    with _Reports() as said:
-        assert bpy.ops.ecmaps.remesh(smooth="NONE") == {"FINISHED"}
-    assert any("not carried over" in line and "NLA strips" in line for line in said), said
+    assert bpy.ops.ecmaps.remesh(smooth="NONE") == {"FINISHED"}
+    anim = bpy.data.objects[ob.name + ".remesh"].data.shape_keys.animation_data
+    assert [t.name for t in anim.nla_tracks] == ["Wide track"] and anim.action is None
+    got = [(st.name, st.scale, st.frame_start) for st in anim.nla_tracks[0].strips]
+    assert got == [(strip.name, 0.5, 1.0)], got
+    remesh_wide = bpy.data.objects[ob.name + ".remesh"].data.shape_keys.key_blocks["Wide"]
+    for frame, value in ((1, 0.0), (11, 2.0), (6, 1.0)):
+        bpy.context.scene.frame_set(frame)
+        assert abs(remesh_wide.value - value) < 1e-4 and abs(wide.value - value) < 1e-4, (frame, remesh_wide.value)
     # The evaluated mesh has the keys applied: said too.
     activate(ob)
     assert bpy.ops.ecmaps.build_base_domain(use_evaluated=True) == {"FINISHED"}
