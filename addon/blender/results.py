@@ -55,12 +55,13 @@ def _flat(matrix):
 
 def placement(ob):
     """Where results of ob go, as plain values (a job's plan outlives undo
-    steps): its world matrix (rows), and its parent (name, type, bone and
-    parent inverse) or None, so that they follow a rig as ob does."""
+    steps): its world matrix (rows), its parent (name, type, bone and parent
+    inverse) or None, so that they follow a rig as ob does, and its rotation
+    mode (a new result's rotation reads as ob's: found by a user)."""
     parent = None
     if ob.parent is not None:
         parent = (ob.parent.name, ob.parent_type, ob.parent_bone, [list(r) for r in ob.matrix_parent_inverse])
-    return [list(r) for r in ob.matrix_world], parent
+    return [list(r) for r in ob.matrix_world], parent, ob.rotation_mode
 
 
 def put(context, source, kind, data, placed, collection_of=None):
@@ -71,7 +72,7 @@ def put(context, source, kind, data, placed, collection_of=None):
     Returns the object's name."""
     from mathutils import Matrix
 
-    matrix, parent = placed
+    matrix, parent, rotation_mode = placed
     matrix = Matrix(matrix)  # rows
     old = find(source, kind)
     flat = _flat(matrix)
@@ -96,6 +97,7 @@ def put(context, source, kind, data, placed, collection_of=None):
         if parent[2]:
             ob.parent_bone = parent[2]
         ob.matrix_parent_inverse = Matrix(parent[3])
+    ob.rotation_mode = rotation_mode  # before the matrix, which is read into this mode's channels
     ob.matrix_world = matrix
     ob[ROLE], ob[SOURCE], ob[NAME], ob[PLACED] = kind, source, ob.name, flat
     _home(context, collection_of or source).objects.link(ob)

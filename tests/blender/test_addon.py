@@ -867,6 +867,25 @@ def test_results_of_a_parented_object_follow_its_parent():
         assert np.allclose(np.array(r.matrix_world), np.array(ob.matrix_world), atol=1e-6), r.name
 
 
+def test_results_take_the_sources_rotation_mode():
+    """Found by a user: a source rotated by quaternion gave results whose
+    rotation read in Euler angles (the same world matrix, other numbers in
+    the N panel)."""
+    fresh_scene()
+    ob = add_torus()
+    ob.rotation_mode = "QUATERNION"
+    ob.rotation_quaternion = (0.9, 0.1, 0.3, 0.2)
+    bpy.context.view_layer.update()
+    activate(ob)
+    assert bpy.ops.ecmaps.remesh(levels=1) == {"FINISHED"}
+    for suffix in (".base", ".remesh"):
+        r = bpy.data.objects[ob.name + suffix]
+        assert r.rotation_mode == "QUATERNION", (suffix, r.rotation_mode)
+        assert np.allclose(np.array(r.matrix_world), np.array(ob.matrix_world), atol=1e-6), suffix
+        q, want = np.array(r.rotation_quaternion), np.array(ob.rotation_quaternion)
+        assert np.allclose(q / np.linalg.norm(q), want / np.linalg.norm(want), atol=1e-5), suffix
+
+
 def test_esc_while_the_last_of_the_work_runs_is_honoured():
     """Esc sets the cancel flag; when the worker had already finished by the
     next timer event, the results were made anyway, with no word that the
