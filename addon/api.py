@@ -602,8 +602,7 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
     if corner_values.shape[:2] != (len(p.faces), 3):
         raise ValueError("transfer_corners: expected (%d, 3, ...) values, one per original face corner, got %s"
                          % (len(p.faces), corner_values.shape))
-    if (np.asarray(r.vertex_face) < 0).any():
-        raise ValueError("transfer_corners: this remesh has vertices without parameter points (smooth='refine')")
+    _with_points(r, "transfer_corners")
     g, bary = _corner_bary(p, r)
     of, lam = _corner_points(p, r, g, bary)
     X = np.einsum("ki,kij->kj", lam, p.vertices[p.faces[of]])  # the corners' surface points
@@ -823,11 +822,16 @@ def transfer(p: Parameterization, r: Remesh, values, interpolate=True):
 _COLUMNS = 16
 
 
+def _with_points(r, what):
+    """A ValueError unless every vertex of remesh r has a parameter point."""
+    if (np.asarray(r.vertex_face) < 0).any():
+        raise ValueError("%s: this remesh has vertices without parameter points (smooth='refine')" % what)
+
+
 def _remesh_points(p, r, what):
     """Each remesh vertex's point of the original (face, barycentrics), found
     once per remesh and map (transfer() is called once per attribute)."""
-    if (np.asarray(r.vertex_face) < 0).any():
-        raise ValueError("%s: this remesh has vertices without parameter points (smooth='refine')" % what)
+    _with_points(r, what)
     key = _map_identity(p)
     if getattr(r, "_located", None) is None or r._located[0] != key:
         r._located = (key,) + tuple(p.locate_on_surface(r.vertex_face, r.vertex_bary))

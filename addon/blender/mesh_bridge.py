@@ -323,12 +323,13 @@ def give_shape_keys(ob, keys, offsets):
     import bpy
 
     settings, blocks = keys
+    rest = np.empty(3 * len(ob.data.vertices), dtype=np.float32)
+    ob.data.vertices.foreach_get("co", rest)  # the remesh's vertices, read once
+    rest = rest.reshape(-1, 3)
     made = []
     for (block, _), offset in zip(blocks, offsets):
         b = ob.shape_key_add(name=block["name"], from_mix=False)
-        co = np.empty(3 * len(b.data), dtype=np.float32)
-        b.data.foreach_get("co", co)  # the remesh's vertices
-        b.data.foreach_set("co", (co.reshape(-1, 3) + offset).astype(np.float32).ravel())
+        b.data.foreach_set("co", (rest + offset).astype(np.float32).ravel())
         made.append(b)
     key = ob.data.shape_keys
     for b, (block, _) in zip(made, blocks):
