@@ -11,7 +11,10 @@ bool za_flatten(const Vec3& centre, const std::vector<Vec3>& ring, bool closed, 
   const int nfaces = closed ? n : n - 1;
   z.assign(n, Vec2::Zero());
   if (nfaces < 1) return false;
-  std::vector<double> theta(nfaces), radius(n);
+  // Per thread, keeping their capacity: a collapse flattens two rings.
+  thread_local std::vector<double> theta, radius, scale;
+  theta.resize(nfaces);
+  radius.resize(n);
   double rmax = 0;
   for (int i = 0; i < n; ++i) {
     radius[i] = (ring[i] - centre).norm();
@@ -28,7 +31,7 @@ bool za_flatten(const Vec3& centre, const std::vector<Vec3>& ring, bool closed, 
 
   // Per-face angular scale: one for the whole ring, or one per chain sector.
   const double open_total = open_as_is ? std::min(total, 1.9 * M_PI) : M_PI;
-  std::vector<double> scale(nfaces, (closed ? 2 * M_PI : open_total) / total);
+  scale.assign(nfaces, (closed ? 2 * M_PI : open_total) / total);
   const bool split = closed && chain_split[0] >= 0 && chain_split[1] >= 0 && chain_split[0] != chain_split[1];
   if (split) {
     for (int s = 0; s < 2; ++s) {

@@ -108,19 +108,33 @@ class LevelBuilder {
   // The scheme's steps for run_level_passes.
   using Key = uint64_t;  // an edge (u, v), u < v: u in the high half
   // Every edge once, in order: per vertex u, its neighbours above it, sorted
-  // (no sort of the whole edge list).
+  // (no sort of the whole edge list). Fixed vertex ranges listed on every
+  // core and joined in order: the same list for any thread count.
   void list(std::vector<Key>& edges, const Progress& progress) const {
-    edges.reserve(3 * size_t(mesh_.num_alive_faces()) / 2 + 16);
-    std::vector<int32_t> above;
-    for (int32_t u = 0; u < mesh_.num_vertices(); ++u) {
-      progress.poll("hierarchy");
-      above.clear();
-      for (int32_t f : mesh_.vertex_faces(u))
-        for (int32_t w : mesh_.face(f))
-          if (w > u) above.push_back(w);
-      std::sort(above.begin(), above.end());
-      above.erase(std::unique(above.begin(), above.end()), above.end());
-      for (int32_t w : above) edges.push_back(uint64_t(uint32_t(u)) << 32 | uint32_t(w));
+    constexpr int kChunks = 16;
+    std::vector<std::vector<Key>> chunk_edges(kChunks);
+    for_chunks(mesh_.num_vertices(), kChunks, options_.threads, progress, "hierarchy",
+               [&](int chunk, int64_t begin, int64_t end, const std::function<bool()>& go_on) {
+                 std::vector<Key>& out = chunk_edges[chunk];
+                 out.reserve(size_t(3 * (end - begin)) + 16);
+                 std::vector<int32_t> above;
+                 for (int32_t u = int32_t(begin); u < end; ++u) {
+                   if ((u & 1023) == 0 && !go_on()) return;
+                   above.clear();
+                   for (int32_t f : mesh_.vertex_faces(u))
+                     for (int32_t w : mesh_.face(f))
+                       if (w > u) above.push_back(w);
+                   std::sort(above.begin(), above.end());
+                   above.erase(std::unique(above.begin(), above.end()), above.end());
+                   for (int32_t w : above) out.push_back(uint64_t(uint32_t(u)) << 32 | uint32_t(w));
+                 }
+               });
+    size_t total = 0;
+    for (const auto& c : chunk_edges) total += c.size();
+    edges.reserve(total);
+    for (auto& c : chunk_edges) {
+      edges.insert(edges.end(), c.begin(), c.end());
+      c = {};
     }
   }
   bool plan(Key edge, Candidate& out, Refusal& why) const {

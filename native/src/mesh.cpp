@@ -7,6 +7,13 @@
 #include <cmath>
 
 namespace ecmaps {
+namespace {
+
+// Up to this valence a fan's walk searches its links straight through
+// (cheaper than sorting them for the few faces nearly every vertex has).
+constexpr size_t kLinearRingValence = 16;
+
+}  // namespace
 
 int Ring::index_of(int32_t v) const {
   auto it = std::find(verts.begin(), verts.end(), v);
@@ -42,9 +49,8 @@ bool CollapseMesh::ring(int32_t v, Ring& out) const {
   out.faces.clear();
   if (n == 0) return false;
   // Each face (v, x, y) links x -> y. Start at an x that is nobody's y (an
-  // open fan) or, when the fan is closed, at the first face. The links are
-  // sorted by x (then by their place in fs), so that the walk finds each next
-  // face by search: O(n log n) for a vertex of valence n.
+  // open fan) or, when the fan is closed, at the first face; each next face
+  // is the first in fs (the lowest place) that starts at the last y.
   thread_local std::vector<std::array<int32_t, 3>> links;  // (x, place in fs, y)
   thread_local std::vector<int32_t> ys;
   links.clear();
@@ -55,13 +61,25 @@ bool CollapseMesh::ring(int32_t v, Ring& out) const {
     links.push_back({f[(c + 1) % 3], int32_t(i), f[(c + 2) % 3]});
     ys.push_back(f[(c + 2) % 3]);
   }
-  std::sort(ys.begin(), ys.end());
+  // Small fans (nearly all: valence 3 to 12) are searched straight through;
+  // above that, the links are sorted by x (then place) and ys, and searched
+  // by bisection: O(n log n) for a vertex of valence n. Both give one walk.
+  const bool sorted = n > kLinearRingValence;
+  if (sorted) std::sort(ys.begin(), ys.end());
+  auto is_a_y = [&](int32_t x) {
+    return sorted ? std::binary_search(ys.begin(), ys.end(), x) : std::find(ys.begin(), ys.end(), x) != ys.end();
+  };
   size_t start = 0;
   bool open = false;
   for (size_t i = 0; i < n && !open; ++i)
-    if (!std::binary_search(ys.begin(), ys.end(), links[i][0])) start = i, open = true;
-  std::sort(links.begin(), links.end());
+    if (!is_a_y(links[i][0])) start = i, open = true;
+  if (sorted) std::sort(links.begin(), links.end());
   auto first_link_from = [&](int32_t x) {  // the face with the lowest place in fs that starts at x
+    if (!sorted) {
+      for (const auto& l : links)
+        if (l[0] == x) return fs[l[1]];
+      return -1;
+    }
     auto it = std::lower_bound(links.begin(), links.end(), std::array<int32_t, 3>{x, -1, -1});
     return it != links.end() && (*it)[0] == x ? fs[(*it)[1]] : -1;
   };

@@ -154,7 +154,8 @@ bool SurfaceMap::build_chart(const CollapseMesh& mesh, int32_t centre, int32_t o
   std::array<int, 2> split = {-1, -1};
   const auto& cn = constraints_.neighbours(centre);
   if (r.closed && cn.size() == 2) split = {r.index_of(cn[0]), r.index_of(cn[1])};
-  std::vector<Vec3> ring_pos(n);
+  thread_local std::vector<Vec3> ring_pos;  // per thread, keeping its capacity: no allocation per chart
+  ring_pos.resize(n);
   for (int i = 0; i < n; ++i) ring_pos[i] = mesh.position(r.verts[i]);
   if (!za_flatten(mesh.position(centre), ring_pos, r.closed, split, chart.z)) return false;
   chart.kept.clear();
@@ -263,7 +264,7 @@ Refusal SurfaceMap::two_chart_placements(const CollapseMesh& mesh, const Collaps
                                          std::vector<int32_t>& sources) const {
   const int32_t a = m.a, b = m.b;
   const bool full = m.t > 0;
-  Chart chart_a, chart_b;
+  thread_local Chart chart_a, chart_b;  // per thread, as try_collapse's arrays
   if (!build_chart(mesh, b, a, chart_b)) return Refusal::Inverted2D;
   if (full && !build_chart(mesh, a, b, chart_a)) return Refusal::Inverted2D;
   chart_b.vstar = (1.0 - m.t) * chart_b.z[chart_b.ring.index_of(a)];
