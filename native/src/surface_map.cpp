@@ -188,9 +188,9 @@ void SurfaceMap::begin_parts(int workers, const std::vector<uint8_t>& vertex_hom
     w.moved_slot.assign(original_.num_vertices, 0);
     workers_.push_back(std::move(w));
   }
-  point_home_.resize(points_.face.size());
-  for (size_t q = 0; q < points_.face.size(); ++q)
-    point_home_[q] = points_.face[q] >= 0 ? face_home[points_.face[q]] : vertex_home[points_.vertex_of[q]];
+  point_home_.resize(points_.at.size());
+  for (size_t q = 0; q < points_.at.size(); ++q)
+    point_home_[q] = points_.at[q].face >= 0 ? face_home[points_.at[q].face] : vertex_home[points_.at[q].vertex_of];
   vertex_home_ = vertex_home;
 }
 
@@ -405,7 +405,7 @@ Refusal SurfaceMap::joint_chart_placements(const CollapseMesh& mesh, Collapse& c
   for (const auto& [f, t3] : c.edit.old_faces) {
     c.sources.push_back(f);
     for (int32_t point : points_.in_face[f]) {
-      const Eigen::Vector3d& w = points_.bary[point];
+      const Eigen::Vector3d& w = points_.at[point].bary;
       Vec2 p = w[0] * old_position(t3[0]) + w[1] * old_position(t3[1]) + w[2] * old_position(t3[2]);
       if (!locate(point, p)) return Refusal::Unlocated;
     }
@@ -460,7 +460,7 @@ Refusal SurfaceMap::locate_all(const CollapseMesh& mesh, const CollapseMove& m, 
       const bool shared = corner_of(t, a) >= 0 && corner_of(t, b) >= 0;
       if (shared && chart == &side_b && side_a) continue;  // done with side a
       for (int32_t point : points_.in_face[f]) {
-        const Eigen::Vector3d& w = points_.bary[point];
+        const Eigen::Vector3d& w = points_.at[point].bary;
         const Chart* use = chart;
         if (shared && side_a) {
           // The split line V*-x of a shared face: the part towards a is a's.
@@ -520,8 +520,8 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
     // in different faces (inside one face it is the test above).
     if (!exact_everywhere_ && (watched_.empty() || !watched_[f])) return true;
     const Face t = original_.face(f);
-    if (points_.face[t[0]] >= 0 && points_.face[t[0]] == points_.face[t[1]] && points_.face[t[1]] == points_.face[t[2]])
-      return true;
+    const int32_t f0 = points_.at[t[0]].face;
+    if (f0 >= 0 && f0 == points_.at[t[1]].face && f0 == points_.at[t[2]].face) return true;
     bool reached = true;
     const double exact = exact_reading(mesh, f, w, reached);
     if (!reached) {  // only a part's collapse has anything out of reach
@@ -661,7 +661,7 @@ bool SurfaceMap::locate_ring_points(const CollapseMesh& mesh, int32_t v, const R
   for (int32_t f : ring.faces) {
     const Face& t = mesh.face(f);
     for (int32_t q : points_.in_face[f]) {
-      const Eigen::Vector3d& w = points_.bary[q];
+      const Eigen::Vector3d& w = points_.at[q].bary;
       if (!locate(q, w[0] * old_at(t[0]) + w[1] * old_at(t[1]) + w[2] * old_at(t[2]), f)) return false;
     }
   }
@@ -677,21 +677,15 @@ Refusal SurfaceMap::settle(const CollapseMesh& mesh, std::vector<Placement>& mov
     // A snapped or clamped point moved off its affine image: its triangles are checked.
     if (snap == Snap::Snapped || p.clamped) p.from_face = -1;
   }
-  struct Before {
-    int32_t vertex, face;
-    Eigen::Vector3d bary;
-  };
-  std::vector<Before> before(moved.size());
+  thread_local std::vector<PointLocations::Location> before;  // per thread, keeping its capacity
+  before.resize(moved.size());
   for (size_t i = 0; i < moved.size(); ++i) {
-    const int32_t q = moved[i].point;
-    before[i] = {points_.vertex_of[q], points_.face[q], points_.bary[q]};
-    points_.face[q] = moved[i].face, points_.bary[q] = moved[i].bary, points_.vertex_of[q] = -1;
+    PointLocations::Location& at = points_.at[moved[i].point];
+    before[i] = at;
+    at = {moved[i].face, -1, moved[i].bary};
   }
   if (!orientation_kept(mesh, changed, moved, part)) {
-    for (size_t i = 0; i < moved.size(); ++i) {
-      const int32_t q = moved[i].point;
-      points_.vertex_of[q] = before[i].vertex, points_.face[q] = before[i].face, points_.bary[q] = before[i].bary;
-    }
+    for (size_t i = 0; i < moved.size(); ++i) points_.at[moved[i].point] = before[i];
     return Refusal::Orientation;
   }
   // The emptied faces lose their points, then every moved point lands anew.
@@ -801,7 +795,7 @@ Refusal SurfaceMap::try_flip(CollapseMesh& mesh, int32_t a, int32_t c, double mi
   for (int32_t h : {f, g}) {
     const Face& t = mesh.face(h);
     for (int32_t q : points_.in_face[h]) {
-      const Eigen::Vector3d& w = points_.bary[q];
+      const Eigen::Vector3d& w = points_.at[q].bary;
       const Vec2 p = w[0] * at(t[0]) + w[1] * at(t[1]) + w[2] * at(t[2]);
       double best = -INFINITY;
       // One flat layout for both faces: chart a, so that a triangle inside
@@ -883,19 +877,19 @@ double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const
   // Corners relative to a working vertex under the first one: far from the
   // origin, absolute points would lose the digits a small image is made of.
   const Face tri = original_.face(of);
-  const Vec3 origin = points_.face[tri[0]] >= 0 ? mesh.position(mesh.face(points_.face[tri[0]])[0])
-                                                : mesh.position(points_.vertex_of[tri[0]]);
+  const PointLocations::Location* at[3] = {&points_.at[tri[0]], &points_.at[tri[1]], &points_.at[tri[2]]};
+  const Vec3 origin = at[0]->face >= 0 ? mesh.position(mesh.face(at[0]->face)[0]) : mesh.position(at[0]->vertex_of);
   Vec3 p[3], reference = Vec3::Zero();
   for (int c = 0; c < 3; ++c) {
-    const int32_t q = tri[c], f = points_.face[q];
+    const int32_t f = at[c]->face;
     if (f >= 0) {
       const Face& t = mesh.face(f);
-      const auto& w = points_.bary[q];
+      const auto& w = at[c]->bary;
       p[c] = w[0] * (mesh.position(t[0]) - origin) + w[1] * (mesh.position(t[1]) - origin) +
              w[2] * (mesh.position(t[2]) - origin);
       reference += face_unit_normal(mesh, f);
     } else {
-      const int32_t v = points_.vertex_of[q];
+      const int32_t v = at[c]->vertex_of;
       p[c] = mesh.position(v) - origin;
       reference += vertex_normal(mesh, v);
     }
@@ -913,10 +907,10 @@ double SurfaceMap::exact_reading(const CollapseMesh& mesh, int64_t of, Worker& w
   std::array<ImageCorner, 3> c;
   for (int i = 0; i < 3; ++i) {
     const int32_t q = tri[i];
-    if (points_.face[q] >= 0) {
-      c[i] = {points_.face[q], points_.bary[q]};
+    if (points_.at[q].face >= 0) {
+      c[i] = {points_.at[q].face, points_.at[q].bary};
     } else {  // still a working vertex: a corner of any of its faces
-      const int32_t v = points_.vertex_of[q], f = mesh.vertex_faces(v).front();
+      const int32_t v = points_.at[q].vertex_of, f = mesh.vertex_faces(v).front();
       c[i] = {f, Eigen::Vector3d::Zero()};
       c[i].bary[corner_of(mesh.face(f), v)] = 1.0;
     }

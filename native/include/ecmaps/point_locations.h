@@ -12,14 +12,18 @@ namespace ecmaps {
 
 struct PointLocations {
   PointLocations(int64_t num_vertices, int64_t num_faces)
-      : face(num_vertices, -1), bary(num_vertices, Eigen::Vector3d::Zero()), vertex_of(num_vertices),
-        origin(num_vertices), in_face(num_faces) {
-    for (int64_t v = 0; v < num_vertices; ++v) vertex_of[v] = origin[v] = int32_t(v);
+      : at(num_vertices), origin(num_vertices), in_face(num_faces) {
+    for (int64_t v = 0; v < num_vertices; ++v) at[v].vertex_of = origin[v] = int32_t(v);
   }
 
-  std::vector<int32_t> face;            // original vertex -> working face, or -1
-  std::vector<Eigen::Vector3d> bary;    // original vertex -> barycentrics in face
-  std::vector<int32_t> vertex_of;       // original vertex -> the working vertex it is (face -1), else -1
+  // One original vertex's place, kept together: the orientation check of a
+  // collapse reads all three fields of tens of scattered points.
+  struct Location {
+    int32_t face = -1;                              // the working face it is in, or -1
+    int32_t vertex_of = -1;                         // the working vertex it is (face -1), else -1
+    Eigen::Vector3d bary = Eigen::Vector3d::Zero();  // barycentrics in face (its corner order)
+  };
+  std::vector<Location> at;             // original vertex -> its place
   std::vector<int32_t> origin;          // working vertex -> the original vertex it still is, or -1
   std::vector<std::vector<int32_t>> in_face;  // working face -> the points in it
 };

@@ -134,9 +134,9 @@ class SurfaceMap {
 
   // Original vertex -> working face and barycentric (corner order of the face),
   // or face -1 when it is still the working vertex vertex_of(i).
-  int32_t point_face(int64_t i) const { return points_.face[i]; }
-  const Eigen::Vector3d& point_bary(int64_t i) const { return points_.bary[i]; }
-  int32_t vertex_of(int64_t i) const { return points_.vertex_of[i]; }
+  int32_t point_face(int64_t i) const { return points_.at[i].face; }
+  const Eigen::Vector3d& point_bary(int64_t i) const { return points_.at[i].bary; }
+  int32_t vertex_of(int64_t i) const { return points_.at[i].vertex_of; }
   // Working vertex -> the original vertex it still coincides with, or -1.
   int32_t origin(int32_t v) const { return points_.origin[v]; }
   // The feature chains and boundaries as they are on the working mesh now.
