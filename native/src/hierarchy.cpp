@@ -81,7 +81,14 @@ class LevelBuilder {
       const Vec3 &pa = mesh_.position(m.a), &pb = mesh_.position(m.b);
       m.target = pa + m.t * (pb - pa);
       double quality;
-      if (!mesh_.collapsed_triangles_ok(m.a, m.b, m.target, options_.min_normal_cos, quality)) continue;
+      // A full collapse (the one way of its edge) is ranked by shape alone; the
+      // turn of its normals is tried if the edge is reached unlocked
+      // (move_of), which refuses it there as it would have been refused here.
+      // Where the ends are chain vertices the turn decides between the ways.
+      const bool ok = rule == Rule::Full
+                          ? mesh_.collapsed_triangles_shape(m.a, m.b, m.target, quality)
+                          : mesh_.collapsed_triangles_ok(m.a, m.b, m.target, options_.min_normal_cos, quality);
+      if (!ok) continue;
       Quadric q = quadrics_[m.a];
       q += quadrics_[m.b];
       const double length = (pb - pa).norm();
@@ -168,13 +175,15 @@ class LevelBuilder {
   }
 
   // The move a ranked edge was planned as, V* exactly as plan() computed it.
-  // plan() ran collapsed_triangles_ok on it, and it still holds whenever the
-  // move is tried: an edge whose ends are unlocked has the faces and positions
-  // around it that it had when ranked.
+  // An edge whose ends are unlocked has the faces and positions around it
+  // that it had when ranked, so what plan() checked still holds: all of
+  // collapsed_triangles_ok for a half-edge collapse, the shape alone for a
+  // full one (two interior ends), whose turn try_collapse checks.
   CollapseMove move_of(const Candidate& c) const {
     const Vec3 &pa = mesh_.position(c.a), &pb = mesh_.position(c.b);
     CollapseMove m{c.a, c.b, c.t, pa + c.t * (pb - pa)};
-    m.checked_in_space = true;
+    const ConstraintGraph& k = map_.constraints();
+    m.checked_in_space = k.kind(c.a) != VertexKind::Interior || k.kind(c.b) != VertexKind::Interior;
     return m;
   }
 
@@ -188,7 +197,10 @@ class LevelBuilder {
     Refusal r = map_.try_collapse(mesh_, m, options_.min_normal_cos, part);
     if (part && part->deferred) return Outcome::Deferred;
     CollapseMove done = m;
-    for (int end = 0; r != Refusal::None && r != Refusal::Topology && m.t > 0 && end < 2; ++end) {
+    // A move whose turn fails in space was never a candidate (plan() would have
+    // refused it, as it refuses those of chain ends): no retry at its ends.
+    const bool never_ranked = r == Refusal::Flip3D && !m.checked_in_space;
+    for (int end = 0; r != Refusal::None && r != Refusal::Topology && !never_ranked && m.t > 0 && end < 2; ++end) {
       CollapseMove half = end == 0 ? CollapseMove{m.a, m.b, 0.0, mesh_.position(m.a)}
                                    : CollapseMove{m.b, m.a, 0.0, mesh_.position(m.b)};
       double quality;

@@ -304,25 +304,44 @@ bool CollapseMesh::flip_edge(int32_t a, int32_t c, Undo* undo) {
   return true;
 }
 
-bool CollapseMesh::collapsed_triangles_ok(int32_t a, int32_t b, const Vec3& p, double min_normal_cos,
-                                          double& min_quality) const {
+namespace {
+
+// Both checks of a collapse's triangles in one loop; the turn of their normals
+// only with kTurn (it needs each triangle's normal before, a cross product).
+template <bool kTurn>
+bool collapsed_triangles(const std::vector<std::vector<int32_t>>& vfaces, const std::vector<Face>& faces,
+                         const std::vector<Vec3>& pos, int32_t a, int32_t b, const Vec3& p, double min_normal_cos,
+                         double& min_quality) {
   min_quality = 1.0;
   for (int32_t end : {a, b})
-    for (int32_t f : vfaces_[end]) {
-      const Face& t = faces_[f];
+    for (int32_t f : vfaces[end]) {
+      const Face& t = faces[f];
       if (corner_of(t, a) >= 0 && corner_of(t, b) >= 0) continue;  // disappears
       int c = corner_of(t, end);
-      const Vec3& q1 = pos_[t[(c + 1) % 3]];
-      const Vec3& q2 = pos_[t[(c + 2) % 3]];
-      const Vec3 before = area_normal(pos_[end], q1, q2);
+      const Vec3& q1 = pos[t[(c + 1) % 3]];
+      const Vec3& q2 = pos[t[(c + 2) % 3]];
       const Vec3 after = area_normal(p, q1, q2);
       const double edges2 = squared_edges(p, q1, q2);
       const double area2 = after.norm();
       if (is_sliver(area2, edges2)) return false;
-      if (after.dot(before) < min_normal_cos * area2 * before.norm()) return false;
+      if (kTurn) {
+        const Vec3 before = area_normal(pos[end], q1, q2);
+        if (after.dot(before) < min_normal_cos * area2 * before.norm()) return false;
+      }
       min_quality = std::min(min_quality, shape_quality(area2, edges2));
     }
   return true;
+}
+
+}  // namespace
+
+bool CollapseMesh::collapsed_triangles_ok(int32_t a, int32_t b, const Vec3& p, double min_normal_cos,
+                                          double& min_quality) const {
+  return collapsed_triangles<true>(vfaces_, faces_, pos_, a, b, p, min_normal_cos, min_quality);
+}
+
+bool CollapseMesh::collapsed_triangles_shape(int32_t a, int32_t b, const Vec3& p, double& min_quality) const {
+  return collapsed_triangles<false>(vfaces_, faces_, pos_, a, b, p, 0.0, min_quality);
 }
 
 }  // namespace ecmaps

@@ -92,6 +92,10 @@ class CollapseMesh {
   // degenerates or turns its normal by more than acos(min_normal_cos). Gives the
   // worst shape quality 4 sqrt(3) area / (sum of squared edges), in [0, 1].
   bool collapsed_triangles_ok(int32_t a, int32_t b, const Vec3& p, double min_normal_cos, double& min_quality) const;
+  // The same without the turn of the normals: false only when a triangle
+  // degenerates. The hierarchy ranks every edge of a level by this, and tries
+  // the turn only for the few it reaches unlocked (it holds or fails the same).
+  bool collapsed_triangles_shape(int32_t a, int32_t b, const Vec3& p, double& min_quality) const;
 
  private:
   std::vector<Vec3> pos_;
