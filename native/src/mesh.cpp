@@ -313,13 +313,15 @@ bool collapsed_triangles(const std::vector<std::vector<int32_t>>& vfaces, const 
                          const std::vector<Vec3>& pos, int32_t a, int32_t b, const Vec3& p, double min_normal_cos,
                          double& min_quality) {
   min_quality = 1.0;
-  for (int32_t end : {a, b})
+  for (int32_t end : {a, b}) {
+    const int32_t other = end == a ? b : a;
     for (int32_t f : vfaces[end]) {
       const Face& t = faces[f];
-      if (corner_of(t, a) >= 0 && corner_of(t, b) >= 0) continue;  // disappears
-      int c = corner_of(t, end);
-      const Vec3& q1 = pos[t[(c + 1) % 3]];
-      const Vec3& q2 = pos[t[(c + 2) % 3]];
+      const int c = t[0] == end ? 0 : t[1] == end ? 1 : 2;
+      const int32_t x = t[c == 2 ? 0 : c + 1], y = t[c == 0 ? 2 : c - 1];
+      if (x == other || y == other) continue;  // a face of both ends disappears
+      const Vec3& q1 = pos[x];
+      const Vec3& q2 = pos[y];
       const Vec3 after = area_normal(p, q1, q2);
       const double edges2 = squared_edges(p, q1, q2);
       const double area2 = after.norm();
@@ -330,6 +332,7 @@ bool collapsed_triangles(const std::vector<std::vector<int32_t>>& vfaces, const 
       }
       min_quality = std::min(min_quality, shape_quality(area2, edges2));
     }
+  }
   return true;
 }
 

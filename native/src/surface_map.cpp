@@ -880,18 +880,30 @@ double SurfaceMap::image_orientation(const CollapseMesh& mesh, int64_t of) const
   const PointLocations::Location* at[3] = {&points_.at[tri[0]], &points_.at[tri[1]], &points_.at[tri[2]]};
   const Vec3 origin = at[0]->face >= 0 ? mesh.position(mesh.face(at[0]->face)[0]) : mesh.position(at[0]->vertex_of);
   Vec3 p[3], reference = Vec3::Zero();
-  for (int c = 0; c < 3; ++c) {
-    const int32_t f = at[c]->face;
-    if (f >= 0) {
-      const Face& t = mesh.face(f);
-      const auto& w = at[c]->bary;
-      p[c] = w[0] * (mesh.position(t[0]) - origin) + w[1] * (mesh.position(t[1]) - origin) +
-             w[2] * (mesh.position(t[2]) - origin);
-      reference += face_unit_normal(mesh, f);
-    } else {
-      const int32_t v = at[c]->vertex_of;
-      p[c] = mesh.position(v) - origin;
-      reference += vertex_normal(mesh, v);
+  const int32_t f0 = at[0]->face;
+  if (f0 >= 0 && at[1]->face == f0 && at[2]->face == f0) {
+    // All corners in one face (a third of the checks): the same sums as
+    // below, with the face's corners and normal read once (its first corner
+    // is the origin, so its term is exactly zero).
+    const Face& t = mesh.face(f0);
+    const Vec3 d1 = mesh.position(t[1]) - origin, d2 = mesh.position(t[2]) - origin;
+    for (int c = 0; c < 3; ++c) p[c] = at[c]->bary[1] * d1 + at[c]->bary[2] * d2;
+    const Vec3& n = face_unit_normal(mesh, f0);
+    reference = n + n + n;
+  } else {
+    for (int c = 0; c < 3; ++c) {
+      const int32_t f = at[c]->face;
+      if (f >= 0) {
+        const Face& t = mesh.face(f);
+        const auto& w = at[c]->bary;
+        p[c] = w[0] * (mesh.position(t[0]) - origin) + w[1] * (mesh.position(t[1]) - origin) +
+               w[2] * (mesh.position(t[2]) - origin);
+        reference += face_unit_normal(mesh, f);
+      } else {
+        const int32_t v = at[c]->vertex_of;
+        p[c] = mesh.position(v) - origin;
+        reference += vertex_normal(mesh, v);
+      }
     }
   }
   const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
