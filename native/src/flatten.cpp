@@ -53,13 +53,4 @@ bool za_flatten(const Vec3& centre, const std::vector<Vec3>& ring, bool closed, 
   return true;
 }
 
-bool barycentric(const Vec2& p, const Vec2& a, const Vec2& b, const Vec2& c, Eigen::Vector3d& w) {
-  double area = orient2d(a, b, c);
-  if (!(std::abs(area) > 0)) return false;
-  w[0] = orient2d(p, b, c) / area;
-  w[1] = orient2d(a, p, c) / area;
-  w[2] = 1.0 - w[0] - w[1];
-  return true;
-}
-
 }  // namespace ecmaps

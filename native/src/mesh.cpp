@@ -9,8 +9,9 @@
 namespace ecmaps {
 namespace {
 
-// Up to this valence a fan's walk searches its links straight through
-// (cheaper than sorting them for the few faces nearly every vertex has).
+// Up to this valence a fan's walk searches its links straight through, and
+// the link condition each corner among the other end's faces (cheaper than
+// sorting them for the few faces nearly every vertex has).
 constexpr size_t kLinearRingValence = 16;
 
 }  // namespace
@@ -135,20 +136,28 @@ bool CollapseMesh::can_collapse(int32_t a, int32_t b) const {
   for (int i = 0; i < ns; ++i)
     for (int32_t w : faces_[shared[i]])
       if (w != a && w != b) opposite[i] = w;
-  thread_local std::vector<int32_t> na, nb;  // the neighbour lists, kept between calls
-  na.clear();
-  nb.clear();
-  for (int32_t f : vfaces_[a])
-    for (int32_t w : faces_[f]) na.push_back(w);
-  for (int32_t f : vfaces_[b])
-    for (int32_t w : faces_[f]) nb.push_back(w);
-  std::sort(na.begin(), na.end());
-  na.erase(std::unique(na.begin(), na.end()), na.end());
-  std::sort(nb.begin(), nb.end());
-  nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-  for (int32_t w : na) {
-    if (w == a || w == b) continue;
-    if (std::binary_search(nb.begin(), nb.end(), w) && w != opposite[0] && w != opposite[1]) return false;
+  auto other_common = [&](int32_t w) { return w != a && w != b && w != opposite[0] && w != opposite[1]; };
+  if (vfaces_[a].size() <= kLinearRingValence && vfaces_[b].size() <= kLinearRingValence) {
+    // Small fans (nearly all): each corner of b's faces looked for among a's.
+    for (int32_t f : vfaces_[b])
+      for (int32_t w : faces_[f])
+        if (other_common(w))
+          for (int32_t g : vfaces_[a])
+            if (corner_of(faces_[g], w) >= 0) return false;
+  } else {
+    thread_local std::vector<int32_t> na, nb;  // the neighbour lists, kept between calls
+    na.clear();
+    nb.clear();
+    for (int32_t f : vfaces_[a])
+      for (int32_t w : faces_[f]) na.push_back(w);
+    for (int32_t f : vfaces_[b])
+      for (int32_t w : faces_[f]) nb.push_back(w);
+    std::sort(na.begin(), na.end());
+    na.erase(std::unique(na.begin(), na.end()), na.end());
+    std::sort(nb.begin(), nb.end());
+    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+    for (int32_t w : na)
+      if (other_common(w) && std::binary_search(nb.begin(), nb.end(), w)) return false;
   }
   // The opposite vertices lose an edge: they must keep a valid valence.
   for (int i = 0; i < ns; ++i) {

@@ -9,6 +9,8 @@
 // A face (centre, ring i, ring i+1) maps linearly onto (0, z_i, z_i+1).
 #pragma once
 
+#include <cmath>
+
 #include "ecmaps/common.h"
 
 namespace ecmaps {
@@ -28,6 +30,13 @@ inline double orient2d(const Vec2& p, const Vec2& q, const Vec2& r) {
 }
 
 // Barycentric coordinates of p in (a, b, c); false for a degenerate triangle.
-bool barycentric(const Vec2& p, const Vec2& a, const Vec2& b, const Vec2& c, Eigen::Vector3d& w);
+inline bool barycentric(const Vec2& p, const Vec2& a, const Vec2& b, const Vec2& c, Eigen::Vector3d& w) {
+  const double area = orient2d(a, b, c);
+  if (!(std::abs(area) > 0)) return false;
+  w[0] = orient2d(p, b, c) / area;
+  w[1] = orient2d(a, p, c) / area;
+  w[2] = 1.0 - w[0] - w[1];
+  return true;
+}
 
 }  // namespace ecmaps
