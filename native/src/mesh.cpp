@@ -52,37 +52,46 @@ bool CollapseMesh::ring(int32_t v, Ring& out) const {
   // Each face (v, x, y) links x -> y. Start at an x that is nobody's y (an
   // open fan) or, when the fan is closed, at the first face; each next face
   // is the first in fs (the lowest place) that starts at the last y.
-  thread_local std::vector<std::array<int32_t, 3>> links;  // (x, place in fs, y)
+  // Small fans (nearly all: valence 3 to 12) keep their links on the stack
+  // and are searched straight through; above that, the links are sorted by x
+  // (then place) and the ys, and searched by bisection: O(n log n) for a
+  // vertex of valence n. Both give one walk.
+  using Link = std::array<int32_t, 3>;  // (x, place in fs, y)
+  const bool sorted = n > kLinearRingValence;
+  Link small[kLinearRingValence];
+  thread_local std::vector<Link> big;
   thread_local std::vector<int32_t> ys;
-  links.clear();
-  ys.clear();
+  if (sorted) big.resize(n);
+  Link* links = sorted ? big.data() : small;
   for (size_t i = 0; i < n; ++i) {
     const Face& f = faces_[fs[i]];
     const int c = corner_of(f, v);
-    links.push_back({f[(c + 1) % 3], int32_t(i), f[(c + 2) % 3]});
-    ys.push_back(f[(c + 2) % 3]);
+    links[i] = {f[(c + 1) % 3], int32_t(i), f[(c + 2) % 3]};
   }
-  // Small fans (nearly all: valence 3 to 12) are searched straight through;
-  // above that, the links are sorted by x (then place) and ys, and searched
-  // by bisection: O(n log n) for a vertex of valence n. Both give one walk.
-  const bool sorted = n > kLinearRingValence;
-  if (sorted) std::sort(ys.begin(), ys.end());
+  if (sorted) {
+    ys.clear();
+    for (size_t i = 0; i < n; ++i) ys.push_back(links[i][2]);
+    std::sort(ys.begin(), ys.end());
+  }
   auto is_a_y = [&](int32_t x) {
-    return sorted ? std::binary_search(ys.begin(), ys.end(), x) : std::find(ys.begin(), ys.end(), x) != ys.end();
+    if (sorted) return std::binary_search(ys.begin(), ys.end(), x);
+    for (size_t i = 0; i < n; ++i)
+      if (links[i][2] == x) return true;
+    return false;
   };
   size_t start = 0;
   bool open = false;
   for (size_t i = 0; i < n && !open; ++i)
     if (!is_a_y(links[i][0])) start = i, open = true;
-  if (sorted) std::sort(links.begin(), links.end());
+  if (sorted) std::sort(links, links + n);
   auto first_link_from = [&](int32_t x) {  // the face with the lowest place in fs that starts at x
     if (!sorted) {
-      for (const auto& l : links)
-        if (l[0] == x) return fs[l[1]];
+      for (size_t i = 0; i < n; ++i)
+        if (links[i][0] == x) return fs[i];
       return -1;
     }
-    auto it = std::lower_bound(links.begin(), links.end(), std::array<int32_t, 3>{x, -1, -1});
-    return it != links.end() && (*it)[0] == x ? fs[(*it)[1]] : -1;
+    const Link* it = std::lower_bound(links, links + n, Link{x, -1, -1});
+    return it != links + n && (*it)[0] == x ? fs[(*it)[1]] : -1;
   };
   int32_t face = fs[start];
   for (size_t step = 0; step < n; ++step) {
