@@ -119,8 +119,11 @@ class LevelBuilder {
   // core and joined in order: the same list for any thread count.
   void list(std::vector<Key>& edges, const Progress& progress) const {
     constexpr int kChunks = 16;
+    // Below this many vertices starting a thread costs more than it saves.
+    constexpr int64_t kThreadedListVertices = 65536;
+    const int threads = mesh_.num_vertices() < kThreadedListVertices ? 1 : options_.threads;
     std::vector<std::vector<Key>> chunk_edges(kChunks);
-    for_chunks(mesh_.num_vertices(), kChunks, options_.threads, progress, "hierarchy",
+    for_chunks(mesh_.num_vertices(), kChunks, threads, progress, "hierarchy",
                [&](int chunk, int64_t begin, int64_t end, const std::function<bool()>& go_on) {
                  std::vector<Key>& out = chunk_edges[chunk];
                  out.reserve(size_t(3 * (end - begin)) + 16);
