@@ -45,10 +45,20 @@ def smallest_angles(V, F):
     return out
 
 
+# A run this short is repeated and its least time taken: one timing of a
+# 10-100 ms run measures page faults and this machine's moods more than the
+# scheme (the same for both schemes).
+SHORT_RUN = 1.0
+REPEATS = 5
+
+
 def run(V, F, scheme, ratio, angle, rng, hausdorff_points):
-    t = time.perf_counter()
-    p = ecmaps.parameterize(V, F, ratio=ratio, feature_angle=angle, scheme=scheme, relax=0)  # the schemes alone
-    seconds = time.perf_counter() - t
+    times = []
+    while not times or (len(times) < REPEATS and max(times) < SHORT_RUN):
+        t = time.perf_counter()
+        p = ecmaps.parameterize(V, F, ratio=ratio, feature_angle=angle, scheme=scheme, relax=0)  # the schemes alone
+        times.append(time.perf_counter() - t)
+    seconds = min(times)
     s = p.stats
     rated = sum(l["triangulations_rated"] if scheme == "vertex_removal" else l["candidates"] for l in s["levels"])
     r = ecmaps.remesh(p, levels=3)
@@ -137,13 +147,13 @@ def main():
     angles = {s: np.concatenate(a) for s, a in angles.items()}
     plot_angles(angles, os.path.join(ROOT, "docs", "schemes_angles.png"))
 
-    head = ("| mesh | faces | target | scheme | base faces | time (s) | levels | s / level | rated | "
+    head = ("| mesh | faces | target | scheme | base faces | time (s), least of up to 5 under 1 s | levels | s / level | rated | "
             "conformal mean / max | area mean / max | L2 stretch | min angle mean / 1st pct | radius ratio | "
             "Hausdorff 3 levels (% diag) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     lines = [head]
     for name, nf, ratio, scheme, r in rows:
         d, q = r["d"], r["q"]
-        lines.append("| %s | %d | %d (%.1f%%) | %s | %d | %.2f | %d | %.3f | %d%s | %.2f / %.0f | %.2f / %.0f | %.2f | "
+        lines.append("| %s | %d | %d (%.1f%%) | %s | %d | %.3f | %d | %.4f | %d%s | %.2f / %.0f | %.2f / %.0f | %.2f | "
                      "%.1f / %.1f | %.3f | %.3f |" % (
                          name, nf, r["target"], 100 * ratio, scheme.replace("_", " "), r["base"], r["seconds"],
                          r["levels"], r["per_level"], r["rated"], " (%d greedy)" % r["greedy"] if r["greedy"] else "",
