@@ -54,9 +54,10 @@ class LevelBuilder {
       CollapseMove move;
     } options[2];
     int n = 0;
+    // Q(V*) = Q_u + Q_v for every way (the sum is the same in either order).
+    Quadric q = quadrics_[u];
+    q += quadrics_[v];
     if (rule == Rule::Full) {
-      Quadric q = quadrics_[u];
-      q += quadrics_[v];
       options[n++].move = {u, v, q.best_ratio(mesh_.position(u), mesh_.position(v)), Vec3::Zero()};
     }
     // {a, b, 0} keeps a where it is and removes b; a chain vertex kept for
@@ -89,8 +90,6 @@ class LevelBuilder {
                           ? mesh_.collapsed_triangles_shape(m.a, m.b, m.target, quality)
                           : mesh_.collapsed_triangles_ok(m.a, m.b, m.target, options_.min_normal_cos, quality);
       if (!ok) continue;
-      Quadric q = quadrics_[m.a];
-      q += quadrics_[m.b];
       const double length = (pb - pa).norm();
       // Every term is relative to the diagonal, so that the order of collapses
       // does not change when the mesh is scaled: the area-weighted quadric error
