@@ -47,8 +47,14 @@ class LevelBuilder {
 
   // Plans the best collapse of edge (u, v) under the kind rules; false when the
   // rules or the geometry forbid every way of collapsing it.
+  // How edge (u, v) may collapse, by its ends' kinds (kRules).
+  Rule rule_of(int32_t u, int32_t v) const {
+    const ConstraintGraph& k = map_.constraints();
+    return kRules[int(k.kind(u))][int(k.kind(v))][k.has_edge(u, v)];
+  }
+
   bool plan(int32_t u, int32_t v, Candidate& out, Refusal& why) const {
-    const Rule rule = kRules[int(map_.constraints().kind(u))][int(map_.constraints().kind(v))][map_.constraints().has_edge(u, v)];
+    const Rule rule = rule_of(u, v);
     struct Option {
       double priority = 0;
       CollapseMove move;
@@ -180,12 +186,12 @@ class LevelBuilder {
   // An edge whose ends are unlocked has the faces and positions around it
   // that it had when ranked, so what plan() checked still holds: all of
   // collapsed_triangles_ok for a half-edge collapse, the shape alone for a
-  // full one (two interior ends), whose turn try_collapse checks.
+  // full one (Rule::Full: the rule is symmetric, and unlocked ends keep their
+  // kinds), whose turn try_collapse checks.
   CollapseMove move_of(const Candidate& c) const {
     const Vec3 &pa = mesh_.position(c.a), &pb = mesh_.position(c.b);
     CollapseMove m{c.a, c.b, c.t, pa + c.t * (pb - pa)};
-    const ConstraintGraph& k = map_.constraints();
-    m.checked_in_space = k.kind(c.a) != VertexKind::Interior || k.kind(c.b) != VertexKind::Interior;
+    m.checked_in_space = rule_of(c.a, c.b) != Rule::Full;
     return m;
   }
 
