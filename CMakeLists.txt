@@ -64,6 +64,7 @@ else()
     native/src/overlay.cpp
     native/src/edge_classification.cpp
     native/src/remesh.cpp
+    native/src/untangle.cpp
     native/src/vertex_removal.cpp
     native/src/relax.cpp
     native/src/fold_check.cpp)

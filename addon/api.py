@@ -504,7 +504,11 @@ class Remesh:
     vertices, faces: the mesh. vertex_face, vertex_bary: the parameter point
     (base face, barycentric) each vertex came from (-1 for the vertices that
     Loop refinement adds). crease_edges, corner_vertices: what loop smoothing
-    kept sharp. levels, smooth, smooth_levels: how it was made."""
+    kept sharp. levels, smooth, smooth_levels: how it was made. folds: the
+    faces of the remesh on the surface (before any smoothing) turned against
+    the original surface as the lattice gave them (folded_before), after
+    their vertices were moved a little in the parameter domain to mend them
+    (folded_after), and the moves (vertices_moved); None with untangle=False."""
 
     def __init__(self, vertices, faces, vertex_face, vertex_bary, crease_edges, corner_vertices, levels, smooth,
                  smooth_levels):
@@ -512,6 +516,7 @@ class Remesh:
         self.vertex_face, self.vertex_bary = vertex_face, vertex_bary
         self.crease_edges, self.corner_vertices = crease_edges, corner_vertices
         self.levels, self.smooth, self.smooth_levels = levels, smooth, smooth_levels
+        self.folds = None  # remesh() sets it (None when made with untangle=False)
 
     def __repr__(self) -> str:
         return "<Remesh: %d vertices, %d faces, %d levels, smooth=%s>" % (
@@ -519,21 +524,31 @@ class Remesh:
 
 
 def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smooth"],
-           smooth_levels=DEFAULTS["smooth_levels"], progress=None) -> Remesh:
+           smooth_levels=DEFAULTS["smooth_levels"], progress=None, untangle=DEFAULTS["untangle"]) -> Remesh:
     """k levels of 1:4 splitting of the base domain, every vertex on the original
     surface (smooth="none"); or moved to its Loop limit position (smooth="limit",
     same connectivity); or refined smooth_levels more Loop levels and taken to
     the limit (smooth="refine"). Base edges that carry features or boundaries
     stay sharp (OpenSubdiv creases of sharpness 10, boundaries EDGE_ONLY).
     progress(stage, fraction) -> bool: as in parameterize(), while the inverse
-    map is built (the first time it is needed)."""
+    map is built (the first time it is needed).
+    untangle: where a face of the remesh on the surface turns against the
+    original surface (its normal against that of the original triangle
+    closest to its centroid), its vertices' parameter points are moved a
+    little (within their base face or along their base edge; base vertices
+    stay) until it does not, if they can be; every vertex stays on the
+    surface. False keeps every vertex at its lattice point. The counts are in
+    Remesh.folds."""
     _is_map(p, "remesh")
+    if not isinstance(untangle, (bool, np.bool_)):
+        raise ValueError("untangle must be True or False, got %r" % (untangle,))
     if smooth not in ("none", "limit", "refine"):
         raise ValueError("smooth must be 'none', 'limit' or 'refine', got %r" % (smooth,))
     levels = _whole("levels", levels, 0, DEFAULTS["max_levels"])
     if smooth == "refine":  # read only there (any value is fine otherwise, as before)
         smooth_levels = _whole("smooth_levels", smooth_levels, 1, DEFAULTS["max_smooth_levels"])
-    d = p._inverse_map(progress).remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2))
+    d = p._inverse_map(progress).remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2),
+                                        bool(untangle))
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]
     creases, corners = d["crease_edges"], d["corner_vertices"]
@@ -546,6 +561,7 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
         if extra:  # new vertices have no parameter point of their own
             vf, vb = np.full(len(V), -1, np.int32), np.zeros((len(V), 3))
     r = Remesh(V, F, vf, vb, creases, corners, levels, smooth, smooth_levels if smooth == "refine" else 0)
+    r.folds = d["folds"] if untangle else None
     r.made_from = _map_identity(p)  # transfer() refuses a remesh of another map
     return r
 

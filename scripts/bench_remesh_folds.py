@@ -10,7 +10,10 @@ lattice too coarse for where the surface bends) goes away as the lattice is
 refined; a fold from the inverse map (points of one region sent to surface
 points in another order) stays at the same share of the faces at every level,
 so its count grows 4x per level. "one triangle" counts the folds whose three
-corners lie in one original triangle. The overlay columns (docs/DESIGN.md
+corners lie in one original triangle. These remeshes keep their vertices at
+the lattice points (untangle=False); "mended" is what remesh() does by
+default (docs/DESIGN.md decision 16): the folds by the closest original
+triangle's normal before and after moving their vertices. The overlay columns (docs/DESIGN.md
 decision 15): original triangles not laid out as pieces, and the share of
 random parameter points (100 per base face) that exactly one image holds.
 
@@ -42,10 +45,11 @@ def face_normals(V, F):
 
 
 def folds(p, levels):
-    """(folds, faces, folds whose corners lie in one original triangle) of a plain remesh."""
+    """(folds, faces, folds whose corners lie in one original triangle) of a plain remesh, its
+    vertices at their lattice points (untangle=False: what the map gives, before any mending)."""
     n = face_normals(p.vertices, p.faces)
     n /= np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
-    r = ecmaps.remesh(p, levels=levels, smooth="none")
+    r = ecmaps.remesh(p, levels=levels, smooth="none", untangle=False)
     original_face, _ = p.locate_on_surface(r.vertex_face, r.vertex_bary)
     against = (face_normals(r.vertices, r.faces) * n[original_face[r.faces]].sum(axis=1)).sum(axis=1) <= 0
     t = original_face[r.faces]
@@ -67,7 +71,7 @@ def main():
     ap.add_argument("--update-docs", action="store_true")
     args = ap.parse_args()
     head = ("| mesh | map folds | not laid out / triangles | points in one image | " +
-            " | ".join("level %d: folds (one triangle) / faces" % L for L in LEVELS) + " |")
+            " | ".join("level %d: folds (one triangle) / faces; mended" % L for L in LEVELS) + " |")
     lines = [head, "|---|---|---|---|" + "---|" * len(LEVELS)]
     for name, angle in MESHES:
         V, F = meshio.read_mesh(os.path.join(ROOT, "data", name + ".off"))
@@ -75,7 +79,9 @@ def main():
         cells = []
         for L in LEVELS:
             k, faces, one = folds(p, L)
-            cells.append("%d (%d) / %d" % (k, one, faces))
+            mended = ecmaps.remesh(p, levels=L).folds  # untangle.h, by the closest point's normal
+            cells.append("%d (%d) / %d; mended %d -> %d" % (k, one, faces, mended["folded_before"],
+                                                         mended["folded_after"]))
         missing, once = overlay(p)
         lines.append("| %s | %d | %d / %d | %.2f%% | %s |" % (name, p.stats["inverted_images"], missing, len(F), once,
                                                              " | ".join(cells)))

@@ -727,8 +727,11 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
             self.report({"WARNING"}, "EC-MAPS: %s.remesh: not carried over: %s%s"
                         % (name, ", ".join(left), " (Loop refine's new vertices have no points of the original)"
                            if r.smooth == "refine" and refined else ""))
-        self.report({"INFO"}, "EC-MAPS: %s: remesh with %d faces over %d base faces" % (name, len(r.faces),
-                                                                                       len(p.base_faces)))
+        f = r.folds or {}
+        mended = ("; %d faces that turned against the surface mended, %d left"
+                  % (f["folded_before"] - f["folded_after"], f["folded_after"]) if f.get("folded_before") else "")
+        self.report({"INFO"}, "EC-MAPS: %s: remesh with %d faces over %d base faces%s" % (name, len(r.faces),
+                                                                                         len(p.base_faces), mended))
         return made
 
 

@@ -58,6 +58,7 @@ void bind_inverse_map(py::module_& m) {
         out["levels"] = d.levels, out["max_levels"] = int(RemeshOptions::kMaxLevels);
         out["smooth_levels"] = d.smooth_levels, out["max_smooth_levels"] = int(RemeshOptions::kMaxSmoothLevels);
         out["smooth"] = d.smooth;
+        out["untangle"] = d.untangle;
         return out;
       },
       "The defaults and ranges of remesh() (remesh.h RemeshOptions).");
@@ -218,7 +219,7 @@ void bind_inverse_map(py::module_& m) {
            })
       .def(
           "remesh",
-          [](PyInverseMap& self, int levels, IndexArray constraint_edges) {
+          [](PyInverseMap& self, int levels, IndexArray constraint_edges, bool untangle) {
             if (levels < 0 || levels > RemeshOptions::kMaxLevels)
               throw py::value_error("remesh: levels must be in 0.." + std::to_string(RemeshOptions::kMaxLevels));
             if (constraint_edges.ndim() != 2 || constraint_edges.shape(1) != 2)
@@ -230,7 +231,7 @@ void bind_inverse_map(py::module_& m) {
             Remesh r;
             {
               py::gil_scoped_release release;
-              r = remesh(self.forward, *self.map, levels, constraint_edges.data(), constraint_edges.shape(0));
+              r = remesh(self.forward, *self.map, levels, constraint_edges.data(), constraint_edges.shape(0), untangle);
             }
             py::dict d;
             d["vertices"] = to_numpy(r.vertices, 3);
@@ -239,9 +240,14 @@ void bind_inverse_map(py::module_& m) {
             d["vertex_bary"] = to_numpy(r.vertex_bary, 3);
             d["crease_edges"] = to_numpy(r.crease_edges, 2);
             d["corner_vertices"] = to_numpy(r.corner_vertices, 0);
+            py::dict folds;
+            folds["folded_before"] = r.folds.folded_before;
+            folds["folded_after"] = r.folds.folded_after;
+            folds["vertices_moved"] = r.folds.vertices_moved;
+            d["folds"] = folds;
             return d;
           },
-          py::arg("levels"), py::arg("constraint_edges"))
+          py::arg("levels"), py::arg("constraint_edges"), py::arg("untangle") = RemeshOptions{}.untangle)
       .def_property_readonly("fallbacks", [](const PyInverseMap& self) { return self.map->fallbacks(); })
       .def_property_readonly("images", [](const PyInverseMap& self) { return self.map->images(); })
       .def(

@@ -11,6 +11,7 @@
 #include "ecmaps/base_charts.h"
 #include "ecmaps/edge_classification.h"
 #include "ecmaps/flatten.h"
+#include "ecmaps/geometry.h"
 #include "ecmaps/overlay.h"
 
 namespace ecmaps {
@@ -214,6 +215,7 @@ struct PieceGrid {
 
 struct InverseMap::Impl {
   ForwardMap map;
+  int threads;              // the cores it was built on (0: every core), for its users too
   BaseCharts base_charts;   // the base's adjacency and z^a charts (base_charts.h)
   const CollapseMesh& base;  // base_charts' mesh
   std::vector<SurfacePoint> base_points;  // each base vertex on the original surface
@@ -246,8 +248,8 @@ struct InverseMap::Impl {
     progress.report("inverse map", 0.0);
     return m.base;
   }
-  Impl(const ForwardMap& m, const Progress& progress, int threads)
-      : map(m), base_charts(started(m, progress), progress, "inverse map"), base(base_charts.mesh()) {
+  Impl(const ForwardMap& m, const Progress& progress, int threads_)
+      : map(m), threads(threads_), base_charts(started(m, progress), progress, "inverse map"), base(base_charts.mesh()) {
     build(progress);
     build_overlay_grids(progress, threads);
     locate_base_vertices(progress);
@@ -714,31 +716,9 @@ SurfacePoint nearest_image(const ForwardMap& m, const std::vector<Vec3>& base_po
   for (int64_t t = 0; t < m.original.num_faces; ++t) {
     const int32_t* tv = m.original.faces + 3 * t;
     if (m.vertex_face[tv[0]] < 0 || m.vertex_face[tv[1]] < 0 || m.vertex_face[tv[2]] < 0) continue;
-    const Vec3 q[3] = {base_point[tv[0]], base_point[tv[1]], base_point[tv[2]]};
-    // Inside the triangle's plane projection: the distance to the plane.
-    const Vec3 v0 = q[1] - q[0], v1 = q[2] - q[0], v2 = P - q[0];
-    const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
-    const double denom = d00 * d11 - d01 * d01;
-    if (denom > 0) {
-      const double b1 = (d11 * d20 - d01 * d21) / denom, b2 = (d00 * d21 - d01 * d20) / denom;
-      if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) {
-        const double d = (v2 - b1 * v0 - b2 * v1).norm();
-        if (d < best_d) best_d = d, best = {int32_t(t), Eigen::Vector3d(1 - b1 - b2, b1, b2)};
-        continue;
-      }
-    }
-    for (int k = 0; k < 3; ++k) {  // else the closest point on each edge
-      const Vec3 e = q[(k + 1) % 3] - q[k];
-      const double len2 = e.squaredNorm();
-      const double s = len2 > 0 ? std::clamp((P - q[k]).dot(e) / len2, 0.0, 1.0) : 0.0;
-      const double d = (P - (q[k] + s * e)).norm();
-      if (d < best_d) {
-        best_d = d;
-        best.face = int32_t(t);
-        best.bary = Eigen::Vector3d::Zero();
-        best.bary[k] = 1.0 - s, best.bary[(k + 1) % 3] = s;
-      }
-    }
+    Eigen::Vector3d w;
+    const double d = closest_on_triangle(P, base_point[tv[0]], base_point[tv[1]], base_point[tv[2]], w);
+    if (d < best_d) best_d = d, best = {int32_t(t), w};
   }
   return best;
 }
@@ -747,6 +727,8 @@ InverseMap::InverseMap(const ForwardMap& map, const Progress& progress, int thre
     : impl_(std::make_unique<Impl>(map, progress, threads)) {}
 InverseMap::~InverseMap() = default;
 InverseMap::InverseMap(InverseMap&&) noexcept = default;
+
+int InverseMap::threads() const { return impl_->threads; }
 
 SurfacePoint InverseMap::locate(int32_t f, const Eigen::Vector3d& w) const {
   return impl_->locate(f, w);

@@ -7,7 +7,7 @@
 namespace ecmaps {
 
 Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const int32_t* constraint,
-              int64_t num_constraint) {
+              int64_t num_constraint, bool mend) {
   const int n = 1 << levels;
   const int64_t nb = m.base.num_vertices, fb = m.base.num_faces;
   std::vector<std::pair<int32_t, int32_t>> edges;
@@ -72,11 +72,15 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
       }
   }
   out.vertices.resize(3 * total);
+  std::vector<int32_t> home(total);  // the original triangle each vertex lies in
   for (int64_t v = 0; v < total; ++v) {
     const Eigen::Vector3d w(out.vertex_bary[3 * v], out.vertex_bary[3 * v + 1], out.vertex_bary[3 * v + 2]);
-    const Vec3 p = inverse.to_surface(out.vertex_face[v], w);
+    const SurfacePoint s = inverse.locate(out.vertex_face[v], w);
+    home[v] = s.face;
+    const Vec3 p = s.face < 0 ? Vec3::Constant(NAN) : s.position(m.original);
     for (int k = 0; k < 3; ++k) out.vertices[3 * v + k] = p[k];
   }
+  if (mend) out.folds = untangle(m, inverse, levels, out.vertices, out.faces, out.vertex_face, out.vertex_bary, home);
   // Creases along the constraint base edges; chain ends (constraint valence
   // other than 2) are corners.
   std::vector<int32_t> valence(nb, 0);

@@ -83,6 +83,7 @@ class InverseMap {
   // holds parameter point (f, w) by at least `margin` in barycentrics: one
   // where the map is bijective, away from the pieces' edges.
   std::vector<int32_t> holders(int32_t f, const Eigen::Vector3d& w, double margin = 1e-9) const;  // the map as pieces, which locate() answers from exactly
+  int threads() const;        // as given to the constructor (0: every core)
   int64_t fallbacks() const;  // lookups that found no image and took the nearest
   int64_t outside_pieces() const;  // lookups that no overlay piece held (answered by the charts' images)
   int64_t images() const;     // triangle images over all charts (builds every chart: a diagnostic)

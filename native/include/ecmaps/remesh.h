@@ -6,11 +6,14 @@
 //   is, with 4^levels times the base faces and the base's topology
 //   each vertex: its parameter point (base face, barycentric) through the
 //   inverse map onto the original surface
+//   folds: faces turned against the surface mended by moving their vertices'
+//   parameter points a little (untangle.h)
 //   crease edges: the lattice edges along base edges that carry a feature
 //   chain or a boundary, for loop_smooth
 #pragma once
 
 #include "ecmaps/inverse_map.h"
+#include "ecmaps/untangle.h"
 
 namespace ecmaps {
 
@@ -21,6 +24,7 @@ struct RemeshOptions {
   int levels = 3;         // 1:4 splits of every base face
   const char* smooth = "none";  // "none" (on the surface), "limit" or "refine" (loop_smooth.h)
   int smooth_levels = 1;        // extra Loop levels of smooth="refine"
+  bool untangle = true;         // mend folds by moving vertices in the parameter domain (untangle.h)
 };
 
 struct Remesh {
@@ -30,10 +34,12 @@ struct Remesh {
   std::vector<double> vertex_bary;       // #V by 3: ... and barycentrics in it
   std::vector<int32_t> crease_edges;     // #C by 2: edges along base feature / boundary edges
   std::vector<int32_t> corner_vertices;  // base vertices that end feature chains
+  UntangleStats folds;                   // the folds found and mended on the surface
 };
 
 // base_constraint_edges: #E by 2 base vertex pairs (features and boundaries).
+// untangle: false keeps every vertex at its lattice point, folds and all.
 Remesh remesh(const ForwardMap& map, const InverseMap& inverse, int levels, const int32_t* base_constraint_edges,
-              int64_t num_constraint_edges);
+              int64_t num_constraint_edges, bool untangle = RemeshOptions{}.untangle);
 
 }  // namespace ecmaps

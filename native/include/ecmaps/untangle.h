@@ -1,0 +1,49 @@
+// untangle: remesh faces turned against the original surface, mended by
+// moving remesh vertices in the parameter domain (issue #15 item 3; past the
+// paper, whose §4 remesh takes the lattice points as they are).
+//
+//   folded   a face whose normal opposes that of the original triangle
+//            closest to its centroid (the judge of docs/BENCHMARKS.md; of
+//            any triangle as close, where the closest point is on an edge),
+//            or that has no area; the closest triangles come from Eigen's
+//            KdBVH of the original triangles, searched no farther than the
+//            face's nearest corner, which lies on the surface
+//   moves    each vertex of a folded face, in vertex order, tried at
+//            parameter points around its own: an inner lattice point within
+//            its base face, a point of a base edge along that edge, up to
+//            kMaxStep of a lattice step (base vertices stay); each point is
+//            taken onto the surface through the inverse map, so every vertex
+//            stays exactly on the original surface at its parameter point
+//   kept     the point that leaves the fewest of the vertex's faces folded,
+//            if fewer than before and none of them newly folded (ties: the
+//            largest smallest angle): a move only mends, so no face that the
+//            lattice left unfolded ends folded
+//   rounds   until a round moves nothing; then rounds that also try the
+//            rings around the folded faces (a fold that its own corners
+//            cannot mend, mended by a neighbour), until one moves nothing,
+//            at most kMaxRounds in all
+//
+// The faces are the remesh's (subdivision connectivity is kept); only
+// positions and parameter points change, and only where a face was folded.
+#pragma once
+
+#include "ecmaps/inverse_map.h"
+
+namespace ecmaps {
+
+struct UntangleStats {
+  int64_t folded_before = 0;   // faces folded as the lattice gave them
+  int64_t folded_after = 0;    // faces still folded
+  int64_t vertices_moved = 0;  // moves kept
+};
+
+// vertices (#V by 3), faces (#F by 3), vertex_face / vertex_bary (the
+// parameter points) of a remesh with 2^levels lattice steps per base edge,
+// and home: the original triangle each vertex lies in (inverse.locate);
+// positions, barycentrics and homes are updated in place (a vertex keeps its
+// base face). The folds are found on inverse.threads() cores.
+UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
+                       const std::vector<int32_t>& faces, const std::vector<int32_t>& vertex_face,
+                       std::vector<double>& vertex_bary, std::vector<int32_t>& home);
+
+}  // namespace ecmaps

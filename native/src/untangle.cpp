@@ -1,0 +1,294 @@
+// untangle: remesh folds mended in the parameter domain. See untangle.h.
+#include "ecmaps/untangle.h"
+
+#include <unsupported/Eigen/BVH>
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+
+#include "ecmaps/geometry.h"
+#include "ecmaps/threads.h"
+
+namespace ecmaps {
+namespace {
+
+// The farthest a vertex is tried from its lattice point, in lattice steps,
+// and the steps tried. Measured at 300 base faces and 3 levels (prototype,
+// Blender's judge): steps up to 0.5 mended cow's folds 78 -> 21, up to 1.0
+// (a neighbour's lattice point) 78 -> 13; 0.75 keeps a vertex off its
+// neighbours' points.
+constexpr double kSteps[] = {0.15, 0.3, 0.5, 0.75};
+constexpr double kMaxStep = 0.75;
+constexpr int kMaxRounds = 8;
+static_assert(kSteps[std::size(kSteps) - 1] == kMaxStep);
+
+using Tree = Eigen::KdBVH<double, 3, int32_t>;
+
+// Distances this close (relatively) to the closest are ties: a centroid
+// over an edge between two triangles is as close to both, and a judge may
+// take either (Blender's BVH, in floats, took the other one on elephant).
+constexpr double kTie = 1e-6;
+
+// The original triangles no farther from `point` than the closest one
+// (within kTie), searched within `bound2` (squared): a depth-first walk of
+// the tree, the nearer child first, no allocation (a face has few ties;
+// more than kMaxTies of them, and the closest is taken for all).
+constexpr int kMaxTies = 8;
+struct Nearest {
+  int32_t faces[kMaxTies];
+  double dists[kMaxTies];
+  int count = 0;
+  double best = INFINITY;
+};
+
+void nearest(const Tree& tree, const MeshView& mesh, const Vec3& point, double bound2, Nearest& out) {
+  Tree::Index stack[128];  // 2 per level: KdBVH splits at the median, so under 64 levels
+  int top = 0;
+  stack[top++] = tree.getRootIndex();
+  while (top > 0) {
+    const Tree::Index node = stack[--top];
+    Tree::VolumeIterator vb = nullptr, ve = nullptr;
+    Tree::ObjectIterator ob = nullptr, oe = nullptr;
+    tree.getChildren(node, vb, ve, ob, oe);
+    for (; ob != oe; ++ob) {
+      const int32_t t = *ob;
+      Eigen::Vector3d w;
+      const double d = closest_on_triangle(point, mesh.vertex(mesh.faces[3 * t]), mesh.vertex(mesh.faces[3 * t + 1]),
+                                           mesh.vertex(mesh.faces[3 * t + 2]), w);
+      if (d > bound2) continue;
+      if (d < out.best) out.best = d;
+      if (out.count < kMaxTies) out.faces[out.count] = t, out.dists[out.count] = d, ++out.count;
+      bound2 = std::min(bound2, out.best * (1 + 2 * kTie) + 1e-300);  // ties stay in reach
+    }
+    Tree::Index child[2];
+    double dist[2];
+    int n = 0;
+    for (; vb != ve && n < 2; ++vb) {
+      const double d = tree.getVolume(*vb).squaredExteriorDistance(point);
+      if (d <= bound2) child[n] = *vb, dist[n] = d, ++n;
+    }
+    if (n == 2 && dist[1] < dist[0]) std::swap(child[0], child[1]);
+    for (int i = n - 1; i >= 0; --i) stack[top++] = child[i];  // the nearer one on top, walked first
+  }
+}
+
+class Untangler {
+ public:
+  Untangler(const ForwardMap& m, const InverseMap& inverse, int levels, std::vector<double>& V,
+            const std::vector<int32_t>& F, const std::vector<int32_t>& vf, std::vector<double>& vb,
+            std::vector<int32_t>& home)
+      : m_(m), inverse_(inverse), step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home) {
+    const MeshView& o = m.original;
+    std::vector<int32_t> ids(size_t(o.num_faces));
+    std::vector<Eigen::AlignedBox3d> boxes(ids.size());
+    normals_.resize(ids.size());
+    for (int32_t t = 0; t < int32_t(ids.size()); ++t) {
+      ids[t] = t;
+      const Vec3 a = o.vertex(o.faces[3 * t]), b = o.vertex(o.faces[3 * t + 1]), c = o.vertex(o.faces[3 * t + 2]);
+      boxes[t] = Eigen::AlignedBox3d(a);
+      boxes[t].extend(b), boxes[t].extend(c);
+      normals_[t] = area_normal(a, b, c);
+    }
+    tree_.init(ids.begin(), ids.end(), boxes.begin(), boxes.end());
+    // Each remesh vertex's faces.
+    const int64_t nv = int64_t(V.size() / 3), nf = int64_t(F.size() / 3);
+    start_.assign(nv + 1, 0);
+    for (int32_t x : F) ++start_[x + 1];
+    for (int64_t v = 0; v < nv; ++v) start_[v + 1] += start_[v];
+    around_.resize(F.size());
+    std::vector<int64_t> fill(start_.begin(), start_.end() - 1);
+    for (int64_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) around_[fill[F[3 * f + k]]++] = int32_t(f);
+  }
+
+  UntangleStats run() {
+    UntangleStats st;
+    const int64_t nf = int64_t(F_.size() / 3);
+    folded_.assign(nf, 0);
+    // Each chunk writes its own faces' flags: the same for any thread count.
+    for_chunks(nf, 16, inverse_.threads(), {}, "remesh", [&](int, int64_t begin, int64_t end, const std::function<bool()>&) {
+      for (int64_t f = begin; f < end; ++f) folded_[f] = folded(f);
+    });
+    for (int64_t f = 0; f < nf; ++f) st.folded_before += folded_[f];
+    bool rings = false;
+    for (int round = 0; round < kMaxRounds; ++round) {
+      const int64_t moved = round_of_moves(rings);
+      st.vertices_moved += moved;
+      if (moved == 0) {
+        if (rings) break;
+        rings = true;  // the folds' own corners are done: their neighbours next
+      }
+    }
+    for (int64_t f = 0; f < nf; ++f) st.folded_after += folded_[f];
+    return st;
+  }
+
+ private:
+  Vec3 position(int32_t v) const { return Vec3(V_[3 * v], V_[3 * v + 1], V_[3 * v + 2]); }
+
+  // Folded: its normal against the closest original triangle's, or no area.
+  bool folded(int64_t f) const {
+    const Vec3 a = position(F_[3 * f]), b = position(F_[3 * f + 1]), c = position(F_[3 * f + 2]);
+    const Vec3 n = area_normal(a, b, c);
+    if (!(n.squaredNorm() > 0)) return true;
+    const Vec3 centre = (a + b + c) / 3.0;
+    // The corners' own original triangles bound the distance to the closest
+    // one (the search then opens only the boxes that near).
+    double bound2 = INFINITY;
+    for (int k = 0; k < 3; ++k)
+      if (home_[F_[3 * f + k]] >= 0) bound2 = std::min(bound2, distance2_to(home_[F_[3 * f + k]], centre));
+    if (!(bound2 < INFINITY)) return false;  // no corner on the surface: nothing to judge by
+    Nearest q;
+    nearest(tree_, m_.original, centre, bound2 * (1 + 1e-9) + 1e-300, q);
+    if (q.count == 0) return true;
+    for (int i = 0; i < q.count; ++i)  // any tie against it folds it
+      if (q.dists[i] <= q.best * (1 + kTie) + 1e-300 && !(n.dot(normals_[q.faces[i]]) > 0)) return true;
+    return false;
+  }
+
+  double distance2_to(int32_t t, const Vec3& p) const {
+    const MeshView& o = m_.original;
+    Eigen::Vector3d w;
+    return closest_on_triangle(p, o.vertex(o.faces[3 * t]), o.vertex(o.faces[3 * t + 1]), o.vertex(o.faces[3 * t + 2]), w);
+  }
+
+  // The folded faces around v as it is now; -1 if one of them was not
+  // folded before v moved (a move may only mend).
+  int folds_around(int32_t v) const {
+    int k = 0;
+    for (int64_t i = start_[v]; i < start_[v + 1]; ++i) {
+      if (!folded(around_[i])) continue;
+      if (!folded_[around_[i]]) return -1;
+      ++k;
+    }
+    return k;
+  }
+
+  double smallest_angle_around(int32_t v) const {
+    double worst = M_PI;
+    for (int64_t i = start_[v]; i < start_[v + 1]; ++i) {
+      const int32_t* t = &F_[3 * size_t(around_[i])];
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 p = position(t[k]), u = position(t[(k + 1) % 3]) - p, w = position(t[(k + 2) % 3]) - p;
+        worst = std::min(worst, std::atan2(u.cross(w).norm(), u.dot(w)));
+      }
+    }
+    return worst;
+  }
+
+  // The parameter points v is tried at: along lattice directions e_i - e_j
+  // (and, inside a face, their bisectors), never leaving its face or edge.
+  std::vector<Eigen::Vector3d> trials(int32_t v) const {
+    const Eigen::Vector3d w(vb_[3 * v], vb_[3 * v + 1], vb_[3 * v + 2]);
+    int inside = 0;
+    for (int k = 0; k < 3; ++k) inside += w[k] > 0;
+    std::vector<Eigen::Vector3d> dirs;
+    if (inside == 2) {
+      const int zero = w[0] == 0 ? 0 : w[1] == 0 ? 1 : 2, i = (zero + 1) % 3, j = (zero + 2) % 3;
+      Eigen::Vector3d d = Eigen::Vector3d::Zero();
+      d[i] = 1, d[j] = -1;
+      dirs = {d, -d};
+    } else if (inside == 3) {
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+          if (i == j) continue;
+          Eigen::Vector3d d = Eigen::Vector3d::Zero();
+          d[i] = 1, d[j] = -1;
+          dirs.push_back(d);
+          const int k = 3 - i - j;  // the bisector of e_i - e_j and e_i - e_k, as long
+          Eigen::Vector3d e = Eigen::Vector3d::Zero();
+          e[i] = 1, e[j] = -0.5, e[k] = -0.5;
+          dirs.push_back(e / std::sqrt(0.75));
+        }
+    }
+    std::vector<Eigen::Vector3d> out;
+    for (double s : kSteps)
+      for (const Eigen::Vector3d& d : dirs) {
+        const Eigen::Vector3d x = w + s * step_ * d;
+        bool ok = true;
+        for (int k = 0; k < 3; ++k) ok = ok && (w[k] > 0 ? x[k] > 0 : x[k] == 0);
+        if (ok) out.push_back(x);
+      }
+    return out;
+  }
+
+  // One pass over the vertices of folded faces (with `rings`, also over
+  // their neighbours), in vertex order; returns the moves kept.
+  int64_t round_of_moves(bool rings) {
+    std::vector<char> chosen(V_.size() / 3, 0);
+    for (size_t f = 0; f < folded_.size(); ++f) {
+      if (!folded_[f]) continue;
+      for (int k = 0; k < 3; ++k) {
+        const int32_t v = F_[3 * f + k];
+        chosen[v] = 1;
+        if (!rings) continue;
+        for (int64_t i = start_[v]; i < start_[v + 1]; ++i)
+          for (int c = 0; c < 3; ++c) chosen[F_[3 * size_t(around_[i]) + c]] = 1;
+      }
+    }
+    int64_t moved = 0;
+    for (int32_t v = 0; v < int32_t(chosen.size()); ++v) {
+      if (!chosen[v]) continue;
+      int now = 0;
+      for (int64_t i = start_[v]; i < start_[v + 1]; ++i) now += folded_[around_[i]];
+      if (now == 0) continue;
+      const Vec3 was = position(v);
+      const Eigen::Vector3d was_w(vb_[3 * v], vb_[3 * v + 1], vb_[3 * v + 2]);
+      const int32_t was_home = home_[v];
+      int best = now;
+      double best_angle = -1;
+      Eigen::Vector3d best_w = was_w;
+      Vec3 best_p = was;
+      int32_t best_home = was_home;
+      for (const Eigen::Vector3d& w : trials(v)) {
+        const SurfacePoint at = inverse_.locate(vf_[v], w);
+        if (at.face < 0) continue;
+        set(v, at.position(m_.original), w, at.face);
+        const int k = folds_around(v);
+        if (k < 0) continue;
+        if (k < best || (k == best && k < now && smallest_angle_around(v) > best_angle)) {
+          best = k, best_angle = smallest_angle_around(v), best_w = w, best_p = at.position(m_.original), best_home = at.face;
+        }
+      }
+      if (best < now) {
+        set(v, best_p, best_w, best_home);
+        ++moved;
+        for (int64_t i = start_[v]; i < start_[v + 1]; ++i) folded_[around_[i]] = folded(around_[i]);
+      } else {
+        set(v, was, was_w, was_home);
+      }
+    }
+    return moved;
+  }
+
+  void set(int32_t v, const Vec3& p, const Eigen::Vector3d& w, int32_t home) {
+    for (int k = 0; k < 3; ++k) V_[3 * v + k] = p[k], vb_[3 * v + k] = w[k];
+    home_[v] = home;
+  }
+
+  const ForwardMap& m_;
+  const InverseMap& inverse_;
+  const double step_;  // one lattice step, in barycentric units
+  std::vector<double>& V_;
+  const std::vector<int32_t>& F_;
+  const std::vector<int32_t>& vf_;
+  std::vector<double>& vb_;
+  Tree tree_;
+  std::vector<Vec3> normals_;  // the original triangles' area normals
+  std::vector<int32_t>& home_;  // the original triangle each remesh vertex lies in
+  std::vector<int64_t> start_;
+  std::vector<int32_t> around_;
+  std::vector<char> folded_;
+};
+
+}  // namespace
+
+UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
+                       const std::vector<int32_t>& faces, const std::vector<int32_t>& vertex_face,
+                       std::vector<double>& vertex_bary, std::vector<int32_t>& home) {
+  if (faces.empty() || map.original.num_faces == 0) return {};
+  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home).run();
+}
+
+}  // namespace ecmaps

@@ -1,0 +1,138 @@
+"""Remesh folds mended in the parameter domain (native/include/ecmaps/untangle.h).
+
+A fold is judged here from the arrays alone, apart from the core: a remesh
+face whose normal opposes that of an original triangle closest to its
+centroid (every triangle within 1e-6 of the closest distance counts, as a
+point over an edge is as close to both its triangles), or that has no area.
+The closest triangles come from a brute-force search in numpy. The mended
+remesh keeps its faces, its vertices on the surface at their parameter
+points, base vertices in place and points of base edges on them."""
+import numpy as np
+import pytest
+
+import ecmaps
+from conftest import load_shared
+
+BASE_FACES = 300
+
+
+def closest_distances(P, A, B, C):
+    """Squared distances from points P[i] to triangles (A[i], B[i], C[i]), row by row."""
+    v0, v1, v2 = B - A, C - A, P - A
+    d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
+    d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
+    denom = d00 * d11 - d01 * d01
+    with np.errstate(divide="ignore", invalid="ignore"):
+        b1 = (d11 * d20 - d01 * d21) / denom
+        b2 = (d00 * d21 - d01 * d20) / denom
+    inside = (denom > 0) & (b1 >= 0) & (b2 >= 0) & (b1 + b2 <= 1)
+    foot = v2 - b1[:, None] * v0 - b2[:, None] * v1
+    best = np.where(inside, (foot * foot).sum(1), np.inf)
+    for X, Y in ((A, B), (B, C), (C, A)):
+        e, q = Y - X, P - X
+        t = np.clip((q * e).sum(1) / np.maximum((e * e).sum(1), 1e-300), 0.0, 1.0)
+        d = q - t[:, None] * e
+        best = np.minimum(best, (d * d).sum(1))
+    return best
+
+
+def folds(V, F, RV, RF):
+    """Which remesh faces are folded against the original (V, F). The
+    candidates for each centroid are the triangles whose bounding ball
+    reaches within the distance to the nearest remesh corner (a corner lies
+    on the surface, so the closest triangle is no farther): a superset,
+    found with scipy's KD-tree of the triangles' centres."""
+    from scipy.spatial import cKDTree
+
+    A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    N = np.cross(B - A, C - A)
+    mid = (A + B + C) / 3
+    radius = np.sqrt(np.max([((X - mid) ** 2).sum(1) for X in (A, B, C)], axis=0))
+    n = np.cross(RV[RF[:, 1]] - RV[RF[:, 0]], RV[RF[:, 2]] - RV[RF[:, 0]])
+    centre = RV[RF].mean(axis=1)
+    reach = np.sqrt(np.min([((RV[RF[:, k]] - centre) ** 2).sum(1) for k in range(3)], axis=0)) * (1 + 1e-9)
+    near = cKDTree(mid).query_ball_point(centre, reach + radius.max())
+    face = np.repeat(np.arange(len(RF)), [len(x) for x in near])
+    tri = np.concatenate([np.asarray(x, dtype=np.int64) for x in near])
+    d = closest_distances(centre[face], A[tri], B[tri], C[tri])
+    best = np.full(len(RF), np.inf)
+    np.minimum.at(best, face, d)
+    tie = d <= best[face] * (1 + 1e-6) + 1e-300
+    against = (n[face] * N[tri]).sum(1) <= 0
+    out = np.zeros(len(RF), bool)
+    np.logical_or.at(out, face, tie & against)
+    return out | ~(np.abs(n).sum(1) > 0)
+
+
+@pytest.fixture(scope="module")
+def elephant():
+    V, F = load_shared("elephant")
+    return ecmaps.parameterize(V, F, target_faces=BASE_FACES)
+
+
+@pytest.mark.parametrize("levels, left", [(2, 1), (3, 0)])
+def test_elephant_remesh_folds_are_mended(elephant, levels, left):
+    # Before the mending, elephant's plain remesh at 300 base faces had 6
+    # folds at 2 and at 3 levels (5 at 3 levels by Blender's judge,
+    # docs/BENCHMARKS.md); at 2 levels one face (a base vertex and two points
+    # of base edges) cannot be mended by moving one of its vertices.
+    p = elephant
+    lattice = ecmaps.remesh(p, levels=levels, untangle=False)
+    r = ecmaps.remesh(p, levels=levels)
+    before = folds(p.vertices, p.faces, lattice.vertices, lattice.faces)
+    after = folds(p.vertices, p.faces, r.vertices, r.faces)
+    assert before.sum() > left, "the test needs folds to mend"
+    assert r.folds["folded_before"] == before.sum()
+    assert after.sum() == r.folds["folded_after"] == left, np.nonzero(after)[0]
+    assert not (after & ~before).any()  # a move only mends
+
+
+def test_the_mended_remesh_is_the_lattice_moved_on_the_surface(elephant):
+    p = elephant
+    levels = 3
+    lattice = ecmaps.remesh(p, levels=levels, untangle=False)
+    r = ecmaps.remesh(p, levels=levels)
+    assert lattice.folds is None
+    assert np.array_equal(r.faces, lattice.faces)
+    assert np.array_equal(r.vertex_face, lattice.vertex_face)
+    moved = np.nonzero(np.abs(r.vertex_bary - lattice.vertex_bary).max(axis=1) > 0)[0]
+    assert len(moved) == r.folds["vertices_moved"] > 0  # each vertex moved at most once here
+    # On the surface, at its parameter point (the round trip through the inverse map).
+    diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
+    assert np.abs(p.to_surface(r.vertex_face, r.vertex_bary) - r.vertices).max() <= 1e-12 * diag
+    # Base vertices stay; a point of a base edge stays on it, an inner point inside its face.
+    assert np.array_equal((r.vertex_bary > 0), (lattice.vertex_bary > 0))
+    assert np.allclose(r.vertex_bary.sum(axis=1), 1.0, atol=1e-12)
+    # Moved by at most 0.75 of a lattice step (the bisector directions
+    # change one barycentric by 2/sqrt(3) of that).
+    assert np.abs(r.vertex_bary - lattice.vertex_bary).max() <= 0.75 * 2 / np.sqrt(3) / 2 ** levels + 1e-12
+    # Only the moved vertices changed place.
+    still = np.setdiff1d(np.arange(len(r.vertices)), moved)
+    assert np.array_equal(r.vertices[still], lattice.vertices[still])
+
+
+def test_no_move_adds_a_fold():
+    # cow keeps a few folds its vertices cannot mend alone; none of the
+    # lattice's unfolded faces may fold.
+    V, F = load_shared("cow")
+    p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
+    lattice = ecmaps.remesh(p, levels=2, untangle=False)
+    r = ecmaps.remesh(p, levels=2)
+    before = folds(p.vertices, p.faces, lattice.vertices, lattice.faces)
+    after = folds(p.vertices, p.faces, r.vertices, r.faces)
+    assert before.sum() > after.sum() == r.folds["folded_after"]
+    assert not (after & ~before).any(), np.nonzero(after & ~before)[0]
+
+
+def test_the_same_remesh_for_any_number_of_threads(elephant, tmp_path):
+    path = str(tmp_path / "m.npz")
+    elephant.save(path)
+    one, two = ecmaps.load(path, threads=1), ecmaps.load(path, threads=2)
+    a, b = ecmaps.remesh(one, levels=3), ecmaps.remesh(two, levels=3)
+    assert a.folds == b.folds
+    assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.vertex_bary, b.vertex_bary)
+
+
+def test_untangle_must_be_a_bool(elephant):
+    with pytest.raises(ValueError, match="untangle must be True or False"):
+        ecmaps.remesh(elephant, levels=1, untangle="no")
