@@ -555,13 +555,19 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     # Chain vertices of the base that turn sharply (corner_angle) have two
     # crease edges like any chain vertex; OpenSubdiv must know they are corners.
     corners = np.union1d(corners, p.base_corners).astype(corners.dtype)
-    if smooth != "none":
+    folds = d["folds"] if untangle else None
+    if smooth == "limit" and untangle:  # the limit's own folds mended too (untangle.h untangle_limit)
+        m = p._inverse_map().mend_limit(V, F, vf, vb, levels, np.ascontiguousarray(creases, dtype=np.int32).reshape(-1, 2),
+                                        corners.tolist())
+        V, vb = m["vertices"], m["vertex_bary"]
+        folds = dict(m["folds"], vertices_moved=folds["vertices_moved"] + m["folds"]["vertices_moved"])
+    elif smooth != "none":
         extra = smooth_levels if smooth == "refine" else 0
         V, F = _core.loop_subdivide(V, F, extra, True, creases, corners.tolist())
         if extra:  # new vertices have no parameter point of their own
             vf, vb = np.full(len(V), -1, np.int32), np.zeros((len(V), 3))
     r = Remesh(V, F, vf, vb, creases, corners, levels, smooth, smooth_levels if smooth == "refine" else 0)
-    r.folds = d["folds"] if untangle else None
+    r.folds = folds
     r.made_from = _map_identity(p)  # transfer() refuses a remesh of another map
     return r
 

@@ -20,9 +20,16 @@ struct Point {
 
 constexpr float kInfinitelySharp = 10.0f;  // Sdc::Crease::SHARPNESS_INFINITE
 
-}  // namespace
+// One number per vertex, for a limit point's shares of the control points.
+struct Share {
+  double x;
+  void Clear(void* = nullptr) { x = 0; }
+  void AddWithWeight(const Share& s, float w) { x += w * s.x; }
+};
 
-LoopResult loop_subdivide(const MeshView& m, const LoopOptions& o) {
+// The refiner of mesh m with o's creases and corners, refined o.levels times
+// (0: the control mesh itself, for its limit).
+std::unique_ptr<Far::TopologyRefiner> make_refiner(const MeshView& m, const LoopOptions& o, int levels) {
   std::vector<int> verts_per_face(m.num_faces, 3);
   std::vector<Far::Index> indices(m.faces, m.faces + 3 * m.num_faces);
   std::vector<Far::Index> crease_pairs;
@@ -48,9 +55,16 @@ LoopResult loop_subdivide(const MeshView& m, const LoopOptions& o) {
   using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
   std::unique_ptr<Far::TopologyRefiner> refiner(Factory::Create(desc, Factory::Options(Sdc::SCHEME_LOOP, sdc)));
   if (!refiner) throw InvalidMeshError("OpenSubdiv refused the mesh topology");
-  Far::TopologyRefiner::UniformOptions uniform(o.levels);
+  Far::TopologyRefiner::UniformOptions uniform(levels);
   uniform.fullTopologyInLastLevel = true;  // Limit() needs the last level's full topology
   refiner->RefineUniform(uniform);
+  return refiner;
+}
+
+}  // namespace
+
+LoopResult loop_subdivide(const MeshView& m, const LoopOptions& o) {
+  std::unique_ptr<Far::TopologyRefiner> refiner = make_refiner(m, o, o.levels);
 
   std::vector<Point> buffer(refiner->GetNumVerticesTotal());
   for (int64_t v = 0; v < m.num_vertices; ++v)
@@ -79,6 +93,36 @@ LoopResult loop_subdivide(const MeshView& m, const LoopOptions& o) {
     Far::ConstIndexArray fv = last.GetFaceVertices(f);
     for (int k = 0; k < 3; ++k) out.faces.push_back(fv[k]);
   }
+  return out;
+}
+
+struct LoopLimit::Impl {
+  std::unique_ptr<Far::TopologyRefiner> refiner;
+  int64_t num_vertices;
+};
+
+LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o)
+    : impl_(new Impl{make_refiner(control, o, 0), control.num_vertices}) {}
+LoopLimit::~LoopLimit() = default;
+
+std::vector<double> LoopLimit::positions(const std::vector<double>& control) const {
+  std::vector<Point> src(size_t(impl_->num_vertices)), dst(src.size());
+  for (size_t v = 0; v < src.size(); ++v)
+    for (int k = 0; k < 3; ++k) src[v].p[k] = control[3 * v + k];
+  Far::PrimvarRefiner(*impl_->refiner).Limit(src, dst);
+  std::vector<double> out(3 * src.size());
+  for (size_t v = 0; v < dst.size(); ++v)
+    for (int k = 0; k < 3; ++k) out[3 * v + k] = dst[v].p[k];
+  return out;
+}
+
+std::vector<std::pair<int32_t, double>> LoopLimit::influence(int32_t v) const {
+  std::vector<Share> src(size_t(impl_->num_vertices), Share{0.0}), dst(src.size());
+  src[size_t(v)].x = 1.0;
+  Far::PrimvarRefiner(*impl_->refiner).Limit(src, dst);
+  std::vector<std::pair<int32_t, double>> out;
+  for (size_t u = 0; u < dst.size(); ++u)
+    if (dst[u].x != 0) out.push_back({int32_t(u), dst[u].x});
   return out;
 }
 

@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <unordered_map>
 
 #include "ecmaps/geometry.h"
+#include "ecmaps/loop_smooth.h"
 #include "ecmaps/threads.h"
 
 namespace ecmaps {
@@ -75,10 +77,13 @@ void nearest(const Tree& tree, const MeshView& mesh, const Vec3& point, double b
 
 class Untangler {
  public:
+  // limit: judge the Loop limit of the vertices (limit_positions, kept up to
+  // date) instead of the vertices themselves.
   Untangler(const ForwardMap& m, const InverseMap& inverse, int levels, std::vector<double>& V,
             const std::vector<int32_t>& F, const std::vector<int32_t>& vf, std::vector<double>& vb,
-            std::vector<int32_t>& home)
-      : m_(m), inverse_(inverse), step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home) {
+            std::vector<int32_t>& home, const LoopLimit* limit = nullptr, std::vector<double>* limit_positions = nullptr)
+      : m_(m), inverse_(inverse), step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home),
+        limit_(limit), J_(limit ? *limit_positions : V) {
     const MeshView& o = m.original;
     std::vector<int32_t> ids(size_t(o.num_faces));
     std::vector<Eigen::AlignedBox3d> boxes(ids.size());
@@ -100,16 +105,13 @@ class Untangler {
     std::vector<int64_t> fill(start_.begin(), start_.end() - 1);
     for (int64_t f = 0; f < nf; ++f)
       for (int k = 0; k < 3; ++k) around_[fill[F[3 * f + k]]++] = int32_t(f);
+    face_stamp_.assign(nf, 0);
   }
 
   UntangleStats run() {
     UntangleStats st;
     const int64_t nf = int64_t(F_.size() / 3);
-    folded_.assign(nf, 0);
-    // Each chunk writes its own faces' flags: the same for any thread count.
-    for_chunks(nf, 16, inverse_.threads(), {}, "remesh", [&](int, int64_t begin, int64_t end, const std::function<bool()>&) {
-      for (int64_t f = begin; f < end; ++f) folded_[f] = folded(f);
-    });
+    judge_all();
     for (int64_t f = 0; f < nf; ++f) st.folded_before += folded_[f];
     bool rings = false;
     for (int round = 0; round < kMaxRounds; ++round) {
@@ -120,12 +122,45 @@ class Untangler {
         rings = true;  // the folds' own corners are done: their neighbours next
       }
     }
+    if (limit_) {  // the limit of the control points as they end, not as the moves summed it
+      J_ = limit_->positions(V_);
+      judge_all();
+    }
     for (int64_t f = 0; f < nf; ++f) st.folded_after += folded_[f];
     return st;
   }
 
  private:
-  Vec3 position(int32_t v) const { return Vec3(V_[3 * v], V_[3 * v + 1], V_[3 * v + 2]); }
+  // Each chunk writes its own faces' flags: the same for any thread count.
+  void judge_all() {
+    folded_.assign(F_.size() / 3, 0);
+    for_chunks(int64_t(folded_.size()), 16, inverse_.threads(), {}, "remesh",
+               [&](int, int64_t begin, int64_t end, const std::function<bool()>&) {
+                 for (int64_t f = begin; f < end; ++f) folded_[f] = folded(f);
+               });
+  }
+
+  // What is judged: the vertex, or its limit point.
+  Vec3 position(int32_t v) const { return Vec3(J_[3 * v], J_[3 * v + 1], J_[3 * v + 2]); }
+
+  // The judged points that moving vertex v moves, with their shares of its move.
+  const std::vector<std::pair<int32_t, double>>& moved_by(int32_t v) {
+    auto it = influence_.find(v);
+    if (it == influence_.end())
+      it = influence_.emplace(v, limit_ ? limit_->influence(v) : std::vector<std::pair<int32_t, double>>{{v, 1.0}})
+               .first;
+    return it->second;
+  }
+
+  // The faces whose judged corners moving v moves, once each.
+  const std::vector<int32_t>& faces_moved_by(int32_t v) {
+    ++stamp_now_;
+    region_.clear();
+    for (const auto& [u, w] : moved_by(v))
+      for (int64_t i = start_[u]; i < start_[u + 1]; ++i)
+        if (face_stamp_[around_[i]] != stamp_now_) face_stamp_[around_[i]] = stamp_now_, region_.push_back(around_[i]);
+    return region_;
+  }
 
   // Folded: its normal against the closest original triangle's, or no area.
   bool folded(int64_t f) const {
@@ -153,22 +188,22 @@ class Untangler {
     return closest_on_triangle(p, o.vertex(o.faces[3 * t]), o.vertex(o.faces[3 * t + 1]), o.vertex(o.faces[3 * t + 2]), w);
   }
 
-  // The folded faces around v as it is now; -1 if one of them was not
-  // folded before v moved (a move may only mend).
-  int folds_around(int32_t v) const {
+  // The folded faces of a region as it is now; -1 if one of them was not
+  // folded before the move (a move may only mend).
+  int folds_in(const std::vector<int32_t>& region) const {
     int k = 0;
-    for (int64_t i = start_[v]; i < start_[v + 1]; ++i) {
-      if (!folded(around_[i])) continue;
-      if (!folded_[around_[i]]) return -1;
+    for (int32_t f : region) {
+      if (!folded(f)) continue;
+      if (!folded_[f]) return -1;
       ++k;
     }
     return k;
   }
 
-  double smallest_angle_around(int32_t v) const {
+  double smallest_angle_in(const std::vector<int32_t>& region) const {
     double worst = M_PI;
-    for (int64_t i = start_[v]; i < start_[v + 1]; ++i) {
-      const int32_t* t = &F_[3 * size_t(around_[i])];
+    for (int32_t f : region) {
+      const int32_t* t = &F_[3 * size_t(f)];
       for (int k = 0; k < 3; ++k) {
         const Vec3 p = position(t[k]), u = position(t[(k + 1) % 3]) - p, w = position(t[(k + 2) % 3]) - p;
         worst = std::min(worst, std::atan2(u.cross(w).norm(), u.dot(w)));
@@ -190,17 +225,18 @@ class Untangler {
       d[i] = 1, d[j] = -1;
       dirs = {d, -d};
     } else if (inside == 3) {
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-          if (i == j) continue;
-          Eigen::Vector3d d = Eigen::Vector3d::Zero();
-          d[i] = 1, d[j] = -1;
-          dirs.push_back(d);
-          const int k = 3 - i - j;  // the bisector of e_i - e_j and e_i - e_k, as long
-          Eigen::Vector3d e = Eigen::Vector3d::Zero();
-          e[i] = 1, e[j] = -0.5, e[k] = -0.5;
-          dirs.push_back(e / std::sqrt(0.75));
-        }
+      for (int i = 0; i < 3; ++i) {
+        const int j = (i + 1) % 3, k = (i + 2) % 3;
+        Eigen::Vector3d d = Eigen::Vector3d::Zero();
+        d[i] = 1, d[j] = -1;
+        dirs.push_back(d), dirs.push_back(-d);
+        // Towards corner i and away from it, between the lattice directions:
+        // e_i - (e_j + e_k) / 2, as long as they are.
+        Eigen::Vector3d e = Eigen::Vector3d::Zero();
+        e[i] = 1, e[j] = -0.5, e[k] = -0.5;
+        e /= std::sqrt(0.75);
+        dirs.push_back(e), dirs.push_back(-e);
+      }
     }
     std::vector<Eigen::Vector3d> out;
     for (double s : kSteps)
@@ -230,12 +266,16 @@ class Untangler {
     int64_t moved = 0;
     for (int32_t v = 0; v < int32_t(chosen.size()); ++v) {
       if (!chosen[v]) continue;
+      const std::vector<int32_t> region = faces_moved_by(v);
       int now = 0;
-      for (int64_t i = start_[v]; i < start_[v + 1]; ++i) now += folded_[around_[i]];
+      for (int32_t f : region) now += folded_[f];
       if (now == 0) continue;
-      const Vec3 was = position(v);
+      // What a move changes, as it was: the vertex, and the points judged.
+      const Vec3 was(V_[3 * v], V_[3 * v + 1], V_[3 * v + 2]);
       const Eigen::Vector3d was_w(vb_[3 * v], vb_[3 * v + 1], vb_[3 * v + 2]);
       const int32_t was_home = home_[v];
+      std::vector<Vec3> judged;
+      for (const auto& [u, share] : moved_by(v)) judged.push_back(position(u));
       int best = now;
       double best_angle = -1;
       Eigen::Vector3d best_w = was_w;
@@ -244,27 +284,37 @@ class Untangler {
       for (const Eigen::Vector3d& w : trials(v)) {
         const SurfacePoint at = inverse_.locate(vf_[v], w);
         if (at.face < 0) continue;
-        set(v, at.position(m_.original), w, at.face);
-        const int k = folds_around(v);
+        const Vec3 p = at.position(m_.original);
+        place(v, p, w, at.face, was, judged);
+        const int k = folds_in(region);
         if (k < 0) continue;
-        if (k < best || (k == best && k < now && smallest_angle_around(v) > best_angle)) {
-          best = k, best_angle = smallest_angle_around(v), best_w = w, best_p = at.position(m_.original), best_home = at.face;
-        }
+        if (k < best || (k == best && k < now && smallest_angle_in(region) > best_angle))
+          best = k, best_angle = smallest_angle_in(region), best_w = w, best_p = p, best_home = at.face;
       }
       if (best < now) {
-        set(v, best_p, best_w, best_home);
+        place(v, best_p, best_w, best_home, was, judged);
         ++moved;
-        for (int64_t i = start_[v]; i < start_[v + 1]; ++i) folded_[around_[i]] = folded(around_[i]);
+        for (int32_t f : region) folded_[f] = folded(f);
       } else {
-        set(v, was, was_w, was_home);
+        place(v, was, was_w, was_home, was, judged);  // back exactly as it was
       }
     }
     return moved;
   }
 
-  void set(int32_t v, const Vec3& p, const Eigen::Vector3d& w, int32_t home) {
+  // Vertex v at p (parameter point w, in original triangle home); with the
+  // limit judged, its limit points moved from where they were (`judged`,
+  // with v at `was`) by their shares of the move.
+  void place(int32_t v, const Vec3& p, const Eigen::Vector3d& w, int32_t home, const Vec3& was,
+             const std::vector<Vec3>& judged) {
     for (int k = 0; k < 3; ++k) V_[3 * v + k] = p[k], vb_[3 * v + k] = w[k];
     home_[v] = home;
+    if (!limit_) return;  // the vertex itself is judged
+    const auto& shares = moved_by(v);
+    for (size_t i = 0; i < shares.size(); ++i) {
+      const Vec3 q = judged[i] + shares[i].second * (p - was);
+      for (int k = 0; k < 3; ++k) J_[3 * size_t(shares[i].first) + k] = q[k];
+    }
   }
 
   const ForwardMap& m_;
@@ -277,6 +327,11 @@ class Untangler {
   Tree tree_;
   std::vector<Vec3> normals_;  // the original triangles' area normals
   std::vector<int32_t>& home_;  // the original triangle each remesh vertex lies in
+  const LoopLimit* limit_;      // set: the vertices' Loop limit is judged, not the vertices
+  std::vector<double>& J_;      // the points judged: V_ itself, or the limit points
+  std::unordered_map<int32_t, std::vector<std::pair<int32_t, double>>> influence_;
+  std::vector<int32_t> face_stamp_, region_;
+  int32_t stamp_now_ = 0;
   std::vector<int64_t> start_;
   std::vector<int32_t> around_;
   std::vector<char> folded_;
@@ -289,6 +344,16 @@ UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int lev
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home) {
   if (faces.empty() || map.original.num_faces == 0) return {};
   return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home).run();
+}
+
+UntangleStats untangle_limit(const ForwardMap& map, const InverseMap& inverse, int levels, const LoopLimit& limit,
+                             std::vector<double>& vertices, const std::vector<int32_t>& faces,
+                             const std::vector<int32_t>& vertex_face, std::vector<double>& vertex_bary,
+                             std::vector<int32_t>& home, std::vector<double>& limit_positions) {
+  limit_positions = limit.positions(vertices);
+  if (faces.empty() || map.original.num_faces == 0) return {};
+  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, &limit, &limit_positions)
+      .run();
 }
 
 }  // namespace ecmaps

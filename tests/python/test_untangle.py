@@ -136,3 +136,22 @@ def test_the_same_remesh_for_any_number_of_threads(elephant, tmp_path):
 def test_untangle_must_be_a_bool(elephant):
     with pytest.raises(ValueError, match="untangle must be True or False"):
         ecmaps.remesh(elephant, levels=1, untangle="no")
+
+
+def test_loop_limit_folds_are_mended_too():
+    # With Loop limit cow had 89 folds by Blender's judge at 3 levels (87
+    # with the plain remesh mended, since the limit leaves the surface); at
+    # 2 levels the limit of the unmended lattice has these many.
+    V, F = load_shared("cow")
+    p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
+    lattice = ecmaps.remesh(p, levels=2, smooth="limit", untangle=False)
+    r = ecmaps.remesh(p, levels=2, smooth="limit")
+    before = folds(p.vertices, p.faces, lattice.vertices, lattice.faces)
+    after = folds(p.vertices, p.faces, r.vertices, r.faces)
+    assert after.sum() == r.folds["folded_after"] < before.sum() / 2, (after.sum(), before.sum())
+    # The limit of the control points at the vertices' parameter points, on the surface.
+    corners = np.union1d(r.corner_vertices, p.base_corners).tolist()
+    control = p.to_surface(r.vertex_face, r.vertex_bary)
+    limit, _ = ecmaps._core.loop_subdivide(control, r.faces, 0, True, r.crease_edges, corners)
+    diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
+    assert np.abs(limit - r.vertices).max() <= 1e-12 * diag

@@ -7,6 +7,9 @@
 //   optionally move every vertex of the last level to its Loop limit position
 #pragma once
 
+#include <memory>
+#include <utility>
+
 #include "ecmaps/common.h"
 
 namespace ecmaps {
@@ -24,5 +27,22 @@ struct LoopResult {
 };
 
 LoopResult loop_subdivide(const MeshView& mesh, const LoopOptions& options);
+
+// The Loop limit of a control mesh without refinement (smooth="limit"), kept
+// for repeated use: limit points are linear in the control points, so moving
+// one control point moves the limit points of its ring by fixed shares of
+// its move (untangle.h mends Loop-limit folds with them).
+class LoopLimit {
+ public:
+  LoopLimit(const MeshView& control, const LoopOptions& options);  // options.levels and .limit are not read
+  ~LoopLimit();
+  std::vector<double> positions(const std::vector<double>& control) const;  // #V by 3, as loop_subdivide's
+  // The limit points that control point v moves, each with its share of the move.
+  std::vector<std::pair<int32_t, double>> influence(int32_t v) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace ecmaps

@@ -28,6 +28,7 @@
 #pragma once
 
 #include "ecmaps/inverse_map.h"
+#include "ecmaps/loop_smooth.h"
 
 namespace ecmaps {
 
@@ -45,5 +46,14 @@ struct UntangleStats {
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
                        const std::vector<int32_t>& faces, const std::vector<int32_t>& vertex_face,
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home);
+
+// The same for smooth="limit": the faces judged are the Loop limit's of the
+// vertices (the control mesh, on the surface), and a move of a vertex moves
+// the limit points of its ring by their shares (LoopLimit::influence).
+// limit_positions: the limit of the vertices as they end (#V by 3).
+UntangleStats untangle_limit(const ForwardMap& map, const InverseMap& inverse, int levels, const LoopLimit& limit,
+                             std::vector<double>& vertices, const std::vector<int32_t>& faces,
+                             const std::vector<int32_t>& vertex_face, std::vector<double>& vertex_bary,
+                             std::vector<int32_t>& home, std::vector<double>& limit_positions);
 
 }  // namespace ecmaps
