@@ -31,12 +31,14 @@ using Tree = Eigen::KdBVH<double, 3, int32_t>;
 // over an edge between two triangles is as close to both, and a judge may
 // take either (Blender's BVH, in floats, took the other one on elephant).
 constexpr double kTie = 1e-6;
+inline double tie_of(double best2) { return best2 * (1 + kTie) + 1e-300; }
 
 // The original triangles no farther from `point` than the closest one
 // (within kTie), searched within `bound2` (squared): a depth-first walk of
-// the tree, the nearer child first, no allocation (a face has few ties;
-// more than kMaxTies of them, and the closest is taken for all).
-constexpr int kMaxTies = 8;
+// the tree, the nearer child first, no allocation. Ties are as many as the
+// triangles around an original vertex at most; past kMaxTies of them the
+// first kMaxTies found decide.
+constexpr int kMaxTies = 32;
 struct Nearest {
   int32_t faces[kMaxTies];
   double dists[kMaxTies];
@@ -59,8 +61,15 @@ void nearest(const Tree& tree, const MeshView& mesh, const Vec3& point, double b
       const double d = closest_on_triangle(point, mesh.vertex(mesh.faces[3 * t]), mesh.vertex(mesh.faces[3 * t + 1]),
                                            mesh.vertex(mesh.faces[3 * t + 2]), w);
       if (d > bound2) continue;
-      if (d < out.best) out.best = d;
-      if (out.count < kMaxTies) out.faces[out.count] = t, out.dists[out.count] = d, ++out.count;
+      if (d < out.best) {  // a new closest: only its ties stay
+        out.best = d;
+        int kept = 0;
+        for (int i = 0; i < out.count; ++i)
+          if (out.dists[i] <= tie_of(d)) out.faces[kept] = out.faces[i], out.dists[kept] = out.dists[i], ++kept;
+        out.count = kept;
+      }
+      if (d <= tie_of(out.best) && out.count < kMaxTies)
+        out.faces[out.count] = t, out.dists[out.count] = d, ++out.count;
       bound2 = std::min(bound2, out.best * (1 + 2 * kTie) + 1e-300);  // ties stay in reach
     }
     Tree::Index child[2];
@@ -178,7 +187,7 @@ class Untangler {
     nearest(tree_, m_.original, centre, bound2 * (1 + 1e-9) + 1e-300, q);
     if (q.count == 0) return true;
     for (int i = 0; i < q.count; ++i)  // any tie against it folds it
-      if (q.dists[i] <= q.best * (1 + kTie) + 1e-300 && !(n.dot(normals_[q.faces[i]]) > 0)) return true;
+      if (!(n.dot(normals_[q.faces[i]]) > 0)) return true;
     return false;
   }
 
