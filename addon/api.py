@@ -505,10 +505,12 @@ class Remesh:
     (base face, barycentric) each vertex came from (-1 for the vertices that
     Loop refinement adds). crease_edges, corner_vertices: what loop smoothing
     kept sharp. levels, smooth, smooth_levels: how it was made. folds: the
-    faces of the remesh on the surface (before any smoothing) turned against
-    the original surface as the lattice gave them (folded_before), after
-    their vertices were moved a little in the parameter domain to mend them
-    (folded_after), and the moves (vertices_moved); None with untangle=False."""
+    remesh's faces turned against the original surface before mending
+    (folded_before) and after (folded_after), and the moves kept
+    (vertices_moved); with smooth="limit" the faces are the limit's, before
+    and after its own mending (which follows that of the remesh on the
+    surface; the moves are both's); with "refine", those of the remesh on the
+    surface it refines, which alone is mended; None with untangle=False."""
 
     def __init__(self, vertices, faces, vertex_face, vertex_bary, crease_edges, corner_vertices, levels, smooth,
                  smooth_levels):
@@ -537,8 +539,10 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     closest to its centroid), its vertices' parameter points are moved a
     little (within their base face or along their base edge; base vertices
     stay) until it does not, if they can be; every vertex stays on the
-    surface. False keeps every vertex at its lattice point. The counts are in
-    Remesh.folds."""
+    surface. With smooth="limit" the limit's faces are then mended the same
+    way (moving the vertices on the surface moves the limit points around
+    them); Loop refine is not. False keeps every vertex at its lattice point.
+    The counts are in Remesh.folds."""
     _is_map(p, "remesh")
     if not isinstance(untangle, (bool, np.bool_)):
         raise ValueError("untangle must be True or False, got %r" % (untangle,))
