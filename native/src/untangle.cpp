@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <tuple>
 #include <unordered_map>
 
 #include "ecmaps/geometry.h"
@@ -131,6 +132,7 @@ class Untangler {
         rings = true;  // the folds' own corners are done: their neighbours next
       }
     }
+    st.vertices_moved += 2 * pair_moves();
     if (limit_) {  // the limit of the control points as they end, not as the moves summed it
       J_ = limit_->positions(V_);
       judge_all();
@@ -309,6 +311,89 @@ class Untangler {
       }
     }
     return moved;
+  }
+
+  // Two corners of a folded face moved together, each to one of its trial
+  // points: what one move alone cannot mend (a face along a base edge, with
+  // two of its corners on it). Kept under the same rule as a single move.
+  // Returns the pairs moved.
+  int64_t pair_moves() {
+    int64_t moved = 0;
+    for (size_t f = 0; f < folded_.size(); ++f) {
+      for (int k = 0; k < 3 && folded_[f]; ++k) {
+        const int32_t a = F_[3 * f + k], b = F_[3 * f + (k + 1) % 3];
+        const std::vector<Eigen::Vector3d> ta = trials(a), tb = trials(b);
+        if (ta.empty() || tb.empty()) continue;
+        std::vector<int32_t> region = faces_moved_by(a);
+        for (int32_t g : faces_moved_by(b))
+          if (std::find(region.begin(), region.end(), g) == region.end()) region.push_back(g);
+        int now = 0;
+        for (int32_t g : region) now += folded_[g];
+        // Both as they were, and every point judged that either moves.
+        const Change was_a = change_of(a), was_b = change_of(b);
+        std::vector<int32_t> points;
+        for (int32_t v : {a, b})
+          for (const auto& [u, share] : moved_by(v))
+            if (std::find(points.begin(), points.end(), u) == points.end()) points.push_back(u);
+        std::vector<Vec3> judged;
+        for (int32_t u : points) judged.push_back(position(u));
+        // Surface points of b's trials, found once.
+        std::vector<SurfacePoint> at_b;
+        for (const Eigen::Vector3d& w : tb) at_b.push_back(inverse_.locate(vf_[b], w));
+        int best = now;
+        double best_angle = -1;
+        Change best_a = was_a, best_b = was_b;
+        for (const Eigen::Vector3d& wa : ta) {
+          const SurfacePoint sa = inverse_.locate(vf_[a], wa);
+          if (sa.face < 0) continue;
+          const Change ca{sa.position(m_.original), wa, sa.face};
+          for (size_t j = 0; j < tb.size(); ++j) {
+            if (at_b[j].face < 0) continue;
+            const Change cb{at_b[j].position(m_.original), tb[j], at_b[j].face};
+            place_both(a, ca, was_a, b, cb, was_b, points, judged);
+            const int kk = folds_in(region);
+            if (kk < 0) continue;
+            if (kk < best || (kk == best && kk < now && smallest_angle_in(region) > best_angle))
+              best = kk, best_angle = smallest_angle_in(region), best_a = ca, best_b = cb;
+          }
+        }
+        place_both(a, best_a, was_a, b, best_b, was_b, points, judged);  // the best, or back as they were
+        if (best < now) {
+          ++moved;
+          for (int32_t g : region) folded_[g] = folded(g);
+        }
+      }
+    }
+    return moved;
+  }
+
+  struct Change {
+    Vec3 p;
+    Eigen::Vector3d w;
+    int32_t home;
+  };
+  Change change_of(int32_t v) const {
+    return {Vec3(V_[3 * v], V_[3 * v + 1], V_[3 * v + 2]), Eigen::Vector3d(vb_[3 * v], vb_[3 * v + 1], vb_[3 * v + 2]),
+            home_[v]};
+  }
+
+  // a and b placed; the points judged (`points`, as they were in `judged`)
+  // moved by their shares of both moves.
+  void place_both(int32_t a, const Change& ca, const Change& was_a, int32_t b, const Change& cb, const Change& was_b,
+                  const std::vector<int32_t>& points, const std::vector<Vec3>& judged) {
+    for (int k = 0; k < 3; ++k) {
+      V_[3 * a + k] = ca.p[k], vb_[3 * a + k] = ca.w[k];
+      V_[3 * b + k] = cb.p[k], vb_[3 * b + k] = cb.w[k];
+    }
+    home_[a] = ca.home, home_[b] = cb.home;
+    if (!limit_) return;
+    for (size_t i = 0; i < points.size(); ++i) {
+      Vec3 q = judged[i];
+      for (const auto& [v, c, was] : {std::tuple{a, &ca, &was_a}, std::tuple{b, &cb, &was_b}})
+        for (const auto& [u, share] : moved_by(v))
+          if (u == points[i]) q += share * (c->p - was->p);
+      for (int k = 0; k < 3; ++k) J_[3 * size_t(points[i]) + k] = q[k];
+    }
   }
 
   // Vertex v at p (parameter point w, in original triangle home); with the

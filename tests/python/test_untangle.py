@@ -70,12 +70,12 @@ def elephant():
     return ecmaps.parameterize(V, F, target_faces=BASE_FACES)
 
 
-@pytest.mark.parametrize("levels, left", [(2, 1), (3, 0)])
+@pytest.mark.parametrize("levels, left", [(2, 0), (3, 0)])
 def test_elephant_remesh_folds_are_mended(elephant, levels, left):
     # Before the mending, elephant's plain remesh at 300 base faces had 6
     # folds at 2 and at 3 levels (5 at 3 levels by Blender's judge,
     # docs/BENCHMARKS.md); at 2 levels one face (a base vertex and two points
-    # of base edges) cannot be mended by moving one of its vertices.
+    # of base edges) is mended only by moving two of its vertices together.
     p = elephant
     lattice = ecmaps.remesh(p, levels=levels, untangle=False)
     r = ecmaps.remesh(p, levels=levels)

@@ -21,7 +21,9 @@
 //   rounds   until a round moves nothing; then rounds that also try the
 //            rings around the folded faces (a fold that its own corners
 //            cannot mend, mended by a neighbour), until one moves nothing,
-//            at most kMaxRounds in all
+//            at most kMaxRounds in all; last, each pair of corners of a face
+//            still folded, moved together (a base vertex and two points of
+//            a base edge, which no one of them mends alone)
 //
 // The faces are the remesh's (subdivision connectivity is kept); only
 // positions and parameter points change, and only where a face was folded.
