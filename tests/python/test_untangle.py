@@ -4,7 +4,8 @@ A fold is judged here from the arrays alone, apart from the core: a remesh
 face whose normal opposes that of an original triangle closest to its
 centroid (every triangle within 1e-6 of the closest distance counts, as a
 point over an edge is as close to both its triangles), or that has no area.
-The closest triangles come from a brute-force search in numpy. The mended
+The closest triangles come from a search in numpy of every triangle that
+could be closest. The mended
 remesh keeps its faces, its vertices on the surface at their parameter
 points, base vertices in place and points of base edges on them."""
 import numpy as np
@@ -41,9 +42,8 @@ def folds(V, F, RV, RF):
     candidates for each centroid are the triangles whose bounding ball
     reaches within the distance to the nearest remesh corner (a corner lies
     on the surface, so the closest triangle is no farther): a superset,
-    found with scipy's KD-tree of the triangles' centres."""
-    from scipy.spatial import cKDTree
-
+    found in a window of the triangles sorted by their centres' x (numpy
+    only: the second pytest run has Debian's Python, without scipy)."""
     A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     N = np.cross(B - A, C - A)
     mid = (A + B + C) / 3
@@ -51,9 +51,15 @@ def folds(V, F, RV, RF):
     n = np.cross(RV[RF[:, 1]] - RV[RF[:, 0]], RV[RF[:, 2]] - RV[RF[:, 0]])
     centre = RV[RF].mean(axis=1)
     reach = np.sqrt(np.min([((RV[RF[:, k]] - centre) ** 2).sum(1) for k in range(3)], axis=0)) * (1 + 1e-9)
-    near = cKDTree(mid).query_ball_point(centre, reach + radius.max())
-    face = np.repeat(np.arange(len(RF)), [len(x) for x in near])
-    tri = np.concatenate([np.asarray(x, dtype=np.int64) for x in near])
+    order = np.argsort(mid[:, 0], kind="stable")
+    xs = mid[order, 0]
+    pad = reach + radius.max()
+    lo = np.searchsorted(xs, centre[:, 0] - pad, "left")
+    hi = np.searchsorted(xs, centre[:, 0] + pad, "right")
+    face = np.repeat(np.arange(len(RF)), hi - lo)
+    tri = order[np.concatenate([np.arange(a, b) for a, b in zip(lo, hi)])]
+    near = ((mid[tri] - centre[face]) ** 2).sum(1) <= (reach[face] + radius[tri]) ** 2
+    face, tri = face[near], tri[near]
     d = closest_distances(centre[face], A[tri], B[tri], C[tri])
     best = np.full(len(RF), np.inf)
     np.minimum.at(best, face, d)
