@@ -27,7 +27,7 @@ struct Share {
   void AddWithWeight(const Share& s, float w) { x += w * s.x; }
 };
 
-// The refiner of mesh m with o's creases and corners, refined o.levels times
+// The refiner of mesh m with o's creases and corners, refined `levels` times
 // (0: the control mesh itself, for its limit).
 std::unique_ptr<Far::TopologyRefiner> make_refiner(const MeshView& m, const LoopOptions& o, int levels) {
   std::vector<int> verts_per_face(m.num_faces, 3);
