@@ -563,7 +563,7 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     if smooth == "limit" and untangle:  # the limit's own folds mended too (untangle.h untangle_limit)
         m = p._inverse_map().mend_limit(V, F, vf, vb, levels, np.ascontiguousarray(creases, dtype=np.int32).reshape(-1, 2),
                                         corners.tolist())
-        V, vb = m["vertices"], m["vertex_bary"]
+        V, vf, vb = m["vertices"], m["vertex_face"], m["vertex_bary"]
         folds = dict(m["folds"], vertices_moved=folds["vertices_moved"] + m["folds"]["vertices_moved"])
     elif smooth != "none":
         extra = smooth_levels if smooth == "refine" else 0
@@ -639,16 +639,107 @@ def transfer_corners(p: Parameterization, r: Remesh, corner_values):
 
 def _corner_bary(p, r):
     """(g, bary): each remesh face's base face, and its corners' parameter
-    points in it ((k, 3, 3), in g's corner order)."""
+    points in it ((k, 3, 3), in g's corner order). A corner that the remesh
+    moved off a base edge of g into the face across it (untangle) lies
+    outside g: its barycentrics in g, with g and that face unfolded into one
+    plane, have one negative weight; _in_base() takes such points back."""
     per_base = 4 ** r.levels  # remesh() emits each base face's 4^levels faces in turn
     g = np.arange(len(r.faces)) // per_base
     BF = p.base_faces
-    # Each corner's parameter point in its own face's base face g: weights by base vertex id.
     v = r.faces  # (k, 3)
-    ids = BF[r.vertex_face[v]]  # (k, 3 corners, 3)
+    f = r.vertex_face[v]  # (k, 3): each corner's own base face
+    # Each base corner of f as barycentrics of g: a shared vertex by id, the
+    # apex of the face across an edge of g by the unfolding.
+    ids = BF[f]  # (k, 3 corners, 3)
+    M = (BF[g][:, None, None, :] == ids[:, :, :, None]).astype(np.float64)  # (k, corner, f's corner, g's corner)
     w = r.vertex_bary[v]  # (k, 3, 3)
-    target = BF[g][:, None, :, None] == ids[:, :, None, :]  # (k, corner, g's corner, v's corner)
-    return g, (target * w[:, :, None, :]).sum(axis=3)
+    # Weight on a base vertex outside g: moved into the face across an edge.
+    out = np.flatnonzero(((M.sum(axis=3) == 0) & (w > 0)).any(axis=2).ravel())
+    if len(out):
+        M.reshape(-1, 3, 3)[out] = _unfolded(p, np.repeat(g, 3)[out], f.ravel()[out])
+    return g, np.einsum("kcj,kcji->kci", w, M)
+
+
+def _unfolded(p, g, f):
+    """(n, 3, 3): the corners of base faces f[i] as barycentrics of base faces
+    g[i], each f[i] across an edge of g[i], the two laid out in one plane
+    (the edge kept, f's apex on the far side at its distances in space)."""
+    BV, BF = p.base_vertices, p.base_faces
+    G, Fc = BF[g], BF[f]
+    P = BV[G]  # (n, 3, 3)
+    # g in the plane: corner 0 at the origin, corner 1 on the x axis.
+    e1, e2 = P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]
+    l1 = np.linalg.norm(e1, axis=1)
+    x2 = np.einsum("ij,ij->i", e1, e2) / l1
+    y2 = np.sqrt(np.maximum(np.einsum("ij,ij->i", e2, e2) - x2 ** 2, 0.0))
+    Q = np.zeros((len(g), 3, 2))
+    Q[:, 1, 0], Q[:, 2, 0], Q[:, 2, 1] = l1, x2, y2
+    M = (G[:, None, :] == Fc[:, :, None]).astype(np.float64)  # (n, f's corner, g's corner)
+    for i in range(len(g)):
+        apex = int(np.flatnonzero(M[i].sum(axis=1) == 0)[0])  # f's corner not in g
+        shared = [int(np.flatnonzero(M[i, c])[0]) for c in range(3) if c != apex]  # their corners of g
+        a, b = Q[i, shared[0]], Q[i, shared[1]]
+        opposite = Q[i, 3 - shared[0] - shared[1]]
+        x = BV[Fc[i, apex]]
+        da, db = np.linalg.norm(x - BV[G[i, shared[0]]]), np.linalg.norm(x - BV[G[i, shared[1]]])
+        ab = b - a
+        L = np.linalg.norm(ab)
+        t = (da ** 2 - db ** 2 + L ** 2) / (2 * L)
+        h = np.sqrt(max(da ** 2 - t ** 2, 0.0))
+        normal = np.array([-ab[1], ab[0]]) / L
+        if np.dot(opposite - a, normal) > 0:
+            normal = -normal  # the apex on the other side of the edge from g
+        z = a + t * ab / L + h * normal
+        # z's barycentrics in g's layout.
+        T = np.array([[Q[i, 1, 0] - Q[i, 0, 0], Q[i, 2, 0] - Q[i, 0, 0]], [Q[i, 1, 1] - Q[i, 0, 1], Q[i, 2, 1] - Q[i, 0, 1]]])
+        w12 = np.linalg.solve(T, z - Q[i, 0])
+        M[i, apex] = [1 - w12.sum(), w12[0], w12[1]]
+    return M
+
+
+def _in_base(p, g, q):
+    """Points given as barycentrics q ((n, 3), summing to 1) of base faces g,
+    possibly outside g across one of its edges (_corner_bary): (base face,
+    barycentrics >= 0) where they lie. A point past one edge of g is read in
+    the face across it, unfolded; one past two (outside g beyond a corner:
+    no remesh point goes that far) is taken to g's nearest point."""
+    g = np.asarray(g).copy()
+    q = np.array(q, dtype=np.float64)
+    past = q.min(axis=1) < 0
+    if not past.any():
+        return g, q
+    BF = p.base_faces
+    across = _across_edges(BF)
+    for i in np.flatnonzero(past):
+        neg = np.flatnonzero(q[i] < 0)
+        h = -1 if len(neg) != 1 else across.get(_edge_key(BF[g[i], (neg[0] + 1) % 3], BF[g[i], (neg[0] + 2) % 3],
+                                                          g[i]), -1)
+        if h < 0:
+            w = np.maximum(q[i], 0.0)
+            q[i] = w / w.sum()
+            continue
+        M = _unfolded(p, np.array([g[i]]), np.array([h]))[0]  # h's corners in g
+        w = np.linalg.solve(M.T, q[i])
+        w = np.maximum(w, 0.0)  # round-off at h's edge
+        g[i], q[i] = h, w / w.sum()
+    return g, q
+
+
+def _edge_key(a, b, face):
+    return (min(int(a), int(b)), max(int(a), int(b)), int(face))
+
+
+def _across_edges(BF):
+    """{(a, b, f): the other base face with edge (a, b)}."""
+    faces_of = {}
+    for f, t in enumerate(BF.tolist()):
+        for k in range(3):
+            faces_of.setdefault((min(t[k], t[(k + 1) % 3]), max(t[k], t[(k + 1) % 3])), []).append(f)
+    out = {}
+    for (a, b), fs in faces_of.items():
+        if len(fs) == 2:
+            out[(a, b, fs[0])], out[(a, b, fs[1])] = fs[1], fs[0]
+    return out
 
 
 def _corner_points(p, r, g, bary):
@@ -662,8 +753,8 @@ def _corner_points(p, r, g, bary):
     centre = bary.mean(axis=1, keepdims=True)
     nudged = bary + 1e-3 * (centre - bary)
     faces = np.repeat(g, 3)
-    of, _ = p.locate_on_surface(faces, nudged.reshape(-1, 3))
-    exact_face, exact_bary = p.locate_on_surface(faces, bary.reshape(-1, 3))
+    of, _ = p.locate_on_surface(*_in_base(p, faces, nudged.reshape(-1, 3)))
+    exact_face, exact_bary = p.locate_on_surface(*_in_base(p, faces, bary.reshape(-1, 3)))
     X = np.einsum("ki,kij->kj", exact_bary, p.vertices[p.faces[exact_face]])  # the corners' surface points
     T = p.vertices[p.faces[of]]  # (k*3, 3, 3)
     # X's barycentrics in that triangle's plane (X lies on it, or on its edge at a seam).
@@ -752,7 +843,7 @@ def _one_side(p, g, bary, X, of, corner_values, vals):
     if not len(faces):
         return
     centre = bary[faces].mean(axis=1)
-    start, start_bary = p.locate_on_surface(g[faces], centre)
+    start, start_bary = p.locate_on_surface(*_in_base(p, g[faces], centre))
     corners = (3 * faces[:, None] + np.arange(3)).ravel()  # indices into of, X and vals
     last = np.repeat(start, 3)  # per corner: the last triangle on the centre's side
     cut = np.zeros(len(corners), dtype=bool)
@@ -775,7 +866,7 @@ def _one_side(p, g, bary, X, of, corner_values, vals):
             at = centre[face[live]] + t * (bary[faces[face[live]], corner[live]] - centre[face[live]])
             on = tri[far[live]].copy()
             if (~ends).any():
-                on[~ends] = p.locate_on_surface(g[faces[face[live[~ends]]]], at[~ends])[0]
+                on[~ends] = p.locate_on_surface(*_in_base(p, g[faces[face[live[~ends]]]], at[~ends]))[0]
             walking = far[live]
             jump = _jumps(F, corner_values, last[walking], on, scale)
             cut[walking[jump]] = True

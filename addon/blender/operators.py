@@ -457,13 +457,8 @@ def _base_face_tris(p):
 
 def _remesh_face_tris(p, r):
     """The source triangle each remesh face's centroid maps to (r with parameter points)."""
-    per_base = 4 ** r.levels  # remesh() emits each base face's 4^levels faces in turn
-    g = np.arange(len(r.faces)) // per_base
-    BF = p.base_faces
-    ids = BF[r.vertex_face[r.faces]]  # (k, 3 corners, 3)
-    w = r.vertex_bary[r.faces]
-    bary = ((BF[g][:, None, :, None] == ids[:, :, None, :]) * w[:, :, None, :]).sum(axis=3)  # in g's order
-    of, _ = p.locate_on_surface(g, bary.mean(axis=1))
+    g, bary = api._corner_bary(p, r)
+    of, _ = p.locate_on_surface(*api._in_base(p, g, bary.mean(axis=1)))
     return p.source_face[of]
 
 

@@ -269,7 +269,10 @@ void bind_inverse_map(py::module_& m) {
               if (c < 0 || c >= nv) throw py::value_error("mend_limit: bad corner");
             std::vector<double> control(V.data(), V.data() + V.size()), bary(vertex_bary.data(), vertex_bary.data() + 3 * nv),
                 limit;
-            const std::vector<int32_t> faces(F.data(), F.data() + F.size()), vf(vertex_face.data(), vertex_face.data() + nv);
+            const std::vector<int32_t> faces(F.data(), F.data() + F.size());
+            std::vector<int32_t> vf(vertex_face.data(), vertex_face.data() + nv);
+            std::vector<char> on_crease(nv, 0);  // the creases' vertices stay on them
+            for (py::ssize_t i = 0; i < creases.size(); ++i) on_crease[creases.data()[i]] = 1;
             UntangleStats st;
             {
               py::gil_scoped_release release;
@@ -281,11 +284,12 @@ void bind_inverse_map(py::module_& m) {
               std::vector<int32_t> home(nv);
               for (py::ssize_t v = 0; v < nv; ++v)
                 home[v] = self.map->locate(vf[v], Eigen::Vector3d(bary[3 * v], bary[3 * v + 1], bary[3 * v + 2])).face;
-              st = untangle_limit(self.forward, *self.map, levels, loop, control, faces, vf, bary, home, limit);
+              st = untangle_limit(self.forward, *self.map, levels, loop, control, faces, vf, bary, home, on_crease, limit);
             }
             py::dict d;
             d["vertices"] = to_numpy(limit, 3);
             d["control"] = to_numpy(control, 3);
+            d["vertex_face"] = to_numpy(vf, 0);
             d["vertex_bary"] = to_numpy(bary, 3);
             py::dict folds;
             folds["folded_before"] = st.folded_before;

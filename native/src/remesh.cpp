@@ -80,7 +80,6 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
     const Vec3 p = s.face < 0 ? Vec3::Constant(NAN) : s.position(m.original);
     for (int k = 0; k < 3; ++k) out.vertices[3 * v + k] = p[k];
   }
-  if (mend) out.folds = untangle(m, inverse, levels, out.vertices, out.faces, out.vertex_face, out.vertex_bary, home);
   // Creases along the constraint base edges; chain ends (constraint valence
   // other than 2) are corners.
   std::vector<int32_t> valence(nb, 0);
@@ -96,6 +95,11 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
       prev = cur;
     }
     out.crease_edges.insert(out.crease_edges.end(), {prev, hi});
+  }
+  if (mend) {  // the vertices of the creases stay on them
+    std::vector<char> on_crease(total, 0);
+    for (int32_t v : out.crease_edges) on_crease[v] = 1;
+    out.folds = untangle(m, inverse, levels, out.vertices, out.faces, out.vertex_face, out.vertex_bary, home, on_crease);
   }
   for (int32_t v = 0; v < nb; ++v)
     if (valence[v] > 0 && valence[v] != 2) out.corner_vertices.push_back(v);

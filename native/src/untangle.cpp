@@ -9,6 +9,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "ecmaps/base_charts.h"
 #include "ecmaps/geometry.h"
 #include "ecmaps/loop_smooth.h"
 #include "ecmaps/threads.h"
@@ -21,10 +22,14 @@ namespace {
 // Blender's judge): steps up to 0.5 mended cow's folds 78 -> 21, up to 1.0
 // (a neighbour's lattice point) 78 -> 13; 0.75 keeps a vertex off its
 // neighbours' points.
-constexpr double kSteps[] = {0.15, 0.3, 0.5, 0.75};
-constexpr double kMaxStep = 0.75;
+const std::vector<double> kSteps = {0.15, 0.3, 0.5, 0.75};
+// Where those leave folds, the same again with longer moves too. The Loop
+// limit's rounds take them from the start: a control vertex moves its own
+// limit point by about half its move (Loop's limit mask at valence 6), and
+// cow's Loop limit kept 6 folds with the short moves first, 1 with these
+// (2026-12-22, 300 base faces, 3 levels).
+const std::vector<double> kWideSteps = {0.15, 0.3, 0.5, 0.75, 1.0, 1.25};
 constexpr int kMaxRounds = 8;
-static_assert(kSteps[std::size(kSteps) - 1] == kMaxStep);
 
 using Tree = Eigen::KdBVH<double, 3, int32_t>;
 
@@ -90,10 +95,11 @@ class Untangler {
   // limit: judge the Loop limit of the vertices (limit_positions, kept up to
   // date) instead of the vertices themselves.
   Untangler(const ForwardMap& m, const InverseMap& inverse, int levels, std::vector<double>& V,
-            const std::vector<int32_t>& F, const std::vector<int32_t>& vf, std::vector<double>& vb,
-            std::vector<int32_t>& home, const LoopLimit* limit = nullptr, std::vector<double>* limit_positions = nullptr)
+            const std::vector<int32_t>& F, std::vector<int32_t>& vf, std::vector<double>& vb,
+            std::vector<int32_t>& home, const std::vector<char>& on_crease, const LoopLimit* limit = nullptr,
+            std::vector<double>* limit_positions = nullptr)
       : m_(m), inverse_(inverse), step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home),
-        limit_(limit), J_(limit ? *limit_positions : V) {
+        on_crease_(on_crease), limit_(limit), J_(limit ? *limit_positions : V) {
     const MeshView& o = m.original;
     std::vector<int32_t> ids(size_t(o.num_faces));
     std::vector<Eigen::AlignedBox3d> boxes(ids.size());
@@ -123,16 +129,23 @@ class Untangler {
     const int64_t nf = int64_t(F_.size() / 3);
     judge_all();
     for (int64_t f = 0; f < nf; ++f) st.folded_before += folded_[f];
-    bool rings = false;
-    for (int round = 0; round < kMaxRounds; ++round) {
-      const int64_t moved = round_of_moves(rings);
-      st.vertices_moved += moved;
-      if (moved == 0) {
-        if (rings) break;
-        rings = true;  // the folds' own corners are done: their neighbours next
+    // The limit takes the longer moves from the start (kWideSteps).
+    for (const std::vector<double>* steps : {limit_ ? &kWideSteps : &kSteps, &kWideSteps}) {
+      int64_t left = 0;
+      for (int64_t f = 0; f < nf; ++f) left += folded_[f];
+      if (left == 0) break;
+      steps_ = steps;
+      bool rings = false;
+      for (int round = 0; round < kMaxRounds; ++round) {
+        const int64_t moved = round_of_moves(rings);
+        st.vertices_moved += moved;
+        if (moved == 0) {
+          if (rings) break;
+          rings = true;  // the folds' own corners are done: their neighbours next
+        }
       }
+      st.vertices_moved += 2 * pair_moves();
     }
-    st.vertices_moved += 2 * pair_moves();
     if (limit_) {  // the limit of the control points as they end, not as the moves summed it
       J_ = limit_->positions(V_);
       judge_all();
@@ -223,41 +236,64 @@ class Untangler {
     return worst;
   }
 
+  // A parameter point: base face and barycentrics.
+  struct Trial {
+    int32_t face;
+    Eigen::Vector3d w;
+  };
+
   // The parameter points v is tried at: along lattice directions e_i - e_j
-  // (and, inside a face, their bisectors), never leaving its face or edge.
-  std::vector<Eigen::Vector3d> trials(int32_t v) const {
+  // and their bisectors, inside v's base face; a point of a base edge also
+  // along the edge, and, unless the edge carries a crease (a feature or the
+  // boundary, which the remesh must follow), into the faces on either side.
+  // Base vertices stay.
+  std::vector<Trial> trials(int32_t v) const {
     const Eigen::Vector3d w(vb_[3 * v], vb_[3 * v + 1], vb_[3 * v + 2]);
     int inside = 0;
     for (int k = 0; k < 3; ++k) inside += w[k] > 0;
-    std::vector<Eigen::Vector3d> dirs;
-    if (inside == 2) {
+    std::vector<Trial> out;
+    if (inside == 3) {
+      inner_trials(vf_[v], w, out);
+    } else if (inside == 2) {
       const int zero = w[0] == 0 ? 0 : w[1] == 0 ? 1 : 2, i = (zero + 1) % 3, j = (zero + 2) % 3;
       Eigen::Vector3d d = Eigen::Vector3d::Zero();
       d[i] = 1, d[j] = -1;
-      dirs = {d, -d};
-    } else if (inside == 3) {
-      for (int i = 0; i < 3; ++i) {
-        const int j = (i + 1) % 3, k = (i + 2) % 3;
-        Eigen::Vector3d d = Eigen::Vector3d::Zero();
-        d[i] = 1, d[j] = -1;
-        dirs.push_back(d), dirs.push_back(-d);
-        // Towards corner i and away from it, between the lattice directions:
-        // e_i - (e_j + e_k) / 2, as long as they are.
-        Eigen::Vector3d e = Eigen::Vector3d::Zero();
-        e[i] = 1, e[j] = -0.5, e[k] = -0.5;
-        e /= std::sqrt(0.75);
-        dirs.push_back(e), dirs.push_back(-e);
-      }
+      for (double s : *steps_)
+        for (const Eigen::Vector3d& x : {Eigen::Vector3d(w + s * step_ * d), Eigen::Vector3d(w - s * step_ * d)})
+          if (x[i] > 0 && x[j] > 0) out.push_back({vf_[v], x});
+      if (on_crease_[v]) return out;
+      const BaseCharts& base = inverse_.base_charts();
+      const Face& t = base.face(vf_[v]);
+      const int32_t g = base.across(vf_[v], t[i], t[j]);
+      if (g < 0) return out;  // a boundary edge, not marked as a crease
+      inner_trials(vf_[v], w, out);
+      const Face& u = base.face(g);
+      Eigen::Vector3d wg = Eigen::Vector3d::Zero();
+      for (int k = 0; k < 3; ++k) wg[k] = u[k] == t[i] ? w[i] : u[k] == t[j] ? w[j] : 0.0;
+      inner_trials(g, wg, out);
     }
-    std::vector<Eigen::Vector3d> out;
-    for (double s : kSteps)
+    return out;
+  }
+
+  // Points inside face f around w (which may lie on its edge).
+  void inner_trials(int32_t f, const Eigen::Vector3d& w, std::vector<Trial>& out) const {
+    Eigen::Vector3d dirs[12];
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3, k = (i + 2) % 3;
+      Eigen::Vector3d d = Eigen::Vector3d::Zero();
+      d[i] = 1, d[j] = -1;
+      // Towards corner i and away from it, between the lattice directions:
+      // e_i - (e_j + e_k) / 2, as long as they are.
+      Eigen::Vector3d e = Eigen::Vector3d::Zero();
+      e[i] = 1, e[j] = -0.5, e[k] = -0.5;
+      e /= std::sqrt(0.75);
+      dirs[4 * i] = d, dirs[4 * i + 1] = -d, dirs[4 * i + 2] = e, dirs[4 * i + 3] = -e;
+    }
+    for (double s : *steps_)
       for (const Eigen::Vector3d& d : dirs) {
         const Eigen::Vector3d x = w + s * step_ * d;
-        bool ok = true;
-        for (int k = 0; k < 3; ++k) ok = ok && (w[k] > 0 ? x[k] > 0 : x[k] == 0);
-        if (ok) out.push_back(x);
+        if (x[0] > 0 && x[1] > 0 && x[2] > 0) out.push_back({f, x});
       }
-    return out;
   }
 
   // One pass over the vertices of folded faces (with `rings`, also over
@@ -282,32 +318,25 @@ class Untangler {
       for (int32_t f : region) now += folded_[f];
       if (now == 0) continue;
       // What a move changes, as it was: the vertex, and the points judged.
-      const Vec3 was(V_[3 * v], V_[3 * v + 1], V_[3 * v + 2]);
-      const Eigen::Vector3d was_w(vb_[3 * v], vb_[3 * v + 1], vb_[3 * v + 2]);
-      const int32_t was_home = home_[v];
+      const Change was = change_of(v);
       std::vector<Vec3> judged;
       for (const auto& [u, share] : moved_by(v)) judged.push_back(position(u));
       int best = now;
       double best_angle = -1;
-      Eigen::Vector3d best_w = was_w;
-      Vec3 best_p = was;
-      int32_t best_home = was_home;
-      for (const Eigen::Vector3d& w : trials(v)) {
-        const SurfacePoint at = inverse_.locate(vf_[v], w);
-        if (at.face < 0) continue;
-        const Vec3 p = at.position(m_.original);
-        place(v, p, w, at.face, was, judged);
+      Change best_c = was;
+      for (const Trial& t : trials(v)) {
+        const Change c = change_to(t);
+        if (c.home < 0) continue;
+        place(v, c, was, judged);
         const int k = folds_in(region);
         if (k < 0) continue;
         if (k < best || (k == best && k < now && smallest_angle_in(region) > best_angle))
-          best = k, best_angle = smallest_angle_in(region), best_w = w, best_p = p, best_home = at.face;
+          best = k, best_angle = smallest_angle_in(region), best_c = c;
       }
+      place(v, best_c, was, judged);  // the best, or back exactly as it was
       if (best < now) {
-        place(v, best_p, best_w, best_home, was, judged);
         ++moved;
         for (int32_t f : region) folded_[f] = folded(f);
-      } else {
-        place(v, was, was_w, was_home, was, judged);  // back exactly as it was
       }
     }
     return moved;
@@ -322,7 +351,7 @@ class Untangler {
     for (size_t f = 0; f < folded_.size(); ++f) {
       for (int k = 0; k < 3 && folded_[f]; ++k) {
         const int32_t a = F_[3 * f + k], b = F_[3 * f + (k + 1) % 3];
-        const std::vector<Eigen::Vector3d> ta = trials(a), tb = trials(b);
+        const std::vector<Trial> ta = trials(a), tb = trials(b);
         if (ta.empty() || tb.empty()) continue;
         std::vector<int32_t> region = faces_moved_by(a);
         for (int32_t g : faces_moved_by(b))
@@ -338,18 +367,16 @@ class Untangler {
         std::vector<Vec3> judged;
         for (int32_t u : points) judged.push_back(position(u));
         // Surface points of b's trials, found once.
-        std::vector<SurfacePoint> at_b;
-        for (const Eigen::Vector3d& w : tb) at_b.push_back(inverse_.locate(vf_[b], w));
+        std::vector<Change> at_b;
+        for (const Trial& t : tb) at_b.push_back(change_to(t));
         int best = now;
         double best_angle = -1;
         Change best_a = was_a, best_b = was_b;
-        for (const Eigen::Vector3d& wa : ta) {
-          const SurfacePoint sa = inverse_.locate(vf_[a], wa);
-          if (sa.face < 0) continue;
-          const Change ca{sa.position(m_.original), wa, sa.face};
-          for (size_t j = 0; j < tb.size(); ++j) {
-            if (at_b[j].face < 0) continue;
-            const Change cb{at_b[j].position(m_.original), tb[j], at_b[j].face};
+        for (const Trial& t : ta) {
+          const Change ca = change_to(t);
+          if (ca.home < 0) continue;
+          for (const Change& cb : at_b) {
+            if (cb.home < 0) continue;
             place_both(a, ca, was_a, b, cb, was_b, points, judged);
             const int kk = folds_in(region);
             if (kk < 0) continue;
@@ -367,25 +394,33 @@ class Untangler {
     return moved;
   }
 
+  // A vertex where it is or may go: its point in space, its parameter point
+  // (base face, barycentrics) and the original triangle it lies in.
   struct Change {
     Vec3 p;
+    int32_t face;
     Eigen::Vector3d w;
     int32_t home;
   };
   Change change_of(int32_t v) const {
-    return {Vec3(V_[3 * v], V_[3 * v + 1], V_[3 * v + 2]), Eigen::Vector3d(vb_[3 * v], vb_[3 * v + 1], vb_[3 * v + 2]),
-            home_[v]};
+    return {Vec3(V_[3 * v], V_[3 * v + 1], V_[3 * v + 2]), vf_[v],
+            Eigen::Vector3d(vb_[3 * v], vb_[3 * v + 1], vb_[3 * v + 2]), home_[v]};
+  }
+  // Trial point t on the surface (home -1: the inverse map has no answer).
+  Change change_to(const Trial& t) const {
+    const SurfacePoint at = inverse_.locate(t.face, t.w);
+    return {at.face < 0 ? Vec3::Zero() : at.position(m_.original), t.face, t.w, at.face};
+  }
+  void set(int32_t v, const Change& c) {
+    for (int k = 0; k < 3; ++k) V_[3 * v + k] = c.p[k], vb_[3 * v + k] = c.w[k];
+    vf_[v] = c.face, home_[v] = c.home;
   }
 
   // a and b placed; the points judged (`points`, as they were in `judged`)
   // moved by their shares of both moves.
   void place_both(int32_t a, const Change& ca, const Change& was_a, int32_t b, const Change& cb, const Change& was_b,
                   const std::vector<int32_t>& points, const std::vector<Vec3>& judged) {
-    for (int k = 0; k < 3; ++k) {
-      V_[3 * a + k] = ca.p[k], vb_[3 * a + k] = ca.w[k];
-      V_[3 * b + k] = cb.p[k], vb_[3 * b + k] = cb.w[k];
-    }
-    home_[a] = ca.home, home_[b] = cb.home;
+    set(a, ca), set(b, cb);
     if (!limit_) return;
     for (size_t i = 0; i < points.size(); ++i) {
       Vec3 q = judged[i];
@@ -396,17 +431,15 @@ class Untangler {
     }
   }
 
-  // Vertex v at p (parameter point w, in original triangle home); with the
-  // limit judged, its limit points moved from where they were (`judged`,
-  // with v at `was`) by their shares of the move.
-  void place(int32_t v, const Vec3& p, const Eigen::Vector3d& w, int32_t home, const Vec3& was,
-             const std::vector<Vec3>& judged) {
-    for (int k = 0; k < 3; ++k) V_[3 * v + k] = p[k], vb_[3 * v + k] = w[k];
-    home_[v] = home;
+  // Vertex v placed as c; with the limit judged, its limit points moved
+  // from where they were (`judged`, with v as `was`) by their shares of the
+  // move.
+  void place(int32_t v, const Change& c, const Change& was, const std::vector<Vec3>& judged) {
+    set(v, c);
     if (!limit_) return;  // the vertex itself is judged
     const auto& shares = moved_by(v);
     for (size_t i = 0; i < shares.size(); ++i) {
-      const Vec3 q = judged[i] + shares[i].second * (p - was);
+      const Vec3 q = judged[i] + shares[i].second * (c.p - was.p);
       for (int k = 0; k < 3; ++k) J_[3 * size_t(shares[i].first) + k] = q[k];
     }
   }
@@ -414,13 +447,15 @@ class Untangler {
   const ForwardMap& m_;
   const InverseMap& inverse_;
   const double step_;  // one lattice step, in barycentric units
+  const std::vector<double>* steps_ = &kSteps;  // the moves tried, in lattice steps
   std::vector<double>& V_;
   const std::vector<int32_t>& F_;
-  const std::vector<int32_t>& vf_;
+  std::vector<int32_t>& vf_;  // each vertex's base face: an edge point may move into the face across
   std::vector<double>& vb_;
   Tree tree_;
   std::vector<Vec3> normals_;  // the original triangles' area normals
   std::vector<int32_t>& home_;  // the original triangle each remesh vertex lies in
+  const std::vector<char>& on_crease_;  // vertices that stay on their base edge (features, boundaries)
   const LoopLimit* limit_;      // set: the vertices' Loop limit is judged, not the vertices
   std::vector<double>& J_;      // the points judged: V_ itself, or the limit points
   std::unordered_map<int32_t, std::vector<std::pair<int32_t, double>>> influence_;
@@ -434,19 +469,21 @@ class Untangler {
 }  // namespace
 
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
-                       const std::vector<int32_t>& faces, const std::vector<int32_t>& vertex_face,
-                       std::vector<double>& vertex_bary, std::vector<int32_t>& home) {
+                       const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
+                       std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease) {
   if (faces.empty() || map.original.num_faces == 0) return {};
-  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home).run();
+  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease).run();
 }
 
 UntangleStats untangle_limit(const ForwardMap& map, const InverseMap& inverse, int levels, const LoopLimit& limit,
                              std::vector<double>& vertices, const std::vector<int32_t>& faces,
-                             const std::vector<int32_t>& vertex_face, std::vector<double>& vertex_bary,
-                             std::vector<int32_t>& home, std::vector<double>& limit_positions) {
+                             std::vector<int32_t>& vertex_face, std::vector<double>& vertex_bary,
+                             std::vector<int32_t>& home, const std::vector<char>& on_crease,
+                             std::vector<double>& limit_positions) {
   limit_positions = limit.positions(vertices);
   if (faces.empty() || map.original.num_faces == 0) return {};
-  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, &limit, &limit_positions)
+  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, &limit,
+                   &limit_positions)
       .run();
 }
 

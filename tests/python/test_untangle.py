@@ -5,9 +5,10 @@ face whose normal opposes that of an original triangle closest to its
 centroid (every triangle within 1e-6 of the closest distance counts, as a
 point over an edge is as close to both its triangles), or that has no area.
 The closest triangles come from a search in numpy of every triangle that
-could be closest. The mended
-remesh keeps its faces, its vertices on the surface at their parameter
-points, base vertices in place and points of base edges on them."""
+could be closest. The mended remesh keeps its faces and its vertices on the
+surface at their parameter points; base vertices stay in place, points of
+crease edges (features, boundaries) on them, inner points in their face, and
+a point of any other base edge in one of the edge's two faces."""
 import numpy as np
 import pytest
 
@@ -100,21 +101,60 @@ def test_the_mended_remesh_is_the_lattice_moved_on_the_surface(elephant):
     r = ecmaps.remesh(p, levels=levels)
     assert lattice.folds is None
     assert np.array_equal(r.faces, lattice.faces)
-    assert np.array_equal(r.vertex_face, lattice.vertex_face)
-    moved = np.nonzero(np.abs(r.vertex_bary - lattice.vertex_bary).max(axis=1) > 0)[0]
-    assert len(moved) == r.folds["vertices_moved"] > 0  # each vertex moved at most once here
+    w = in_faces_of(p, r, lattice)
+    moved = np.nonzero(np.abs(r.vertex_bary - w).max(axis=1) > 0)[0]
+    assert len(moved) > 0 and len(moved) <= r.folds["vertices_moved"]
     # On the surface, at its parameter point (the round trip through the inverse map).
     diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
     assert np.abs(p.to_surface(r.vertex_face, r.vertex_bary) - r.vertices).max() <= 1e-12 * diag
-    # Base vertices stay; a point of a base edge stays on it, an inner point inside its face.
-    assert np.array_equal((r.vertex_bary > 0), (lattice.vertex_bary > 0))
-    assert np.allclose(r.vertex_bary.sum(axis=1), 1.0, atol=1e-12)
-    # Moved by at most 0.75 of a lattice step (the bisector directions
-    # change one barycentric by 2/sqrt(3) of that).
-    assert np.abs(r.vertex_bary - lattice.vertex_bary).max() <= 0.75 * 2 / np.sqrt(3) / 2 ** levels + 1e-12
+    assert np.allclose(r.vertex_bary.sum(axis=1), 1.0, atol=1e-12) and (r.vertex_bary >= 0).all()
+    # Where a vertex may go, by where its lattice point is.
+    kind = (lattice.vertex_bary > 0).sum(axis=1)
+    base, inner, edge = kind == 1, kind == 3, kind == 2
+    assert np.array_equal(r.vertex_bary[base], lattice.vertex_bary[base])
+    assert np.array_equal(r.vertex_face[base | inner], lattice.vertex_face[base | inner])
+    assert (r.vertex_bary[inner] > 0).all()
+    left_edge = edge & (r.vertex_bary > 0).all(axis=1)
+    assert left_edge.any(), "the test wants a point of a base edge moved off it"
+    # Moved by at most 1.25 lattice steps (the longest move tried; the
+    # bisector directions change one barycentric by 2/sqrt(3) of that).
+    assert np.abs(r.vertex_bary - w).max() <= 1.25 * 2 / np.sqrt(3) / 2 ** levels + 1e-12
     # Only the moved vertices changed place.
     still = np.setdiff1d(np.arange(len(r.vertices)), moved)
     assert np.array_equal(r.vertices[still], lattice.vertices[still])
+
+
+def in_faces_of(p, r, lattice):
+    """The lattice's parameter points written in the faces r gives its
+    vertices. A vertex may change face only from a point of a base edge to
+    the face across it, where its barycentrics are the same weights of the
+    edge's two base vertices (asserted here)."""
+    w = lattice.vertex_bary.copy()
+    for v in np.nonzero(r.vertex_face != lattice.vertex_face)[0]:
+        f, g = p.base_faces[lattice.vertex_face[v]], p.base_faces[r.vertex_face[v]]
+        assert (lattice.vertex_bary[v] > 0).sum() == 2, "only a point of a base edge changes face"
+        weight = {int(f[k]): lattice.vertex_bary[v, k] for k in range(3) if lattice.vertex_bary[v, k] > 0}
+        assert set(weight) <= set(g.tolist()), "a vertex went to a face that does not hold its base edge"
+        w[v] = [weight.get(int(x), 0.0) for x in g]
+    return w
+
+
+def test_points_of_creases_stay_on_them():
+    # cow with 90 degree features has feature chains with folds along them
+    # (119 by Blender's judge at 3 levels); the remesh must still follow the
+    # chains, so their points move only along them.
+    V, F = load_shared("cow")
+    p = ecmaps.parameterize(V, F, target_faces=BASE_FACES, feature_angle=90.0)
+    lattice = ecmaps.remesh(p, levels=2, untangle=False)
+    for smooth in ("none", "limit"):
+        r = ecmaps.remesh(p, levels=2, smooth=smooth)
+        assert r.folds["vertices_moved"] > 0
+        on = np.unique(r.crease_edges)
+        assert len(on) > 0
+        assert np.array_equal(r.vertex_face[on], lattice.vertex_face[on])
+        assert np.array_equal(r.vertex_bary[on] > 0, lattice.vertex_bary[on] > 0)
+        # ... and some of them did move along.
+        assert (np.abs(r.vertex_bary[on] - lattice.vertex_bary[on]).max(axis=1) > 0).any()
 
 
 def test_no_move_adds_a_fold():
@@ -161,3 +201,25 @@ def test_loop_limit_folds_are_mended_too():
     limit, _ = ecmaps._core.loop_subdivide(control, r.faces, 0, True, r.crease_edges, corners)
     diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
     assert np.abs(limit - r.vertices).max() <= 1e-12 * diag
+
+
+def test_corners_moved_off_their_base_face_carry_values(elephant):
+    # A remesh face's corner moved off a base edge into the face across it
+    # lies outside the face's own base face: per-corner values (UVs) must
+    # still be read at that corner's own surface point.
+    p = elephant
+    r = ecmaps.remesh(p, levels=3)
+    g = np.arange(len(r.faces)) // 4 ** 3
+    BF = p.base_faces
+    f = r.vertex_face[r.faces]
+    outside = ((~(BF[f][:, :, :, None] == BF[g][:, None, None, :]).any(axis=3)) & (r.vertex_bary[r.faces] > 0)).any(axis=2)
+    assert outside.any(), "the test wants corners outside their face's base face"
+    diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
+    X = ecmaps.transfer_corners(p, r, p.vertices[p.faces])
+    assert np.abs(X - r.vertices[r.faces])[outside].max() < 1e-6 * diag
+    # Their parameter points, written in g (outside it) and taken back, are theirs.
+    from ecmaps import api
+    gg, bary = api._corner_bary(p, r)
+    face, w = api._in_base(p, np.repeat(gg, 3)[outside.ravel()], bary.reshape(-1, 3)[outside.ravel()])
+    assert np.array_equal(face, f[outside])
+    assert np.abs(w - r.vertex_bary[r.faces][outside]).max() < 1e-12

@@ -9,11 +9,13 @@
 //            KdBVH of the original triangles, searched no farther than the
 //            face's nearest corner, which lies on the surface
 //   moves    each vertex of a folded face, in vertex order, tried at
-//            parameter points around its own: an inner lattice point within
-//            its base face, a point of a base edge along that edge, up to
-//            kMaxStep of a lattice step (base vertices stay); each point is
-//            taken onto the surface through the inverse map, so every vertex
-//            stays exactly on the original surface at its parameter point
+//            parameter points around its own, up to 0.75 of a lattice step:
+//            an inner lattice point within its base face; a point of a base
+//            edge along that edge and, unless the edge is a crease (feature
+//            or boundary: on_crease), into either of its faces, whose point
+//            it then is; base vertices stay; each point is taken onto the
+//            surface through the inverse map, so every vertex stays exactly
+//            on the original surface at its parameter point
 //   kept     the point that leaves the fewest of the vertex's faces folded,
 //            if fewer than before and none of them newly folded (ties: the
 //            largest smallest angle): a move only mends, so no face that the
@@ -23,10 +25,14 @@
 //            cannot mend, mended by a neighbour), until one moves nothing,
 //            at most kMaxRounds in all; last, each pair of corners of a face
 //            still folded, moved together (a base vertex and two points of
-//            a base edge, which no one of them mends alone)
+//            a base edge, which no one of them mends alone); where folds
+//            are left, all of it again with moves up to 1.25 lattice steps
+//            (the Loop limit takes those from the start)
 //
 // The faces are the remesh's (subdivision connectivity is kept); only
 // positions and parameter points change, and only where a face was folded.
+// A point moved off a base edge lies outside the base face of the remesh
+// faces on the edge's other side (api._corner_bary reads it there).
 #pragma once
 
 #include "ecmaps/inverse_map.h"
@@ -43,11 +49,12 @@ struct UntangleStats {
 // vertices (#V by 3), faces (#F by 3), vertex_face / vertex_bary (the
 // parameter points) of a remesh with 2^levels lattice steps per base edge,
 // and home: the original triangle each vertex lies in (inverse.locate);
-// positions, barycentrics and homes are updated in place (a vertex keeps its
-// base face). The folds are found on inverse.threads() cores.
+// positions, parameter points and homes are updated in place. on_crease: the
+// vertices that must stay on their base edge. The folds are found on
+// inverse.threads() cores.
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
-                       const std::vector<int32_t>& faces, const std::vector<int32_t>& vertex_face,
-                       std::vector<double>& vertex_bary, std::vector<int32_t>& home);
+                       const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
+                       std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease);
 
 // The same for smooth="limit": the faces judged are the Loop limit's of the
 // vertices (the control mesh, on the surface), and a move of a vertex moves
@@ -55,7 +62,8 @@ UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int lev
 // limit_positions: the limit of the vertices as they end (#V by 3).
 UntangleStats untangle_limit(const ForwardMap& map, const InverseMap& inverse, int levels, const LoopLimit& limit,
                              std::vector<double>& vertices, const std::vector<int32_t>& faces,
-                             const std::vector<int32_t>& vertex_face, std::vector<double>& vertex_bary,
-                             std::vector<int32_t>& home, std::vector<double>& limit_positions);
+                             std::vector<int32_t>& vertex_face, std::vector<double>& vertex_bary,
+                             std::vector<int32_t>& home, const std::vector<char>& on_crease,
+                             std::vector<double>& limit_positions);
 
 }  // namespace ecmaps
