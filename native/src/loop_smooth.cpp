@@ -4,7 +4,9 @@
 #include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 
+#include <algorithm>
 #include <memory>
+#include <unordered_map>
 
 namespace ecmaps {
 namespace {
@@ -99,10 +101,32 @@ LoopResult loop_subdivide(const MeshView& m, const LoopOptions& o) {
 struct LoopLimit::Impl {
   std::unique_ptr<Far::TopologyRefiner> refiner;
   int64_t num_vertices;
+  // The control mesh's topology, for influence()'s neighbourhoods.
+  std::vector<int32_t> faces;
+  std::vector<int64_t> start;    // vertex v's faces: around[start[v] .. start[v+1])
+  std::vector<int32_t> around;
+  std::vector<std::vector<int32_t>> creases_at;  // per vertex: the crease edges (into options.creases) at it
+  std::vector<char> corner;                       // per vertex
+  LoopOptions options;
 };
 
 LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o)
-    : impl_(new Impl{make_refiner(control, o, 0), control.num_vertices}) {}
+    : impl_(new Impl{make_refiner(control, o, 0), control.num_vertices,
+                     std::vector<int32_t>(control.faces, control.faces + 3 * control.num_faces), {}, {}, {}, {}, o}) {
+  Impl& m = *impl_;
+  m.creases_at.resize(size_t(m.num_vertices));
+  for (size_t e = 0; e < o.creases.size(); ++e)
+    for (int32_t u : o.creases[e]) m.creases_at[size_t(u)].push_back(int32_t(e));
+  m.corner.assign(size_t(m.num_vertices), 0);
+  for (int32_t c : o.corners) m.corner[size_t(c)] = 1;
+  m.start.assign(size_t(m.num_vertices) + 1, 0);
+  for (int32_t x : m.faces) ++m.start[size_t(x) + 1];
+  for (int64_t v = 0; v < m.num_vertices; ++v) m.start[v + 1] += m.start[v];
+  m.around.resize(m.faces.size());
+  std::vector<int64_t> fill(m.start.begin(), m.start.end() - 1);
+  for (size_t f = 0; f < m.faces.size() / 3; ++f)
+    for (int k = 0; k < 3; ++k) m.around[size_t(fill[m.faces[3 * f + k]]++)] = int32_t(f);
+}
 LoopLimit::~LoopLimit() = default;
 
 std::vector<double> LoopLimit::positions(const std::vector<double>& control) const {
@@ -116,13 +140,59 @@ std::vector<double> LoopLimit::positions(const std::vector<double>& control) con
   return out;
 }
 
+// A limit point depends on its control point and that point's ring (Loop's
+// limit masks), so v moves the limit points of v and its ring only. Their
+// shares come from OpenSubdiv's Limit of a unit impulse at v on the faces
+// around v's ring alone: there each of those points has all its faces, edge
+// tags and boundary as in the whole mesh, so its mask is the same (the
+// neighbourhood's own border, two edges out, is nobody's ring that counts).
+// O(ring) instead of a limit of the whole mesh per vertex.
 std::vector<std::pair<int32_t, double>> LoopLimit::influence(int32_t v) const {
-  std::vector<Share> src(size_t(impl_->num_vertices), Share{0.0}), dst(src.size());
-  src[size_t(v)].x = 1.0;
-  Far::PrimvarRefiner(*impl_->refiner).Limit(src, dst);
+  const Impl& m = *impl_;
+  auto faces_of = [&](int32_t u) { return std::make_pair(m.around.begin() + m.start[u], m.around.begin() + m.start[u + 1]); };
+  // v's closed ring, then every face touching it.
+  std::vector<int32_t> ring{v};
+  for (auto [b, e] = faces_of(v); b != e; ++b)
+    for (int k = 0; k < 3; ++k) ring.push_back(m.faces[3 * size_t(*b) + k]);
+  std::sort(ring.begin() + 1, ring.end());
+  ring.erase(std::unique(ring.begin() + 1, ring.end()), ring.end());
+  ring.erase(std::remove(ring.begin() + 1, ring.end(), v), ring.end());
+  std::vector<int32_t> faces;
+  for (int32_t u : ring)
+    for (auto [b, e] = faces_of(u); b != e; ++b) faces.push_back(*b);
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  // The neighbourhood as a mesh of its own, its vertices numbered in order met (v first).
+  std::unordered_map<int32_t, int32_t> local;
+  std::vector<int32_t> global, local_faces;
+  auto id = [&](int32_t u) {
+    auto [it, added] = local.emplace(u, int32_t(global.size()));
+    if (added) global.push_back(u);
+    return it->second;
+  };
+  for (int32_t u : ring) id(u);
+  for (int32_t f : faces)
+    for (int k = 0; k < 3; ++k) local_faces.push_back(id(m.faces[3 * size_t(f) + k]));
+  LoopOptions o;  // the creases and corners there
+  for (size_t i = 0; i < global.size(); ++i) {
+    for (int32_t e : m.creases_at[size_t(global[i])]) {
+      const auto& c = m.options.creases[size_t(e)];
+      const int32_t other = c[0] == global[i] ? c[1] : c[0];
+      auto it = local.find(other);
+      if (it != local.end() && size_t(it->second) > i) o.creases.push_back({int32_t(i), it->second});  // once each
+    }
+    if (m.corner[size_t(global[i])]) o.corners.push_back(int32_t(i));
+  }
+  const std::vector<double> no_positions(3 * global.size(), 0.0);
+  const MeshView mesh{no_positions.data(), int64_t(global.size()), local_faces.data(), int64_t(faces.size())};
+  std::unique_ptr<Far::TopologyRefiner> refiner = make_refiner(mesh, o, 0);
+  std::vector<Share> src(global.size(), Share{0.0}), dst(src.size());
+  src[0].x = 1.0;
+  Far::PrimvarRefiner(*refiner).Limit(src, dst);
   std::vector<std::pair<int32_t, double>> out;
-  for (size_t u = 0; u < dst.size(); ++u)
-    if (dst[u].x != 0) out.push_back({int32_t(u), dst[u].x});
+  for (size_t i = 0; i < ring.size(); ++i)  // the points whose whole ring is here
+    if (dst[i].x != 0) out.push_back({global[i], dst[i].x});
+  std::sort(out.begin(), out.end());
   return out;
 }
 

@@ -30,6 +30,7 @@ const std::vector<double> kSteps = {0.15, 0.3, 0.5, 0.75};
 // (2026-12-22, 300 base faces, 3 levels).
 const std::vector<double> kWideSteps = {0.15, 0.3, 0.5, 0.75, 1.0, 1.25};
 constexpr int kMaxRounds = 8;
+constexpr int kMaxStages = 4;
 
 using Tree = Eigen::KdBVH<double, 3, int32_t>;
 
@@ -129,22 +130,27 @@ class Untangler {
     const int64_t nf = int64_t(F_.size() / 3);
     judge_all();
     for (int64_t f = 0; f < nf; ++f) st.folded_before += folded_[f];
-    // The limit takes the longer moves from the start (kWideSteps).
-    for (const std::vector<double>* steps : {limit_ ? &kWideSteps : &kSteps, &kWideSteps}) {
+    // Stages: the short moves (not for the limit), then the long ones, again
+    // while a stage moves anything (a pair moved opens single moves).
+    steps_ = limit_ ? &kWideSteps : &kSteps;
+    for (int stage = 0; stage < kMaxStages; ++stage) {
       int64_t left = 0;
       for (int64_t f = 0; f < nf; ++f) left += folded_[f];
       if (left == 0) break;
-      steps_ = steps;
+      int64_t moved = 0;
       bool rings = false;
       for (int round = 0; round < kMaxRounds; ++round) {
-        const int64_t moved = round_of_moves(rings);
-        st.vertices_moved += moved;
-        if (moved == 0) {
+        const int64_t now = round_of_moves(rings);
+        moved += now;
+        if (now == 0) {
           if (rings) break;
           rings = true;  // the folds' own corners are done: their neighbours next
         }
       }
-      st.vertices_moved += 2 * pair_moves();
+      moved += 2 * pair_moves();
+      st.vertices_moved += moved;
+      if (moved == 0 && steps_ == &kWideSteps) break;
+      steps_ = &kWideSteps;
     }
     if (limit_) {  // the limit of the control points as they end, not as the moves summed it
       J_ = limit_->positions(V_);
@@ -213,15 +219,24 @@ class Untangler {
   }
 
   // The folded faces of a region as it is now; -1 if one of them was not
-  // folded before the move (a move may only mend).
-  int folds_in(const std::vector<int32_t>& region) const {
+  // folded before the move (a move may only mend); past `most` folded (a
+  // move no better than the best found), most + 1 at once. The region lists
+  // its folded faces first (by_folds_first), so that bound ends the count
+  // early: most trials of a fold leave it folded.
+  int folds_in(const std::vector<int32_t>& region, int most) const {
     int k = 0;
     for (int32_t f : region) {
       if (!folded(f)) continue;
       if (!folded_[f]) return -1;
-      ++k;
+      if (++k > most) return k;
     }
     return k;
+  }
+  // The most folds a trial may leave and still be kept or tie the best
+  // (ties matter once the best mends something).
+  static int most_kept(int best, int now) { return best < now ? best : now - 1; }
+  void by_folds_first(std::vector<int32_t>& region) const {
+    std::stable_partition(region.begin(), region.end(), [&](int32_t f) { return folded_[f] != 0; });
   }
 
   double smallest_angle_in(const std::vector<int32_t>& region) const {
@@ -313,7 +328,8 @@ class Untangler {
     int64_t moved = 0;
     for (int32_t v = 0; v < int32_t(chosen.size()); ++v) {
       if (!chosen[v]) continue;
-      const std::vector<int32_t> region = faces_moved_by(v);
+      std::vector<int32_t> region = faces_moved_by(v);
+      by_folds_first(region);
       int now = 0;
       for (int32_t f : region) now += folded_[f];
       if (now == 0) continue;
@@ -328,7 +344,7 @@ class Untangler {
         const Change c = change_to(t);
         if (c.home < 0) continue;
         place(v, c, was, judged);
-        const int k = folds_in(region);
+        const int k = folds_in(region, most_kept(best, now));
         if (k < 0) continue;
         if (k < best || (k == best && k < now && smallest_angle_in(region) > best_angle))
           best = k, best_angle = smallest_angle_in(region), best_c = c;
@@ -356,6 +372,7 @@ class Untangler {
         std::vector<int32_t> region = faces_moved_by(a);
         for (int32_t g : faces_moved_by(b))
           if (std::find(region.begin(), region.end(), g) == region.end()) region.push_back(g);
+        by_folds_first(region);
         int now = 0;
         for (int32_t g : region) now += folded_[g];
         // Both as they were, and every point judged that either moves.
@@ -378,7 +395,7 @@ class Untangler {
           for (const Change& cb : at_b) {
             if (cb.home < 0) continue;
             place_both(a, ca, was_a, b, cb, was_b, points, judged);
-            const int kk = folds_in(region);
+            const int kk = folds_in(region, most_kept(best, now));
             if (kk < 0) continue;
             if (kk < best || (kk == best && kk < now && smallest_angle_in(region) > best_angle))
               best = kk, best_angle = smallest_angle_in(region), best_a = ca, best_b = cb;

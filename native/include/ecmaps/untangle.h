@@ -27,7 +27,8 @@
 //            still folded, moved together (a base vertex and two points of
 //            a base edge, which no one of them mends alone); where folds
 //            are left, all of it again with moves up to 1.25 lattice steps
-//            (the Loop limit takes those from the start)
+//            (the Loop limit takes those from the start), again while that
+//            moves anything
 //
 // The faces are the remesh's (subdivision connectivity is kept); only
 // positions and parameter points change, and only where a face was folded.
