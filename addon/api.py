@@ -503,7 +503,9 @@ class Remesh:
 
     vertices, faces: the mesh. vertex_face, vertex_bary: the parameter point
     (base face, barycentric) each vertex came from (-1 for the vertices that
-    Loop refinement adds). crease_edges, corner_vertices: what loop smoothing
+    Loop refinement adds); a vertex that the mending moved off a base edge
+    names the face beside the edge it moved into, so a face's corners may lie
+    in the base face next to its own. crease_edges, corner_vertices: what loop smoothing
     kept sharp. levels, smooth, smooth_levels: how it was made. folds: the
     remesh's faces turned against the original surface before mending
     (folded_before) and after (folded_after), and the moves kept
@@ -533,12 +535,15 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     the limit (smooth="refine"). Base edges that carry features or boundaries
     stay sharp (OpenSubdiv creases of sharpness 10, boundaries EDGE_ONLY).
     progress(stage, fraction) -> bool: as in parameterize(), while the inverse
-    map is built (the first time it is needed).
+    map is built (the first time it is needed) and while the remesh is laid
+    out and mended (stage "remesh"); False cancels (CancelledError).
     untangle: where a face of the remesh on the surface turns against the
     original surface (its normal against that of the original triangle
     closest to its centroid), its vertices' parameter points are moved a
-    little (within their base face or along their base edge; base vertices
-    stay) until it does not, if they can be; every vertex stays on the
+    little (within their base face, along their base edge, or off a base
+    edge that carries no feature or boundary into a face beside it, whose
+    point the vertex then is; base vertices stay) until it does not, if
+    they can be; every vertex stays on the
     surface. With smooth="limit" the limit's faces are then mended the same
     way (moving the vertices on the surface moves the limit points around
     them); Loop refine is not. False keeps every vertex at its lattice point.
@@ -552,7 +557,7 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     if smooth == "refine":  # read only there (any value is fine otherwise, as before)
         smooth_levels = _whole("smooth_levels", smooth_levels, 1, DEFAULTS["max_smooth_levels"])
     d = p._inverse_map(progress).remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2),
-                                        bool(untangle))
+                                        bool(untangle), _progress(progress))
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]
     creases, corners = d["crease_edges"], d["corner_vertices"]
@@ -562,7 +567,7 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     folds = d["folds"] if untangle else None
     if smooth == "limit" and untangle:  # the limit's own folds mended too (untangle.h untangle_limit)
         m = p._inverse_map().mend_limit(V, F, vf, vb, levels, np.ascontiguousarray(creases, dtype=np.int32).reshape(-1, 2),
-                                        corners.tolist())
+                                        corners.tolist(), _progress(progress))
         V, vf, vb = m["vertices"], m["vertex_face"], m["vertex_bary"]
         folds = dict(m["folds"], vertices_moved=folds["vertices_moved"] + m["folds"]["vertices_moved"])
     elif smooth != "none":

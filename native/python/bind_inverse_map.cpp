@@ -220,7 +220,7 @@ void bind_inverse_map(py::module_& m) {
            })
       .def(
           "remesh",
-          [](PyInverseMap& self, int levels, IndexArray constraint_edges, bool untangle) {
+          [](PyInverseMap& self, int levels, IndexArray constraint_edges, bool untangle, py::object progress) {
             if (levels < 0 || levels > RemeshOptions::kMaxLevels)
               throw py::value_error("remesh: levels must be in 0.." + std::to_string(RemeshOptions::kMaxLevels));
             if (constraint_edges.ndim() != 2 || constraint_edges.shape(1) != 2)
@@ -230,10 +230,9 @@ void bind_inverse_map(py::module_& m) {
               if (constraint_edges.data()[i] < 0 || constraint_edges.data()[i] >= nb)
                 throw py::value_error("remesh: a constraint edge names a base vertex that does not exist");
             Remesh r;
-            {
-              py::gil_scoped_release release;
-              r = remesh(self.forward, *self.map, levels, constraint_edges.data(), constraint_edges.shape(0), untangle);
-            }
+            PythonProgress{progress, nullptr}.run([&](const Progress& pr) {
+              r = remesh(self.forward, *self.map, levels, constraint_edges.data(), constraint_edges.shape(0), untangle, pr);
+            });
             py::dict d;
             d["vertices"] = to_numpy(r.vertices, 3);
             d["faces"] = to_numpy(r.faces, 3);
@@ -248,11 +247,12 @@ void bind_inverse_map(py::module_& m) {
             d["folds"] = folds;
             return d;
           },
-          py::arg("levels"), py::arg("constraint_edges"), py::arg("untangle") = RemeshOptions{}.untangle)
+          py::arg("levels"), py::arg("constraint_edges"), py::arg("untangle") = RemeshOptions{}.untangle,
+          py::arg("progress") = py::none())
       .def(
           "mend_limit",
           [](PyInverseMap& self, RealArray V, IndexArray F, IndexArray vertex_face, RealArray vertex_bary, int levels,
-             IndexArray creases, std::vector<int32_t> corners) {
+             IndexArray creases, std::vector<int32_t> corners, py::object progress) {
             const py::ssize_t nv = V.size() / 3, nb = self.forward.base.num_faces;
             if (V.ndim() != 2 || V.shape(1) != 3 || F.ndim() != 2 || F.shape(1) != 3 || vertex_face.size() != nv ||
                 vertex_bary.size() != 3 * nv || creases.ndim() != 2 || creases.shape(1) != 2)
@@ -274,8 +274,7 @@ void bind_inverse_map(py::module_& m) {
             std::vector<char> on_crease(nv, 0);  // the creases' vertices stay on them
             for (py::ssize_t i = 0; i < creases.size(); ++i) on_crease[creases.data()[i]] = 1;
             UntangleStats st;
-            {
-              py::gil_scoped_release release;
+            PythonProgress{progress, nullptr}.run([&](const Progress& pr) {
               LoopOptions o;
               for (py::ssize_t i = 0; i < creases.shape(0); ++i)
                 o.creases.push_back({creases.data()[2 * i], creases.data()[2 * i + 1]});
@@ -284,8 +283,8 @@ void bind_inverse_map(py::module_& m) {
               std::vector<int32_t> home(nv);
               for (py::ssize_t v = 0; v < nv; ++v)
                 home[v] = self.map->locate(vf[v], Eigen::Vector3d(bary[3 * v], bary[3 * v + 1], bary[3 * v + 2])).face;
-              st = untangle_limit(self.forward, *self.map, levels, loop, control, faces, vf, bary, home, on_crease, limit);
-            }
+              st = untangle_limit(self.forward, *self.map, levels, loop, control, faces, vf, bary, home, on_crease, limit, pr);
+            });
             py::dict d;
             d["vertices"] = to_numpy(limit, 3);
             d["control"] = to_numpy(control, 3);
@@ -299,7 +298,7 @@ void bind_inverse_map(py::module_& m) {
             return d;
           },
           py::arg("V"), py::arg("F"), py::arg("vertex_face"), py::arg("vertex_bary"), py::arg("levels"),
-          py::arg("creases"), py::arg("corners"),
+          py::arg("creases"), py::arg("corners"), py::arg("progress") = py::none(),
           "The Loop limit of a remesh on the surface with its folds mended (untangle.h untangle_limit): the limit "
           "points, the control points and parameter points as moved, and the counts.")
       .def_property_readonly("fallbacks", [](const PyInverseMap& self) { return self.map->fallbacks(); })

@@ -7,7 +7,9 @@
 namespace ecmaps {
 
 Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const int32_t* constraint,
-              int64_t num_constraint, bool mend) {
+              int64_t num_constraint, bool mend, const Progress& progress) {
+  constexpr const char* kStage = "remesh";
+  progress.report(kStage, 0.0);
   const int n = 1 << levels;
   const int64_t nb = m.base.num_vertices, fb = m.base.num_faces;
   std::vector<std::pair<int32_t, int32_t>> edges;
@@ -33,6 +35,7 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
   out.faces.reserve(3 * size_t(fb) * n * n);
   std::vector<int32_t> local((n + 1) * (n + 1));
   for (int32_t f = 0; f < fb; ++f) {
+    progress.tick(kStage, 0.5 * f / double(fb));
     const int32_t* c = m.base.faces + 3 * f;
     int64_t inner = inner_base + f * inner_per_face;
     auto along = [&](int32_t from, int32_t to, int step) {  // the point `step` from `from` on edge (from, to)
@@ -74,6 +77,7 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
   out.vertices.resize(3 * total);
   std::vector<int32_t> home(total);  // the original triangle each vertex lies in
   for (int64_t v = 0; v < total; ++v) {
+    progress.poll(kStage, 0.5 + 0.5 * v / double(total));
     const Eigen::Vector3d w(out.vertex_bary[3 * v], out.vertex_bary[3 * v + 1], out.vertex_bary[3 * v + 2]);
     const SurfacePoint s = inverse.locate(out.vertex_face[v], w);
     home[v] = s.face;
@@ -99,7 +103,8 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
   if (mend) {  // the vertices of the creases stay on them
     std::vector<char> on_crease(total, 0);
     for (int32_t v : out.crease_edges) on_crease[v] = 1;
-    out.folds = untangle(m, inverse, levels, out.vertices, out.faces, out.vertex_face, out.vertex_bary, home, on_crease);
+    out.folds =
+        untangle(m, inverse, levels, out.vertices, out.faces, out.vertex_face, out.vertex_bary, home, on_crease, progress);
   }
   for (int32_t v = 0; v < nb; ++v)
     if (valence[v] > 0 && valence[v] != 2) out.corner_vertices.push_back(v);

@@ -97,10 +97,10 @@ class Untangler {
   // date) instead of the vertices themselves.
   Untangler(const ForwardMap& m, const InverseMap& inverse, int levels, std::vector<double>& V,
             const std::vector<int32_t>& F, std::vector<int32_t>& vf, std::vector<double>& vb,
-            std::vector<int32_t>& home, const std::vector<char>& on_crease, const LoopLimit* limit = nullptr,
-            std::vector<double>* limit_positions = nullptr)
+            std::vector<int32_t>& home, const std::vector<char>& on_crease, const Progress& progress,
+            const LoopLimit* limit = nullptr, std::vector<double>* limit_positions = nullptr)
       : m_(m), inverse_(inverse), step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home),
-        on_crease_(on_crease), limit_(limit), J_(limit ? *limit_positions : V) {
+        on_crease_(on_crease), progress_(progress), limit_(limit), J_(limit ? *limit_positions : V) {
     const MeshView& o = m.original;
     std::vector<int32_t> ids(size_t(o.num_faces));
     std::vector<Eigen::AlignedBox3d> boxes(ids.size());
@@ -164,9 +164,12 @@ class Untangler {
   // Each chunk writes its own faces' flags: the same for any thread count.
   void judge_all() {
     folded_.assign(F_.size() / 3, 0);
-    for_chunks(int64_t(folded_.size()), 16, inverse_.threads(), {}, "remesh",
-               [&](int, int64_t begin, int64_t end, const std::function<bool()>&) {
-                 for (int64_t f = begin; f < end; ++f) folded_[f] = folded(f);
+    for_chunks(int64_t(folded_.size()), 16, inverse_.threads(), progress_, kStage,
+               [&](int, int64_t begin, int64_t end, const std::function<bool()>& go_on) {
+                 for (int64_t f = begin; f < end; ++f) {
+                   if ((f & 255) == 0 && !go_on()) return;
+                   folded_[f] = folded(f);
+                 }
                });
   }
 
@@ -328,6 +331,7 @@ class Untangler {
     int64_t moved = 0;
     for (int32_t v = 0; v < int32_t(chosen.size()); ++v) {
       if (!chosen[v]) continue;
+      progress_.poll(kStage);
       std::vector<int32_t> region = faces_moved_by(v);
       by_folds_first(region);
       int now = 0;
@@ -367,6 +371,7 @@ class Untangler {
     for (size_t f = 0; f < folded_.size(); ++f) {
       for (int k = 0; k < 3 && folded_[f]; ++k) {
         const int32_t a = F_[3 * f + k], b = F_[3 * f + (k + 1) % 3];
+        progress_.tick(kStage);  // a pair tries thousands of points
         const std::vector<Trial> ta = trials(a), tb = trials(b);
         if (ta.empty() || tb.empty()) continue;
         std::vector<int32_t> region = faces_moved_by(a);
@@ -473,6 +478,8 @@ class Untangler {
   std::vector<Vec3> normals_;  // the original triangles' area normals
   std::vector<int32_t>& home_;  // the original triangle each remesh vertex lies in
   const std::vector<char>& on_crease_;  // vertices that stay on their base edge (features, boundaries)
+  const Progress& progress_;            // polled between vertices: a cancel throws
+  static constexpr const char* kStage = "remesh";
   const LoopLimit* limit_;      // set: the vertices' Loop limit is judged, not the vertices
   std::vector<double>& J_;      // the points judged: V_ itself, or the limit points
   std::unordered_map<int32_t, std::vector<std::pair<int32_t, double>>> influence_;
@@ -487,19 +494,20 @@ class Untangler {
 
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
-                       std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease) {
+                       std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
+                       const Progress& progress) {
   if (faces.empty() || map.original.num_faces == 0) return {};
-  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease).run();
+  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, progress).run();
 }
 
 UntangleStats untangle_limit(const ForwardMap& map, const InverseMap& inverse, int levels, const LoopLimit& limit,
                              std::vector<double>& vertices, const std::vector<int32_t>& faces,
                              std::vector<int32_t>& vertex_face, std::vector<double>& vertex_bary,
                              std::vector<int32_t>& home, const std::vector<char>& on_crease,
-                             std::vector<double>& limit_positions) {
+                             std::vector<double>& limit_positions, const Progress& progress) {
   limit_positions = limit.positions(vertices);
   if (faces.empty() || map.original.num_faces == 0) return {};
-  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, &limit,
+  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, progress, &limit,
                    &limit_positions)
       .run();
 }

@@ -207,6 +207,30 @@ def test_cancel_while_the_inverse_map_is_built_leaves_the_map_usable():
     assert len(r.faces) == 16 * len(p.base_faces)
 
 
+@pytest.mark.parametrize("smooth", ["none", "limit"])
+def test_a_remesh_reports_progress_and_can_be_cancelled_in_it(smooth):
+    # Found in use: Esc in Blender waited for a large remesh to finish, as
+    # only the inverse map's build asked the callback.
+    V, F = torus(96, 48)
+    p = ecmaps.parameterize(V, F, target_faces=100)
+    p._inverse_map()
+    seen = []
+    r = ecmaps.remesh(p, levels=6, smooth=smooth, progress=lambda s, f: seen.append((s, f)) or True)
+    fractions = [f for s, f in seen if s == "remesh"]
+    assert len(fractions) >= 2 and all(0 <= f <= 1 for f in fractions), seen[:5]
+    calls = []
+
+    def cancel_later(s, f):  # past the first call: the remesh itself is under way
+        calls.append(s)
+        return len(calls) < 2
+
+    with pytest.raises(ecmaps.CancelledError):
+        ecmaps.remesh(p, levels=6, smooth=smooth, progress=cancel_later)
+    assert calls == ["remesh", "remesh"]
+    again = ecmaps.remesh(p, levels=6, smooth=smooth)  # nothing of the cancelled one is kept
+    assert np.array_equal(again.vertices, r.vertices)
+
+
 def test_exception_in_progress_propagates():
     V, F = torus()
 

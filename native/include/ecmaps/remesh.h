@@ -39,7 +39,9 @@ struct Remesh {
 
 // base_constraint_edges: #E by 2 base vertex pairs (features and boundaries).
 // untangle: false keeps every vertex at its lattice point, folds and all.
+// progress: polled under "remesh" (fraction: base faces laid out, then points
+// located); a cancel throws CancelledError.
 Remesh remesh(const ForwardMap& map, const InverseMap& inverse, int levels, const int32_t* base_constraint_edges,
-              int64_t num_constraint_edges, bool untangle = RemeshOptions{}.untangle);
+              int64_t num_constraint_edges, bool untangle = RemeshOptions{}.untangle, const Progress& progress = {});
 
 }  // namespace ecmaps

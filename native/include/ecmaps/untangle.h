@@ -52,10 +52,12 @@ struct UntangleStats {
 // and home: the original triangle each vertex lies in (inverse.locate);
 // positions, parameter points and homes are updated in place. on_crease: the
 // vertices that must stay on their base edge. The folds are found on
-// inverse.threads() cores.
+// inverse.threads() cores; progress is polled under "remesh" (a cancel
+// throws CancelledError, the arrays half mended).
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
-                       std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease);
+                       std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
+                       const Progress& progress = {});
 
 // The same for smooth="limit": the faces judged are the Loop limit's of the
 // vertices (the control mesh, on the surface), and a move of a vertex moves
@@ -65,6 +67,6 @@ UntangleStats untangle_limit(const ForwardMap& map, const InverseMap& inverse, i
                              std::vector<double>& vertices, const std::vector<int32_t>& faces,
                              std::vector<int32_t>& vertex_face, std::vector<double>& vertex_bary,
                              std::vector<int32_t>& home, const std::vector<char>& on_crease,
-                             std::vector<double>& limit_positions);
+                             std::vector<double>& limit_positions, const Progress& progress = {});
 
 }  // namespace ecmaps
