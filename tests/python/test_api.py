@@ -209,7 +209,7 @@ def test_cancel_while_the_inverse_map_is_built_leaves_the_map_usable():
 
 @pytest.mark.parametrize("smooth", ["none", "limit"])
 def test_a_remesh_reports_progress_and_can_be_cancelled_in_it(smooth):
-    # Found in use: Esc in Blender waited for a large remesh to finish, as
+    # Found in review: Esc in Blender waited for a large remesh to finish, as
     # only the inverse map's build asked the callback.
     V, F = torus(96, 48)
     p = ecmaps.parameterize(V, F, target_faces=100)
