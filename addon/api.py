@@ -556,25 +556,21 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     levels = _whole("levels", levels, 0, DEFAULTS["max_levels"])
     if smooth == "refine":  # read only there (any value is fine otherwise, as before)
         smooth_levels = _whole("smooth_levels", smooth_levels, 1, DEFAULTS["max_smooth_levels"])
+    # Chain vertices of the base that turn sharply (corner_angle) have two
+    # crease edges like any chain vertex; OpenSubdiv must know they are corners.
+    base_corners = np.asarray(p.base_corners, dtype=np.int64).tolist()
+    # With Loop limit the core takes the remesh to its limit and mends the
+    # limit's folds too (untangle.h); refine is Loop subdivision of the remesh.
     d = p._inverse_map(progress).remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2),
-                                        bool(untangle), _progress(progress))
+                                        bool(untangle), _progress(progress), smooth == "limit", base_corners)
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]
     creases, corners = d["crease_edges"], d["corner_vertices"]
-    # Chain vertices of the base that turn sharply (corner_angle) have two
-    # crease edges like any chain vertex; OpenSubdiv must know they are corners.
-    corners = np.union1d(corners, p.base_corners).astype(corners.dtype)
+    corners = np.union1d(corners, base_corners).astype(corners.dtype)
     folds = d["folds"] if untangle else None
-    if smooth == "limit" and untangle:  # the limit's own folds mended too (untangle.h untangle_limit)
-        m = p._inverse_map().mend_limit(V, F, vf, vb, levels, np.ascontiguousarray(creases, dtype=np.int32).reshape(-1, 2),
-                                        corners.tolist(), _progress(progress))
-        V, vf, vb = m["vertices"], m["vertex_face"], m["vertex_bary"]
-        folds = dict(m["folds"], vertices_moved=folds["vertices_moved"] + m["folds"]["vertices_moved"])
-    elif smooth != "none":
-        extra = smooth_levels if smooth == "refine" else 0
-        V, F = _core.loop_subdivide(V, F, extra, True, creases, corners.tolist())
-        if extra:  # new vertices have no parameter point of their own
-            vf, vb = np.full(len(V), -1, np.int32), np.zeros((len(V), 3))
+    if smooth == "refine":
+        V, F = _core.loop_subdivide(V, F, smooth_levels, True, creases, corners.tolist())
+        vf, vb = np.full(len(V), -1, np.int32), np.zeros((len(V), 3))  # new vertices have no parameter point of their own
     r = Remesh(V, F, vf, vb, creases, corners, levels, smooth, smooth_levels if smooth == "refine" else 0)
     r.folds = folds
     r.made_from = _map_identity(p)  # transfer() refuses a remesh of another map

@@ -220,7 +220,8 @@ void bind_inverse_map(py::module_& m) {
            })
       .def(
           "remesh",
-          [](PyInverseMap& self, int levels, IndexArray constraint_edges, bool untangle, py::object progress) {
+          [](PyInverseMap& self, int levels, IndexArray constraint_edges, bool untangle, py::object progress, bool limit,
+             std::vector<int32_t> extra_corners) {
             if (levels < 0 || levels > RemeshOptions::kMaxLevels)
               throw py::value_error("remesh: levels must be in 0.." + std::to_string(RemeshOptions::kMaxLevels));
             if (constraint_edges.ndim() != 2 || constraint_edges.shape(1) != 2)
@@ -229,9 +230,12 @@ void bind_inverse_map(py::module_& m) {
             for (py::ssize_t i = 0; i < constraint_edges.size(); ++i)
               if (constraint_edges.data()[i] < 0 || constraint_edges.data()[i] >= nb)
                 throw py::value_error("remesh: a constraint edge names a base vertex that does not exist");
+            for (int32_t c : extra_corners)
+              if (c < 0 || c >= nb) throw py::value_error("remesh: a corner names a base vertex that does not exist");
             Remesh r;
             PythonProgress{progress, nullptr}.run([&](const Progress& pr) {
-              r = remesh(self.forward, *self.map, levels, constraint_edges.data(), constraint_edges.shape(0), untangle, pr);
+              r = remesh(self.forward, *self.map, levels, constraint_edges.data(), constraint_edges.shape(0), untangle, pr,
+                         limit, extra_corners);
             });
             py::dict d;
             d["vertices"] = to_numpy(r.vertices, 3);
@@ -248,59 +252,9 @@ void bind_inverse_map(py::module_& m) {
             return d;
           },
           py::arg("levels"), py::arg("constraint_edges"), py::arg("untangle") = RemeshOptions{}.untangle,
-          py::arg("progress") = py::none())
-      .def(
-          "mend_limit",
-          [](PyInverseMap& self, RealArray V, IndexArray F, IndexArray vertex_face, RealArray vertex_bary, int levels,
-             IndexArray creases, std::vector<int32_t> corners, py::object progress) {
-            const py::ssize_t nv = V.size() / 3, nb = self.forward.base.num_faces;
-            if (V.ndim() != 2 || V.shape(1) != 3 || F.ndim() != 2 || F.shape(1) != 3 || vertex_face.size() != nv ||
-                vertex_bary.size() != 3 * nv || creases.ndim() != 2 || creases.shape(1) != 2)
-              throw py::value_error("mend_limit: a remesh's vertices, faces, parameter points and creases");
-            if (levels < 0 || levels > RemeshOptions::kMaxLevels) throw py::value_error("mend_limit: bad levels");
-            for (py::ssize_t i = 0; i < F.size(); ++i)
-              if (F.data()[i] < 0 || F.data()[i] >= nv) throw py::value_error("mend_limit: face index out of range");
-            for (py::ssize_t i = 0; i < nv; ++i)
-              if (vertex_face.data()[i] < 0 || vertex_face.data()[i] >= nb)
-                throw py::value_error("mend_limit: a vertex without a parameter point");
-            for (py::ssize_t i = 0; i < creases.size(); ++i)
-              if (creases.data()[i] < 0 || creases.data()[i] >= nv) throw py::value_error("mend_limit: bad crease");
-            for (int32_t c : corners)
-              if (c < 0 || c >= nv) throw py::value_error("mend_limit: bad corner");
-            std::vector<double> control(V.data(), V.data() + V.size()), bary(vertex_bary.data(), vertex_bary.data() + 3 * nv),
-                limit;
-            const std::vector<int32_t> faces(F.data(), F.data() + F.size());
-            std::vector<int32_t> vf(vertex_face.data(), vertex_face.data() + nv);
-            std::vector<char> on_crease(nv, 0);  // the creases' vertices stay on them
-            for (py::ssize_t i = 0; i < creases.size(); ++i) on_crease[creases.data()[i]] = 1;
-            UntangleStats st;
-            PythonProgress{progress, nullptr}.run([&](const Progress& pr) {
-              LoopOptions o;
-              for (py::ssize_t i = 0; i < creases.shape(0); ++i)
-                o.creases.push_back({creases.data()[2 * i], creases.data()[2 * i + 1]});
-              o.corners = corners;
-              const LoopLimit loop(MeshView{control.data(), int64_t(nv), faces.data(), int64_t(faces.size() / 3)}, o);
-              std::vector<int32_t> home(nv);
-              for (py::ssize_t v = 0; v < nv; ++v)
-                home[v] = self.map->locate(vf[v], Eigen::Vector3d(bary[3 * v], bary[3 * v + 1], bary[3 * v + 2])).face;
-              st = untangle_limit(self.forward, *self.map, levels, loop, control, faces, vf, bary, home, on_crease, limit, pr);
-            });
-            py::dict d;
-            d["vertices"] = to_numpy(limit, 3);
-            d["control"] = to_numpy(control, 3);
-            d["vertex_face"] = to_numpy(vf, 0);
-            d["vertex_bary"] = to_numpy(bary, 3);
-            py::dict folds;
-            folds["folded_before"] = st.folded_before;
-            folds["folded_after"] = st.folded_after;
-            folds["vertices_moved"] = st.vertices_moved;
-            d["folds"] = folds;
-            return d;
-          },
-          py::arg("V"), py::arg("F"), py::arg("vertex_face"), py::arg("vertex_bary"), py::arg("levels"),
-          py::arg("creases"), py::arg("corners"), py::arg("progress") = py::none(),
-          "The Loop limit of a remesh on the surface with its folds mended (untangle.h untangle_limit): the limit "
-          "points, the control points and parameter points as moved, and the counts.")
+          py::arg("progress") = py::none(), py::arg("limit") = false, py::arg("extra_corners") = std::vector<int32_t>{},
+          "remesh.h remesh(): the lattice on the surface, mended unless untangle is false; with limit, at its Loop "
+          "limit (creases, chain ends and extra_corners sharp), the limit's folds mended too.")
       .def_property_readonly("fallbacks", [](const PyInverseMap& self) { return self.map->fallbacks(); })
       .def_property_readonly("images", [](const PyInverseMap& self) { return self.map->images(); })
       .def(

@@ -3,11 +3,13 @@
 #include "ecmaps/remesh.h"
 
 #include <algorithm>
+#include <memory>
 
 namespace ecmaps {
 
 Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const int32_t* constraint,
-              int64_t num_constraint, bool mend, const Progress& progress) {
+              int64_t num_constraint, bool mend, const Progress& progress, bool limit,
+              const std::vector<int32_t>& extra_corners) {
   constexpr const char* kStage = "remesh";
   progress.report(kStage, 0.0);
   const int n = 1 << levels;
@@ -100,14 +102,29 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
     }
     out.crease_edges.insert(out.crease_edges.end(), {prev, hi});
   }
+  for (int32_t v = 0; v < nb; ++v)
+    if (valence[v] > 0 && valence[v] != 2) out.corner_vertices.push_back(v);
+  std::unique_ptr<LoopLimit> loop;
+  std::vector<double> limit_points;
+  if (limit) {
+    LoopOptions o;
+    for (size_t e = 0; e < out.crease_edges.size(); e += 2) o.creases.push_back({out.crease_edges[e], out.crease_edges[e + 1]});
+    o.corners = out.corner_vertices;
+    for (int32_t c : extra_corners)
+      if (std::find(o.corners.begin(), o.corners.end(), c) == o.corners.end()) o.corners.push_back(c);
+    std::sort(o.corners.begin(), o.corners.end());
+    loop = std::make_unique<LoopLimit>(
+        MeshView{out.vertices.data(), total, out.faces.data(), int64_t(out.faces.size() / 3)}, o);
+  }
   if (mend) {  // the vertices of the creases stay on them
     std::vector<char> on_crease(total, 0);
     for (int32_t v : out.crease_edges) on_crease[v] = 1;
-    out.folds =
-        untangle(m, inverse, levels, out.vertices, out.faces, out.vertex_face, out.vertex_bary, home, on_crease, progress);
+    out.folds = untangle(m, inverse, levels, out.vertices, out.faces, out.vertex_face, out.vertex_bary, home, on_crease,
+                         progress, loop.get(), &limit_points);
+  } else if (loop) {
+    limit_points = loop->positions(out.vertices);
   }
-  for (int32_t v = 0; v < nb; ++v)
-    if (valence[v] > 0 && valence[v] != 2) out.corner_vertices.push_back(v);
+  if (loop) out.vertices = std::move(limit_points);
   return out;
 }
 

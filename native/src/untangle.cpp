@@ -93,14 +93,12 @@ void nearest(const Tree& tree, const MeshView& mesh, const Vec3& point, double b
 
 class Untangler {
  public:
-  // limit: judge the Loop limit of the vertices (limit_positions, kept up to
-  // date) instead of the vertices themselves.
+  // Judges the vertices themselves; judge_limit() turns to their Loop limit.
   Untangler(const ForwardMap& m, const InverseMap& inverse, int levels, std::vector<double>& V,
             const std::vector<int32_t>& F, std::vector<int32_t>& vf, std::vector<double>& vb,
-            std::vector<int32_t>& home, const std::vector<char>& on_crease, const Progress& progress,
-            const LoopLimit* limit = nullptr, std::vector<double>* limit_positions = nullptr)
+            std::vector<int32_t>& home, const std::vector<char>& on_crease, const Progress& progress)
       : m_(m), inverse_(inverse), step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home),
-        on_crease_(on_crease), progress_(progress), limit_(limit), J_(limit ? *limit_positions : V) {
+        on_crease_(on_crease), progress_(progress), J_(&V) {
     const MeshView& o = m.original;
     std::vector<int32_t> ids(size_t(o.num_faces));
     std::vector<Eigen::AlignedBox3d> boxes(ids.size());
@@ -123,6 +121,15 @@ class Untangler {
     for (int64_t f = 0; f < nf; ++f)
       for (int k = 0; k < 3; ++k) around_[fill[F[3 * f + k]]++] = int32_t(f);
     face_stamp_.assign(nf, 0);
+  }
+
+  // From now on the Loop limit of the vertices is judged (limit_positions:
+  // set to the limit of the vertices as they are, and kept up to date).
+  void judge_limit(const LoopLimit& limit, std::vector<double>& limit_positions) {
+    limit_ = &limit;
+    limit_positions = limit.positions(V_);
+    J_ = &limit_positions;
+    influence_.clear();  // the vertices' own shares were 1 each
   }
 
   UntangleStats run() {
@@ -153,7 +160,7 @@ class Untangler {
       steps_ = &kWideSteps;
     }
     if (limit_) {  // the limit of the control points as they end, not as the moves summed it
-      J_ = limit_->positions(V_);
+      *J_ = limit_->positions(V_);
       judge_all();
     }
     for (int64_t f = 0; f < nf; ++f) st.folded_after += folded_[f];
@@ -174,7 +181,7 @@ class Untangler {
   }
 
   // What is judged: the vertex, or its limit point.
-  Vec3 position(int32_t v) const { return Vec3(J_[3 * v], J_[3 * v + 1], J_[3 * v + 2]); }
+  Vec3 position(int32_t v) const { return Vec3((*J_)[3 * v], (*J_)[3 * v + 1], (*J_)[3 * v + 2]); }
 
   // The judged points that moving vertex v moves, with their shares of its move.
   const std::vector<std::pair<int32_t, double>>& moved_by(int32_t v) {
@@ -449,7 +456,7 @@ class Untangler {
       for (const auto& [v, c, was] : {std::tuple{a, &ca, &was_a}, std::tuple{b, &cb, &was_b}})
         for (const auto& [u, share] : moved_by(v))
           if (u == points[i]) q += share * (c->p - was->p);
-      for (int k = 0; k < 3; ++k) J_[3 * size_t(points[i]) + k] = q[k];
+      for (int k = 0; k < 3; ++k) (*J_)[3 * size_t(points[i]) + k] = q[k];
     }
   }
 
@@ -462,7 +469,7 @@ class Untangler {
     const auto& shares = moved_by(v);
     for (size_t i = 0; i < shares.size(); ++i) {
       const Vec3 q = judged[i] + shares[i].second * (c.p - was.p);
-      for (int k = 0; k < 3; ++k) J_[3 * size_t(shares[i].first) + k] = q[k];
+      for (int k = 0; k < 3; ++k) (*J_)[3 * size_t(shares[i].first) + k] = q[k];
     }
   }
 
@@ -480,8 +487,8 @@ class Untangler {
   const std::vector<char>& on_crease_;  // vertices that stay on their base edge (features, boundaries)
   const Progress& progress_;            // polled between vertices: a cancel throws
   static constexpr const char* kStage = "remesh";
-  const LoopLimit* limit_;      // set: the vertices' Loop limit is judged, not the vertices
-  std::vector<double>& J_;      // the points judged: V_ itself, or the limit points
+  const LoopLimit* limit_ = nullptr;  // set: the vertices' Loop limit is judged, not the vertices
+  std::vector<double>* J_;            // the points judged: V_ itself, or the limit points
   std::unordered_map<int32_t, std::vector<std::pair<int32_t, double>>> influence_;
   std::vector<int32_t> face_stamp_, region_;
   int32_t stamp_now_ = 0;
@@ -495,21 +502,19 @@ class Untangler {
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
-                       const Progress& progress) {
-  if (faces.empty() || map.original.num_faces == 0) return {};
-  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, progress).run();
-}
-
-UntangleStats untangle_limit(const ForwardMap& map, const InverseMap& inverse, int levels, const LoopLimit& limit,
-                             std::vector<double>& vertices, const std::vector<int32_t>& faces,
-                             std::vector<int32_t>& vertex_face, std::vector<double>& vertex_bary,
-                             std::vector<int32_t>& home, const std::vector<char>& on_crease,
-                             std::vector<double>& limit_positions, const Progress& progress) {
-  limit_positions = limit.positions(vertices);
-  if (faces.empty() || map.original.num_faces == 0) return {};
-  return Untangler(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, progress, &limit,
-                   &limit_positions)
-      .run();
+                       const Progress& progress, const LoopLimit* limit, std::vector<double>* limit_positions) {
+  if (faces.empty() || map.original.num_faces == 0) {
+    if (limit) *limit_positions = limit->positions(vertices);
+    return {};
+  }
+  // One search tree and one set of rings for both passes.
+  Untangler u(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, progress);
+  const UntangleStats plain = u.run();
+  if (!limit) return plain;
+  u.judge_limit(*limit, *limit_positions);
+  UntangleStats st = u.run();
+  st.vertices_moved += plain.vertices_moved;
+  return st;
 }
 
 }  // namespace ecmaps

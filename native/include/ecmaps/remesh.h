@@ -13,6 +13,7 @@
 #pragma once
 
 #include "ecmaps/inverse_map.h"
+#include "ecmaps/loop_smooth.h"
 #include "ecmaps/untangle.h"
 
 namespace ecmaps {
@@ -41,7 +42,13 @@ struct Remesh {
 // untangle: false keeps every vertex at its lattice point, folds and all.
 // progress: polled under "remesh" (fraction: base faces laid out, then points
 // located); a cancel throws CancelledError.
+// limit (smooth="limit"): the vertices end at their Loop limit (loop_smooth.h,
+// creases along crease_edges, corners at corner_vertices and at extra_corners:
+// the base's sharp chain turns), the limit's folds mended after the remesh's
+// on the surface (untangle.h); vertex_face / vertex_bary stay the control
+// points' parameter points.
 Remesh remesh(const ForwardMap& map, const InverseMap& inverse, int levels, const int32_t* base_constraint_edges,
-              int64_t num_constraint_edges, bool untangle = RemeshOptions{}.untangle, const Progress& progress = {});
+              int64_t num_constraint_edges, bool untangle = RemeshOptions{}.untangle, const Progress& progress = {},
+              bool limit = false, const std::vector<int32_t>& extra_corners = {});
 
 }  // namespace ecmaps

@@ -54,19 +54,17 @@ struct UntangleStats {
 // vertices that must stay on their base edge. The folds are found on
 // inverse.threads() cores; progress is polled under "remesh" (a cancel
 // throws CancelledError, the arrays half mended).
+//
+// limit (smooth="limit", the remesh's LoopLimit): after the remesh on the
+// surface, the faces of its Loop limit are judged and mended the same way (a
+// move of a vertex moves the limit points of its ring by their shares,
+// LoopLimit::influence), with the same search tree; limit_positions: the
+// limit of the vertices as they end (#V by 3). The counts are then the
+// limit's, the moves both passes'.
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
-                       const Progress& progress = {});
-
-// The same for smooth="limit": the faces judged are the Loop limit's of the
-// vertices (the control mesh, on the surface), and a move of a vertex moves
-// the limit points of its ring by their shares (LoopLimit::influence).
-// limit_positions: the limit of the vertices as they end (#V by 3).
-UntangleStats untangle_limit(const ForwardMap& map, const InverseMap& inverse, int levels, const LoopLimit& limit,
-                             std::vector<double>& vertices, const std::vector<int32_t>& faces,
-                             std::vector<int32_t>& vertex_face, std::vector<double>& vertex_bary,
-                             std::vector<int32_t>& home, const std::vector<char>& on_crease,
-                             std::vector<double>& limit_positions, const Progress& progress = {});
+                       const Progress& progress = {}, const LoopLimit* limit = nullptr,
+                       std::vector<double>* limit_positions = nullptr);
 
 }  // namespace ecmaps
