@@ -17,8 +17,9 @@
 namespace ecmaps {
 namespace {
 
-// The farthest a vertex is tried from its lattice point, in lattice steps,
-// and the steps tried. Measured at 300 base faces and 3 levels (prototype,
+// How far a vertex is tried from where it is, in lattice steps (trials are
+// around its current point: a vertex moved before goes on from there).
+// Measured at 300 base faces and 3 levels (prototype,
 // Blender's judge): steps up to 0.5 mended cow's folds 78 -> 21, up to 1.0
 // (a neighbour's lattice point) 78 -> 13; 0.75 keeps a vertex off its
 // neighbours' points.

@@ -103,7 +103,7 @@ def test_the_mended_remesh_is_the_lattice_moved_on_the_surface(elephant):
     assert np.array_equal(r.faces, lattice.faces)
     w = in_faces_of(p, r, lattice)
     moved = np.nonzero(np.abs(r.vertex_bary - w).max(axis=1) > 0)[0]
-    assert len(moved) > 0 and len(moved) <= r.folds["vertices_moved"]
+    assert len(moved) == r.folds["vertices_moved"] > 0  # each vertex moved at most once here
     # On the surface, at its parameter point (the round trip through the inverse map).
     diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
     assert np.abs(p.to_surface(r.vertex_face, r.vertex_bary) - r.vertices).max() <= 1e-12 * diag
@@ -116,8 +116,9 @@ def test_the_mended_remesh_is_the_lattice_moved_on_the_surface(elephant):
     assert (r.vertex_bary[inner] > 0).all()
     left_edge = edge & (r.vertex_bary > 0).all(axis=1)
     assert left_edge.any(), "the test wants a point of a base edge moved off it"
-    # Moved by at most 1.25 lattice steps (the longest move tried; the
-    # bisector directions change one barycentric by 2/sqrt(3) of that).
+    # Moved by at most 1.25 lattice steps (the longest move tried, and
+    # elephant's vertices move once each; the bisector directions change one
+    # barycentric by 2/sqrt(3) of that).
     assert np.abs(r.vertex_bary - w).max() <= 1.25 * 2 / np.sqrt(3) / 2 ** levels + 1e-12
     # Only the moved vertices changed place.
     still = np.setdiff1d(np.arange(len(r.vertices)), moved)
