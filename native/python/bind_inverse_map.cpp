@@ -1,9 +1,10 @@
 // Python binding of the inverse map and the base-vertex back-mapping (§3).
+#include <mutex>
+
 #include "bindings.h"
 #include "ecmaps/backmap.h"
 #include "ecmaps/base_charts.h"
 #include "ecmaps/edge_classification.h"
-#include "ecmaps/loop_smooth.h"
 #include "ecmaps/overlay.h"
 #include "ecmaps/inverse_map.h"
 #include "ecmaps/remesh.h"
@@ -20,6 +21,8 @@ struct PyInverseMap {
   ForwardMap forward;
   std::unique_ptr<InverseMap> map;
   std::unique_ptr<EdgeClassification> classification;  // built on first use
+  std::unique_ptr<OriginalIndex> index;                // the mending's search tree, built on the first remesh
+  std::once_flag index_once;
   int64_t base_faces = 0;
   const EdgeClassification& classified() {
     if (!classification) {
@@ -234,8 +237,11 @@ void bind_inverse_map(py::module_& m) {
               if (c < 0 || c >= nb) throw py::value_error("remesh: a corner names a base vertex that does not exist");
             Remesh r;
             PythonProgress{progress, nullptr}.run([&](const Progress& pr) {
+              if (untangle)
+                std::call_once(self.index_once,
+                               [&] { self.index = std::make_unique<OriginalIndex>(self.forward.original); });
               r = remesh(self.forward, *self.map, levels, constraint_edges.data(), constraint_edges.shape(0), untangle, pr,
-                         limit, extra_corners);
+                         limit, extra_corners, self.index.get());
             });
             py::dict d;
             d["vertices"] = to_numpy(r.vertices, 3);

@@ -9,7 +9,7 @@ namespace ecmaps {
 
 Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const int32_t* constraint,
               int64_t num_constraint, bool mend, const Progress& progress, bool limit,
-              const std::vector<int32_t>& extra_corners) {
+              const std::vector<int32_t>& extra_corners, const OriginalIndex* index) {
   constexpr const char* kStage = "remesh";
   progress.report(kStage, 0.0);
   const int n = 1 << levels;
@@ -120,7 +120,7 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
     std::vector<char> on_crease(total, 0);
     for (int32_t v : out.crease_edges) on_crease[v] = 1;
     out.folds = untangle(m, inverse, levels, out.vertices, out.faces, out.vertex_face, out.vertex_bary, home, on_crease,
-                         progress, loop.get(), &limit_points);
+                         progress, loop.get(), &limit_points, index);
   } else if (loop) {
     limit_points = loop->positions(out.vertices);
   }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <memory>
 #include <tuple>
 #include <unordered_map>
 
@@ -92,26 +93,39 @@ void nearest(const Tree& tree, const MeshView& mesh, const Vec3& point, double b
   }
 }
 
+}  // namespace
+
+struct OriginalIndex::Impl {
+  Tree tree;
+  std::vector<Vec3> normals;  // the original triangles' area normals
+};
+
+OriginalIndex::OriginalIndex(const MeshView& o) : impl_(new Impl) {
+  std::vector<int32_t> ids(size_t(o.num_faces));
+  std::vector<Eigen::AlignedBox3d> boxes(ids.size());
+  impl_->normals.resize(ids.size());
+  for (int32_t t = 0; t < int32_t(ids.size()); ++t) {
+    ids[t] = t;
+    const Vec3 a = o.vertex(o.faces[3 * t]), b = o.vertex(o.faces[3 * t + 1]), c = o.vertex(o.faces[3 * t + 2]);
+    boxes[t] = Eigen::AlignedBox3d(a);
+    boxes[t].extend(b), boxes[t].extend(c);
+    impl_->normals[t] = area_normal(a, b, c);
+  }
+  impl_->tree.init(ids.begin(), ids.end(), boxes.begin(), boxes.end());
+}
+OriginalIndex::~OriginalIndex() = default;
+
+namespace {
+
 class Untangler {
  public:
   // Judges the vertices themselves; judge_limit() turns to their Loop limit.
-  Untangler(const ForwardMap& m, const InverseMap& inverse, int levels, std::vector<double>& V,
-            const std::vector<int32_t>& F, std::vector<int32_t>& vf, std::vector<double>& vb,
+  Untangler(const ForwardMap& m, const InverseMap& inverse, const OriginalIndex& index, int levels,
+            std::vector<double>& V, const std::vector<int32_t>& F, std::vector<int32_t>& vf, std::vector<double>& vb,
             std::vector<int32_t>& home, const std::vector<char>& on_crease, const Progress& progress)
-      : m_(m), inverse_(inverse), step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home),
-        on_crease_(on_crease), progress_(progress), J_(&V) {
-    const MeshView& o = m.original;
-    std::vector<int32_t> ids(size_t(o.num_faces));
-    std::vector<Eigen::AlignedBox3d> boxes(ids.size());
-    normals_.resize(ids.size());
-    for (int32_t t = 0; t < int32_t(ids.size()); ++t) {
-      ids[t] = t;
-      const Vec3 a = o.vertex(o.faces[3 * t]), b = o.vertex(o.faces[3 * t + 1]), c = o.vertex(o.faces[3 * t + 2]);
-      boxes[t] = Eigen::AlignedBox3d(a);
-      boxes[t].extend(b), boxes[t].extend(c);
-      normals_[t] = area_normal(a, b, c);
-    }
-    tree_.init(ids.begin(), ids.end(), boxes.begin(), boxes.end());
+      : m_(m), inverse_(inverse), tree_(index.impl().tree), normals_(index.impl().normals),
+        step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home), on_crease_(on_crease),
+        progress_(progress), J_(&V) {
     // Each remesh vertex's faces.
     const int64_t nv = int64_t(V.size() / 3), nf = int64_t(F.size() / 3);
     start_.assign(nv + 1, 0);
@@ -476,14 +490,14 @@ class Untangler {
 
   const ForwardMap& m_;
   const InverseMap& inverse_;
+  const Tree& tree_;                   // the original triangles' boxes (OriginalIndex)
+  const std::vector<Vec3>& normals_;   // the original triangles' area normals
   const double step_;  // one lattice step, in barycentric units
   const std::vector<double>* steps_ = &kSteps;  // the moves tried, in lattice steps
   std::vector<double>& V_;
   const std::vector<int32_t>& F_;
   std::vector<int32_t>& vf_;  // each vertex's base face: an edge point may move into the face across
   std::vector<double>& vb_;
-  Tree tree_;
-  std::vector<Vec3> normals_;  // the original triangles' area normals
   std::vector<int32_t>& home_;  // the original triangle each remesh vertex lies in
   const std::vector<char>& on_crease_;  // vertices that stay on their base edge (features, boundaries)
   const Progress& progress_;            // polled between vertices: a cancel throws
@@ -503,13 +517,16 @@ class Untangler {
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
-                       const Progress& progress, const LoopLimit* limit, std::vector<double>* limit_positions) {
+                       const Progress& progress, const LoopLimit* limit, std::vector<double>* limit_positions,
+                       const OriginalIndex* index) {
   if (faces.empty() || map.original.num_faces == 0) {
     if (limit) *limit_positions = limit->positions(vertices);
     return {};
   }
+  std::unique_ptr<OriginalIndex> own;
+  if (!index) index = (own = std::make_unique<OriginalIndex>(map.original)).get();
   // One search tree and one set of rings for both passes.
-  Untangler u(map, inverse, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, progress);
+  Untangler u(map, inverse, *index, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, progress);
   const UntangleStats plain = u.run();
   if (!limit) return plain;
   u.judge_limit(*limit, *limit_positions);

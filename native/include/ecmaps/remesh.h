@@ -46,9 +46,10 @@ struct Remesh {
 // creases along crease_edges, corners at corner_vertices and at extra_corners:
 // the base's sharp chain turns), the limit's folds mended after the remesh's
 // on the surface (untangle.h); vertex_face / vertex_bary stay the control
-// points' parameter points.
+// points' parameter points. index: the original's search tree for the
+// mending, if the caller keeps one (untangle.h OriginalIndex).
 Remesh remesh(const ForwardMap& map, const InverseMap& inverse, int levels, const int32_t* base_constraint_edges,
               int64_t num_constraint_edges, bool untangle = RemeshOptions{}.untangle, const Progress& progress = {},
-              bool limit = false, const std::vector<int32_t>& extra_corners = {});
+              bool limit = false, const std::vector<int32_t>& extra_corners = {}, const OriginalIndex* index = nullptr);
 
 }  // namespace ecmaps

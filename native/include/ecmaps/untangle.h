@@ -41,6 +41,23 @@
 
 namespace ecmaps {
 
+// The original triangles as the judge searches them: Eigen's KdBVH of their
+// bounding boxes, and their normals. It depends on the original mesh alone,
+// so whoever remeshes one map again and again builds it once (the bindings
+// keep one per inverse map); untangle() builds its own when given none.
+class OriginalIndex {
+ public:
+  explicit OriginalIndex(const MeshView& original);
+  ~OriginalIndex();
+  OriginalIndex(const OriginalIndex&) = delete;
+  OriginalIndex& operator=(const OriginalIndex&) = delete;
+  struct Impl;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 struct UntangleStats {
   int64_t folded_before = 0;   // faces folded as the lattice gave them
   int64_t folded_after = 0;    // faces still folded
@@ -65,6 +82,6 @@ UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int lev
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
                        const Progress& progress = {}, const LoopLimit* limit = nullptr,
-                       std::vector<double>* limit_positions = nullptr);
+                       std::vector<double>* limit_positions = nullptr, const OriginalIndex* index = nullptr);
 
 }  // namespace ecmaps
