@@ -643,7 +643,8 @@ def _corner_bary(p, r):
     points in it ((k, 3, 3), in g's corner order). A corner that the remesh
     moved off a base edge of g into the face across it (untangle) lies
     outside g: its barycentrics in g, with g and that face unfolded into one
-    plane, have one negative weight; _in_base() takes such points back."""
+    plane, have a negative weight (or two); _in_base() takes such points
+    back."""
     per_base = 4 ** r.levels  # remesh() emits each base face's 4^levels faces in turn
     g = np.arange(len(r.faces)) // per_base
     BF = p.base_faces
@@ -700,29 +701,32 @@ def _unfolded(p, g, f):
 
 def _in_base(p, g, q):
     """Points given as barycentrics q ((n, 3), summing to 1) of base faces g,
-    possibly outside g across one of its edges (_corner_bary): (base face,
-    barycentrics >= 0) where they lie. A point past one edge of g is read in
-    the face across it, unfolded; one past two (outside g beyond a corner:
-    no remesh point goes that far) is taken to g's nearest point."""
+    possibly outside g across its edges (_corner_bary): (base face,
+    barycentrics >= 0) where they lie. A point outside g is read in the face
+    across an edge where its weight is negative, unfolded onto g: the one
+    where it lies, or (past every such face: no remesh point goes that far)
+    the nearest of them and of g, the point taken to its nearest point there.
+    Two weights can be negative: where g's and the next face's angles at a
+    corner sum past pi, part of that face lies beyond g's other edge too."""
     g = np.asarray(g).copy()
     q = np.array(q, dtype=np.float64)
     past = q.min(axis=1) < 0
     if not past.any():
         return g, q
     BF = p.base_faces
-    across = _across_edges(BF)
+    across = _across_edges(p)
     for i in np.flatnonzero(past):
-        neg = np.flatnonzero(q[i] < 0)
-        h = -1 if len(neg) != 1 else across.get(_edge_key(BF[g[i], (neg[0] + 1) % 3], BF[g[i], (neg[0] + 2) % 3],
-                                                          g[i]), -1)
-        if h < 0:
-            w = np.maximum(q[i], 0.0)
-            q[i] = w / w.sum()
-            continue
-        M = _unfolded(p, np.array([g[i]]), np.array([h]))[0]  # h's corners in g
-        w = np.linalg.solve(M.T, q[i])
-        w = np.maximum(w, 0.0)  # round-off at h's edge
-        g[i], q[i] = h, w / w.sum()
+        best_face, best_w = g[i], q[i]
+        for k in np.flatnonzero(q[i] < 0):
+            h = across.get(_edge_key(BF[g[i], (k + 1) % 3], BF[g[i], (k + 2) % 3], g[i]), -1)
+            if h < 0:
+                continue  # a boundary edge
+            M = _unfolded(p, np.array([g[i]]), np.array([h]))[0]  # h's corners in g
+            w = np.linalg.solve(M.T, q[i])
+            if w.min() > best_w.min():
+                best_face, best_w = h, w
+        w = np.maximum(best_w, 0.0)  # round-off at an edge, or the nearest point
+        g[i], q[i] = best_face, w / w.sum()
     return g, q
 
 
@@ -730,8 +734,13 @@ def _edge_key(a, b, face):
     return (min(int(a), int(b)), max(int(a), int(b)), int(face))
 
 
-def _across_edges(BF):
-    """{(a, b, f): the other base face with edge (a, b)}."""
+def _across_edges(p):
+    """{(a, b, f): the other base face with edge (a, b)}, made once per map."""
+    key = _map_identity(p)
+    cached = getattr(p, "_across", None)
+    if cached is not None and cached[0] == key:
+        return cached[1]
+    BF = p.base_faces
     faces_of = {}
     for f, t in enumerate(BF.tolist()):
         for k in range(3):
@@ -740,6 +749,7 @@ def _across_edges(BF):
     for (a, b), fs in faces_of.items():
         if len(fs) == 2:
             out[(a, b, fs[0])], out[(a, b, fs[1])] = fs[1], fs[0]
+    p._across = (key, out)
     return out
 
 
@@ -755,7 +765,8 @@ def _corner_points(p, r, g, bary):
     nudged = bary + 1e-3 * (centre - bary)
     faces = np.repeat(g, 3)
     of, _ = p.locate_on_surface(*_in_base(p, faces, nudged.reshape(-1, 3)))
-    exact_face, exact_bary = p.locate_on_surface(*_in_base(p, faces, bary.reshape(-1, 3)))
+    # The corner itself at its own parameter point (it may lie outside g).
+    exact_face, exact_bary = p.locate_on_surface(r.vertex_face[r.faces].ravel(), r.vertex_bary[r.faces].reshape(-1, 3))
     X = np.einsum("ki,kij->kj", exact_bary, p.vertices[p.faces[exact_face]])  # the corners' surface points
     T = p.vertices[p.faces[of]]  # (k*3, 3, 3)
     # X's barycentrics in that triangle's plane (X lies on it, or on its edge at a seam).

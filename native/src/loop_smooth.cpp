@@ -173,13 +173,16 @@ std::vector<std::pair<int32_t, double>> LoopLimit::influence(int32_t v) const {
   for (int32_t u : ring) id(u);
   for (int32_t f : faces)
     for (int k = 0; k < 3; ++k) local_faces.push_back(id(m.faces[3 * size_t(f) + k]));
-  LoopOptions o;  // the creases and corners there
+  LoopOptions o;  // the creases at the ring's points (the only ones that count, and edges of these faces) and corners
   for (size_t i = 0; i < global.size(); ++i) {
     for (int32_t e : m.creases_at[size_t(global[i])]) {
       const auto& c = m.options.creases[size_t(e)];
       const int32_t other = c[0] == global[i] ? c[1] : c[0];
       auto it = local.find(other);
-      if (it != local.end() && size_t(it->second) > i) o.creases.push_back({int32_t(i), it->second});  // once each
+      if (it == local.end() || size_t(it->second) <= i) continue;  // not here, or taken from its other end
+      // Two points two edges out may be joined outside these faces: OpenSubdiv
+      // would warn of a crease on an edge it does not have.
+      if (i < ring.size() || size_t(it->second) < ring.size()) o.creases.push_back({int32_t(i), it->second});
     }
     if (m.corner[size_t(global[i])]) o.corners.push_back(int32_t(i));
   }

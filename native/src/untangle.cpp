@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iterator>
 #include <memory>
+#include <stdexcept>
 #include <tuple>
 #include <unordered_map>
 
@@ -22,8 +23,8 @@ namespace {
 // around its current point: a vertex moved before goes on from there).
 // Measured at 300 base faces and 3 levels (prototype,
 // Blender's judge): steps up to 0.5 mended cow's folds 78 -> 21, up to 1.0
-// (a neighbour's lattice point) 78 -> 13; 0.75 keeps a vertex off its
-// neighbours' points.
+// (a neighbour's lattice point) 78 -> 13; the first stage stops at 0.75,
+// short of the neighbours' points, which only the later stages reach.
 const std::vector<double> kSteps = {0.15, 0.3, 0.5, 0.75};
 // Where those leave folds, the same again with longer moves too. The Loop
 // limit's rounds take them from the start: a control vertex moves its own
@@ -417,6 +418,7 @@ class Untangler {
         double best_angle = -1;
         Change best_a = was_a, best_b = was_b;
         for (const Trial& t : ta) {
+          progress_.poll(kStage);  // a pair tries up to ~100 x 100 points
           const Change ca = change_to(t);
           if (ca.home < 0) continue;
           for (const Change& cb : at_b) {
@@ -519,6 +521,7 @@ UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int lev
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
                        const Progress& progress, const LoopLimit* limit, std::vector<double>* limit_positions,
                        const OriginalIndex* index) {
+  if (limit && !limit_positions) throw std::invalid_argument("untangle: a limit needs limit_positions");
   if (faces.empty() || map.original.num_faces == 0) {
     if (limit) *limit_positions = limit->positions(vertices);
     return {};

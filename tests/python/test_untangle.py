@@ -175,9 +175,11 @@ def test_the_same_remesh_for_any_number_of_threads(elephant, tmp_path):
     path = str(tmp_path / "m.npz")
     elephant.save(path)
     one, two = ecmaps.load(path, threads=1), ecmaps.load(path, threads=2)
-    a, b = ecmaps.remesh(one, levels=3), ecmaps.remesh(two, levels=3)
-    assert a.folds == b.folds
-    assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.vertex_bary, b.vertex_bary)
+    for smooth in ("none", "limit"):
+        a, b = ecmaps.remesh(one, levels=3, smooth=smooth), ecmaps.remesh(two, levels=3, smooth=smooth)
+        assert a.folds == b.folds and a.folds["vertices_moved"] > 0
+        assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.vertex_bary, b.vertex_bary)
+        assert np.array_equal(a.vertex_face, b.vertex_face)
 
 
 def test_untangle_must_be_a_bool(elephant):
@@ -204,23 +206,33 @@ def test_loop_limit_folds_are_mended_too():
     assert np.abs(limit - r.vertices).max() <= 1e-12 * diag
 
 
-def test_corners_moved_off_their_base_face_carry_values(elephant):
+@pytest.fixture(scope="module")
+def cow():
+    V, F = load_shared("cow")
+    return ecmaps.parameterize(V, F, target_faces=BASE_FACES)
+
+
+@pytest.mark.parametrize("smooth", ["none", "limit"])
+def test_corners_moved_off_their_base_face_carry_values(cow, smooth):
     # A remesh face's corner moved off a base edge into the face across it
     # lies outside the face's own base face: per-corner values (UVs) must
-    # still be read at that corner's own surface point.
-    p = elephant
-    r = ecmaps.remesh(p, levels=3)
-    g = np.arange(len(r.faces)) // 4 ** 3
-    BF = p.base_faces
-    f = r.vertex_face[r.faces]
-    outside = ((~(BF[f][:, :, :, None] == BF[g][:, None, None, :]).any(axis=3)) & (r.vertex_bary[r.faces] > 0)).any(axis=2)
-    assert outside.any(), "the test wants corners outside their face's base face"
+    # still be read at that corner's own surface point. On cow some of them
+    # lie past two of g's edges in g's unfolded plane (g's and the next
+    # face's angles at a corner sum past pi): found in review, where such
+    # points were taken to g's nearest point.
+    p = cow
+    r = ecmaps.remesh(p, levels=3, smooth=smooth)
+    from ecmaps import api
+    g, bary = api._corner_bary(p, r)
+    f, w = r.vertex_face[r.faces], r.vertex_bary[r.faces]
+    outside = (bary < 0).any(axis=2)
+    assert outside.any() and ((bary < 0).sum(axis=2) == 2).any(), "the test wants corners past one and two edges"
+    # Their parameter points, written in g (outside it) and taken back, are theirs.
+    face, back = api._in_base(p, np.repeat(g, 3)[outside.ravel()], bary.reshape(-1, 3)[outside.ravel()])
+    assert np.array_equal(face, f[outside])
+    assert np.abs(back - w[outside]).max() < 1e-12
+    # And values are read there: the corners' own surface points.
     diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
     X = ecmaps.transfer_corners(p, r, p.vertices[p.faces])
-    assert np.abs(X - r.vertices[r.faces])[outside].max() < 1e-6 * diag
-    # Their parameter points, written in g (outside it) and taken back, are theirs.
-    from ecmaps import api
-    gg, bary = api._corner_bary(p, r)
-    face, w = api._in_base(p, np.repeat(gg, 3)[outside.ravel()], bary.reshape(-1, 3)[outside.ravel()])
-    assert np.array_equal(face, f[outside])
-    assert np.abs(w - r.vertex_bary[r.faces][outside]).max() < 1e-12
+    on_surface = p.to_surface(r.vertex_face, r.vertex_bary)[r.faces]
+    assert np.abs(X - on_surface)[outside].max() < 1e-9 * diag

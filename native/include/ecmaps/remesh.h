@@ -31,11 +31,12 @@ struct RemeshOptions {
 struct Remesh {
   std::vector<double> vertices;          // #V by 3, on the original surface
   std::vector<int32_t> faces;            // #F by 3
-  std::vector<int32_t> vertex_face;      // #V: the parameter point of each vertex: base face ...
+  std::vector<int32_t> vertex_face;      // #V: the parameter point of each vertex: base face (a lattice point
+                                         // of a base edge: its first face; moved off the edge: the face it went into) ...
   std::vector<double> vertex_bary;       // #V by 3: ... and barycentrics in it
   std::vector<int32_t> crease_edges;     // #C by 2: edges along base feature / boundary edges
   std::vector<int32_t> corner_vertices;  // base vertices that end feature chains
-  UntangleStats folds;                   // the folds found and mended on the surface
+  UntangleStats folds;                   // the folds found and mended (with limit: the limit's faces)
 };
 
 // base_constraint_edges: #E by 2 base vertex pairs (features and boundaries).
