@@ -565,8 +565,7 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
                                         bool(untangle), _progress(progress), smooth == "limit", base_corners)
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]
-    creases, corners = d["crease_edges"], d["corner_vertices"]
-    corners = np.union1d(corners, base_corners).astype(corners.dtype)
+    creases, corners = d["crease_edges"], d["corner_vertices"]  # the chain ends and base_corners
     folds = d["folds"] if untangle else None
     if smooth == "refine":
         V, F = _core.loop_subdivide(V, F, smooth_levels, True, creases, corners.tolist())

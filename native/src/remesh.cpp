@@ -104,15 +104,16 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
   }
   for (int32_t v = 0; v < nb; ++v)
     if (valence[v] > 0 && valence[v] != 2) out.corner_vertices.push_back(v);
+  out.corner_vertices.insert(out.corner_vertices.end(), extra_corners.begin(), extra_corners.end());
+  std::sort(out.corner_vertices.begin(), out.corner_vertices.end());
+  out.corner_vertices.erase(std::unique(out.corner_vertices.begin(), out.corner_vertices.end()),
+                            out.corner_vertices.end());
   std::unique_ptr<LoopLimit> loop;
   std::vector<double> limit_points;
   if (limit) {
     LoopOptions o;
     for (size_t e = 0; e < out.crease_edges.size(); e += 2) o.creases.push_back({out.crease_edges[e], out.crease_edges[e + 1]});
     o.corners = out.corner_vertices;
-    for (int32_t c : extra_corners)
-      if (std::find(o.corners.begin(), o.corners.end(), c) == o.corners.end()) o.corners.push_back(c);
-    std::sort(o.corners.begin(), o.corners.end());
     loop = std::make_unique<LoopLimit>(
         MeshView{out.vertices.data(), total, out.faces.data(), int64_t(out.faces.size() / 3)}, o);
   }

@@ -77,6 +77,12 @@ def elephant():
     return ecmaps.parameterize(V, F, target_faces=BASE_FACES)
 
 
+@pytest.fixture(scope="module")
+def cow():
+    V, F = load_shared("cow")
+    return ecmaps.parameterize(V, F, target_faces=BASE_FACES)
+
+
 @pytest.mark.parametrize("levels, left", [(2, 0), (3, 0)])
 def test_elephant_remesh_folds_are_mended(elephant, levels, left):
     # Before the mending, elephant's plain remesh at 300 base faces had 6
@@ -116,10 +122,15 @@ def test_the_mended_remesh_is_the_lattice_moved_on_the_surface(elephant):
     assert (r.vertex_bary[inner] > 0).all()
     left_edge = edge & (r.vertex_bary > 0).all(axis=1)
     assert left_edge.any(), "the test wants a point of a base edge moved off it"
-    # Moved by at most 1.25 lattice steps (the longest move tried, and
-    # elephant's vertices move once each; the bisector directions change one
-    # barycentric by 2/sqrt(3) of that).
-    assert np.abs(r.vertex_bary - w).max() <= 1.25 * 2 / np.sqrt(3) / 2 ** levels + 1e-12
+    # A point of a base edge stays on that edge or goes inside a face of it,
+    # never onto another edge.
+    stayed = edge & ~left_edge
+    assert np.array_equal(r.vertex_bary[stayed] > 0, w[stayed] > 0)
+    # Moved by at most 0.75 of a lattice step: elephant's folds all mend in
+    # the first stage, whose moves are the short ones (the bisector
+    # directions change one barycentric by 2/sqrt(3) of that).
+    assert r.folds["folded_after"] == 0
+    assert np.abs(r.vertex_bary - w).max() <= 0.75 * 2 / np.sqrt(3) / 2 ** levels + 1e-12
     # Only the moved vertices changed place.
     still = np.setdiff1d(np.arange(len(r.vertices)), moved)
     assert np.array_equal(r.vertices[still], lattice.vertices[still])
@@ -158,11 +169,10 @@ def test_points_of_creases_stay_on_them():
         assert (np.abs(r.vertex_bary[on] - lattice.vertex_bary[on]).max(axis=1) > 0).any()
 
 
-def test_no_move_adds_a_fold():
+def test_no_move_adds_a_fold(cow):
     # cow keeps a few folds its vertices cannot mend alone; none of the
     # lattice's unfolded faces may fold.
-    V, F = load_shared("cow")
-    p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
+    p = cow
     lattice = ecmaps.remesh(p, levels=2, untangle=False)
     r = ecmaps.remesh(p, levels=2)
     before = folds(p.vertices, p.faces, lattice.vertices, lattice.faces)
@@ -187,12 +197,11 @@ def test_untangle_must_be_a_bool(elephant):
         ecmaps.remesh(elephant, levels=1, untangle="no")
 
 
-def test_loop_limit_folds_are_mended_too():
+def test_loop_limit_folds_are_mended_too(cow):
     # With Loop limit cow had 89 folds by Blender's judge at 3 levels (87
     # with the plain remesh mended, since the limit leaves the surface); at
     # 2 levels the limit of the unmended lattice has these many.
-    V, F = load_shared("cow")
-    p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
+    p = cow
     lattice = ecmaps.remesh(p, levels=2, smooth="limit", untangle=False)
     r = ecmaps.remesh(p, levels=2, smooth="limit")
     before = folds(p.vertices, p.faces, lattice.vertices, lattice.faces)
@@ -204,12 +213,6 @@ def test_loop_limit_folds_are_mended_too():
     limit, _ = ecmaps._core.loop_subdivide(control, r.faces, 0, True, r.crease_edges, corners)
     diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
     assert np.abs(limit - r.vertices).max() <= 1e-12 * diag
-
-
-@pytest.fixture(scope="module")
-def cow():
-    V, F = load_shared("cow")
-    return ecmaps.parameterize(V, F, target_faces=BASE_FACES)
 
 
 @pytest.mark.parametrize("smooth", ["none", "limit"])

@@ -35,7 +35,7 @@ struct Remesh {
                                          // of a base edge: its first face; moved off the edge: the face it went into) ...
   std::vector<double> vertex_bary;       // #V by 3: ... and barycentrics in it
   std::vector<int32_t> crease_edges;     // #C by 2: edges along base feature / boundary edges
-  std::vector<int32_t> corner_vertices;  // base vertices that end feature chains
+  std::vector<int32_t> corner_vertices;  // base vertices that end feature chains, and the extra corners (sorted)
   UntangleStats folds;                   // the folds found and mended (with limit: the limit's faces)
 };
 
@@ -44,8 +44,8 @@ struct Remesh {
 // progress: polled under "remesh" (fraction: base faces laid out, then points
 // located); a cancel throws CancelledError.
 // limit (smooth="limit"): the vertices end at their Loop limit (loop_smooth.h,
-// creases along crease_edges, corners at corner_vertices and at extra_corners:
-// the base's sharp chain turns), the limit's folds mended after the remesh's
+// creases along crease_edges, corners at corner_vertices, which include
+// extra_corners: the base's sharp chain turns), the limit's folds mended after the remesh's
 // on the surface (untangle.h); vertex_face / vertex_bary stay the control
 // points' parameter points. index: the original's search tree for the
 // mending, if the caller keeps one (untangle.h OriginalIndex).
