@@ -511,8 +511,8 @@ class Remesh:
     (folded_before) and after (folded_after), and the moves kept
     (vertices_moved); with smooth="limit" the faces are the limit's, before
     and after its own mending (which follows that of the remesh on the
-    surface; the moves are both's); with "refine", those of the remesh on the
-    surface it refines, which alone is mended; None with untangle=False."""
+    surface; the moves are both's); with "refine", the refined limit's, the
+    same way; None with untangle=False."""
 
     def __init__(self, vertices, faces, vertex_face, vertex_bary, crease_edges, corner_vertices, levels, smooth,
                  smooth_levels):
@@ -546,7 +546,8 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     they can be; every vertex stays on the
     surface. With smooth="limit" the limit's faces are then mended the same
     way (moving the vertices on the surface moves the limit points around
-    them); Loop refine is not. False keeps every vertex at its lattice point.
+    them), and with "refine" the refined limit's faces (moving the control
+    vertices). False keeps every vertex at its lattice point.
     The counts are in Remesh.folds."""
     _is_map(p, "remesh")
     if not isinstance(untangle, (bool, np.bool_)):
@@ -559,17 +560,17 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     # Chain vertices of the base that turn sharply (corner_angle) have two
     # crease edges like any chain vertex; OpenSubdiv must know they are corners.
     base_corners = np.asarray(p.base_corners, dtype=np.int64).tolist()
-    # With Loop limit the core takes the remesh to its limit and mends the
-    # limit's folds too (untangle.h); refine is Loop subdivision of the remesh.
+    # With Loop limit the core takes the remesh to its limit, with Loop refine
+    # to the limit of its refinement, and mends that limit's folds too
+    # (untangle.h).
+    refine_levels = smooth_levels if smooth == "refine" else 0
     d = p._inverse_map(progress).remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2),
-                                        bool(untangle), _progress(progress), smooth == "limit", base_corners)
+                                        bool(untangle), _progress(progress), smooth != "none", base_corners,
+                                        refine_levels)
     V, F = d["vertices"], d["faces"]
-    vf, vb = d["vertex_face"], d["vertex_bary"]
+    vf, vb = d["vertex_face"], d["vertex_bary"]  # -1 and 0 with refine: new vertices have no parameter point
     creases, corners = d["crease_edges"], d["corner_vertices"]  # the chain ends and base_corners
     folds = d["folds"] if untangle else None
-    if smooth == "refine":
-        V, F = _core.loop_subdivide(V, F, smooth_levels, True, creases, corners.tolist())
-        vf, vb = np.full(len(V), -1, np.int32), np.zeros((len(V), 3))  # new vertices have no parameter point of their own
     r = Remesh(V, F, vf, vb, creases, corners, levels, smooth, smooth_levels if smooth == "refine" else 0)
     r.folds = folds
     r.made_from = _map_identity(p)  # transfer() refuses a remesh of another map

@@ -6,7 +6,8 @@ original (nearest surface point), all in the same run.
     PYTHONPATH=build .venv/bin/python scripts/bench_remesh.py [--update-docs]
 
 Quality, on the shared meshes at 300 base faces and 3 levels (fandisk with
---feature-angle 40): sampled two-sided Hausdorff and RMS distance (% of the
+--feature-angle 40), plain, with Loop limit and with one level of Loop refine
+(4 times the faces): sampled two-sided Hausdorff and RMS distance (% of the
 bounding-box diagonal), mean smallest angle, share of triangles under 10
 degrees, and folds: faces whose normal opposes the original's face normal at
 the closest point of the original to the face's centroid (Blender's BVH tree,
@@ -37,6 +38,9 @@ from bench_compare import BLENDER_MAKE_MESH, machine, update_docs  # noqa: E402
 
 MESHES = os.path.join(ROOT, "data")
 BASE_FACES, LEVELS = 300, 3
+# The remeshes measured: on the surface, at their Loop limit, and refined one Loop level more (with
+# 4 times the faces: its row's faces say so).
+SMOOTH = ("none", "limit", "refine")
 # argv: base V, base F (empty for "Decimate the original"), original V, F, target faces, levels, output stem.
 SHRINKWRAP = BLENDER_MAKE_MESH + r'''
 import bmesh
@@ -170,7 +174,7 @@ def shrinkwrap(BV, BF, V, F, target, levels, blender_bin, tmp):
 
 
 def plot(rows, path):
-    """Hausdorff, mean smallest angle and folds per mesh, the three methods side by side."""
+    """Hausdorff, mean smallest angle and folds per mesh, the methods side by side."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -182,9 +186,10 @@ def plot(rows, path):
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), dpi=100)
     for ax, (key, label) in zip(axes, (("hausdorff_pct", "Hausdorff (% of diagonal)"),
                                        ("min_angle_mean", "mean smallest angle (deg)"), ("folds", "folds"))):
+        width = 0.8 / len(methods)
         for k, method in enumerate(methods):
-            ax.bar(np.arange(len(meshes)) + 0.27 * (k - 1), [table[n, method][key] for n in meshes], 0.27,
-                   label=method)
+            ax.bar(np.arange(len(meshes)) + width * (k - (len(methods) - 1) / 2), [table[n, method][key] for n in meshes],
+                   width, label=method)
         ax.set_xticks(np.arange(len(meshes)), meshes, rotation=30, ha="right", fontsize=8)
         ax.set_title(label, fontsize=10)
     axes[1].axhline(35, color="k", lw=0.8, ls="--")  # the issue's goal
@@ -208,16 +213,16 @@ def main():
         V, F = meshio.read_mesh(os.path.join(MESHES, name + ".off"))
         F = F.astype(np.int32)
         p = ecmaps.parameterize(V, F, target_faces=BASE_FACES, feature_angle=40.0 if name == "fandisk" else None)
-        remeshes = [ecmaps.remesh(p, levels=LEVELS, smooth=smooth) for smooth in ("none", "limit")]
+        remeshes = [ecmaps.remesh(p, levels=LEVELS, smooth=smooth, smooth_levels=1) for smooth in SMOOTH]
         RV, RF, info = shrinkwrap(np.zeros((0, 3)), np.zeros((0, 3), np.int32), V, F, BASE_FACES, LEVELS,
                                   args.blender, tmp)
         measured = judge(V, F, [(r.vertices, r.faces) for r in remeshes] + [(RV, RF)], rng, args.blender, tmp)
-        bases = [len(p.base_faces)] * 2 + [info["base_faces"]]
-        for method, m, base in zip(("EC-MAPS none", "EC-MAPS limit", "Decimate+subdivide+Shrinkwrap"), measured,
-                                   bases):
+        bases = [len(p.base_faces)] * len(SMOOTH) + [info["base_faces"]]
+        methods = ["EC-MAPS " + (s if s != "refine" else "refine 1") for s in SMOOTH] + ["Decimate+subdivide+Shrinkwrap"]
+        for method, m, base in zip(methods, measured, bases):
             m["base_faces"] = base
             rows.append((name, method, m))
-        print(rows[-3:], flush=True)
+        print(rows[-len(methods):], flush=True)
     lines = ["| mesh | method | base / remesh faces | Hausdorff (% diag) | RMS (% diag) | mean min angle | "
              "< 10 deg (%) | folds | mean normal deviation (deg) |", "|---|---|---|---|---|---|---|---|---|"]
     for name, method, m in rows:

@@ -224,9 +224,12 @@ void bind_inverse_map(py::module_& m) {
       .def(
           "remesh",
           [](PyInverseMap& self, int levels, IndexArray constraint_edges, bool untangle, py::object progress, bool limit,
-             std::vector<int32_t> extra_corners) {
+             std::vector<int32_t> extra_corners, int refine_levels) {
             if (levels < 0 || levels > RemeshOptions::kMaxLevels)
               throw py::value_error("remesh: levels must be in 0.." + std::to_string(RemeshOptions::kMaxLevels));
+            if (refine_levels < 0 || refine_levels > RemeshOptions::kMaxSmoothLevels || (refine_levels > 0 && !limit))
+              throw py::value_error("remesh: refine_levels must be in 0.." +
+                                    std::to_string(RemeshOptions::kMaxSmoothLevels) + ", and only with limit");
             if (constraint_edges.ndim() != 2 || constraint_edges.shape(1) != 2)
               throw py::value_error("remesh: constraint edges must be (k, 2)");
             const py::ssize_t nb = self.forward.base.num_vertices;
@@ -241,7 +244,7 @@ void bind_inverse_map(py::module_& m) {
                 std::call_once(self.index_once,
                                [&] { self.index = std::make_unique<OriginalIndex>(self.forward.original); });
               r = remesh(self.forward, *self.map, levels, constraint_edges.data(), constraint_edges.shape(0), untangle, pr,
-                         limit, extra_corners, self.index.get());
+                         limit, extra_corners, self.index.get(), refine_levels);
             });
             py::dict d;
             d["vertices"] = to_numpy(r.vertices, 3);
@@ -259,8 +262,10 @@ void bind_inverse_map(py::module_& m) {
           },
           py::arg("levels"), py::arg("constraint_edges"), py::arg("untangle") = RemeshOptions{}.untangle,
           py::arg("progress") = py::none(), py::arg("limit") = false, py::arg("extra_corners") = std::vector<int32_t>{},
+          py::arg("refine_levels") = 0,
           "remesh.h remesh(): the lattice on the surface, mended unless untangle is false; with limit, at its Loop "
-          "limit (creases, chain ends and extra_corners sharp), the limit's folds mended too.")
+          "limit (creases, chain ends and extra_corners sharp), refined refine_levels Loop levels first, the limit's "
+          "folds mended too.")
       .def_property_readonly("fallbacks", [](const PyInverseMap& self) { return self.map->fallbacks(); })
       .def_property_readonly("images", [](const PyInverseMap& self) { return self.map->images(); })
       .def(

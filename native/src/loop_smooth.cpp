@@ -63,44 +63,70 @@ std::unique_ptr<Far::TopologyRefiner> make_refiner(const MeshView& m, const Loop
   return refiner;
 }
 
+// The points of the last level of a refiner made by make_refiner(levels):
+// `control` (the level-0 values) interpolated level by level, then (limit)
+// each taken to its Loop limit.
+template <class T>
+std::vector<T> refined_points(const Far::TopologyRefiner& refiner, const std::vector<T>& control, int levels, bool limit) {
+  std::vector<T> buffer(refiner.GetNumVerticesTotal());
+  std::copy(control.begin(), control.end(), buffer.begin());
+  Far::PrimvarRefiner primvar(refiner);
+  T* src = buffer.data();
+  for (int level = 1; level <= levels; ++level) {
+    T* dst = src + refiner.GetLevel(level - 1).GetNumVertices();
+    primvar.Interpolate(level, src, dst);
+    src = dst;
+  }
+  const int last = refiner.GetLevel(levels).GetNumVertices();
+  std::vector<T> out(static_cast<size_t>(last));
+  if (limit) {
+    T* dst = out.data();  // Limit() takes its buffers by reference
+    primvar.Limit(src, dst);
+  } else {
+    std::copy(src, src + last, out.begin());
+  }
+  return out;
+}
+
+std::vector<Point> points_of(const double* xyz, int64_t n) {
+  std::vector<Point> out(static_cast<size_t>(n));
+  for (int64_t v = 0; v < n; ++v)
+    for (int k = 0; k < 3; ++k) out[v].p[k] = xyz[3 * v + k];
+  return out;
+}
+
+std::vector<int32_t> last_faces(const Far::TopologyRefiner& refiner, int levels) {
+  const Far::TopologyLevel& last = refiner.GetLevel(levels);
+  std::vector<int32_t> faces;
+  faces.reserve(3 * size_t(last.GetNumFaces()));
+  for (int f = 0; f < last.GetNumFaces(); ++f) {
+    Far::ConstIndexArray fv = last.GetFaceVertices(f);
+    for (int k = 0; k < 3; ++k) faces.push_back(fv[k]);
+  }
+  return faces;
+}
+
+std::vector<double> flat(const std::vector<Point>& points) {
+  std::vector<double> out(3 * points.size());
+  for (size_t v = 0; v < points.size(); ++v)
+    for (int k = 0; k < 3; ++k) out[3 * v + k] = points[v].p[k];
+  return out;
+}
+
 }  // namespace
 
 LoopResult loop_subdivide(const MeshView& m, const LoopOptions& o) {
   std::unique_ptr<Far::TopologyRefiner> refiner = make_refiner(m, o, o.levels);
-
-  std::vector<Point> buffer(refiner->GetNumVerticesTotal());
-  for (int64_t v = 0; v < m.num_vertices; ++v)
-    for (int k = 0; k < 3; ++k) buffer[v].p[k] = m.vertices[3 * v + k];
-  Far::PrimvarRefiner primvar(*refiner);
-  Point* src = buffer.data();
-  for (int level = 1; level <= o.levels; ++level) {
-    Point* dst = src + refiner->GetLevel(level - 1).GetNumVertices();
-    primvar.Interpolate(level, src, dst);
-    src = dst;
-  }
-  const Far::TopologyLevel& last = refiner->GetLevel(o.levels);
-  std::vector<Point> limit;
-  if (o.limit) {
-    limit.resize(last.GetNumVertices());
-    Point* dst = limit.data();  // Limit() takes its buffers by reference
-    primvar.Limit(src, dst);
-    src = dst;
-  }
   LoopResult out;
-  out.vertices.resize(3 * size_t(last.GetNumVertices()));
-  for (int v = 0; v < last.GetNumVertices(); ++v)
-    for (int k = 0; k < 3; ++k) out.vertices[3 * v + k] = src[v].p[k];
-  out.faces.reserve(3 * size_t(last.GetNumFaces()));
-  for (int f = 0; f < last.GetNumFaces(); ++f) {
-    Far::ConstIndexArray fv = last.GetFaceVertices(f);
-    for (int k = 0; k < 3; ++k) out.faces.push_back(fv[k]);
-  }
+  out.vertices = flat(refined_points(*refiner, points_of(m.vertices, m.num_vertices), o.levels, o.limit));
+  out.faces = last_faces(*refiner, o.levels);
   return out;
 }
 
 struct LoopLimit::Impl {
   std::unique_ptr<Far::TopologyRefiner> refiner;
   int64_t num_vertices;
+  int levels;  // refinement before the limit (0: the limit of the control mesh itself)
   // The control mesh's topology, for influence()'s neighbourhoods.
   std::vector<int32_t> faces;
   std::vector<int64_t> start;    // vertex v's faces: around[start[v] .. start[v+1])
@@ -108,12 +134,14 @@ struct LoopLimit::Impl {
   std::vector<std::vector<int32_t>> creases_at;  // per vertex: the crease edges (into options.creases) at it
   std::vector<char> corner;                       // per vertex
   LoopOptions options;
+  std::vector<int32_t> last_faces;  // the faces of the last level (the control faces when levels is 0)
 };
 
 LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o)
-    : impl_(new Impl{make_refiner(control, o, 0), control.num_vertices,
-                     std::vector<int32_t>(control.faces, control.faces + 3 * control.num_faces), {}, {}, {}, {}, o}) {
+    : impl_(new Impl{make_refiner(control, o, o.levels), control.num_vertices, o.levels,
+                     std::vector<int32_t>(control.faces, control.faces + 3 * control.num_faces), {}, {}, {}, {}, o, {}}) {
   Impl& m = *impl_;
+  m.last_faces = o.levels == 0 ? m.faces : ecmaps::last_faces(*m.refiner, o.levels);
   m.creases_at.resize(size_t(m.num_vertices));
   for (size_t e = 0; e < o.creases.size(); ++e)
     for (int32_t u : o.creases[e]) m.creases_at[size_t(u)].push_back(int32_t(e));
@@ -130,15 +158,12 @@ LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o)
 LoopLimit::~LoopLimit() = default;
 
 std::vector<double> LoopLimit::positions(const std::vector<double>& control) const {
-  std::vector<Point> src(size_t(impl_->num_vertices)), dst(src.size());
-  for (size_t v = 0; v < src.size(); ++v)
-    for (int k = 0; k < 3; ++k) src[v].p[k] = control[3 * v + k];
-  Far::PrimvarRefiner(*impl_->refiner).Limit(src, dst);
-  std::vector<double> out(3 * src.size());
-  for (size_t v = 0; v < dst.size(); ++v)
-    for (int k = 0; k < 3; ++k) out[3 * v + k] = dst[v].p[k];
-  return out;
+  return flat(refined_points(*impl_->refiner, points_of(control.data(), impl_->num_vertices), impl_->levels, true));
 }
+
+const std::vector<int32_t>& LoopLimit::faces() const { return impl_->last_faces; }
+
+int LoopLimit::levels() const { return impl_->levels; }
 
 // A limit point depends on its control point and that point's ring (Loop's
 // limit masks), so v moves the limit points of v and its ring only. Their
@@ -149,6 +174,7 @@ std::vector<double> LoopLimit::positions(const std::vector<double>& control) con
 // O(ring) instead of a limit of the whole mesh per vertex.
 std::vector<std::pair<int32_t, double>> LoopLimit::influence(int32_t v) const {
   const Impl& m = *impl_;
+  if (m.levels > 0) return refined_influence(v);
   auto faces_of = [&](int32_t u) { return std::make_pair(m.around.begin() + m.start[u], m.around.begin() + m.start[u + 1]); };
   // v's closed ring, then every face touching it.
   std::vector<int32_t> ring{v};
@@ -195,6 +221,82 @@ std::vector<std::pair<int32_t, double>> LoopLimit::influence(int32_t v) const {
   std::vector<std::pair<int32_t, double>> out;
   for (size_t i = 0; i < ring.size(); ++i)  // the points whose whole ring is here
     if (dst[i].x != 0) out.push_back({global[i], dst[i].x});
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// With refinement first, the limit surface over a control face depends on the
+// control points of its corners' rings, so v moves the refined limit points
+// of the faces touching v's closed ring (A). Each of those faces is exact in
+// the neighbourhood of every face touching its corners, that is of every
+// face touching A's vertices: refined there (uniform refinement numbers the
+// 4^levels children of a face after its parent's number, corners in the
+// parent's order), a child of a face of A is the whole mesh's child of the
+// same number, corner for corner.
+std::vector<std::pair<int32_t, double>> LoopLimit::refined_influence(int32_t v) const {
+  const Impl& m = *impl_;
+  auto faces_of = [&](int32_t u) { return std::make_pair(m.around.begin() + m.start[u], m.around.begin() + m.start[u + 1]); };
+  auto faces_touching = [&](const std::vector<int32_t>& verts) {
+    std::vector<int32_t> out;
+    for (int32_t u : verts)
+      for (auto [b, e] = faces_of(u); b != e; ++b) out.push_back(*b);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  };
+  auto corners_of = [&](const std::vector<int32_t>& faces) {
+    std::vector<int32_t> out;
+    for (int32_t f : faces)
+      for (int k = 0; k < 3; ++k) out.push_back(m.faces[3 * size_t(f) + k]);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  };
+  const std::vector<int32_t> moved_faces = faces_touching(corners_of(faces_touching({v})));  // A
+  const std::vector<int32_t> reach = corners_of(moved_faces);
+  const std::vector<int32_t> faces = faces_touching(reach);
+  std::unordered_map<int32_t, int32_t> local;
+  std::vector<int32_t> global, local_faces;
+  auto id = [&](int32_t u) {
+    auto [it, added] = local.emplace(u, int32_t(global.size()));
+    if (added) global.push_back(u);
+    return it->second;
+  };
+  for (int32_t f : faces)
+    for (int k = 0; k < 3; ++k) local_faces.push_back(id(m.faces[3 * size_t(f) + k]));
+  std::vector<char> in_reach(global.size(), 0);
+  for (int32_t u : reach) in_reach[size_t(local[u])] = 1;
+  LoopOptions o;  // the creases at A's corners (every edge at them is here) and the corners
+  for (size_t i = 0; i < global.size(); ++i) {
+    for (int32_t e : m.creases_at[size_t(global[i])]) {
+      const auto& c = m.options.creases[size_t(e)];
+      const int32_t other = c[0] == global[i] ? c[1] : c[0];
+      auto it = local.find(other);
+      if (it == local.end() || size_t(it->second) <= i) continue;  // not here, or taken from its other end
+      if (in_reach[i] || in_reach[size_t(it->second)]) o.creases.push_back({int32_t(i), it->second});
+    }
+    if (m.corner[size_t(global[i])]) o.corners.push_back(int32_t(i));
+  }
+  const std::vector<double> no_positions(3 * global.size(), 0.0);
+  const MeshView mesh{no_positions.data(), int64_t(global.size()), local_faces.data(), int64_t(faces.size())};
+  std::unique_ptr<Far::TopologyRefiner> refiner = make_refiner(mesh, o, m.levels);
+  std::vector<Share> impulse(global.size(), Share{0.0});
+  impulse[size_t(local[v])].x = 1.0;
+  const std::vector<Share> limit = refined_points(*refiner, impulse, m.levels, true);
+  const std::vector<int32_t> refined = ecmaps::last_faces(*refiner, m.levels);
+  const int64_t children = int64_t(1) << (2 * m.levels);
+  std::unordered_map<int32_t, double> shares;
+  for (size_t lf = 0; lf < faces.size(); ++lf) {
+    if (!std::binary_search(moved_faces.begin(), moved_faces.end(), faces[lf])) continue;
+    for (int64_t c = 0; c < children; ++c) {
+      const int64_t j = int64_t(lf) * children + c, J = int64_t(faces[lf]) * children + c;
+      for (int k = 0; k < 3; ++k) {
+        const double x = limit[size_t(refined[3 * size_t(j) + k])].x;
+        if (x != 0) shares[m.last_faces[3 * size_t(J) + k]] = x;
+      }
+    }
+  }
+  std::vector<std::pair<int32_t, double>> out(shares.begin(), shares.end());
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -9,7 +9,7 @@ namespace ecmaps {
 
 Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const int32_t* constraint,
               int64_t num_constraint, bool mend, const Progress& progress, bool limit,
-              const std::vector<int32_t>& extra_corners, const OriginalIndex* index) {
+              const std::vector<int32_t>& extra_corners, const OriginalIndex* index, int refine_levels) {
   constexpr const char* kStage = "remesh";
   progress.report(kStage, 0.0);
   const int n = 1 << levels;
@@ -112,6 +112,7 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
   std::vector<double> limit_points;
   if (limit) {
     LoopOptions o;
+    o.levels = refine_levels;
     for (size_t e = 0; e < out.crease_edges.size(); e += 2) o.creases.push_back({out.crease_edges[e], out.crease_edges[e + 1]});
     o.corners = out.corner_vertices;
     loop = std::make_unique<LoopLimit>(
@@ -126,6 +127,11 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
     limit_points = loop->positions(out.vertices);
   }
   if (loop) out.vertices = std::move(limit_points);
+  if (loop && refine_levels > 0) {  // the refined limit's own points have no parameter points
+    out.faces = loop->faces();
+    out.vertex_face.assign(out.vertices.size() / 3, -1);
+    out.vertex_bary.assign(out.vertices.size(), 0.0);
+  }
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <tuple>
@@ -126,31 +127,33 @@ class Untangler {
             std::vector<int32_t>& home, const std::vector<char>& on_crease, const Progress& progress)
       : m_(m), inverse_(inverse), tree_(index.impl().tree), normals_(index.impl().normals),
         step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home), on_crease_(on_crease),
-        progress_(progress), J_(&V) {
-    // Each remesh vertex's faces.
-    const int64_t nv = int64_t(V.size() / 3), nf = int64_t(F.size() / 3);
-    start_.assign(nv + 1, 0);
-    for (int32_t x : F) ++start_[x + 1];
-    for (int64_t v = 0; v < nv; ++v) start_[v + 1] += start_[v];
-    around_.resize(F.size());
-    std::vector<int64_t> fill(start_.begin(), start_.end() - 1);
-    for (int64_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) around_[fill[F[3 * f + k]]++] = int32_t(f);
-    face_stamp_.assign(nf, 0);
+        progress_(progress), J_(&V), JF_(&F) {
+    faces_at(F, int64_t(V.size() / 3), start_, around_);  // each remesh vertex's faces
+    jstart_ = &start_, jaround_ = &around_;
+    face_stamp_.assign(F.size() / 3, 0);
   }
 
   // From now on the Loop limit of the vertices is judged (limit_positions:
   // set to the limit of the vertices as they are, and kept up to date).
+  // With refinement (limit.levels() > 0) the faces judged are the refined
+  // limit's, 4^levels to each remesh face, numbered after it.
   void judge_limit(const LoopLimit& limit, std::vector<double>& limit_positions) {
     limit_ = &limit;
     limit_positions = limit.positions(V_);
     J_ = &limit_positions;
     influence_.clear();  // the vertices' own shares were 1 each
+    if (limit.levels() > 0) {
+      JF_ = &limit.faces();
+      per_ = int64_t(1) << (2 * limit.levels());
+      faces_at(*JF_, int64_t(limit_positions.size() / 3), refined_start_, refined_around_);
+      jstart_ = &refined_start_, jaround_ = &refined_around_;
+      face_stamp_.assign(JF_->size() / 3, 0);
+    }
   }
 
   UntangleStats run() {
     UntangleStats st;
-    const int64_t nf = int64_t(F_.size() / 3);
+    const int64_t nf = int64_t(JF_->size() / 3);
     judge_all();
     for (int64_t f = 0; f < nf; ++f) st.folded_before += folded_[f];
     // Stages: the short moves (not for the limit), then the long ones, again
@@ -184,9 +187,30 @@ class Untangler {
   }
 
  private:
+  // Each point's faces: around[start[v] .. start[v + 1]).
+  static void faces_at(const std::vector<int32_t>& faces, int64_t points, std::vector<int64_t>& start,
+                       std::vector<int32_t>& around) {
+    start.assign(points + 1, 0);
+    for (int32_t x : faces) ++start[x + 1];
+    for (int64_t v = 0; v < points; ++v) start[v + 1] += start[v];
+    around.resize(faces.size());
+    std::vector<int64_t> fill(start.begin(), start.end() - 1);
+    for (size_t f = 0; f < faces.size() / 3; ++f)
+      for (int k = 0; k < 3; ++k) around[fill[faces[3 * f + k]]++] = int32_t(f);
+  }
+
+  // A move kept: the faces it changed, judged again and stamped.
+  void changed(const std::vector<int32_t>& region) {
+    ++epoch_;
+    for (int32_t f : region) folded_[f] = folded(f), changed_at_[f] = epoch_;
+  }
+
   // Each chunk writes its own faces' flags: the same for any thread count.
   void judge_all() {
-    folded_.assign(F_.size() / 3, 0);
+    changed_at_.assign(JF_->size() / 3, 0);
+    epoch_ = 0;
+    tried_.clear();
+    folded_.assign(JF_->size() / 3, 0);
     for_chunks(int64_t(folded_.size()), 16, inverse_.threads(), progress_, kStage,
                [&](int, int64_t begin, int64_t end, const std::function<bool()>& go_on) {
                  for (int64_t f = begin; f < end; ++f) {
@@ -213,22 +237,27 @@ class Untangler {
     ++stamp_now_;
     region_.clear();
     for (const auto& [u, w] : moved_by(v))
-      for (int64_t i = start_[u]; i < start_[u + 1]; ++i)
-        if (face_stamp_[around_[i]] != stamp_now_) face_stamp_[around_[i]] = stamp_now_, region_.push_back(around_[i]);
+      for (int64_t i = (*jstart_)[u]; i < (*jstart_)[u + 1]; ++i) {
+        const int32_t f = (*jaround_)[i];
+        if (face_stamp_[f] != stamp_now_) face_stamp_[f] = stamp_now_, region_.push_back(f);
+      }
     return region_;
   }
 
   // Folded: its normal against the closest original triangle's, or no area.
   bool folded(int64_t f) const {
-    const Vec3 a = position(F_[3 * f]), b = position(F_[3 * f + 1]), c = position(F_[3 * f + 2]);
+    const std::vector<int32_t>& JF = *JF_;
+    const Vec3 a = position(JF[3 * f]), b = position(JF[3 * f + 1]), c = position(JF[3 * f + 2]);
     const Vec3 n = area_normal(a, b, c);
     if (!(n.squaredNorm() > 0)) return true;
     const Vec3 centre = (a + b + c) / 3.0;
-    // The corners' own original triangles bound the distance to the closest
-    // one (the search then opens only the boxes that near).
+    // The original triangles of the remesh face's corners (the face judged,
+    // or the one it refines) bound the distance to the closest one (the
+    // search then opens only the boxes that near).
     double bound2 = INFINITY;
+    const int64_t g = f / per_;
     for (int k = 0; k < 3; ++k)
-      if (home_[F_[3 * f + k]] >= 0) bound2 = std::min(bound2, distance2_to(home_[F_[3 * f + k]], centre));
+      if (home_[F_[3 * g + k]] >= 0) bound2 = std::min(bound2, distance2_to(home_[F_[3 * g + k]], centre));
     if (!(bound2 < INFINITY)) return false;  // no corner on the surface: nothing to judge by
     Nearest q;
     nearest(tree_, m_.original, centre, bound2 * (1 + 1e-9) + 1e-300, q);
@@ -268,7 +297,7 @@ class Untangler {
   double smallest_angle_in(const std::vector<int32_t>& region) const {
     double worst = M_PI;
     for (int32_t f : region) {
-      const int32_t* t = &F_[3 * size_t(f)];
+      const int32_t* t = &(*JF_)[3 * size_t(f)];
       for (int k = 0; k < 3; ++k) {
         const Vec3 p = position(t[k]), u = position(t[(k + 1) % 3]) - p, w = position(t[(k + 2) % 3]) - p;
         worst = std::min(worst, std::atan2(u.cross(w).norm(), u.dot(w)));
@@ -344,7 +373,7 @@ class Untangler {
     for (size_t f = 0; f < folded_.size(); ++f) {
       if (!folded_[f]) continue;
       for (int k = 0; k < 3; ++k) {
-        const int32_t v = F_[3 * f + k];
+        const int32_t v = F_[3 * (f / per_) + k];
         chosen[v] = 1;
         if (!rings) continue;
         for (int64_t i = start_[v]; i < start_[v + 1]; ++i)
@@ -379,7 +408,7 @@ class Untangler {
       place(v, best_c, was, judged);  // the best, or back exactly as it was
       if (best < now) {
         ++moved;
-        for (int32_t f : region) folded_[f] = folded(f);
+        changed(region);
       }
     }
     return moved;
@@ -391,8 +420,13 @@ class Untangler {
   // Returns the pairs moved.
   int64_t pair_moves() {
     int64_t moved = 0;
-    for (size_t f = 0; f < folded_.size(); ++f) {
-      for (int k = 0; k < 3 && folded_[f]; ++k) {
+    auto any_folded = [&](size_t f) {  // remesh face f, or a refined face of it
+      for (int64_t g = int64_t(f) * per_; g < int64_t(f + 1) * per_; ++g)
+        if (folded_[g]) return true;
+      return false;
+    };
+    for (size_t f = 0; f < F_.size() / 3; ++f) {
+      for (int k = 0; k < 3 && any_folded(f); ++k) {
         const int32_t a = F_[3 * f + k], b = F_[3 * f + (k + 1) % 3];
         progress_.tick(kStage);  // a pair tries thousands of points
         const std::vector<Trial> ta = trials(a), tb = trials(b);
@@ -400,6 +434,13 @@ class Untangler {
         std::vector<int32_t> region = faces_moved_by(a);
         for (int32_t g : faces_moved_by(b))
           if (std::find(region.begin(), region.end(), g) == region.end()) region.push_back(g);
+        // Tried before with these moves, and nothing in its region changed
+        // since: it would find nothing again (the stages repeat the pairs).
+        const auto key = std::make_tuple(a, b, steps_);
+        const auto tried = tried_.find(key);
+        int64_t last_change = 0;
+        for (int32_t g : region) last_change = std::max(last_change, changed_at_[g]);
+        if (tried != tried_.end() && tried->second >= last_change) continue;
         by_folds_first(region);
         int now = 0;
         for (int32_t g : region) now += folded_[g];
@@ -411,6 +452,8 @@ class Untangler {
             if (std::find(points.begin(), points.end(), u) == points.end()) points.push_back(u);
         std::vector<Vec3> judged;
         for (int32_t u : points) judged.push_back(position(u));
+        const Shares shares = shares_of(a, b, points);
+        if (limit_) nearest_moves_first(region, now, points, shares);
         // Surface points of b's trials, found once.
         std::vector<Change> at_b;
         for (const Trial& t : tb) at_b.push_back(change_to(t));
@@ -423,17 +466,19 @@ class Untangler {
           if (ca.home < 0) continue;
           for (const Change& cb : at_b) {
             if (cb.home < 0) continue;
-            place_both(a, ca, was_a, b, cb, was_b, points, judged);
+            place_both(a, ca, was_a, b, cb, was_b, points, judged, shares);
             const int kk = folds_in(region, most_kept(best, now));
             if (kk < 0) continue;
             if (kk < best || (kk == best && kk < now && smallest_angle_in(region) > best_angle))
               best = kk, best_angle = smallest_angle_in(region), best_a = ca, best_b = cb;
           }
         }
-        place_both(a, best_a, was_a, b, best_b, was_b, points, judged);  // the best, or back as they were
+        place_both(a, best_a, was_a, b, best_b, was_b, points, judged, shares);  // the best, or back as they were
         if (best < now) {
           ++moved;
-          for (int32_t g : region) folded_[g] = folded(g);
+          changed(region);
+        } else {
+          tried_[key] = epoch_;
         }
       }
     }
@@ -462,17 +507,61 @@ class Untangler {
     vf_[v] = c.face, home_[v] = c.home;
   }
 
+  // Each judged point's shares of a's and of b's moves (0 where it has none),
+  // found once per pair: a pair tries thousands of placements.
+  struct Shares {
+    std::vector<double> a, b;
+  };
+  Shares shares_of(int32_t a, int32_t b, const std::vector<int32_t>& points) {
+    Shares out{std::vector<double>(points.size(), 0.0), std::vector<double>(points.size(), 0.0)};
+    if (!limit_) return out;
+    for (auto [v, to] : {std::pair{a, &out.a}, std::pair{b, &out.b}})
+      for (const auto& [u, share] : moved_by(v))
+        (*to)[size_t(std::find(points.begin(), points.end(), u) - points.begin())] = share;
+    return out;
+  }
+
+  // A pair's region reordered: the few faces not folded whose corners move
+  // most, then the folded ones, then the rest, those moving most first. A
+  // trial is refused at the first face it folds, most likely among those
+  // that move most, or once it leaves as many folds as the best (with
+  // refinement a region holds hundreds of faces, several folded). Whether a
+  // trial folds a face, and how many it leaves, does not depend on the
+  // order, so neither does any result.
+  void nearest_moves_first(std::vector<int32_t>& region, int folds, const std::vector<int32_t>& points,
+                           const Shares& shares) const {
+    constexpr size_t kFirst = 8;
+    std::unordered_map<int32_t, double> most;
+    for (size_t i = 0; i < points.size(); ++i) most[points[i]] = std::abs(shares.a[i]) + std::abs(shares.b[i]);
+    auto weight = [&](int32_t f) {
+      double w = 0;
+      for (int k = 0; k < 3; ++k) {
+        auto it = most.find((*JF_)[3 * size_t(f) + k]);
+        if (it != most.end()) w = std::max(w, it->second);
+      }
+      return w;
+    };
+    std::vector<std::pair<double, int32_t>> rest;
+    for (auto it = region.begin() + folds; it != region.end(); ++it) rest.push_back({-weight(*it), *it});
+    std::stable_sort(rest.begin(), rest.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    const size_t first = std::min(kFirst, rest.size());
+    std::vector<int32_t> out;
+    out.reserve(region.size());
+    for (size_t i = 0; i < first; ++i) out.push_back(rest[i].second);
+    out.insert(out.end(), region.begin(), region.begin() + folds);
+    for (size_t i = first; i < rest.size(); ++i) out.push_back(rest[i].second);
+    region = std::move(out);
+  }
+
   // a and b placed; the points judged (`points`, as they were in `judged`)
   // moved by their shares of both moves.
   void place_both(int32_t a, const Change& ca, const Change& was_a, int32_t b, const Change& cb, const Change& was_b,
-                  const std::vector<int32_t>& points, const std::vector<Vec3>& judged) {
+                  const std::vector<int32_t>& points, const std::vector<Vec3>& judged, const Shares& shares) {
     set(a, ca), set(b, cb);
     if (!limit_) return;
+    const Vec3 da = ca.p - was_a.p, db = cb.p - was_b.p;
     for (size_t i = 0; i < points.size(); ++i) {
-      Vec3 q = judged[i];
-      for (const auto& [v, c, was] : {std::tuple{a, &ca, &was_a}, std::tuple{b, &cb, &was_b}})
-        for (const auto& [u, share] : moved_by(v))
-          if (u == points[i]) q += share * (c->p - was->p);
+      const Vec3 q = judged[i] + shares.a[i] * da + shares.b[i] * db;
       for (int k = 0; k < 3; ++k) (*J_)[3 * size_t(points[i]) + k] = q[k];
     }
   }
@@ -506,12 +595,23 @@ class Untangler {
   static constexpr const char* kStage = "remesh";
   const LoopLimit* limit_ = nullptr;  // set: the vertices' Loop limit is judged, not the vertices
   std::vector<double>* J_;            // the points judged: V_ itself, or the limit points
+  const std::vector<int32_t>* JF_;    // the faces judged: F_ itself, or the refined limit's
+  int64_t per_ = 1;                   // faces judged per remesh face (4^levels of refinement)
+  std::vector<int64_t> refined_start_;  // each refined limit point's faces, with refinement
+  std::vector<int32_t> refined_around_;
+  const std::vector<int64_t>* jstart_;  // each judged point's faces: start_/around_, or the refined ones
+  const std::vector<int32_t>* jaround_;
   std::unordered_map<int32_t, std::vector<std::pair<int32_t, double>>> influence_;
   std::vector<int32_t> face_stamp_, region_;
   int32_t stamp_now_ = 0;
   std::vector<int64_t> start_;
   std::vector<int32_t> around_;
   std::vector<char> folded_;
+  // Kept moves so far, the count when each face last changed, and the
+  // count when each pair (with its moves) last found nothing.
+  int64_t epoch_ = 0;
+  std::vector<int64_t> changed_at_;
+  std::map<std::tuple<int32_t, int32_t, const std::vector<double>*>, int64_t> tried_;
 };
 
 }  // namespace

@@ -1,6 +1,8 @@
 // loop_smooth: LoopLimit::influence, the shares by which one control point
 // moves the limit points (read from its neighbourhood alone), against the
-// limit of the whole mesh with that control point moved.
+// limit of the whole mesh with that control point moved: the limit of the
+// control mesh (smooth="limit") and of its refinement by 1 and 2 levels
+// (smooth="refine").
 #include <gtest/gtest.h>
 
 #include <map>
@@ -17,6 +19,7 @@ namespace {
 // limit of a unit move of that control point along x (the limit is linear).
 void expect_local_shares_are_the_whole_limits(const OwnedMesh& m, const LoopOptions& o) {
   const LoopLimit limit(m.view(), o);
+  ASSERT_EQ(limit.faces().size(), m.F.size() << (2 * o.levels));
   const std::vector<double> at_rest = limit.positions(m.V);
   int checked = 0;
   for (int32_t v = 0; v < int32_t(m.V.size() / 3); ++v) {
@@ -40,10 +43,32 @@ void expect_local_shares_are_the_whole_limits(const OwnedMesh& m, const LoopOpti
   EXPECT_GT(checked, 0);
 }
 
+// The same at each refinement: 0 (the limit of the control mesh), 1 and 2.
+void expect_at_every_refinement(const OwnedMesh& m, LoopOptions o) {
+  for (int levels : {0, 1, 2}) {
+    SCOPED_TRACE("refined " + std::to_string(levels) + " levels");
+    o.levels = levels;
+    expect_local_shares_are_the_whole_limits(m, o);
+  }
+}
+
 }  // namespace
 
 TEST(LoopLimit, InfluenceOnAClosedMesh) {
-  expect_local_shares_are_the_whole_limits(torus(12, 8), LoopOptions{});
+  expect_at_every_refinement(torus(12, 8), LoopOptions{});
+}
+
+// The refined limit is loop_subdivide's, point for point and face for face.
+TEST(LoopLimit, RefinedLimitIsLoopSubdivide) {
+  const OwnedMesh m = cylinder(10, 5);
+  LoopOptions o;
+  o.levels = 2, o.limit = true;
+  o.creases.push_back({3, 13});
+  o.corners = {3};
+  const LoopResult whole = loop_subdivide(m.view(), o);
+  const LoopLimit limit(m.view(), o);
+  EXPECT_EQ(limit.positions(m.V), whole.vertices);
+  EXPECT_EQ(limit.faces(), whole.faces);
 }
 
 TEST(LoopLimit, InfluenceAtBoundariesCreasesAndCorners) {
@@ -54,10 +79,10 @@ TEST(LoopLimit, InfluenceAtBoundariesCreasesAndCorners) {
   for (int j = 0; j < 3; ++j) o.creases.push_back({j * 10 + 3, (j + 1) * 10 + 3});
   for (int i = 0; i < 10; ++i) o.creases.push_back({20 + i, 20 + (i + 1) % 10});
   o.corners = {33};
-  expect_local_shares_are_the_whole_limits(m, o);
+  expect_at_every_refinement(m, o);
 }
 
 TEST(LoopLimit, InfluenceOnIrregularValences) {
-  expect_local_shares_are_the_whole_limits(flat_fan(5, 3), LoopOptions{});  // a valence-5 centre, a border
-  expect_local_shares_are_the_whole_limits(octahedron(), LoopOptions{});    // valence 4 everywhere
+  expect_at_every_refinement(flat_fan(5, 3), LoopOptions{});  // a valence-5 centre, a border
+  expect_at_every_refinement(octahedron(), LoopOptions{});    // valence 4 everywhere
 }

@@ -38,20 +38,26 @@ def closest_distances(P, A, B, C):
     return best
 
 
-def folds(V, F, RV, RF):
+def folds(V, F, RV, RF, on_surface=True):
     """Which remesh faces are folded against the original (V, F). The
     candidates for each centroid are the triangles whose bounding ball
     reaches within the distance to the nearest remesh corner (a corner lies
-    on the surface, so the closest triangle is no farther): a superset,
-    found in a window of the triangles sorted by their centres' x (numpy
-    only: the second pytest run has Debian's Python, without scipy)."""
+    on the surface, so the closest triangle is no farther; with
+    on_surface=False, for limit points off it, the nearest original vertex):
+    a superset, found in a window of the triangles sorted by their centres'
+    x (numpy only: the second pytest run has Debian's Python, without
+    scipy)."""
     A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     N = np.cross(B - A, C - A)
     mid = (A + B + C) / 3
     radius = np.sqrt(np.max([((X - mid) ** 2).sum(1) for X in (A, B, C)], axis=0))
     n = np.cross(RV[RF[:, 1]] - RV[RF[:, 0]], RV[RF[:, 2]] - RV[RF[:, 0]])
     centre = RV[RF].mean(axis=1)
-    reach = np.sqrt(np.min([((RV[RF[:, k]] - centre) ** 2).sum(1) for k in range(3)], axis=0)) * (1 + 1e-9)
+    if on_surface:
+        reach = np.sqrt(np.min([((RV[RF[:, k]] - centre) ** 2).sum(1) for k in range(3)], axis=0)) * (1 + 1e-9)
+    else:
+        reach = np.concatenate([np.sqrt(((c[:, None, :] - V[None, :, :]) ** 2).sum(2).min(1))
+                                for c in np.array_split(centre, max(1, len(centre) // 2000))]) * (1 + 1e-9)
     order = np.argsort(mid[:, 0], kind="stable")
     xs = mid[order, 0]
     pad = reach + radius.max()
@@ -213,6 +219,26 @@ def test_loop_limit_folds_are_mended_too(cow):
     limit, _ = ecmaps._core.loop_subdivide(control, r.faces, 0, True, r.crease_edges, corners)
     diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
     assert np.abs(limit - r.vertices).max() <= 1e-12 * diag
+
+
+def test_loop_refine_folds_are_mended_too(cow):
+    # Loop refine samples the limit between the control points too, where it
+    # folds more than at them: cow at 1 level and 1 refine level had 120
+    # folds by this judge, 93 with the remesh on the surface mended alone
+    # (until 2026-12-24; 239 at 3 levels). The refined limit's own faces are
+    # now judged, and the control points moved for them.
+    p = cow
+    lattice = ecmaps.remesh(p, levels=1, smooth="refine", untangle=False)
+    r = ecmaps.remesh(p, levels=1, smooth="refine")
+    before = folds(p.vertices, p.faces, lattice.vertices, lattice.faces, on_surface=False)
+    after = folds(p.vertices, p.faces, r.vertices, r.faces, on_surface=False)
+    assert after.sum() == r.folds["folded_after"] < before.sum() / 4, (after.sum(), before.sum())
+    assert np.array_equal(r.faces, lattice.faces) and (r.vertex_face == -1).all()
+    # Unmended, the refine is Loop subdivision of the lattice as it was.
+    plain = ecmaps.remesh(p, levels=1, untangle=False)
+    corners = np.union1d(plain.corner_vertices, p.base_corners).tolist()
+    X, Y = ecmaps._core.loop_subdivide(plain.vertices, plain.faces, 1, True, plain.crease_edges, corners)
+    assert np.array_equal(X, lattice.vertices) and np.array_equal(Y, lattice.faces)
 
 
 @pytest.mark.parametrize("smooth", ["none", "limit"])

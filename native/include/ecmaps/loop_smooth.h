@@ -28,19 +28,25 @@ struct LoopResult {
 
 LoopResult loop_subdivide(const MeshView& mesh, const LoopOptions& options);
 
-// The Loop limit of a control mesh without refinement (smooth="limit"), kept
-// for repeated use: limit points are linear in the control points, so moving
-// one control point moves the limit points of its ring by fixed shares of
-// its move (untangle.h mends Loop-limit folds with them).
+// The Loop limit of a control mesh (smooth="limit"), or of its uniform
+// refinement by options.levels (smooth="refine"), kept for repeated use:
+// limit points are linear in the control points, so moving one control point
+// moves the limit points near it by fixed shares of its move (untangle.h
+// mends the limit's folds with them).
 class LoopLimit {
  public:
-  LoopLimit(const MeshView& control, const LoopOptions& options);  // options.levels and .limit are not read
+  LoopLimit(const MeshView& control, const LoopOptions& options);  // options.limit is not read
   ~LoopLimit();
-  std::vector<double> positions(const std::vector<double>& control) const;  // #V by 3, as loop_subdivide's
+  // The limit points of the last level (#points by 3), as loop_subdivide's
+  // with limit, for control points #V by 3.
+  std::vector<double> positions(const std::vector<double>& control) const;
+  const std::vector<int32_t>& faces() const;  // the last level's faces (#F * 4^levels by 3)
+  int levels() const;
   // The limit points that control point v moves, each with its share of the move.
   std::vector<std::pair<int32_t, double>> influence(int32_t v) const;
 
  private:
+  std::vector<std::pair<int32_t, double>> refined_influence(int32_t v) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -47,10 +47,16 @@ struct Remesh {
 // creases along crease_edges, corners at corner_vertices, which include
 // extra_corners: the base's sharp chain turns), the limit's folds mended after the remesh's
 // on the surface (untangle.h); vertex_face / vertex_bary stay the control
-// points' parameter points. index: the original's search tree for the
-// mending, if the caller keeps one (untangle.h OriginalIndex).
+// points' parameter points. With refine_levels > 0 too (smooth="refine"), the
+// remesh is refined that many Loop levels before the limit: vertices and
+// faces are then the refined limit's (its folds mended by moving the control
+// points), with vertex_face -1 and vertex_bary 0, while crease_edges and
+// corner_vertices stay those of the control mesh. index: the original's
+// search tree for the mending, if the caller keeps one (untangle.h
+// OriginalIndex).
 Remesh remesh(const ForwardMap& map, const InverseMap& inverse, int levels, const int32_t* base_constraint_edges,
               int64_t num_constraint_edges, bool untangle = RemeshOptions{}.untangle, const Progress& progress = {},
-              bool limit = false, const std::vector<int32_t>& extra_corners = {}, const OriginalIndex* index = nullptr);
+              bool limit = false, const std::vector<int32_t>& extra_corners = {}, const OriginalIndex* index = nullptr,
+              int refine_levels = 0);
 
 }  // namespace ecmaps

@@ -74,10 +74,14 @@ struct UntangleStats {
 //
 // limit (smooth="limit", the remesh's LoopLimit): after the remesh on the
 // surface, the faces of its Loop limit are judged and mended the same way (a
-// move of a vertex moves the limit points of its ring by their shares,
+// move of a vertex moves the limit points near it by their shares,
 // LoopLimit::influence), with the same search tree; limit_positions: the
-// limit of the vertices as they end (#V by 3). The counts are then the
-// limit's, the moves both passes'.
+// limit of the vertices as they end (#V by 3). With a refining LoopLimit
+// (smooth="refine": limit->levels() > 0) the faces judged are the refined
+// limit's (limit->faces(), 4^levels per remesh face, after it), a folded one
+// offering its remesh face's corners for moves, and limit_positions are the
+// refined limit's points. The counts are then the limit's, the moves both
+// passes'.
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
