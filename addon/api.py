@@ -512,7 +512,10 @@ class Remesh:
     (vertices_moved); with smooth="limit" the faces are the limit's, before
     and after its own mending (which follows that of the remesh on the
     surface; the moves are both's); with "refine", the refined limit's, the
-    same way; None with untangle=False."""
+    same way; None with untangle=False. control: with smooth="refine", the
+    remesh on the surface that was refined (as mended for the refined limit),
+    a Remesh with parameter points, whose face f has the refined faces
+    f * 4**smooth_levels onwards as its children (None otherwise)."""
 
     def __init__(self, vertices, faces, vertex_face, vertex_bary, crease_edges, corner_vertices, levels, smooth,
                  smooth_levels):
@@ -521,6 +524,7 @@ class Remesh:
         self.crease_edges, self.corner_vertices = crease_edges, corner_vertices
         self.levels, self.smooth, self.smooth_levels = levels, smooth, smooth_levels
         self.folds = None  # remesh() sets it (None when made with untangle=False)
+        self.control = None  # remesh() sets it with smooth="refine"
 
     def __repr__(self) -> str:
         return "<Remesh: %d vertices, %d faces, %d levels, smooth=%s>" % (
@@ -574,6 +578,11 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     r = Remesh(V, F, vf, vb, creases, corners, levels, smooth, smooth_levels if smooth == "refine" else 0)
     r.folds = folds
     r.made_from = _map_identity(p)  # transfer() refuses a remesh of another map
+    if smooth == "refine":
+        c = d["control"]
+        r.control = Remesh(c["vertices"], c["faces"], c["vertex_face"], c["vertex_bary"], creases, corners, levels,
+                           "none", 0)
+        r.control.made_from = r.made_from
     return r
 
 

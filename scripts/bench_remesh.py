@@ -206,7 +206,7 @@ def main():
     ap.add_argument("--meshes", default="fandisk,elephant,knot1,cow,mesh_with_border,blobby_3cc")
     ap.add_argument("--no-speed", action="store_true")
     args = ap.parse_args()
-    rng = np.random.default_rng(2026)
+    rng, refine_rng = np.random.default_rng(2026), np.random.default_rng(2027)
     tmp = tempfile.mkdtemp(prefix="ecmaps-remesh-")
     rows = []
     for name in args.meshes.split(","):
@@ -216,7 +216,10 @@ def main():
         remeshes = [ecmaps.remesh(p, levels=LEVELS, smooth=smooth, smooth_levels=1) for smooth in SMOOTH]
         RV, RF, info = shrinkwrap(np.zeros((0, 3)), np.zeros((0, 3), np.int32), V, F, BASE_FACES, LEVELS,
                                   args.blender, tmp)
-        measured = judge(V, F, [(r.vertices, r.faces) for r in remeshes] + [(RV, RF)], rng, args.blender, tmp)
+        # The refine row is sampled from its own generator, so that the other rows keep the samples,
+        # and so the figures, they had before it was measured.
+        measured = judge(V, F, [(r.vertices, r.faces) for r in remeshes[:2]] + [(RV, RF)], rng, args.blender, tmp)
+        measured[2:2] = judge(V, F, [(remeshes[2].vertices, remeshes[2].faces)], refine_rng, args.blender, tmp)
         bases = [len(p.base_faces)] * len(SMOOTH) + [info["base_faces"]]
         methods = ["EC-MAPS " + (s if s != "refine" else "refine 1") for s in SMOOTH] + ["Decimate+subdivide+Shrinkwrap"]
         for method, m, base in zip(methods, measured, bases):
@@ -250,10 +253,10 @@ def main():
                      (ours + build) / theirs))
     report = ("Machine: %s. Date: %s.\nCommand: `PYTHONPATH=build .venv/bin/python scripts/bench_remesh.py "
               "--update-docs` (Blender 3.4.1 for the hand workflow and as the judge: distances are exact closest "
-              "points from its BVH tree for 100,000 samples a side, seed 2026; a fold is a face whose normal "
+              "points from its BVH tree for 100,000 samples a side, seed 2026, 2027 for the refine rows; a fold is a face whose normal "
               "opposes the original's at the closest point to its centroid; the normal deviation is the mean angle "
               "between the two, where a saw-tooth shows).\n\nQuality at %d base faces and %d "
-              "levels (fandisk with 40 degree features). Goals: 0 folds, mean smallest angle >= 35, under 1%% below "
+              "levels (fandisk with 40 degree features; refine 1: one Loop level more). Goals: 0 folds, mean smallest angle >= 35, under 1%% below "
               "10 degrees, Hausdorff no larger than the hand workflow's:\n\n%s\n\n%s\n" % (
                   machine(), datetime.date.today().isoformat(), BASE_FACES, LEVELS, "\n".join(lines), speed))
     print(report)

@@ -670,7 +670,7 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                         raise _TooLarge(why)
                 progress("remesh", 0.0)
                 r = api.remesh(p, levels=levels, smooth=smooth, smooth_levels=smooth_levels, progress=progress)
-                plain = r if smooth != "refine" else api.remesh(p, levels=levels, smooth="none")
+                plain = r if smooth != "refine" else r.control  # the mesh it refined, with its parameter points
                 face_tris = np.repeat(_remesh_face_tris(p, plain), len(r.faces) // max(1, len(plain.faces)))
                 carried = (mesh_bridge.carry(p, r, src, face_tris, bool(uv)) if src is not None
                            else ({}, {}, None, None, []))

@@ -253,6 +253,14 @@ void bind_inverse_map(py::module_& m) {
             d["vertex_bary"] = to_numpy(r.vertex_bary, 3);
             d["crease_edges"] = to_numpy(r.crease_edges, 2);
             d["corner_vertices"] = to_numpy(r.corner_vertices, 0);
+            if (refine_levels > 0) {
+              py::dict control;
+              control["vertices"] = to_numpy(r.control_vertices, 3);
+              control["faces"] = to_numpy(r.control_faces, 3);
+              control["vertex_face"] = to_numpy(r.control_vertex_face, 0);
+              control["vertex_bary"] = to_numpy(r.control_vertex_bary, 3);
+              d["control"] = control;
+            }
             py::dict folds;
             folds["folded_before"] = r.folds.folded_before;
             folds["folded_after"] = r.folds.folded_after;

@@ -137,11 +137,11 @@ struct LoopLimit::Impl {
   std::vector<int32_t> last_faces;  // the faces of the last level (the control faces when levels is 0)
 };
 
-LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o)
-    : impl_(new Impl{make_refiner(control, o, o.levels), control.num_vertices, o.levels,
+LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o, int refine_levels)
+    : impl_(new Impl{make_refiner(control, o, refine_levels), control.num_vertices, refine_levels,
                      std::vector<int32_t>(control.faces, control.faces + 3 * control.num_faces), {}, {}, {}, {}, o, {}}) {
   Impl& m = *impl_;
-  m.last_faces = o.levels == 0 ? m.faces : ecmaps::last_faces(*m.refiner, o.levels);
+  m.last_faces = refine_levels == 0 ? m.faces : ecmaps::last_faces(*m.refiner, refine_levels);
   m.creases_at.resize(size_t(m.num_vertices));
   for (size_t e = 0; e < o.creases.size(); ++e)
     for (int32_t u : o.creases[e]) m.creases_at[size_t(u)].push_back(int32_t(e));

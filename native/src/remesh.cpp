@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 namespace ecmaps {
 
@@ -11,6 +13,9 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
               int64_t num_constraint, bool mend, const Progress& progress, bool limit,
               const std::vector<int32_t>& extra_corners, const OriginalIndex* index, int refine_levels) {
   constexpr const char* kStage = "remesh";
+  if (refine_levels < 0 || refine_levels > RemeshOptions::kMaxSmoothLevels || (refine_levels > 0 && !limit))
+    throw std::invalid_argument("remesh: refine_levels must be in 0.." + std::to_string(RemeshOptions::kMaxSmoothLevels) +
+                                ", and only with limit");
   progress.report(kStage, 0.0);
   const int n = 1 << levels;
   const int64_t nb = m.base.num_vertices, fb = m.base.num_faces;
@@ -112,11 +117,10 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
   std::vector<double> limit_points;
   if (limit) {
     LoopOptions o;
-    o.levels = refine_levels;
     for (size_t e = 0; e < out.crease_edges.size(); e += 2) o.creases.push_back({out.crease_edges[e], out.crease_edges[e + 1]});
     o.corners = out.corner_vertices;
     loop = std::make_unique<LoopLimit>(
-        MeshView{out.vertices.data(), total, out.faces.data(), int64_t(out.faces.size() / 3)}, o);
+        MeshView{out.vertices.data(), total, out.faces.data(), int64_t(out.faces.size() / 3)}, o, refine_levels);
   }
   if (mend) {  // the vertices of the creases stay on them
     std::vector<char> on_crease(total, 0);
@@ -126,12 +130,16 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
   } else if (loop) {
     limit_points = loop->positions(out.vertices);
   }
-  if (loop) out.vertices = std::move(limit_points);
   if (loop && refine_levels > 0) {  // the refined limit's own points have no parameter points
+    out.control_vertices = std::move(out.vertices);
+    out.control_faces = std::move(out.faces);
+    out.control_vertex_face = std::move(out.vertex_face);
+    out.control_vertex_bary = std::move(out.vertex_bary);
     out.faces = loop->faces();
-    out.vertex_face.assign(out.vertices.size() / 3, -1);
-    out.vertex_bary.assign(out.vertices.size(), 0.0);
+    out.vertex_face.assign(limit_points.size() / 3, -1);
+    out.vertex_bary.assign(limit_points.size(), 0.0);
   }
+  if (loop) out.vertices = std::move(limit_points);
   return out;
 }
 

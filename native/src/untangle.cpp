@@ -436,6 +436,11 @@ class Untangler {
           if (std::find(region.begin(), region.end(), g) == region.end()) region.push_back(g);
         // Tried before with these moves, and nothing in its region changed
         // since: it would find nothing again (the stages repeat the pairs).
+        // What a pair reads changes only by kept moves, each of which stamps
+        // every face with a corner it moves: the moved vertices' parameter
+        // points, homes and positions, the judged points, the fold flags
+        // (with refinement, a control vertex moves a corner of every refined
+        // face of its remesh faces: Loop's weights are positive).
         const auto key = std::make_tuple(a, b, steps_);
         const auto tried = tried_.find(key);
         int64_t last_change = 0;

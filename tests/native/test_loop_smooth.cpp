@@ -17,9 +17,9 @@ namespace {
 
 // Every vertex's shares, as influence() gives them, against the whole mesh's
 // limit of a unit move of that control point along x (the limit is linear).
-void expect_local_shares_are_the_whole_limits(const OwnedMesh& m, const LoopOptions& o) {
-  const LoopLimit limit(m.view(), o);
-  ASSERT_EQ(limit.faces().size(), m.F.size() << (2 * o.levels));
+void expect_local_shares_are_the_whole_limits(const OwnedMesh& m, const LoopOptions& o, int levels) {
+  const LoopLimit limit(m.view(), o, levels);
+  ASSERT_EQ(limit.faces().size(), m.F.size() << (2 * levels));
   const std::vector<double> at_rest = limit.positions(m.V);
   int checked = 0;
   for (int32_t v = 0; v < int32_t(m.V.size() / 3); ++v) {
@@ -44,11 +44,10 @@ void expect_local_shares_are_the_whole_limits(const OwnedMesh& m, const LoopOpti
 }
 
 // The same at each refinement: 0 (the limit of the control mesh), 1 and 2.
-void expect_at_every_refinement(const OwnedMesh& m, LoopOptions o) {
+void expect_at_every_refinement(const OwnedMesh& m, const LoopOptions& o) {
   for (int levels : {0, 1, 2}) {
     SCOPED_TRACE("refined " + std::to_string(levels) + " levels");
-    o.levels = levels;
-    expect_local_shares_are_the_whole_limits(m, o);
+    expect_local_shares_are_the_whole_limits(m, o, levels);
   }
 }
 
@@ -66,7 +65,7 @@ TEST(LoopLimit, RefinedLimitIsLoopSubdivide) {
   o.creases.push_back({3, 13});
   o.corners = {3};
   const LoopResult whole = loop_subdivide(m.view(), o);
-  const LoopLimit limit(m.view(), o);
+  const LoopLimit limit(m.view(), o, o.levels);
   EXPECT_EQ(limit.positions(m.V), whole.vertices);
   EXPECT_EQ(limit.faces(), whole.faces);
 }
@@ -84,5 +83,9 @@ TEST(LoopLimit, InfluenceAtBoundariesCreasesAndCorners) {
 
 TEST(LoopLimit, InfluenceOnIrregularValences) {
   expect_at_every_refinement(flat_fan(5, 3), LoopOptions{});  // a valence-5 centre, a border
+  // Centres of valence 5 and 7 with their whole neighbourhood inside, three
+  // rings from the border.
+  expect_at_every_refinement(flat_fan(5, 6), LoopOptions{});
+  expect_at_every_refinement(flat_fan(7, 6), LoopOptions{});
   expect_at_every_refinement(octahedron(), LoopOptions{});    // valence 4 everywhere
 }

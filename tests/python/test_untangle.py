@@ -239,6 +239,14 @@ def test_loop_refine_folds_are_mended_too(cow):
     corners = np.union1d(plain.corner_vertices, p.base_corners).tolist()
     X, Y = ecmaps._core.loop_subdivide(plain.vertices, plain.faces, 1, True, plain.crease_edges, corners)
     assert np.array_equal(X, lattice.vertices) and np.array_equal(Y, lattice.faces)
+    # Mended, it is the refinement of r.control, a remesh on the surface at its parameter points.
+    c = r.control
+    assert np.array_equal(c.faces, plain.faces) and len(c.vertices) == len(plain.vertices)
+    X, Y = ecmaps._core.loop_subdivide(c.vertices, c.faces, 1, True, c.crease_edges, corners)
+    assert np.array_equal(X, r.vertices) and np.array_equal(Y, r.faces)
+    diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
+    assert np.abs(p.to_surface(c.vertex_face, c.vertex_bary) - c.vertices).max() <= 1e-12 * diag
+    assert not np.array_equal(c.vertices, plain.vertices)  # it moved
 
 
 @pytest.mark.parametrize("smooth", ["none", "limit"])

@@ -29,13 +29,14 @@ struct LoopResult {
 LoopResult loop_subdivide(const MeshView& mesh, const LoopOptions& options);
 
 // The Loop limit of a control mesh (smooth="limit"), or of its uniform
-// refinement by options.levels (smooth="refine"), kept for repeated use:
+// refinement by refine_levels (smooth="refine"), kept for repeated use:
 // limit points are linear in the control points, so moving one control point
 // moves the limit points near it by fixed shares of its move (untangle.h
 // mends the limit's folds with them).
 class LoopLimit {
  public:
-  LoopLimit(const MeshView& control, const LoopOptions& options);  // options.limit is not read
+  // options.levels and .limit are not read.
+  LoopLimit(const MeshView& control, const LoopOptions& options, int refine_levels = 0);
   ~LoopLimit();
   // The limit points of the last level (#points by 3), as loop_subdivide's
   // with limit, for control points #V by 3.

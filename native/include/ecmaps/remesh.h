@@ -37,6 +37,13 @@ struct Remesh {
   std::vector<int32_t> crease_edges;     // #C by 2: edges along base feature / boundary edges
   std::vector<int32_t> corner_vertices;  // base vertices that end feature chains, and the extra corners (sorted)
   UntangleStats folds;                   // the folds found and mended (with limit: the limit's faces)
+  // With refine_levels > 0: the remesh on the surface that was refined (as
+  // mended), the 4^refine_levels children of its face f being faces
+  // f * 4^refine_levels onwards; empty otherwise.
+  std::vector<double> control_vertices;
+  std::vector<int32_t> control_faces;
+  std::vector<int32_t> control_vertex_face;
+  std::vector<double> control_vertex_bary;
 };
 
 // base_constraint_edges: #E by 2 base vertex pairs (features and boundaries).
@@ -50,8 +57,9 @@ struct Remesh {
 // points' parameter points. With refine_levels > 0 too (smooth="refine"), the
 // remesh is refined that many Loop levels before the limit: vertices and
 // faces are then the refined limit's (its folds mended by moving the control
-// points), with vertex_face -1 and vertex_bary 0, while crease_edges and
-// corner_vertices stay those of the control mesh. index: the original's
+// points), with vertex_face -1 and vertex_bary 0, the control mesh in the
+// control_ fields, whose vertices crease_edges and corner_vertices name.
+// refine_levels out of 0..kMaxSmoothLevels, or without limit: invalid_argument. index: the original's
 // search tree for the mending, if the caller keeps one (untangle.h
 // OriginalIndex).
 Remesh remesh(const ForwardMap& map, const InverseMap& inverse, int levels, const int32_t* base_constraint_edges,
