@@ -135,6 +135,22 @@ struct LoopLimit::Impl {
   std::vector<char> corner;                       // per vertex
   LoopOptions options;
   std::vector<int32_t> last_faces;  // the faces of the last level (the control faces when levels is 0)
+
+  // The control faces touching any of `verts`, and the corners of `fs`, sorted and once each.
+  std::vector<int32_t> faces_touching(const std::vector<int32_t>& verts) const {
+    std::vector<int32_t> out;
+    for (int32_t u : verts) out.insert(out.end(), around.begin() + start[u], around.begin() + start[u + 1]);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
+  std::vector<int32_t> corners_of(const std::vector<int32_t>& fs) const {
+    std::vector<int32_t> out;
+    for (int32_t f : fs) out.insert(out.end(), faces.begin() + 3 * f, faces.begin() + 3 * f + 3);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
 };
 
 LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o, int refine_levels)
@@ -165,6 +181,58 @@ const std::vector<int32_t>& LoopLimit::faces() const { return impl_->last_faces;
 
 int LoopLimit::levels() const { return impl_->levels; }
 
+namespace {
+
+// The limit of a unit impulse at control vertex v, refined `levels` first,
+// on `faces` of m alone (sorted), as a mesh of its own: its vertices
+// numbered `first` first, then in the order the faces meet them; the crease
+// edges passed are those with an end in `crease_ends` (each an edge of these
+// faces: OpenSubdiv warns of a crease on an edge it does not have).
+struct LocalLimit {
+  std::unordered_map<int32_t, int32_t> local;  // control vertex -> local number
+  std::vector<int32_t> global;                 // local number -> control vertex
+  std::vector<int32_t> faces;                  // the last level's faces, locally numbered
+  std::vector<Share> limit;                    // the impulse's limit at the last level's vertices
+};
+
+template <class Impl>
+LocalLimit local_limit(const Impl& m, int32_t v, const std::vector<int32_t>& first, const std::vector<int32_t>& faces,
+                       const std::vector<int32_t>& crease_ends, int levels) {
+  LocalLimit out;
+  auto id = [&](int32_t u) {
+    auto [it, added] = out.local.emplace(u, int32_t(out.global.size()));
+    if (added) out.global.push_back(u);
+    return it->second;
+  };
+  for (int32_t u : first) id(u);
+  std::vector<int32_t> control_faces;
+  for (int32_t f : faces)
+    for (int k = 0; k < 3; ++k) control_faces.push_back(id(m.faces[3 * size_t(f) + k]));
+  std::vector<char> end(out.global.size(), 0);
+  for (int32_t u : crease_ends) end[size_t(out.local[u])] = 1;
+  LoopOptions o;
+  for (size_t i = 0; i < out.global.size(); ++i) {
+    for (int32_t e : m.creases_at[size_t(out.global[i])]) {
+      const auto& c = m.options.creases[size_t(e)];
+      const int32_t other = c[0] == out.global[i] ? c[1] : c[0];
+      auto it = out.local.find(other);
+      if (it == out.local.end() || size_t(it->second) <= i) continue;  // not here, or taken from its other end
+      if (end[i] || end[size_t(it->second)]) o.creases.push_back({int32_t(i), it->second});
+    }
+    if (m.corner[size_t(out.global[i])]) o.corners.push_back(int32_t(i));
+  }
+  const std::vector<double> no_positions(3 * out.global.size(), 0.0);
+  const MeshView mesh{no_positions.data(), int64_t(out.global.size()), control_faces.data(), int64_t(faces.size())};
+  std::unique_ptr<Far::TopologyRefiner> refiner = make_refiner(mesh, o, levels);
+  std::vector<Share> impulse(out.global.size(), Share{0.0});
+  impulse[size_t(out.local[v])].x = 1.0;
+  out.limit = refined_points(*refiner, impulse, levels, true);
+  out.faces = levels == 0 ? control_faces : last_faces(*refiner, levels);
+  return out;
+}
+
+}  // namespace
+
 // A limit point depends on its control point and that point's ring (Loop's
 // limit masks), so v moves the limit points of v and its ring only. Their
 // shares come from OpenSubdiv's Limit of a unit impulse at v on the faces
@@ -175,52 +243,17 @@ int LoopLimit::levels() const { return impl_->levels; }
 std::vector<std::pair<int32_t, double>> LoopLimit::influence(int32_t v) const {
   const Impl& m = *impl_;
   if (m.levels > 0) return refined_influence(v);
-  auto faces_of = [&](int32_t u) { return std::make_pair(m.around.begin() + m.start[u], m.around.begin() + m.start[u + 1]); };
-  // v's closed ring, then every face touching it.
+  // v's closed ring (v first), then every face touching it.
   std::vector<int32_t> ring{v};
-  for (auto [b, e] = faces_of(v); b != e; ++b)
-    for (int k = 0; k < 3; ++k) ring.push_back(m.faces[3 * size_t(*b) + k]);
+  for (int32_t f : m.faces_touching({v}))
+    for (int k = 0; k < 3; ++k) ring.push_back(m.faces[3 * size_t(f) + k]);
   std::sort(ring.begin() + 1, ring.end());
   ring.erase(std::unique(ring.begin() + 1, ring.end()), ring.end());
   ring.erase(std::remove(ring.begin() + 1, ring.end(), v), ring.end());
-  std::vector<int32_t> faces;
-  for (int32_t u : ring)
-    for (auto [b, e] = faces_of(u); b != e; ++b) faces.push_back(*b);
-  std::sort(faces.begin(), faces.end());
-  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-  // The neighbourhood as a mesh of its own, its vertices numbered in order met (v first).
-  std::unordered_map<int32_t, int32_t> local;
-  std::vector<int32_t> global, local_faces;
-  auto id = [&](int32_t u) {
-    auto [it, added] = local.emplace(u, int32_t(global.size()));
-    if (added) global.push_back(u);
-    return it->second;
-  };
-  for (int32_t u : ring) id(u);
-  for (int32_t f : faces)
-    for (int k = 0; k < 3; ++k) local_faces.push_back(id(m.faces[3 * size_t(f) + k]));
-  LoopOptions o;  // the creases at the ring's points (the only ones that count, and edges of these faces) and corners
-  for (size_t i = 0; i < global.size(); ++i) {
-    for (int32_t e : m.creases_at[size_t(global[i])]) {
-      const auto& c = m.options.creases[size_t(e)];
-      const int32_t other = c[0] == global[i] ? c[1] : c[0];
-      auto it = local.find(other);
-      if (it == local.end() || size_t(it->second) <= i) continue;  // not here, or taken from its other end
-      // Two points two edges out may be joined outside these faces: OpenSubdiv
-      // would warn of a crease on an edge it does not have.
-      if (i < ring.size() || size_t(it->second) < ring.size()) o.creases.push_back({int32_t(i), it->second});
-    }
-    if (m.corner[size_t(global[i])]) o.corners.push_back(int32_t(i));
-  }
-  const std::vector<double> no_positions(3 * global.size(), 0.0);
-  const MeshView mesh{no_positions.data(), int64_t(global.size()), local_faces.data(), int64_t(faces.size())};
-  std::unique_ptr<Far::TopologyRefiner> refiner = make_refiner(mesh, o, 0);
-  std::vector<Share> src(global.size(), Share{0.0}), dst(src.size());
-  src[0].x = 1.0;
-  Far::PrimvarRefiner(*refiner).Limit(src, dst);
+  const LocalLimit l = local_limit(m, v, ring, m.faces_touching(ring), ring, 0);
   std::vector<std::pair<int32_t, double>> out;
   for (size_t i = 0; i < ring.size(); ++i)  // the points whose whole ring is here
-    if (dst[i].x != 0) out.push_back({global[i], dst[i].x});
+    if (l.limit[i].x != 0) out.push_back({l.global[i], l.limit[i].x});
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -235,55 +268,10 @@ std::vector<std::pair<int32_t, double>> LoopLimit::influence(int32_t v) const {
 // same number, corner for corner.
 std::vector<std::pair<int32_t, double>> LoopLimit::refined_influence(int32_t v) const {
   const Impl& m = *impl_;
-  auto faces_of = [&](int32_t u) { return std::make_pair(m.around.begin() + m.start[u], m.around.begin() + m.start[u + 1]); };
-  auto faces_touching = [&](const std::vector<int32_t>& verts) {
-    std::vector<int32_t> out;
-    for (int32_t u : verts)
-      for (auto [b, e] = faces_of(u); b != e; ++b) out.push_back(*b);
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-    return out;
-  };
-  auto corners_of = [&](const std::vector<int32_t>& faces) {
-    std::vector<int32_t> out;
-    for (int32_t f : faces)
-      for (int k = 0; k < 3; ++k) out.push_back(m.faces[3 * size_t(f) + k]);
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-    return out;
-  };
-  const std::vector<int32_t> moved_faces = faces_touching(corners_of(faces_touching({v})));  // A
-  const std::vector<int32_t> reach = corners_of(moved_faces);
-  const std::vector<int32_t> faces = faces_touching(reach);
-  std::unordered_map<int32_t, int32_t> local;
-  std::vector<int32_t> global, local_faces;
-  auto id = [&](int32_t u) {
-    auto [it, added] = local.emplace(u, int32_t(global.size()));
-    if (added) global.push_back(u);
-    return it->second;
-  };
-  for (int32_t f : faces)
-    for (int k = 0; k < 3; ++k) local_faces.push_back(id(m.faces[3 * size_t(f) + k]));
-  std::vector<char> in_reach(global.size(), 0);
-  for (int32_t u : reach) in_reach[size_t(local[u])] = 1;
-  LoopOptions o;  // the creases at A's corners (every edge at them is here) and the corners
-  for (size_t i = 0; i < global.size(); ++i) {
-    for (int32_t e : m.creases_at[size_t(global[i])]) {
-      const auto& c = m.options.creases[size_t(e)];
-      const int32_t other = c[0] == global[i] ? c[1] : c[0];
-      auto it = local.find(other);
-      if (it == local.end() || size_t(it->second) <= i) continue;  // not here, or taken from its other end
-      if (in_reach[i] || in_reach[size_t(it->second)]) o.creases.push_back({int32_t(i), it->second});
-    }
-    if (m.corner[size_t(global[i])]) o.corners.push_back(int32_t(i));
-  }
-  const std::vector<double> no_positions(3 * global.size(), 0.0);
-  const MeshView mesh{no_positions.data(), int64_t(global.size()), local_faces.data(), int64_t(faces.size())};
-  std::unique_ptr<Far::TopologyRefiner> refiner = make_refiner(mesh, o, m.levels);
-  std::vector<Share> impulse(global.size(), Share{0.0});
-  impulse[size_t(local[v])].x = 1.0;
-  const std::vector<Share> limit = refined_points(*refiner, impulse, m.levels, true);
-  const std::vector<int32_t> refined = ecmaps::last_faces(*refiner, m.levels);
+  const std::vector<int32_t> moved_faces = m.faces_touching(m.corners_of(m.faces_touching({v})));  // A
+  const std::vector<int32_t> reach = m.corners_of(moved_faces);
+  const std::vector<int32_t> faces = m.faces_touching(reach);
+  const LocalLimit l = local_limit(m, v, {}, faces, reach, m.levels);
   const int64_t children = int64_t(1) << (2 * m.levels);
   std::unordered_map<int32_t, double> shares;
   for (size_t lf = 0; lf < faces.size(); ++lf) {
@@ -291,7 +279,7 @@ std::vector<std::pair<int32_t, double>> LoopLimit::refined_influence(int32_t v) 
     for (int64_t c = 0; c < children; ++c) {
       const int64_t j = int64_t(lf) * children + c, J = int64_t(faces[lf]) * children + c;
       for (int k = 0; k < 3; ++k) {
-        const double x = limit[size_t(refined[3 * size_t(j) + k])].x;
+        const double x = l.limit[size_t(l.faces[3 * size_t(j) + k])].x;
         if (x != 0) shares[m.last_faces[3 * size_t(J) + k]] = x;
       }
     }
