@@ -227,9 +227,6 @@ void bind_inverse_map(py::module_& m) {
              std::vector<int32_t> extra_corners, int refine_levels) {
             if (levels < 0 || levels > RemeshOptions::kMaxLevels)
               throw py::value_error("remesh: levels must be in 0.." + std::to_string(RemeshOptions::kMaxLevels));
-            if (refine_levels < 0 || refine_levels > RemeshOptions::kMaxSmoothLevels || (refine_levels > 0 && !limit))
-              throw py::value_error("remesh: refine_levels must be in 0.." +
-                                    std::to_string(RemeshOptions::kMaxSmoothLevels) + ", and only with limit");
             if (constraint_edges.ndim() != 2 || constraint_edges.shape(1) != 2)
               throw py::value_error("remesh: constraint edges must be (k, 2)");
             const py::ssize_t nb = self.forward.base.num_vertices;

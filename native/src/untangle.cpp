@@ -232,16 +232,21 @@ class Untangler {
     return it->second;
   }
 
-  // The faces whose judged corners moving v moves, once each.
-  const std::vector<int32_t>& faces_moved_by(int32_t v) {
+  // The faces whose judged corners moving v (and w, if given) moves, once
+  // each: v's in order, then those of w's that v does not move.
+  const std::vector<int32_t>& faces_moved_by(int32_t v, int32_t w = -1) {
     ++stamp_now_;
     region_.clear();
+    for (int32_t x : {v, w})
+      if (x >= 0) add_faces_moved_by(x);
+    return region_;
+  }
+  void add_faces_moved_by(int32_t v) {
     for (const auto& [u, w] : moved_by(v))
       for (int64_t i = (*jstart_)[u]; i < (*jstart_)[u + 1]; ++i) {
         const int32_t f = (*jaround_)[i];
         if (face_stamp_[f] != stamp_now_) face_stamp_[f] = stamp_now_, region_.push_back(f);
       }
-    return region_;
   }
 
   // Folded: its normal against the closest original triangle's, or no area.
@@ -431,9 +436,7 @@ class Untangler {
         progress_.tick(kStage);  // a pair tries thousands of points
         const std::vector<Trial> ta = trials(a), tb = trials(b);
         if (ta.empty() || tb.empty()) continue;
-        std::vector<int32_t> region = faces_moved_by(a);
-        for (int32_t g : faces_moved_by(b))
-          if (std::find(region.begin(), region.end(), g) == region.end()) region.push_back(g);
+        std::vector<int32_t> region = faces_moved_by(a, b);
         // Tried before with these moves, and nothing in its region changed
         // since: it would find nothing again (the stages repeat the pairs).
         // What a pair reads changes only by kept moves, each of which stamps
@@ -451,13 +454,10 @@ class Untangler {
         for (int32_t g : region) now += folded_[g];
         // Both as they were, and every point judged that either moves.
         const Change was_a = change_of(a), was_b = change_of(b);
-        std::vector<int32_t> points;
-        for (int32_t v : {a, b})
-          for (const auto& [u, share] : moved_by(v))
-            if (std::find(points.begin(), points.end(), u) == points.end()) points.push_back(u);
+        const Shares shares = shares_of(a, b);
+        const std::vector<int32_t>& points = shares.points;
         std::vector<Vec3> judged;
         for (int32_t u : points) judged.push_back(position(u));
-        const Shares shares = shares_of(a, b, points);
         if (limit_) nearest_moves_first(region, now, points, shares);
         // Surface points of b's trials, found once.
         std::vector<Change> at_b;
@@ -512,17 +512,22 @@ class Untangler {
     vf_[v] = c.face, home_[v] = c.home;
   }
 
-  // Each judged point's shares of a's and of b's moves (0 where it has none),
+  // The points judged that a or b moves (a's in order, then b's others),
+  // and each one's shares of a's and of b's moves (0 where it has none),
   // found once per pair: a pair tries thousands of placements.
   struct Shares {
+    std::vector<int32_t> points;
     std::vector<double> a, b;
   };
-  Shares shares_of(int32_t a, int32_t b, const std::vector<int32_t>& points) {
-    Shares out{std::vector<double>(points.size(), 0.0), std::vector<double>(points.size(), 0.0)};
-    if (!limit_) return out;
+  Shares shares_of(int32_t a, int32_t b) {
+    Shares out;
+    std::unordered_map<int32_t, size_t> at;
     for (auto [v, to] : {std::pair{a, &out.a}, std::pair{b, &out.b}})
-      for (const auto& [u, share] : moved_by(v))
-        (*to)[size_t(std::find(points.begin(), points.end(), u) - points.begin())] = share;
+      for (const auto& [u, share] : moved_by(v)) {
+        const auto [it, added] = at.emplace(u, out.points.size());
+        if (added) out.points.push_back(u), out.a.push_back(0.0), out.b.push_back(0.0);
+        (*to)[it->second] = share;
+      }
     return out;
   }
 
