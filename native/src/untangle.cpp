@@ -57,7 +57,10 @@ struct Nearest {
   double best = INFINITY;
 };
 
-void nearest(const Tree& tree, const MeshView& mesh, const Vec3& point, double bound2, Nearest& out) {
+// boxes: each triangle's box; a triangle whose box is out of reach is not
+// measured (most leaves are, once the closest is near).
+void nearest(const Tree& tree, const std::vector<Eigen::AlignedBox3d>& boxes, const MeshView& mesh, const Vec3& point,
+             double bound2, Nearest& out) {
   Tree::Index stack[128];  // 2 per level: KdBVH splits at the median, so under 64 levels
   int top = 0;
   stack[top++] = tree.getRootIndex();
@@ -68,6 +71,7 @@ void nearest(const Tree& tree, const MeshView& mesh, const Vec3& point, double b
     tree.getChildren(node, vb, ve, ob, oe);
     for (; ob != oe; ++ob) {
       const int32_t t = *ob;
+      if (boxes[t].squaredExteriorDistance(point) > bound2) continue;
       Eigen::Vector3d w;
       const double d = closest_on_triangle(point, mesh.vertex(mesh.faces[3 * t]), mesh.vertex(mesh.faces[3 * t + 1]),
                                            mesh.vertex(mesh.faces[3 * t + 2]), w);
@@ -99,6 +103,7 @@ void nearest(const Tree& tree, const MeshView& mesh, const Vec3& point, double b
 
 struct OriginalIndex::Impl {
   Tree tree;
+  std::vector<Eigen::AlignedBox3d> boxes;  // each original triangle's
   std::vector<Vec3> normals;  // the original triangles' area normals
 };
 
@@ -114,6 +119,7 @@ OriginalIndex::OriginalIndex(const MeshView& o) : impl_(new Impl) {
     impl_->normals[t] = area_normal(a, b, c);
   }
   impl_->tree.init(ids.begin(), ids.end(), boxes.begin(), boxes.end());
+  impl_->boxes = std::move(boxes);
 }
 OriginalIndex::~OriginalIndex() = default;
 
@@ -125,7 +131,7 @@ class Untangler {
   Untangler(const ForwardMap& m, const InverseMap& inverse, const OriginalIndex& index, int levels,
             std::vector<double>& V, const std::vector<int32_t>& F, std::vector<int32_t>& vf, std::vector<double>& vb,
             std::vector<int32_t>& home, const std::vector<char>& on_crease, const Progress& progress)
-      : m_(m), inverse_(inverse), tree_(index.impl().tree), normals_(index.impl().normals),
+      : m_(m), inverse_(inverse), tree_(index.impl().tree), boxes_(index.impl().boxes), normals_(index.impl().normals),
         step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home), on_crease_(on_crease),
         progress_(progress), J_(&V), JF_(&F) {
     faces_at(F, int64_t(V.size() / 3), start_, around_);  // each remesh vertex's faces
@@ -265,7 +271,7 @@ class Untangler {
       if (home_[F_[3 * g + k]] >= 0) bound2 = std::min(bound2, distance2_to(home_[F_[3 * g + k]], centre));
     if (!(bound2 < INFINITY)) return false;  // no corner on the surface: nothing to judge by
     Nearest q;
-    nearest(tree_, m_.original, centre, bound2 * (1 + 1e-9) + 1e-300, q);
+    nearest(tree_, boxes_, m_.original, centre, bound2 * (1 + 1e-9) + 1e-300, q);
     if (q.count == 0) return true;
     for (int i = 0; i < q.count; ++i)  // any tie against it folds it
       if (!(n.dot(normals_[q.faces[i]]) > 0)) return true;
@@ -459,21 +465,36 @@ class Untangler {
         std::vector<Vec3> judged;
         for (int32_t u : points) judged.push_back(position(u));
         if (limit_) nearest_moves_first(region, now, points, shares);
-        // Surface points of b's trials, found once.
-        std::vector<Change> at_b;
+        // Surface points of both's trials, found once.
+        std::vector<Change> at_a, at_b;
+        for (const Trial& t : ta) at_a.push_back(change_to(t));
         for (const Trial& t : tb) at_b.push_back(change_to(t));
+        // The region's faces by what they read: a's move alone, b's alone,
+        // both, or neither (their flags stand). A face of one is judged once
+        // per trial of that one, not once per pair of trials: of a's trials
+        // many fold a face that b never moves, and every pair with them is
+        // refused at once. The pairs judge the faces of both.
+        const Split split = split_of(region, a, b, shares);
+        const std::vector<int> alone_a = folds_alone(split.of_a, a, at_a, was_a, b, was_b, true, points, judged, shares);
+        const std::vector<int> alone_b = folds_alone(split.of_b, b, at_b, was_b, a, was_a, false, points, judged, shares);
         int best = now;
         double best_angle = -1;
         Change best_a = was_a, best_b = was_b;
-        for (const Trial& t : ta) {
+        for (size_t i = 0; i < at_a.size(); ++i) {
           progress_.poll(kStage);  // a pair tries up to ~100 x 100 points
-          const Change ca = change_to(t);
-          if (ca.home < 0) continue;
-          for (const Change& cb : at_b) {
-            if (cb.home < 0) continue;
+          const Change& ca = at_a[i];
+          if (ca.home < 0 || alone_a[i] < 0) continue;
+          for (size_t j = 0; j < at_b.size(); ++j) {
+            const Change& cb = at_b[j];
+            if (cb.home < 0 || alone_b[j] < 0) continue;
+            // Counted as folds_in(region, most) counts: -1 for a face newly
+            // folded, past `most` no better than the best.
+            const int most = most_kept(best, now), known = split.folded_standing + alone_a[i] + alone_b[j];
+            if (known > most) continue;
             place_both(a, ca, was_a, b, cb, was_b, points, judged, shares);
-            const int kk = folds_in(region, most_kept(best, now));
-            if (kk < 0) continue;
+            const int in_both = folds_in(split.of_both, most - known);
+            if (in_both < 0) continue;
+            const int kk = known + in_both;
             if (kk < best || (kk == best && kk < now && smallest_angle_in(region) > best_angle))
               best = kk, best_angle = smallest_angle_in(region), best_a = ca, best_b = cb;
           }
@@ -518,13 +539,13 @@ class Untangler {
   struct Shares {
     std::vector<int32_t> points;
     std::vector<double> a, b;
+    std::unordered_map<int32_t, size_t> at;  // each point's place in `points`
   };
   Shares shares_of(int32_t a, int32_t b) {
     Shares out;
-    std::unordered_map<int32_t, size_t> at;
     for (auto [v, to] : {std::pair{a, &out.a}, std::pair{b, &out.b}})
       for (const auto& [u, share] : moved_by(v)) {
-        const auto [it, added] = at.emplace(u, out.points.size());
+        const auto [it, added] = out.at.emplace(u, out.points.size());
         if (added) out.points.push_back(u), out.a.push_back(0.0), out.b.push_back(0.0);
         (*to)[it->second] = share;
       }
@@ -563,6 +584,51 @@ class Untangler {
     region = std::move(out);
   }
 
+  // A pair's region split by the moves each face reads: its judged corners'
+  // shares of a's and of b's moves, and the parameter points of its remesh
+  // face's corners (folded() bounds its search by their homes).
+  struct Split {
+    std::vector<int32_t> of_a, of_b, of_both;  // in the region's order
+    int folded_standing = 0;                   // folded faces that read neither
+  };
+  Split split_of(const std::vector<int32_t>& region, int32_t a, int32_t b, const Shares& shares) const {
+    Split out;
+    for (int32_t f : region) {
+      bool reads_a = false, reads_b = false;
+      for (int k = 0; k < 3; ++k) {
+        const int32_t corner = F_[3 * size_t(f / per_) + k];
+        reads_a |= corner == a, reads_b |= corner == b;
+        const auto it = shares.at.find((*JF_)[3 * size_t(f) + k]);
+        if (it == shares.at.end()) continue;
+        reads_a |= shares.a[it->second] != 0, reads_b |= shares.b[it->second] != 0;
+      }
+      if (reads_a && reads_b) out.of_both.push_back(f);
+      else if (reads_a) out.of_a.push_back(f);
+      else if (reads_b) out.of_b.push_back(f);
+      else out.folded_standing += folded_[f];
+    }
+    return out;
+  }
+  // For each of v's trial points (with w where it is), the folds among
+  // `faces` (which only v's move moves), -1 where one is newly folded.
+  // v_first: v is the pair's a (place_both takes a first).
+  std::vector<int> folds_alone(const std::vector<int32_t>& faces, int32_t v, const std::vector<Change>& at,
+                               const Change& was_v, int32_t w, const Change& was_w, bool v_first,
+                               const std::vector<int32_t>& points, const std::vector<Vec3>& judged,
+                               const Shares& shares) {
+    std::vector<int> out(at.size(), -1);
+    for (size_t i = 0; i < at.size(); ++i) {
+      if (at[i].home < 0) continue;
+      if (v_first)
+        place_both(v, at[i], was_v, w, was_w, was_w, points, judged, shares);
+      else
+        place_both(w, was_w, was_w, v, at[i], was_v, points, judged, shares);
+      out[i] = folds_in(faces, int(faces.size()));
+    }
+    place_both(v, was_v, was_v, w, was_w, was_w, points, judged, shares);  // back as they were
+    return out;
+  }
+
   // a and b placed; the points judged (`points`, as they were in `judged`)
   // moved by their shares of both moves.
   void place_both(int32_t a, const Change& ca, const Change& was_a, int32_t b, const Change& cb, const Change& was_b,
@@ -592,6 +658,7 @@ class Untangler {
   const ForwardMap& m_;
   const InverseMap& inverse_;
   const Tree& tree_;                   // the original triangles' boxes (OriginalIndex)
+  const std::vector<Eigen::AlignedBox3d>& boxes_;
   const std::vector<Vec3>& normals_;   // the original triangles' area normals
   const double step_;  // one lattice step, in barycentric units
   const std::vector<double>* steps_ = &kSteps;  // the moves tried, in lattice steps
