@@ -129,8 +129,7 @@ struct LoopLimit::Impl {
   int levels;  // refinement before the limit (0: the limit of the control mesh itself)
   // The control mesh's topology, for influence()'s neighbourhoods.
   std::vector<int32_t> faces;
-  std::vector<int64_t> start;    // vertex v's faces: around[start[v] .. start[v+1])
-  std::vector<int32_t> around;
+  VertexFaces faces_at;  // each control vertex's faces
   std::vector<std::vector<int32_t>> creases_at;  // per vertex: the crease edges (into options.creases) at it
   std::vector<char> corner;                       // per vertex
   LoopOptions options;
@@ -139,7 +138,8 @@ struct LoopLimit::Impl {
   // The control faces touching any of `verts`, and the corners of `fs`, sorted and once each.
   std::vector<int32_t> faces_touching(const std::vector<int32_t>& verts) const {
     std::vector<int32_t> out;
-    for (int32_t u : verts) out.insert(out.end(), around.begin() + start[u], around.begin() + start[u + 1]);
+    for (int32_t u : verts)
+      out.insert(out.end(), faces_at.around.begin() + faces_at.begin(u), faces_at.around.begin() + faces_at.end(u));
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;
@@ -155,7 +155,7 @@ struct LoopLimit::Impl {
 
 LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o, int refine_levels)
     : impl_(new Impl{make_refiner(control, o, refine_levels), control.num_vertices, refine_levels,
-                     std::vector<int32_t>(control.faces, control.faces + 3 * control.num_faces), {}, {}, {}, {}, o, {}}) {
+                     std::vector<int32_t>(control.faces, control.faces + 3 * control.num_faces), {}, {}, {}, o, {}}) {
   Impl& m = *impl_;
   m.last_faces = refine_levels == 0 ? m.faces : ecmaps::last_faces(*m.refiner, refine_levels);
   m.creases_at.resize(size_t(m.num_vertices));
@@ -163,13 +163,7 @@ LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o, int refine_l
     for (int32_t u : o.creases[e]) m.creases_at[size_t(u)].push_back(int32_t(e));
   m.corner.assign(size_t(m.num_vertices), 0);
   for (int32_t c : o.corners) m.corner[size_t(c)] = 1;
-  m.start.assign(size_t(m.num_vertices) + 1, 0);
-  for (int32_t x : m.faces) ++m.start[size_t(x) + 1];
-  for (int64_t v = 0; v < m.num_vertices; ++v) m.start[v + 1] += m.start[v];
-  m.around.resize(m.faces.size());
-  std::vector<int64_t> fill(m.start.begin(), m.start.end() - 1);
-  for (size_t f = 0; f < m.faces.size() / 3; ++f)
-    for (int k = 0; k < 3; ++k) m.around[size_t(fill[m.faces[3 * f + k]]++)] = int32_t(f);
+  m.faces_at = vertex_faces(m.faces.data(), int64_t(m.faces.size() / 3), m.num_vertices);
 }
 LoopLimit::~LoopLimit() = default;
 

@@ -12,7 +12,7 @@ namespace ecmaps {
 Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const int32_t* constraint,
               int64_t num_constraint, bool mend, const Progress& progress, bool limit,
               const std::vector<int32_t>& extra_corners, const OriginalIndex* index, int refine_levels) {
-  constexpr const char* kStage = "remesh";
+  constexpr const char* kStage = kRemeshStage;
   if (refine_levels < 0 || refine_levels > RemeshOptions::kMaxSmoothLevels || (refine_levels > 0 && !limit))
     throw std::invalid_argument("remesh: refine_levels must be in 0.." + std::to_string(RemeshOptions::kMaxSmoothLevels) +
                                 ", and only with limit");

@@ -131,13 +131,7 @@ SurfaceMap::SurfaceMap(const MeshView& original, const FeatureGraph& features)
   w.stamp.assign(original.num_faces, 0);
   w.moved_stamp.assign(original.num_vertices, 0);
   w.moved_slot.assign(original.num_vertices, 0);
-  vf_start_.assign(original.num_vertices + 1, 0);
-  for (int64_t i = 0; i < 3 * original.num_faces; ++i) ++vf_start_[original.faces[i] + 1];
-  for (int64_t v = 0; v < original.num_vertices; ++v) vf_start_[v + 1] += vf_start_[v];
-  vf_faces_.resize(3 * original.num_faces);
-  std::vector<int64_t> fill(vf_start_.begin(), vf_start_.end() - 1);
-  for (int64_t f = 0; f < original.num_faces; ++f)
-    for (int k = 0; k < 3; ++k) vf_faces_[fill[original.faces[3 * f + k]]++] = int32_t(f);
+  vertex_faces_ = vertex_faces(original.faces, original.num_faces, original.num_vertices);
 }
 
 bool SurfaceMap::build_chart(const CollapseMesh& mesh, int32_t centre, int32_t other, Chart& chart) const {
@@ -549,8 +543,8 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
     return p[0]->from_face >= 0;
   };
   for (const auto& p : moved)
-    for (int64_t k = vf_start_[p.point]; k < vf_start_[p.point + 1]; ++k) {
-      const int32_t f = vf_faces_[k];
+    for (int64_t k = vertex_faces_.begin(p.point); k < vertex_faces_.end(p.point); ++k) {
+      const int32_t f = vertex_faces_.around[k];
       if (stamp[f] == now) continue;
       if (affinely_mapped(original_.face(f))) {
         stamp[f] = now;
@@ -562,8 +556,8 @@ bool SurfaceMap::orientation_kept(const CollapseMesh& mesh, const std::vector<in
   // a corner at a working vertex whose faces changed sees its reference normal change.
   for (int32_t r : changed)
     if (points_.origin[r] >= 0)
-      for (int64_t k = vf_start_[points_.origin[r]]; k < vf_start_[points_.origin[r] + 1]; ++k)
-        if (!oriented(vf_faces_[k])) return false;
+      for (int64_t k = vertex_faces_.begin(points_.origin[r]); k < vertex_faces_.end(points_.origin[r]); ++k)
+        if (!oriented(vertex_faces_.around[k])) return false;
   return true;
 }
 

@@ -134,8 +134,8 @@ class Untangler {
       : m_(m), inverse_(inverse), tree_(index.impl().tree), boxes_(index.impl().boxes), normals_(index.impl().normals),
         step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home), on_crease_(on_crease),
         progress_(progress), J_(&V), JF_(&F) {
-    faces_at(F, int64_t(V.size() / 3), start_, around_);  // each remesh vertex's faces
-    jstart_ = &start_, jaround_ = &around_;
+    at_ = vertex_faces(F.data(), int64_t(F.size() / 3), int64_t(V.size() / 3));
+    judged_at_ = &at_;
     face_stamp_.assign(F.size() / 3, 0);
   }
 
@@ -151,8 +151,8 @@ class Untangler {
     if (limit.levels() > 0) {
       JF_ = &limit.faces();
       per_ = int64_t(1) << (2 * limit.levels());
-      faces_at(*JF_, int64_t(limit_positions.size() / 3), refined_start_, refined_around_);
-      jstart_ = &refined_start_, jaround_ = &refined_around_;
+      refined_at_ = vertex_faces(JF_->data(), int64_t(JF_->size() / 3), int64_t(limit_positions.size() / 3));
+      judged_at_ = &refined_at_;
       face_stamp_.assign(JF_->size() / 3, 0);
     }
   }
@@ -193,18 +193,6 @@ class Untangler {
   }
 
  private:
-  // Each point's faces: around[start[v] .. start[v + 1]).
-  static void faces_at(const std::vector<int32_t>& faces, int64_t points, std::vector<int64_t>& start,
-                       std::vector<int32_t>& around) {
-    start.assign(points + 1, 0);
-    for (int32_t x : faces) ++start[x + 1];
-    for (int64_t v = 0; v < points; ++v) start[v + 1] += start[v];
-    around.resize(faces.size());
-    std::vector<int64_t> fill(start.begin(), start.end() - 1);
-    for (size_t f = 0; f < faces.size() / 3; ++f)
-      for (int k = 0; k < 3; ++k) around[fill[faces[3 * f + k]]++] = int32_t(f);
-  }
-
   // A move kept: the faces it changed, judged again and stamped.
   void changed(const std::vector<int32_t>& region) {
     ++epoch_;
@@ -249,8 +237,8 @@ class Untangler {
   }
   void add_faces_moved_by(int32_t v) {
     for (const auto& [u, w] : moved_by(v))
-      for (int64_t i = (*jstart_)[u]; i < (*jstart_)[u + 1]; ++i) {
-        const int32_t f = (*jaround_)[i];
+      for (int64_t i = judged_at_->begin(u); i < judged_at_->end(u); ++i) {
+        const int32_t f = judged_at_->around[i];
         if (face_stamp_[f] != stamp_now_) face_stamp_[f] = stamp_now_, region_.push_back(f);
       }
   }
@@ -387,8 +375,8 @@ class Untangler {
         const int32_t v = F_[3 * (f / per_) + k];
         chosen[v] = 1;
         if (!rings) continue;
-        for (int64_t i = start_[v]; i < start_[v + 1]; ++i)
-          for (int c = 0; c < 3; ++c) chosen[F_[3 * size_t(around_[i]) + c]] = 1;
+        for (int64_t i = at_.begin(v); i < at_.end(v); ++i)
+          for (int c = 0; c < 3; ++c) chosen[F_[3 * size_t(at_.around[i]) + c]] = 1;
       }
     }
     int64_t moved = 0;
@@ -669,20 +657,17 @@ class Untangler {
   std::vector<int32_t>& home_;  // the original triangle each remesh vertex lies in
   const std::vector<char>& on_crease_;  // vertices that stay on their base edge (features, boundaries)
   const Progress& progress_;            // polled between vertices: a cancel throws
-  static constexpr const char* kStage = "remesh";
+  static constexpr const char* kStage = kRemeshStage;
   const LoopLimit* limit_ = nullptr;  // set: the vertices' Loop limit is judged, not the vertices
   std::vector<double>* J_;            // the points judged: V_ itself, or the limit points
   const std::vector<int32_t>* JF_;    // the faces judged: F_ itself, or the refined limit's
   int64_t per_ = 1;                   // faces judged per remesh face (4^levels of refinement)
-  std::vector<int64_t> refined_start_;  // each refined limit point's faces, with refinement
-  std::vector<int32_t> refined_around_;
-  const std::vector<int64_t>* jstart_;  // each judged point's faces: start_/around_, or the refined ones
-  const std::vector<int32_t>* jaround_;
+  VertexFaces refined_at_;            // each refined limit point's faces, with refinement
+  const VertexFaces* judged_at_;      // each judged point's faces: at_, or refined_at_
   std::unordered_map<int32_t, std::vector<std::pair<int32_t, double>>> influence_;
   std::vector<int32_t> face_stamp_, region_;
   int32_t stamp_now_ = 0;
-  std::vector<int64_t> start_;
-  std::vector<int32_t> around_;
+  VertexFaces at_;  // each remesh vertex's faces
   std::vector<char> folded_;
   // Kept moves so far, the count when each face last changed, and the
   // count when each pair (with its moves) last found nothing.

@@ -40,6 +40,25 @@ struct MeshView {
   Face face(int64_t f) const { return {faces[3 * f], faces[3 * f + 1], faces[3 * f + 2]}; }
 };
 
+// Each vertex's faces, in face order: around[start[v] .. start[v + 1]).
+struct VertexFaces {
+  std::vector<int64_t> start;
+  std::vector<int32_t> around;
+  int64_t begin(int32_t v) const { return start[size_t(v)]; }
+  int64_t end(int32_t v) const { return start[size_t(v) + 1]; }
+};
+inline VertexFaces vertex_faces(const int32_t* faces, int64_t num_faces, int64_t num_vertices) {
+  VertexFaces out;
+  out.start.assign(size_t(num_vertices) + 1, 0);
+  for (int64_t i = 0; i < 3 * num_faces; ++i) ++out.start[size_t(faces[i]) + 1];
+  for (int64_t v = 0; v < num_vertices; ++v) out.start[size_t(v) + 1] += out.start[size_t(v)];
+  out.around.resize(size_t(3 * num_faces));
+  std::vector<int64_t> fill(out.start.begin(), out.start.end() - 1);
+  for (int64_t f = 0; f < num_faces; ++f)
+    for (int k = 0; k < 3; ++k) out.around[size_t(fill[size_t(faces[3 * f + k])]++)] = int32_t(f);
+  return out;
+}
+
 // The input is not a valid manifold triangle mesh; the message names the defect,
 // its count and the first offending indices (Python: ValueError).
 class InvalidMeshError : public std::runtime_error {

@@ -236,8 +236,7 @@ class SurfaceMap {
 
   const MeshView original_;
   std::vector<VertexKind> original_kind_;
-  std::vector<int64_t> vf_start_;  // original vertex -> faces, CSR
-  std::vector<int32_t> vf_faces_;
+  VertexFaces vertex_faces_;  // each original vertex's faces
   PointLocations points_;
   ConstraintGraph constraints_;
   std::vector<Worker> workers_;     // workers_[0] serves every call without a PartWork

@@ -41,6 +41,9 @@
 
 namespace ecmaps {
 
+// The progress stage of the remesh and its mending (remesh.h, untangle()).
+constexpr const char* kRemeshStage = "remesh";
+
 // The original triangles as the judge searches them: Eigen's KdBVH of their
 // bounding boxes, and their normals. It depends on the original mesh alone,
 // so whoever remeshes one map again and again builds it once (the bindings
