@@ -262,6 +262,7 @@ void bind_inverse_map(py::module_& m) {
             folds["folded_before"] = r.folds.folded_before;
             folds["folded_after"] = r.folds.folded_after;
             folds["vertices_moved"] = r.folds.vertices_moved;
+            folds["vertices_fitted"] = r.folds.vertices_fitted;
             d["folds"] = folds;
             return d;
           },

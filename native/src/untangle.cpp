@@ -34,6 +34,22 @@ const std::vector<double> kSteps = {0.15, 0.3, 0.5, 0.75};
 // (2026-12-22, 300 base faces, 3 levels).
 const std::vector<double> kWideSteps = {0.15, 0.3, 0.5, 0.75, 1.0, 1.25};
 constexpr int kMaxRounds = 8;
+// The fit (Untangler::fit): the faces whose centroids lie beyond this share
+// of the farthest one's distance from the original have their corners moved,
+// in up to kFitRounds passes, a move kept when it brings its faces' farthest
+// sample at least kFitGain nearer and leaves no angle under kFitAngle (or
+// under the smallest already there). The samples: the centroid, the edges'
+// midpoints and the points halfway from the centroid to each corner.
+// Prototyped on 2026-12-24 (session 21, 300 base faces, 3 levels, Blender's
+// judge): mesh_with_border's Hausdorff distance 0.059 -> 0.023%, knot1's
+// 0.269 -> 0.239%.
+constexpr double kFitShare = 0.75;
+constexpr int kFitRounds = 4;
+constexpr double kFitGain = 1e-3;
+constexpr double kFitAngle = 20 * M_PI / 180;
+constexpr double kFitSamples[7][3] = {{1 / 3.0, 1 / 3.0, 1 / 3.0}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5},
+                                      {2 / 3.0, 1 / 6.0, 1 / 6.0}, {1 / 6.0, 2 / 3.0, 1 / 6.0},
+                                      {1 / 6.0, 1 / 6.0, 2 / 3.0}};
 constexpr int kMaxStages = 4;
 
 using Tree = Eigen::KdBVH<double, 3, int32_t>;
@@ -196,7 +212,7 @@ class Untangler {
   // A move kept: the faces it changed, judged again and stamped.
   void changed(const std::vector<int32_t>& region) {
     ++epoch_;
-    for (int32_t f : region) folded_[f] = folded(f), changed_at_[f] = epoch_;
+    for (int32_t f : region) folded_[f] = folded(f, &far_[f]), changed_at_[f] = epoch_;
   }
 
   // Each chunk writes its own faces' flags: the same for any thread count.
@@ -205,11 +221,12 @@ class Untangler {
     epoch_ = 0;
     tried_.clear();
     folded_.assign(JF_->size() / 3, 0);
+    far_.assign(JF_->size() / 3, 0.0);
     for_chunks(int64_t(folded_.size()), 16, inverse_.threads(), progress_, kStage,
                [&](int, int64_t begin, int64_t end, const std::function<bool()>& go_on) {
                  for (int64_t f = begin; f < end; ++f) {
                    if ((f & 255) == 0 && !go_on()) return;
-                   folded_[f] = folded(f);
+                   folded_[f] = folded(f, &far_[f]);
                  }
                });
   }
@@ -244,7 +261,10 @@ class Untangler {
   }
 
   // Folded: its normal against the closest original triangle's, or no area.
-  bool folded(int64_t f) const {
+  // distance2: where given, the centroid's squared distance to the
+  // original (0 where it is not measured).
+  bool folded(int64_t f, double* distance2 = nullptr) const {
+    if (distance2) *distance2 = 0;
     const std::vector<int32_t>& JF = *JF_;
     const Vec3 a = position(JF[3 * f]), b = position(JF[3 * f + 1]), c = position(JF[3 * f + 2]);
     const Vec3 n = area_normal(a, b, c);
@@ -261,6 +281,7 @@ class Untangler {
     Nearest q;
     nearest(tree_, boxes_, m_.original, centre, bound2 * (1 + 1e-9) + 1e-300, q);
     if (q.count == 0) return true;
+    if (distance2) *distance2 = q.best;
     for (int i = 0; i < q.count; ++i)  // any tie against it folds it
       if (!(n.dot(normals_[q.faces[i]]) > 0)) return true;
     return false;
@@ -301,6 +322,97 @@ class Untangler {
         const Vec3 p = position(t[k]), u = position(t[(k + 1) % 3]) - p, w = position(t[(k + 2) % 3]) - p;
         worst = std::min(worst, std::atan2(u.cross(w).norm(), u.dot(w)));
       }
+    }
+    return worst;
+  }
+
+ public:
+  // The remesh brought closer to the original where it is farthest from it
+  // (#15 item 4): the corners of the faces whose centroids lie farthest
+  // (beyond kFitShare of the farthest) are moved, each to the trial point
+  // that brings its faces' farthest sample (kFitSamples) nearest the
+  // original, when that gains, folds no face, mends none away and leaves no
+  // angle under min(its faces' smallest, kFitAngle). A face across a crease
+  // or a sharp bend of the original cuts it as a chord; a corner moved onto
+  // the crease makes two faces that follow it. Base vertices stay, and
+  // crease points slide along their base edge, as in the mending. Returns
+  // the moves kept.
+  int64_t fit() {
+    int64_t kept = 0;
+    for (int round = 0; round < kFitRounds; ++round) {
+      double worst2 = 0;
+      for (double d : far_) worst2 = std::max(worst2, d);
+      const double reach2 = kFitShare * kFitShare * worst2;
+      std::vector<std::pair<double, int32_t>> chosen;  // (-farthest face, vertex): the farthest first
+      std::vector<double> farthest(V_.size() / 3, -1.0);
+      for (size_t f = 0; f < far_.size(); ++f)
+        if (far_[f] > reach2)
+          for (int k = 0; k < 3; ++k) farthest[F_[3 * f + k]] = std::max(farthest[F_[3 * f + k]], far_[f]);
+      for (int32_t v = 0; v < int32_t(farthest.size()); ++v)
+        if (farthest[v] >= 0) chosen.push_back({-farthest[v], v});
+      std::sort(chosen.begin(), chosen.end());
+      int64_t moved = 0;
+      for (const auto& [unused, v] : chosen) {
+        progress_.poll(kStage);
+        std::vector<Trial> ts = trials(v);
+        if (ts.empty()) continue;
+        std::vector<int32_t> region = faces_moved_by(v);
+        // Its faces, the farthest first: a trial ends at the first face no
+        // nearer than the best.
+        std::vector<std::pair<double, int32_t>> by_error;
+        for (int32_t f : region) by_error.push_back({-sample_error2(f, INFINITY), f});
+        std::sort(by_error.begin(), by_error.end());
+        for (size_t i = 0; i < region.size(); ++i) region[i] = by_error[i].second;
+        const double before2 = -by_error.front().first;
+        int now = 0;
+        for (int32_t f : region) now += folded_[f];
+        const double floor = std::min(smallest_angle_in(region), kFitAngle);
+        const Change was = change_of(v);
+        const std::vector<Vec3> judged{position(v)};
+        double best2 = before2 * (1 - kFitGain) * (1 - kFitGain);
+        Change best_c = was;
+        bool found = false;
+        for (const Trial& t : ts) {
+          const Change c = change_to(t);
+          if (c.home < 0) continue;
+          place(v, c, was, judged);
+          if (smallest_angle_in(region) < floor) continue;
+          double e2 = 0;
+          for (int32_t f : region)
+            if ((e2 = std::max(e2, sample_error2(f, best2))) >= best2) break;
+          if (e2 >= best2) continue;
+          const int k = folds_in(region, now);
+          if (k < 0 || k > now) continue;
+          best2 = e2, best_c = c, found = true;
+        }
+        place(v, best_c, was, judged);  // the best, or back exactly as it was
+        if (found) {
+          ++moved;
+          changed(region);
+        }
+      }
+      kept += moved;
+      if (moved == 0) break;
+    }
+    return kept;
+  }
+
+ private:
+  // The largest squared distance from face f's sample points to the
+  // original, or the first one past `stop2`.
+  double sample_error2(int32_t f, double stop2) const {
+    const int32_t* t = &F_[3 * size_t(f)];
+    const Vec3 a = position(t[0]), b = position(t[1]), c = position(t[2]);
+    double worst = 0;
+    for (const auto& w : kFitSamples) {
+      const Vec3 x = w[0] * a + w[1] * b + w[2] * c;
+      double bound2 = INFINITY;  // the corners' original triangles bound the search
+      for (int k = 0; k < 3; ++k)
+        if (home_[t[k]] >= 0) bound2 = std::min(bound2, distance2_to(home_[t[k]], x));
+      Nearest q;
+      nearest(tree_, boxes_, m_.original, x, bound2 * (1 + 1e-9) + 1e-300, q);
+      if (q.count > 0) worst = std::max(worst, q.best);
+      if (worst >= stop2) return worst;
     }
     return worst;
   }
@@ -669,6 +781,7 @@ class Untangler {
   int32_t stamp_now_ = 0;
   VertexFaces at_;  // each remesh vertex's faces
   std::vector<char> folded_;
+  std::vector<double> far_;  // each judged face's centroid's squared distance to the original
   // Kept moves so far, the count when each face last changed, and the
   // count when each pair (with its moves) last found nothing.
   int64_t epoch_ = 0;
@@ -692,8 +805,11 @@ UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int lev
   if (!index) index = (own = std::make_unique<OriginalIndex>(map.original)).get();
   // One search tree and one set of rings for both passes.
   Untangler u(map, inverse, *index, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, progress);
-  const UntangleStats plain = u.run();
-  if (!limit) return plain;
+  UntangleStats plain = u.run();
+  if (!limit) {
+    plain.vertices_fitted = u.fit();
+    return plain;
+  }
   u.judge_limit(*limit, *limit_positions);
   UntangleStats st = u.run();
   st.vertices_moved += plain.vertices_moved;

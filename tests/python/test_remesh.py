@@ -105,8 +105,14 @@ def test_limit_matches_loops_limit_rule_on_a_closed_regular_patch():
     plain = ecmaps.remesh(p, levels=2)
     limit = ecmaps.remesh(p, levels=2, smooth="limit")
     assert np.array_equal(plain.faces, limit.faces)  # same connectivity
-    for v in range(0, len(plain.vertices), 7):
-        expected = loop_limit(plain.vertices, plain.faces, v)
+    # The control points: on the surface at the limit's parameter points (the
+    # lattice's here, the torus has no folds; the plain remesh differs from
+    # them by its fit, which the limit does not take).
+    control = p.to_surface(limit.vertex_face, limit.vertex_bary)
+    lattice = ecmaps.remesh(p, levels=2, untangle=False)
+    assert np.abs(control - lattice.vertices).max() < 1e-12
+    for v in range(0, len(control), 7):
+        expected = loop_limit(control, limit.faces, v)
         assert np.abs(limit.vertices[v] - expected).max() < 1e-6, v
 
 

@@ -115,7 +115,11 @@ def test_the_mended_remesh_is_the_lattice_moved_on_the_surface(elephant):
     assert np.array_equal(r.faces, lattice.faces)
     w = in_faces_of(p, r, lattice)
     moved = np.nonzero(np.abs(r.vertex_bary - w).max(axis=1) > 0)[0]
-    assert len(moved) == r.folds["vertices_moved"] > 0  # each vertex moved at most once here
+    # Moved by the mending (each vertex at most once here) or by the fit
+    # (test_fit_is_nearer_the_surface below; a vertex may move in several of
+    # its rounds), some by both: the counts are of moves kept.
+    assert r.folds["vertices_moved"] > 0 and r.folds["vertices_fitted"] > 0
+    assert r.folds["vertices_moved"] <= len(moved) <= r.folds["vertices_moved"] + r.folds["vertices_fitted"]
     # On the surface, at its parameter point (the round trip through the inverse map).
     diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
     assert np.abs(p.to_surface(r.vertex_face, r.vertex_bary) - r.vertices).max() <= 1e-12 * diag
@@ -132,11 +136,13 @@ def test_the_mended_remesh_is_the_lattice_moved_on_the_surface(elephant):
     # never onto another edge.
     stayed = edge & ~left_edge
     assert np.array_equal(r.vertex_bary[stayed] > 0, w[stayed] > 0)
-    # Moved by at most 0.75 of a lattice step: elephant's folds all mend in
-    # the first stage, whose moves are the short ones (the bisector
-    # directions change one barycentric by 2/sqrt(3) of that).
+    # Each move at most 0.75 of a lattice step: elephant's folds all mend in
+    # the first stage, whose moves are the short ones, and the fit's are
+    # those too (the bisector directions change one barycentric by 2/sqrt(3)
+    # of that); a vertex moves once in the mending and at most once in each
+    # of the fit's 4 rounds.
     assert r.folds["folded_after"] == 0
-    assert np.abs(r.vertex_bary - w).max() <= 0.75 * 2 / np.sqrt(3) / 2 ** levels + 1e-12
+    assert np.abs(r.vertex_bary - w).max() <= 5 * 0.75 * 2 / np.sqrt(3) / 2 ** levels + 1e-12
     # Only the moved vertices changed place.
     still = np.setdiff1d(np.arange(len(r.vertices)), moved)
     assert np.array_equal(r.vertices[still], lattice.vertices[still])
@@ -273,3 +279,59 @@ def test_corners_moved_off_their_base_face_carry_values(cow, smooth):
     X = ecmaps.transfer_corners(p, r, p.vertices[p.faces])
     on_surface = p.to_surface(r.vertex_face, r.vertex_bary)[r.faces]
     assert np.abs(X - on_surface)[outside].max() < 1e-9 * diag
+
+
+def farthest_from_surface(V, F, RV, RF, per_face=6, seed=7):
+    """The largest distance from points of the remesh (its corners and
+    per_face random points in each face) to the original surface (V, F),
+    exact closest points over every triangle that could be closest: those
+    whose bounding ball reaches within the distance to the nearest corner of
+    the point's face (the corners lie on the surface). numpy only."""
+    rng = np.random.default_rng(seed)
+    w = rng.dirichlet(np.ones(3), size=(len(RF), per_face))
+    P = np.einsum("fsk,fkj->fsj", w, RV[RF]).reshape(-1, 3)
+    corner = np.repeat(RV[RF], per_face, axis=0).reshape(len(RF) * per_face, 3, 3)
+    reach = np.sqrt(((corner - P[:, None, :]) ** 2).sum(2).min(1)) * (1 + 1e-9)
+    P, reach = np.concatenate([P, RV]), np.concatenate([reach, np.zeros(len(RV))])
+    A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    mid = (A + B + C) / 3
+    radius = np.sqrt(np.max([((X - mid) ** 2).sum(1) for X in (A, B, C)], axis=0))
+    order = np.argsort(mid[:, 0], kind="stable")
+    xs = mid[order, 0]
+    worst = 0.0
+    for chunk in np.array_split(np.arange(len(P)), max(1, len(P) // 4000)):
+        pad = reach[chunk] + radius.max()
+        lo = np.searchsorted(xs, P[chunk, 0] - pad, "left")
+        hi = np.searchsorted(xs, P[chunk, 0] + pad, "right")
+        point = np.repeat(chunk, hi - lo)
+        tri = order[np.concatenate([np.arange(a, b) for a, b in zip(lo, hi)])]
+        near = ((mid[tri] - P[point]) ** 2).sum(1) <= (reach[point] + radius[tri]) ** 2
+        point, tri = point[near], tri[near]
+        best = np.full(len(P), np.inf)
+        np.minimum.at(best, point, closest_distances(P[point], A[tri], B[tri], C[tri]))
+        worst = max(worst, float(np.sqrt(best[chunk].max())))
+    return worst
+
+
+def test_fit_is_nearer_the_surface():
+    # mesh_with_border at 300 base faces and 3 levels: its even lattice
+    # crosses the patch's one sharp crease (26 degrees) at an angle, and its
+    # faces there cut under it, 0.059-0.069% of the diagonal away by
+    # Blender's judge (docs/BENCHMARKS.md) before the fit, 0.029% after.
+    V, F = load_shared("mesh_with_border")
+    p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
+    diag = np.linalg.norm(V.max(0) - V.min(0))
+    lattice = ecmaps.remesh(p, levels=3, untangle=False)
+    r = ecmaps.remesh(p, levels=3)
+    before = farthest_from_surface(V, F, lattice.vertices, lattice.faces) / diag
+    after = farthest_from_surface(V, F, r.vertices, r.faces) / diag
+    assert before > 5e-4, "the test needs a remesh far from the crease"
+    assert r.folds["vertices_fitted"] > 0
+    assert after < 0.6 * before and after < 4e-4, (before, after)
+    # Nothing folds, on the surface at the parameter points, the same faces.
+    assert not folds(V, F, r.vertices, r.faces).any()
+    assert np.array_equal(r.faces, lattice.faces)
+    assert np.abs(p.to_surface(r.vertex_face, r.vertex_bary) - r.vertices).max() <= 1e-12 * diag
+    # Base vertices stay.
+    base = (lattice.vertex_bary > 0).sum(axis=1) == 1
+    assert np.array_equal(r.vertices[base], lattice.vertices[base])

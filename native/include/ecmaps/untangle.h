@@ -65,6 +65,7 @@ struct UntangleStats {
   int64_t folded_before = 0;   // faces folded as the lattice gave them
   int64_t folded_after = 0;    // faces still folded
   int64_t vertices_moved = 0;  // moves kept
+  int64_t vertices_fitted = 0; // moves kept that bring the remesh nearer the original (plain remeshes)
 };
 
 // vertices (#V by 3), faces (#F by 3), vertex_face / vertex_bary (the
