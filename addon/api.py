@@ -508,8 +508,10 @@ class Remesh:
     in the base face next to its own. crease_edges, corner_vertices: what loop smoothing
     kept sharp. levels, smooth, smooth_levels: how it was made. folds: the
     remesh's faces turned against the original surface before mending
-    (folded_before) and after (folded_after), and the moves kept
-    (vertices_moved); with smooth="limit" the faces are the limit's, before
+    (folded_before) and after (folded_after), the moves kept
+    (vertices_moved), and the moves that brought the plain remesh's farthest
+    faces nearer the original (vertices_fitted, 0 with "limit" and
+    "refine"); with smooth="limit" the faces are the limit's, before
     and after its own mending (which follows that of the remesh on the
     surface; the moves are both's); with "refine", the refined limit's, the
     same way; None with untangle=False. control: with smooth="refine", the
@@ -551,7 +553,10 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     surface. With smooth="limit" the limit's faces are then mended the same
     way (moving the vertices on the surface moves the limit points around
     them), and with "refine" the refined limit's faces (moving the control
-    vertices). False keeps every vertex at its lattice point.
+    vertices). The plain remesh is then fitted: the vertices of the faces
+    farthest from the original (across its creases and sharp bends) move
+    the same ways to where those faces come nearest it, folding nothing.
+    False keeps every vertex at its lattice point.
     The counts are in Remesh.folds."""
     _is_map(p, "remesh")
     if not isinstance(untangle, (bool, np.bool_)):

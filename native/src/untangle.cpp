@@ -1,4 +1,5 @@
-// untangle: remesh folds mended in the parameter domain. See untangle.h.
+// untangle: remesh folds mended in the parameter domain, and the plain remesh
+// fitted closer to the original. See untangle.h.
 #include "ecmaps/untangle.h"
 
 #include <unsupported/Eigen/BVH>
@@ -40,9 +41,11 @@ constexpr int kMaxRounds = 8;
 // sample at least kFitGain nearer and leaves no angle under kFitAngle (or
 // under the smallest already there). The samples: the centroid, the edges'
 // midpoints and the points halfway from the centroid to each corner.
-// Prototyped on 2026-12-24 (session 21, 300 base faces, 3 levels, Blender's
-// judge): mesh_with_border's Hausdorff distance 0.059 -> 0.023%, knot1's
-// 0.269 -> 0.239%.
+// The moves are the mending's short ones (kSteps). Measured on 2026-12-24
+// (session 21, 300 base faces, 3 levels, Blender's judge): mesh_with_border's
+// Hausdorff distance 0.059 -> 0.029% of the diagonal, knot1's 0.269 ->
+// 0.232%; down to 0.6 of the farthest, 8 rounds and the long moves too,
+// knot1 0.207% but blobby_3cc 0.112 -> 0.194% (docs/DESIGN.md decision 16).
 constexpr double kFitShare = 0.75;
 constexpr int kFitRounds = 4;
 constexpr double kFitGain = 1e-3;
@@ -331,14 +334,15 @@ class Untangler {
   // (#15 item 4): the corners of the faces whose centroids lie farthest
   // (beyond kFitShare of the farthest) are moved, each to the trial point
   // that brings its faces' farthest sample (kFitSamples) nearest the
-  // original, when that gains, folds no face, mends none away and leaves no
-  // angle under min(its faces' smallest, kFitAngle). A face across a crease
+  // original, when that gains, newly folds no face and leaves no angle
+  // under min(its faces' smallest, kFitAngle). A face across a crease
   // or a sharp bend of the original cuts it as a chord; a corner moved onto
   // the crease makes two faces that follow it. Base vertices stay, and
   // crease points slide along their base edge, as in the mending. Returns
   // the moves kept.
   int64_t fit() {
     int64_t kept = 0;
+    steps_ = &kSteps;
     for (int round = 0; round < kFitRounds; ++round) {
       double worst2 = 0;
       for (double d : far_) worst2 = std::max(worst2, d);

@@ -29,9 +29,16 @@
 //            are left, all of it again with moves up to 1.25 lattice steps
 //            (the Loop limit takes those from the start), again while that
 //            moves anything
+//   fit      then (plain remeshes: no limit) the corners of the faces
+//            farthest from the original, moved the same ways to where their
+//            faces' farthest sample comes nearest it, when no face newly
+//            folds and no angle falls under 20 degrees (or its faces'
+//            smallest): chords across creases and sharp bends follow them
+//            (issue #15 item 4)
 //
 // The faces are the remesh's (subdivision connectivity is kept); only
-// positions and parameter points change, and only where a face was folded.
+// positions and parameter points change, and only where a face was folded
+// or lay farthest from the original.
 // A point moved off a base edge lies outside the base face of the remesh
 // faces on the edge's other side (api._corner_bary reads it there).
 #pragma once
