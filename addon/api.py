@@ -508,10 +508,10 @@ class Remesh:
     in the base face next to its own. crease_edges, corner_vertices: what loop smoothing
     kept sharp. levels, smooth, smooth_levels: how it was made. folds: the
     remesh's faces turned against the original surface before mending
-    (folded_before) and after (folded_after), the moves kept
-    (vertices_moved), and the moves that brought the plain remesh's farthest
-    faces nearer the original (vertices_fitted, 0 with "limit" and
-    "refine"); with smooth="limit" the faces are the limit's, before
+    (folded_before) and after (folded_after, after the fit too), the moves
+    kept (vertices_moved), and the moves that brought the plain remesh's
+    farthest faces nearer the original (vertices_fitted, 0 with "limit",
+    "refine" or fit=False); with smooth="limit" the faces are the limit's, before
     and after its own mending (which follows that of the remesh on the
     surface; the moves are both's); with "refine", the refined limit's, the
     same way; None with untangle=False. control: with smooth="refine", the
@@ -534,7 +534,8 @@ class Remesh:
 
 
 def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smooth"],
-           smooth_levels=DEFAULTS["smooth_levels"], progress=None, untangle=DEFAULTS["untangle"]) -> Remesh:
+           smooth_levels=DEFAULTS["smooth_levels"], progress=None, untangle=DEFAULTS["untangle"],
+           fit=DEFAULTS["fit"]) -> Remesh:
     """k levels of 1:4 splitting of the base domain, every vertex on the original
     surface (smooth="none"); or moved to its Loop limit position (smooth="limit",
     same connectivity); or refined smooth_levels more Loop levels and taken to
@@ -553,14 +554,18 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     surface. With smooth="limit" the limit's faces are then mended the same
     way (moving the vertices on the surface moves the limit points around
     them), and with "refine" the refined limit's faces (moving the control
-    vertices). The plain remesh is then fitted: the vertices of the faces
-    farthest from the original (across its creases and sharp bends) move
-    the same ways to where those faces come nearest it, folding nothing.
-    False keeps every vertex at its lattice point.
+    vertices). False keeps every vertex at its lattice point.
+    fit: with untangle, the plain remesh (smooth="none") is then fitted: the
+    vertices of the faces farthest from the original (across its creases
+    and sharp bends) move the same ways to where those faces come nearest
+    it, folding nothing and keeping every angle at least 20 degrees (or what
+    it was). False leaves the mended remesh as it is.
     The counts are in Remesh.folds."""
     _is_map(p, "remesh")
     if not isinstance(untangle, (bool, np.bool_)):
         raise ValueError("untangle must be True or False, got %r" % (untangle,))
+    if not isinstance(fit, (bool, np.bool_)):
+        raise ValueError("fit must be True or False, got %r" % (fit,))
     if smooth not in ("none", "limit", "refine"):
         raise ValueError("smooth must be 'none', 'limit' or 'refine', got %r" % (smooth,))
     levels = _whole("levels", levels, 0, DEFAULTS["max_levels"])
@@ -575,7 +580,7 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     refine_levels = smooth_levels if smooth == "refine" else 0
     d = p._inverse_map(progress).remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2),
                                         bool(untangle), _progress(progress), smooth != "none", base_corners,
-                                        refine_levels)
+                                        refine_levels, bool(fit))
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]  # -1 and 0 with refine: new vertices have no parameter point
     creases, corners = d["crease_edges"], d["corner_vertices"]  # the chain ends and base_corners

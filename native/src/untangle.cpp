@@ -42,10 +42,11 @@ constexpr int kMaxRounds = 8;
 // under the smallest already there). The samples: the centroid, the edges'
 // midpoints and the points halfway from the centroid to each corner.
 // The moves are the mending's short ones (kSteps). Measured on 2026-12-24
-// (session 21, 300 base faces, 3 levels, Blender's judge): mesh_with_border's
-// Hausdorff distance 0.059 -> 0.029% of the diagonal, knot1's 0.269 ->
-// 0.232%; down to 0.6 of the farthest, 8 rounds and the long moves too,
-// knot1 0.207% but blobby_3cc 0.112 -> 0.194% (docs/DESIGN.md decision 16).
+// (session 21, 300 base faces, 3 levels, Blender's judge, bench_remesh):
+// mesh_with_border's Hausdorff distance 0.067 -> 0.033% of the diagonal,
+// knot1's 0.253 -> 0.242%; down to 0.6 of the farthest, 8 rounds and the
+// long moves too, knot1 better but blobby_3cc worse (docs/DESIGN.md
+// decision 16).
 constexpr double kFitShare = 0.75;
 constexpr int kFitRounds = 4;
 constexpr double kFitGain = 1e-3;
@@ -341,6 +342,7 @@ class Untangler {
   // crease points slide along their base edge, as in the mending. Returns
   // the moves kept.
   int64_t fit() {
+    if (limit_) throw std::logic_error("untangle: the fit is for remeshes on the surface, not a limit");
     int64_t kept = 0;
     steps_ = &kSteps;
     for (int round = 0; round < kFitRounds; ++round) {
@@ -399,6 +401,13 @@ class Untangler {
       if (moved == 0) break;
     }
     return kept;
+  }
+
+  // The faces judged that are folded now.
+  int64_t folds_left() const {
+    int64_t n = 0;
+    for (char x : folded_) n += x;
+    return n;
   }
 
  private:
@@ -799,7 +808,7 @@ UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int lev
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
                        const Progress& progress, const LoopLimit* limit, std::vector<double>* limit_positions,
-                       const OriginalIndex* index) {
+                       const OriginalIndex* index, bool fit) {
   if (limit && !limit_positions) throw std::invalid_argument("untangle: a limit needs limit_positions");
   if (faces.empty() || map.original.num_faces == 0) {
     if (limit) *limit_positions = limit->positions(vertices);
@@ -811,7 +820,10 @@ UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int lev
   Untangler u(map, inverse, *index, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, progress);
   UntangleStats plain = u.run();
   if (!limit) {
-    plain.vertices_fitted = u.fit();
+    if (fit) {
+      plain.vertices_fitted = u.fit();
+      plain.folded_after = u.folds_left();  // a fit move may mend a fold too
+    }
     return plain;
   }
   u.judge_limit(*limit, *limit_positions);

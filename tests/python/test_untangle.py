@@ -110,16 +110,13 @@ def test_the_mended_remesh_is_the_lattice_moved_on_the_surface(elephant):
     p = elephant
     levels = 3
     lattice = ecmaps.remesh(p, levels=levels, untangle=False)
-    r = ecmaps.remesh(p, levels=levels)
+    r = ecmaps.remesh(p, levels=levels, fit=False)  # the mending alone (the fit: test_fit_is_nearer_the_surface)
     assert lattice.folds is None
     assert np.array_equal(r.faces, lattice.faces)
     w = in_faces_of(p, r, lattice)
     moved = np.nonzero(np.abs(r.vertex_bary - w).max(axis=1) > 0)[0]
-    # Moved by the mending (each vertex at most once here) or by the fit
-    # (test_fit_is_nearer_the_surface below; a vertex may move in several of
-    # its rounds), some by both: the counts are of moves kept.
-    assert r.folds["vertices_moved"] > 0 and r.folds["vertices_fitted"] > 0
-    assert r.folds["vertices_moved"] <= len(moved) <= r.folds["vertices_moved"] + r.folds["vertices_fitted"]
+    assert len(moved) == r.folds["vertices_moved"] > 0  # each vertex moved at most once here
+    assert r.folds["vertices_fitted"] == 0
     # On the surface, at its parameter point (the round trip through the inverse map).
     diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
     assert np.abs(p.to_surface(r.vertex_face, r.vertex_bary) - r.vertices).max() <= 1e-12 * diag
@@ -136,13 +133,11 @@ def test_the_mended_remesh_is_the_lattice_moved_on_the_surface(elephant):
     # never onto another edge.
     stayed = edge & ~left_edge
     assert np.array_equal(r.vertex_bary[stayed] > 0, w[stayed] > 0)
-    # Each move at most 0.75 of a lattice step: elephant's folds all mend in
-    # the first stage, whose moves are the short ones, and the fit's are
-    # those too (the bisector directions change one barycentric by 2/sqrt(3)
-    # of that); a vertex moves once in the mending and at most once in each
-    # of the fit's 4 rounds.
+    # Moved by at most 0.75 of a lattice step: elephant's folds all mend in
+    # the first stage, whose moves are the short ones (the bisector
+    # directions change one barycentric by 2/sqrt(3) of that).
     assert r.folds["folded_after"] == 0
-    assert np.abs(r.vertex_bary - w).max() <= 5 * 0.75 * 2 / np.sqrt(3) / 2 ** levels + 1e-12
+    assert np.abs(r.vertex_bary - w).max() <= 0.75 * 2 / np.sqrt(3) / 2 ** levels + 1e-12
     # Only the moved vertices changed place.
     still = np.setdiff1d(np.arange(len(r.vertices)), moved)
     assert np.array_equal(r.vertices[still], lattice.vertices[still])
@@ -207,6 +202,8 @@ def test_the_same_remesh_for_any_number_of_threads(elephant, tmp_path):
 def test_untangle_must_be_a_bool(elephant):
     with pytest.raises(ValueError, match="untangle must be True or False"):
         ecmaps.remesh(elephant, levels=1, untangle="no")
+    with pytest.raises(ValueError, match="fit must be True or False"):
+        ecmaps.remesh(elephant, levels=1, fit=1)
 
 
 def test_loop_limit_folds_are_mended_too(cow):
@@ -282,8 +279,8 @@ def test_corners_moved_off_their_base_face_carry_values(cow, smooth):
 
 
 def farthest_from_surface(V, F, RV, RF, per_face=6, seed=7):
-    """The largest distance from points of the remesh (its corners and
-    per_face random points in each face) to the original surface (V, F),
+    """The largest distance from points of the remesh (per_face random
+    points in each face; its corners lie on the surface) to the original (V, F),
     exact closest points over every triangle that could be closest: those
     whose bounding ball reaches within the distance to the nearest corner of
     the point's face (the corners lie on the surface). numpy only."""
@@ -291,8 +288,8 @@ def farthest_from_surface(V, F, RV, RF, per_face=6, seed=7):
     w = rng.dirichlet(np.ones(3), size=(len(RF), per_face))
     P = np.einsum("fsk,fkj->fsj", w, RV[RF]).reshape(-1, 3)
     corner = np.repeat(RV[RF], per_face, axis=0).reshape(len(RF) * per_face, 3, 3)
-    reach = np.sqrt(((corner - P[:, None, :]) ** 2).sum(2).min(1)) * (1 + 1e-9)
-    P, reach = np.concatenate([P, RV]), np.concatenate([reach, np.zeros(len(RV))])
+    diag = np.linalg.norm(V.max(0) - V.min(0))
+    reach = np.sqrt(((corner - P[:, None, :]) ** 2).sum(2).min(1)) * (1 + 1e-9) + 1e-9 * diag
     A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     mid = (A + B + C) / 3
     radius = np.sqrt(np.max([((X - mid) ** 2).sum(1) for X in (A, B, C)], axis=0))
@@ -322,12 +319,21 @@ def test_fit_is_nearer_the_surface():
     p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
     diag = np.linalg.norm(V.max(0) - V.min(0))
     lattice = ecmaps.remesh(p, levels=3, untangle=False)
+    unfitted = ecmaps.remesh(p, levels=3, fit=False)
     r = ecmaps.remesh(p, levels=3)
+    # No folds to mend here: the mended remesh is the lattice, the fit alone moves.
+    assert unfitted.folds["vertices_moved"] == r.folds["vertices_moved"] == 0
+    assert np.array_equal(unfitted.vertices, lattice.vertices)
     before = farthest_from_surface(V, F, lattice.vertices, lattice.faces) / diag
     after = farthest_from_surface(V, F, r.vertices, r.faces) / diag
     assert before > 5e-4, "the test needs a remesh far from the crease"
-    assert r.folds["vertices_fitted"] > 0
+    assert r.folds["vertices_fitted"] > 0 and unfitted.folds["vertices_fitted"] == 0
     assert after < 0.6 * before and after < 4e-4, (before, after)
+    # No angle under 20 degrees, or under the lattice's smallest, where the fit moved.
+    moved = np.abs(r.vertices - lattice.vertices).max(axis=1) > 0
+    touched = moved[r.faces].any(axis=1)
+    floor = min(smallest_angles(lattice.vertices, lattice.faces).min(), 20.0)
+    assert smallest_angles(r.vertices, r.faces)[touched].min() >= floor - 1e-9
     # Nothing folds, on the surface at the parameter points, the same faces.
     assert not folds(V, F, r.vertices, r.faces).any()
     assert np.array_equal(r.faces, lattice.faces)
@@ -335,3 +341,12 @@ def test_fit_is_nearer_the_surface():
     # Base vertices stay.
     base = (lattice.vertex_bary > 0).sum(axis=1) == 1
     assert np.array_equal(r.vertices[base], lattice.vertices[base])
+
+
+def smallest_angles(V, F):
+    """Each face's smallest angle, in degrees."""
+    out = []
+    for k in range(3):
+        u, w = V[F[:, (k + 1) % 3]] - V[F[:, k]], V[F[:, (k + 2) % 3]] - V[F[:, k]]
+        out.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1), (u * w).sum(1))))
+    return np.min(out, axis=0)

@@ -26,6 +26,7 @@ struct RemeshOptions {
   const char* smooth = "none";  // "none" (on the surface), "limit" or "refine" (loop_smooth.h)
   int smooth_levels = 1;        // extra Loop levels of smooth="refine"
   bool untangle = true;         // mend folds by moving vertices in the parameter domain (untangle.h)
+  bool fit = kFitByDefault;     // then, plain remeshes: the faces farthest from the original brought nearer (untangle.h)
 };
 
 struct Remesh {
@@ -61,10 +62,11 @@ struct Remesh {
 // control_ fields, whose vertices crease_edges and corner_vertices name.
 // refine_levels out of 0..kMaxSmoothLevels, or without limit: invalid_argument. index: the original's
 // search tree for the mending, if the caller keeps one (untangle.h
-// OriginalIndex).
+// OriginalIndex). fit: with untangle and no limit, the mended remesh is
+// fitted nearer the original (untangle.h).
 Remesh remesh(const ForwardMap& map, const InverseMap& inverse, int levels, const int32_t* base_constraint_edges,
               int64_t num_constraint_edges, bool untangle = RemeshOptions{}.untangle, const Progress& progress = {},
               bool limit = false, const std::vector<int32_t>& extra_corners = {}, const OriginalIndex* index = nullptr,
-              int refine_levels = 0);
+              int refine_levels = 0, bool fit = RemeshOptions{}.fit);
 
 }  // namespace ecmaps

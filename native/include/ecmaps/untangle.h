@@ -50,6 +50,9 @@ namespace ecmaps {
 
 // The progress stage of the remesh and its mending (remesh.h, untangle()).
 constexpr const char* kRemeshStage = "remesh";
+// Whether plain remeshes are fitted by default (untangle(): fit; the single
+// source of RemeshOptions::fit).
+constexpr bool kFitByDefault = true;
 
 // The original triangles as the judge searches them: Eigen's KdBVH of their
 // bounding boxes, and their normals. It depends on the original mesh alone,
@@ -92,11 +95,13 @@ struct UntangleStats {
 // limit's (limit->faces(), 4^levels per remesh face, after it), a folded one
 // offering its remesh face's corners for moves, and limit_positions are the
 // refined limit's points. The counts are then the limit's, the moves both
-// passes'.
+// passes'. fit (plain remeshes only; no effect with a limit): the fit
+// stage after the mending; folded_after counts the folds left after it.
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
                        const Progress& progress = {}, const LoopLimit* limit = nullptr,
-                       std::vector<double>* limit_positions = nullptr, const OriginalIndex* index = nullptr);
+                       std::vector<double>* limit_positions = nullptr, const OriginalIndex* index = nullptr,
+                       bool fit = kFitByDefault);
 
 }  // namespace ecmaps
