@@ -7,8 +7,8 @@ original (nearest surface point), all in the same run.
 
 Quality, on the shared meshes at 300 base faces and 3 levels (fandisk with
 --feature-angle 40), plain, with Loop limit and with one level of Loop refine
-(4 times the faces): sampled two-sided Hausdorff and RMS distance (% of the
-bounding-box diagonal), mean smallest angle, share of triangles under 10
+(4 times the faces): sampled two-sided Hausdorff distance (the original's
+vertices among its samples) and RMS distance (% of the bounding-box diagonal), mean smallest angle, share of triangles under 10
 degrees, and folds: faces whose normal opposes the original's face normal at
 the closest point of the original to the face's centroid (Blender's BVH tree,
 so the judge is not EC-MAPS' own map), and the mean angle between those two
@@ -114,7 +114,10 @@ for k in range(2, len(args) - 1, 4):
         deviation += float(np.degrees(np.arccos(min(1.0, max(-1.0, cos)))))
     d = [remesh.find_nearest(q)[3] for q in on_original.tolist()] + [original.find_nearest(q)[3] for q in on_remesh.tolist()]
     d = np.array(d)
-    results.append({"folds": int(folds), "normal_deviation": deviation / len(RF), "hausdorff": float(d.max()),
+    # The original's vertices too (its tips and boundary corners, which samples miss), for the Hausdorff
+    # distance only: the RMS is of the area samples.
+    corners = max(remesh.find_nearest(q)[3] for q in V.tolist())
+    results.append({"folds": int(folds), "normal_deviation": deviation / len(RF), "hausdorff": max(float(d.max()), corners),
                     "rms": float(np.sqrt((d * d).mean()))})
 open(args[-1], "w").write(json.dumps(results))
 """
@@ -253,7 +256,7 @@ def main():
                      (ours + build) / theirs))
     report = ("Machine: %s. Date: %s.\nCommand: `PYTHONPATH=build .venv/bin/python scripts/bench_remesh.py "
               "--update-docs` (Blender 3.4.1 for the hand workflow and as the judge: distances are exact closest "
-              "points from its BVH tree for 100,000 samples a side, seed 2026, 2027 for the refine rows; a fold is a face whose normal "
+              "points from its BVH tree for 100,000 samples a side (seed 2026, 2027 for the refine rows) and for the original's vertices; a fold is a face whose normal "
               "opposes the original's at the closest point to its centroid; the normal deviation is the mean angle "
               "between the two, where a saw-tooth shows).\n\nQuality at %d base faces and %d "
               "levels (fandisk with 40 degree features; refine 1: one Loop level more). Goals: 0 folds, mean smallest angle >= 35, under 1%% below "

@@ -35,18 +35,24 @@ const std::vector<double> kSteps = {0.15, 0.3, 0.5, 0.75};
 // (2026-12-22, 300 base faces, 3 levels).
 const std::vector<double> kWideSteps = {0.15, 0.3, 0.5, 0.75, 1.0, 1.25};
 constexpr int kMaxRounds = 8;
-// The fit (Untangler::fit): the faces whose centroids lie beyond this share
-// of the farthest one's distance from the original have their corners moved,
-// in up to kFitRounds passes, a move kept when it brings its faces' farthest
-// sample at least kFitGain nearer and leaves no angle under kFitAngle (or
-// under the smallest already there). The samples: the centroid, the edges'
-// midpoints and the points halfway from the centroid to each corner.
-// The moves are the mending's short ones (kSteps). Measured on 2026-12-24
-// (session 21, 300 base faces, 3 levels, Blender's judge, bench_remesh):
-// mesh_with_border's Hausdorff distance 0.067 -> 0.033% of the diagonal,
-// knot1's 0.253 -> 0.242%; down to 0.6 of the farthest, 8 rounds and the
-// long moves too, knot1 better but blobby_3cc worse (docs/DESIGN.md
-// decision 16).
+// The fit (Untangler::fit): a face's error is the larger of its samples'
+// distance to the original (the centroid, the edges' midpoints and the
+// points halfway from the centroid to each corner) and the distance to it of
+// the original vertices it hosts (each original vertex hosted by the remesh
+// face nearest it as the fit begins: an upper bound on its distance to the
+// remesh, the direction samples on the remesh miss). The corners of the faces
+// whose error is beyond kFitShare of the largest are moved, in up to
+// kFitRounds passes, a move kept when it brings its faces' largest error at
+// least kFitGain nearer and leaves no angle under kFitAngle (or under the
+// smallest already there). The moves are the mending's short ones (kSteps).
+// Measured on 2026-12-25 (session 23, 300 base faces, 3 levels), the
+// original's vertices' farthest distance to the remesh (exact), % of the
+// diagonal, unfitted / samples only / with the hosted vertices: fandisk
+// 0.191 / 0.171 / 0.171, elephant 0.805 / 0.511 / 0.499, knot1 0.232 / 0.233
+// / 0.199, cow 1.646 / 1.355 / 1.344, mesh_with_border 0.073 / 0.022 /
+// 0.029, blobby_3cc 0.251 / 0.251 / 0.223; hosting the original's face
+// centroids too made knot1 worse, and so did a move kept only when neither
+// term grows (docs/DESIGN.md decision 16).
 constexpr double kFitShare = 0.75;
 constexpr int kFitRounds = 4;
 constexpr double kFitGain = 1e-3;
@@ -331,29 +337,32 @@ class Untangler {
   }
 
  public:
-  // The remesh brought closer to the original where it is farthest from it
-  // (#15 item 4): the corners of the faces whose centroids lie farthest
-  // (beyond kFitShare of the farthest) are moved, each to the trial point
-  // that brings its faces' farthest sample (kFitSamples) nearest the
-  // original, when that gains, newly folds no face and leaves no angle
-  // under min(its faces' smallest, kFitAngle). A face across a crease
+  // The remesh brought closer to the original where the two are farthest
+  // apart (#15 item 4): the corners of the faces whose error (kFitShare's
+  // comment) is largest are moved, each to the trial point that brings its
+  // faces' largest error lowest, when that gains, newly folds no face and
+  // leaves no angle under min(its faces' smallest, kFitAngle). A face across a crease
   // or a sharp bend of the original cuts it as a chord; a corner moved onto
   // the crease makes two faces that follow it. Base vertices stay, and
   // crease points slide along their base edge, as in the mending. Returns
   // the moves kept.
   int64_t fit() {
     if (limit_) throw std::logic_error("untangle: the fit is for remeshes on the surface, not a limit");
+    host_original_vertices();
     int64_t kept = 0;
     steps_ = &kSteps;
     for (int round = 0; round < kFitRounds; ++round) {
+      // Each face's error: its centroid's distance, or a hosted original
+      // vertex's, whichever is larger.
+      std::vector<double> error(far_.size());
       double worst2 = 0;
-      for (double d : far_) worst2 = std::max(worst2, d);
+      for (size_t f = 0; f < far_.size(); ++f) worst2 = std::max(worst2, error[f] = std::max(far_[f], hosted_far_[f]));
       const double reach2 = kFitShare * kFitShare * worst2;
       std::vector<std::pair<double, int32_t>> chosen;  // (-farthest face, vertex): the farthest first
       std::vector<double> farthest(V_.size() / 3, -1.0);
       for (size_t f = 0; f < far_.size(); ++f)
-        if (far_[f] > reach2)
-          for (int k = 0; k < 3; ++k) farthest[F_[3 * f + k]] = std::max(farthest[F_[3 * f + k]], far_[f]);
+        if (error[f] > reach2)
+          for (int k = 0; k < 3; ++k) farthest[F_[3 * f + k]] = std::max(farthest[F_[3 * f + k]], error[f]);
       for (int32_t v = 0; v < int32_t(farthest.size()); ++v)
         if (farthest[v] >= 0) chosen.push_back({-farthest[v], v});
       std::sort(chosen.begin(), chosen.end());
@@ -366,7 +375,7 @@ class Untangler {
         // Its faces, the farthest first: a trial ends at the first face no
         // nearer than the best.
         std::vector<std::pair<double, int32_t>> by_error;
-        for (int32_t f : region) by_error.push_back({-sample_error2(f, INFINITY), f});
+        for (int32_t f : region) by_error.push_back({-std::max(sample_error2(f, INFINITY), hosted2(f)), f});
         std::sort(by_error.begin(), by_error.end());
         for (size_t i = 0; i < region.size(); ++i) region[i] = by_error[i].second;
         const double before2 = -by_error.front().first;
@@ -385,7 +394,7 @@ class Untangler {
           if (smallest_angle_in(region) < floor) continue;
           double e2 = 0;
           for (int32_t f : region)
-            if ((e2 = std::max(e2, sample_error2(f, best2))) >= best2) break;
+            if ((e2 = std::max({e2, hosted2(f), sample_error2(f, best2)})) >= best2) break;
           if (e2 >= best2) continue;
           const int k = folds_in(region, now);
           if (k < 0 || k > now) continue;
@@ -395,6 +404,7 @@ class Untangler {
         if (found) {
           ++moved;
           changed(region);
+          for (int32_t f : region) hosted_far_[f] = hosted2(f);
         }
       }
       kept += moved;
@@ -426,6 +436,58 @@ class Untangler {
       nearest(tree_, boxes_, m_.original, x, bound2 * (1 + 1e-9) + 1e-300, q);
       if (q.count > 0) worst = std::max(worst, q.best);
       if (worst >= stop2) return worst;
+    }
+    return worst;
+  }
+
+  // The original's vertices, each hosted by the remesh face closest to it
+  // as the fit begins: that face's distance bounds the vertex's distance
+  // to the remesh from above however the fit moves it (and any other face),
+  // so a fit that lowers the bound brings the original nearer the remesh,
+  // the direction of the Hausdorff distance the samples on the remesh do
+  // not see (an original ridge or boundary between remesh vertices).
+  void host_original_vertices() {
+    const MeshView& o = m_.original;
+    const int64_t nf = int64_t(F_.size() / 3);
+    const MeshView remesh{V_.data(), int64_t(V_.size() / 3), F_.data(), nf};
+    std::vector<int32_t> ids(static_cast<size_t>(nf));
+    std::vector<Eigen::AlignedBox3d> boxes(ids.size());
+    for (int32_t f = 0; f < int32_t(nf); ++f) {
+      ids[f] = f;
+      boxes[f] = Eigen::AlignedBox3d(position(F_[3 * f]));
+      boxes[f].extend(position(F_[3 * f + 1])), boxes[f].extend(position(F_[3 * f + 2]));
+    }
+    const Tree tree(ids.begin(), ids.end(), boxes.begin(), boxes.end());
+    std::vector<int32_t> host(size_t(o.num_vertices), -1);
+    for_chunks(o.num_vertices, 16, inverse_.threads(), progress_, kStage,
+               [&](int, int64_t begin, int64_t end, const std::function<bool()>& go_on) {
+                 for (int64_t v = begin; v < end; ++v) {
+                   if ((v & 255) == 0 && !go_on()) return;
+                   Nearest q;
+                   nearest(tree, boxes, remesh, o.vertex(v), INFINITY, q);
+                   if (q.count > 0) host[v] = *std::min_element(q.faces, q.faces + q.count);  // ties: the first face
+                 }
+               });
+    hosted_.start.assign(size_t(nf) + 1, 0);
+    for (int32_t f : host)
+      if (f >= 0) ++hosted_.start[size_t(f) + 1];
+    for (int64_t f = 0; f < nf; ++f) hosted_.start[size_t(f) + 1] += hosted_.start[size_t(f)];
+    hosted_.around.resize(size_t(hosted_.start.back()));
+    std::vector<int64_t> fill(hosted_.start.begin(), hosted_.start.end() - 1);
+    for (int32_t v = 0; v < int32_t(host.size()); ++v)
+      if (host[v] >= 0) hosted_.around[size_t(fill[size_t(host[v])]++)] = v;
+    hosted_far_.resize(size_t(nf));
+    for (int32_t f = 0; f < int32_t(nf); ++f) hosted_far_[f] = hosted2(f);
+  }
+
+  // The largest squared distance from face f to the original vertices it hosts.
+  double hosted2(int32_t f) const {
+    const int32_t* t = &F_[3 * size_t(f)];
+    const Vec3 a = position(t[0]), b = position(t[1]), c = position(t[2]);
+    double worst = 0;
+    for (int64_t i = hosted_.begin(f); i < hosted_.end(f); ++i) {
+      Eigen::Vector3d w;
+      worst = std::max(worst, closest_on_triangle(m_.original.vertex(hosted_.around[size_t(i)]), a, b, c, w));
     }
     return worst;
   }
@@ -795,6 +857,8 @@ class Untangler {
   VertexFaces at_;  // each remesh vertex's faces
   std::vector<char> folded_;
   std::vector<double> far_;  // each judged face's centroid's squared distance to the original
+  VertexFaces hosted_;        // the fit: each remesh face's original vertices (host_original_vertices)
+  std::vector<double> hosted_far_;  // and the farthest one's squared distance to it
   // Kept moves so far, the count when each face last changed, and the
   // count when each pair (with its moves) last found nothing.
   int64_t epoch_ = 0;

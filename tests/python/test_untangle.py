@@ -288,8 +288,16 @@ def farthest_from_surface(V, F, RV, RF, per_face=6, seed=7):
     w = rng.dirichlet(np.ones(3), size=(len(RF), per_face))
     P = np.einsum("fsk,fkj->fsj", w, RV[RF]).reshape(-1, 3)
     corner = np.repeat(RV[RF], per_face, axis=0).reshape(len(RF) * per_face, 3, 3)
+    return farthest_to(P, np.sqrt(((corner - P[:, None, :]) ** 2).sum(2).min(1)), V, F)
+
+
+def farthest_to(P, reach, V, F):
+    """The largest distance from the points P to the triangle mesh (V, F),
+    given for each point a distance within which a point of the mesh lies:
+    exact closest points over every triangle whose bounding ball reaches
+    that far. numpy only."""
     diag = np.linalg.norm(V.max(0) - V.min(0))
-    reach = np.sqrt(((corner - P[:, None, :]) ** 2).sum(2).min(1)) * (1 + 1e-9) + 1e-9 * diag
+    reach = reach * (1 + 1e-9) + 1e-9 * diag
     A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     mid = (A + B + C) / 3
     radius = np.sqrt(np.max([((X - mid) ** 2).sum(1) for X in (A, B, C)], axis=0))
@@ -341,6 +349,33 @@ def test_fit_is_nearer_the_surface():
     # Base vertices stay.
     base = (lattice.vertex_bary > 0).sum(axis=1) == 1
     assert np.array_equal(r.vertices[base], lattice.vertices[base])
+
+
+def test_fit_brings_the_original_nearer():
+    # The other direction of the Hausdorff distance: the original's vertices
+    # to the remesh, which samples on the remesh do not see. knot1 at 300
+    # base faces and 3 levels: its farthest original vertex is 0.232% of the
+    # diagonal from the mended remesh; fitting the remesh's centroids alone
+    # left it at 0.233%, the fit with the original's vertices hosted by
+    # remesh faces brings it to 0.199% (exact distances, numpy).
+    V, F = load_shared("knot1")
+    p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
+    diag = np.linalg.norm(V.max(0) - V.min(0))
+    unfitted = ecmaps.remesh(p, levels=3, fit=False)
+    r = ecmaps.remesh(p, levels=3)
+
+    def farthest_vertex(R):
+        # Any remesh vertex bounds a vertex's distance to the remesh.
+        reach = np.concatenate([np.sqrt(((c[:, None, :] - R.vertices[None]) ** 2).sum(2).min(1))
+                                for c in np.array_split(V, max(1, len(V) // 256))])
+        return farthest_to(V, reach, R.vertices, R.faces) / diag
+
+    before, after = farthest_vertex(unfitted), farthest_vertex(r)
+    assert after < 0.93 * before, (before, after)
+    # And the remesh's own distance to the original is no larger for it.
+    assert farthest_from_surface(V, F, r.vertices, r.faces) <= farthest_from_surface(
+        V, F, unfitted.vertices, unfitted.faces) * (1 + 1e-9)
+    assert not folds(V, F, r.vertices, r.faces).any()
 
 
 def smallest_angles(V, F):

@@ -30,8 +30,10 @@
 //            (the Loop limit takes those from the start), again while that
 //            moves anything
 //   fit      then (plain remeshes: no limit) the corners of the faces
-//            farthest from the original, moved the same ways to where their
-//            faces' farthest sample comes nearest it, when no face newly
+//            farthest from the original (their samples' distance to it, or
+//            the distance to them of the original vertices nearest them),
+//            moved the same ways to where their faces' largest such
+//            distance is least, when no face newly
 //            folds and no angle falls under 20 degrees (or its faces'
 //            smallest): chords across creases and sharp bends follow them
 //            (issue #15 item 4)
