@@ -558,8 +558,9 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     fit: with untangle, the plain remesh (smooth="none") is then fitted: the
     vertices of the faces farthest from the original, or with the original
     farthest from them (across its creases and sharp bends), move the same
-    ways to where those faces and the original come nearest, folding nothing and keeping every angle at least 20 degrees (or what
-    it was). False leaves the mended remesh as it is.
+    ways to where those faces and the original come nearest, folding
+    nothing and keeping every angle at least 20 degrees (or what it was).
+    False leaves the mended remesh as it is.
     The counts are in Remesh.folds."""
     _is_map(p, "remesh")
     if not isinstance(untangle, (bool, np.bool_)):

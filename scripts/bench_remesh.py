@@ -8,8 +8,9 @@ original (nearest surface point), all in the same run.
 Quality, on the shared meshes at 300 base faces and 3 levels (fandisk with
 --feature-angle 40), plain, with Loop limit and with one level of Loop refine
 (4 times the faces): sampled two-sided Hausdorff distance (the original's
-vertices among its samples) and RMS distance (% of the bounding-box diagonal), mean smallest angle, share of triangles under 10
-degrees, and folds: faces whose normal opposes the original's face normal at
+vertices among its samples) and RMS distance (% of the bounding-box
+diagonal), mean smallest angle, share of triangles under 10 degrees, and
+folds: faces whose normal opposes the original's face normal at
 the closest point of the original to the face's centroid (Blender's BVH tree,
 so the judge is not EC-MAPS' own map), and the mean angle between those two
 normals (the saw-tooth of a remesh shows there). Speed: a level-5 remesh of a 1000-face

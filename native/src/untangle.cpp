@@ -41,10 +41,11 @@ constexpr int kMaxRounds = 8;
 // the original vertices it hosts (each original vertex hosted by the remesh
 // face nearest it as the fit begins: an upper bound on its distance to the
 // remesh, the direction samples on the remesh miss). The corners of the faces
-// whose error is beyond kFitShare of the largest are moved, in up to
-// kFitRounds passes, a move kept when it brings its faces' largest error at
-// least kFitGain nearer and leaves no angle under kFitAngle (or under the
-// smallest already there). The moves are the mending's short ones (kSteps).
+// whose centroid or hosted vertices lie beyond kFitShare of the largest such
+// distance are moved, in up to kFitRounds passes, a move kept when it brings
+// its faces' largest error at least kFitGain nearer and leaves no angle
+// under kFitAngle (or under the smallest already there). The moves are the
+// mending's short ones (kSteps).
 // Measured on 2026-12-25 (session 23, 300 base faces, 3 levels), the
 // original's vertices' farthest distance to the remesh (exact), % of the
 // diagonal, unfitted / samples only / with the hosted vertices: fandisk
@@ -52,7 +53,8 @@ constexpr int kMaxRounds = 8;
 // / 0.199, cow 1.646 / 1.355 / 1.344, mesh_with_border 0.073 / 0.022 /
 // 0.029, blobby_3cc 0.251 / 0.251 / 0.223; hosting the original's face
 // centroids too made knot1 worse, and so did a move kept only when neither
-// term grows (docs/DESIGN.md decision 16).
+// term grows; hosting again each round gained only elephant's 0.497 and took
+// 4 times as long on a 1M-face remesh (docs/DESIGN.md decision 16).
 constexpr double kFitShare = 0.75;
 constexpr int kFitRounds = 4;
 constexpr double kFitGain = 1e-3;
@@ -338,10 +340,11 @@ class Untangler {
 
  public:
   // The remesh brought closer to the original where the two are farthest
-  // apart (#15 item 4): the corners of the faces whose error (kFitShare's
-  // comment) is largest are moved, each to the trial point that brings its
-  // faces' largest error lowest, when that gains, newly folds no face and
-  // leaves no angle under min(its faces' smallest, kFitAngle). A face across a crease
+  // apart (#15 item 4): the corners of the faces whose centroid or hosted
+  // vertices lie farthest (kFitShare's comment) are moved, each to the trial
+  // point that brings its faces' largest error lowest, when that gains,
+  // newly folds no face and leaves no angle under min(its faces' smallest,
+  // kFitAngle). A face across a crease
   // or a sharp bend of the original cuts it as a chord; a corner moved onto
   // the crease makes two faces that follow it. Base vertices stay, and
   // crease points slide along their base edge, as in the mending. Returns
@@ -442,10 +445,11 @@ class Untangler {
 
   // The original's vertices, each hosted by the remesh face closest to it
   // as the fit begins: that face's distance bounds the vertex's distance
-  // to the remesh from above however the fit moves it (and any other face),
-  // so a fit that lowers the bound brings the original nearer the remesh,
-  // the direction of the Hausdorff distance the samples on the remesh do
-  // not see (an original ridge or boundary between remesh vertices).
+  // to the remesh from above however the fit moves it
+  // (and any other face), so a fit that lowers the bound brings the original
+  // nearer the remesh, the direction of the Hausdorff distance the samples on
+  // the remesh do not see (an original ridge or boundary between remesh
+  // vertices). Unreferenced vertices are not hosted.
   void host_original_vertices() {
     const MeshView& o = m_.original;
     const int64_t nf = int64_t(F_.size() / 3);
@@ -458,13 +462,25 @@ class Untangler {
       boxes[f].extend(position(F_[3 * f + 1])), boxes[f].extend(position(F_[3 * f + 2]));
     }
     const Tree tree(ids.begin(), ids.end(), boxes.begin(), boxes.end());
+    const bool lattice = nf == m_.base.num_faces * lattice_n() * lattice_n();
     std::vector<int32_t> host(size_t(o.num_vertices), -1);
     for_chunks(o.num_vertices, 16, inverse_.threads(), progress_, kStage,
                [&](int, int64_t begin, int64_t end, const std::function<bool()>& go_on) {
                  for (int64_t v = begin; v < end; ++v) {
                    if ((v & 255) == 0 && !go_on()) return;
+                   // An unreferenced vertex (which may be anywhere, or NaN) is not the surface's.
+                   if (m_.vertex_face[v] < 0 || !o.vertex(v).allFinite()) continue;
+                   // The lattice face over its parameter point bounds the search (any face
+                   // would do: the nearest is found all the same, only sooner).
+                   double bound2 = INFINITY;
+                   if (lattice) {
+                     const int32_t f = lattice_face(v);
+                     Eigen::Vector3d w;
+                     bound2 = closest_on_triangle(o.vertex(v), position(F_[3 * f]), position(F_[3 * f + 1]),
+                                                  position(F_[3 * f + 2]), w) * (1 + 2 * kTie) + 1e-300;
+                   }
                    Nearest q;
-                   nearest(tree, boxes, remesh, o.vertex(v), INFINITY, q);
+                   nearest(tree, boxes, remesh, o.vertex(v), bound2, q);
                    if (q.count > 0) host[v] = *std::min_element(q.faces, q.faces + q.count);  // ties: the first face
                  }
                });
@@ -478,6 +494,19 @@ class Untangler {
       if (host[v] >= 0) hosted_.around[size_t(fill[size_t(host[v])]++)] = v;
     hosted_far_.resize(size_t(nf));
     for (int32_t f = 0; f < int32_t(nf); ++f) hosted_far_[f] = hosted2(f);
+  }
+
+  // The remesh's lattice: n steps along each base edge, and its faces as
+  // remesh() numbers them, n^2 to each base face, row by row (j), each row
+  // the up triangle at i, then the down one.
+  int64_t lattice_n() const { return std::llround(1 / step_); }
+  int32_t lattice_face(int64_t v) const {
+    const int64_t n = lattice_n();
+    const double x = m_.vertex_bary[3 * v + 1] * double(n), y = m_.vertex_bary[3 * v + 2] * double(n);
+    const int64_t j = std::clamp<int64_t>(int64_t(std::floor(y)), 0, n - 1);
+    const int64_t i = std::clamp<int64_t>(int64_t(std::floor(x)), 0, n - 1 - j);
+    const bool up = i + j == n - 1 || (x - double(i)) + (y - double(j)) <= 1;
+    return int32_t(m_.vertex_face[v] * n * n + j * (2 * n - j) + 2 * i + (up ? 0 : 1));
   }
 
   // The largest squared distance from face f to the original vertices it hosts.

@@ -355,7 +355,7 @@ def test_fit_brings_the_original_nearer():
     # The other direction of the Hausdorff distance: the original's vertices
     # to the remesh, which samples on the remesh do not see. knot1 at 300
     # base faces and 3 levels: its farthest original vertex is 0.232% of the
-    # diagonal from the mended remesh; fitting the remesh's centroids alone
+    # diagonal from the mended remesh; fitting by the remesh's samples alone
     # left it at 0.233%, the fit with the original's vertices hosted by
     # remesh faces brings it to 0.199% (exact distances, numpy).
     V, F = load_shared("knot1")
@@ -372,10 +372,26 @@ def test_fit_brings_the_original_nearer():
 
     before, after = farthest_vertex(unfitted), farthest_vertex(r)
     assert after < 0.93 * before, (before, after)
-    # And the remesh's own distance to the original is no larger for it.
+    # And the remesh's own distance to the original is no larger for it on
+    # knot1 (measured, not a guarantee: a move may let a face's samples come
+    # farther while its hosted vertices come nearer).
     assert farthest_from_surface(V, F, r.vertices, r.faces) <= farthest_from_surface(
         V, F, unfitted.vertices, unfitted.faces) * (1 + 1e-9)
     assert not folds(V, F, r.vertices, r.faces).any()
+
+
+def test_fit_ignores_unreferenced_vertices():
+    # Vertices no face uses are not the surface (parameterize ignores them,
+    # and one may be anywhere, or NaN): the fit must not pull the remesh
+    # toward them, nor stop at them.
+    V, F = load_shared("mesh_with_border")
+    diag = np.linalg.norm(V.max(0) - V.min(0))
+    stray = np.vstack([V, [V.max(0) + diag, [np.nan, 0, 0]]])
+    r = ecmaps.remesh(ecmaps.parameterize(V, F, target_faces=BASE_FACES), levels=3)
+    s = ecmaps.remesh(ecmaps.parameterize(stray, F, target_faces=BASE_FACES), levels=3)
+    assert r.folds["vertices_fitted"] > 0
+    assert r.folds == s.folds
+    assert np.array_equal(r.vertices, s.vertices) and np.array_equal(r.faces, s.faces)
 
 
 def smallest_angles(V, F):
