@@ -250,11 +250,13 @@ def twice_area(T):
 def uv_sphere(segments=32, rings=16):
     """Blender's UV sphere with its UV map: a lat-long grid whose u runs 0 to 1
     around, so the meridian at u = 0 | 1 is a UV discontinuity that is no seam."""
+    # math's sin and cos, not numpy's: numpy's may differ in the last bit
+    # between its versions and the CPU's vector units, and that moves the base.
     V = [[0.0, 0.0, 1.0]]
     for i in range(1, rings):
-        th = np.pi * i / rings
-        V += [[np.sin(th) * np.cos(2 * np.pi * j / segments), np.sin(th) * np.sin(2 * np.pi * j / segments),
-               np.cos(th)] for j in range(segments)]
+        th = math.pi * i / rings
+        V += [[math.sin(th) * math.cos(2 * math.pi * j / segments), math.sin(th) * math.sin(2 * math.pi * j / segments),
+               math.cos(th)] for j in range(segments)]
     V.append([0.0, 0.0, -1.0])
     at = lambda i, j: 1 + (i - 1) * segments + j % segments  # noqa: E731
     F, UV = [], []
