@@ -66,6 +66,23 @@ constexpr int kMaxStages = 4;
 
 using Tree = Eigen::KdBVH<double, 3, int32_t>;
 
+// A triangle mesh's search tree, with each triangle's box (nearest() skips
+// a triangle whose box is out of reach). `at` gives a vertex's position.
+struct TriangleTree {
+  Tree tree;
+  std::vector<Eigen::AlignedBox3d> boxes;
+  template <class At>
+  TriangleTree(const int32_t* faces, int64_t num_faces, At at) : boxes(size_t(num_faces)) {
+    std::vector<int32_t> ids(boxes.size());
+    for (int32_t t = 0; t < int32_t(ids.size()); ++t) {
+      ids[t] = t;
+      boxes[t] = Eigen::AlignedBox3d(at(faces[3 * t]));
+      boxes[t].extend(at(faces[3 * t + 1])), boxes[t].extend(at(faces[3 * t + 2]));
+    }
+    tree.init(ids.begin(), ids.end(), boxes.begin(), boxes.end());
+  }
+};
+
 // Distances this close (relatively) to the closest are ties: a centroid
 // over an edge between two triangles is as close to both, and a judge may
 // take either (Blender's BVH, in floats, took the other one on elephant).
@@ -85,10 +102,11 @@ struct Nearest {
   double best = INFINITY;
 };
 
-// boxes: each triangle's box; a triangle whose box is out of reach is not
+// index: mesh's triangles; a triangle whose box is out of reach is not
 // measured (most leaves are, once the closest is near).
-void nearest(const Tree& tree, const std::vector<Eigen::AlignedBox3d>& boxes, const MeshView& mesh, const Vec3& point,
-             double bound2, Nearest& out) {
+void nearest(const TriangleTree& index, const MeshView& mesh, const Vec3& point, double bound2, Nearest& out) {
+  const Tree& tree = index.tree;
+  const std::vector<Eigen::AlignedBox3d>& boxes = index.boxes;
   Tree::Index stack[128];  // 2 per level: KdBVH splits at the median, so under 64 levels
   int top = 0;
   stack[top++] = tree.getRootIndex();
@@ -130,24 +148,16 @@ void nearest(const Tree& tree, const std::vector<Eigen::AlignedBox3d>& boxes, co
 }  // namespace
 
 struct OriginalIndex::Impl {
-  Tree tree;
-  std::vector<Eigen::AlignedBox3d> boxes;  // each original triangle's
+  explicit Impl(const MeshView& o) : triangles(o.faces, o.num_faces, [&](int32_t v) { return o.vertex(v); }) {}
+  TriangleTree triangles;     // the original's
   std::vector<Vec3> normals;  // the original triangles' area normals
 };
 
-OriginalIndex::OriginalIndex(const MeshView& o) : impl_(new Impl) {
-  std::vector<int32_t> ids(size_t(o.num_faces));
-  std::vector<Eigen::AlignedBox3d> boxes(ids.size());
-  impl_->normals.resize(ids.size());
-  for (int32_t t = 0; t < int32_t(ids.size()); ++t) {
-    ids[t] = t;
-    const Vec3 a = o.vertex(o.faces[3 * t]), b = o.vertex(o.faces[3 * t + 1]), c = o.vertex(o.faces[3 * t + 2]);
-    boxes[t] = Eigen::AlignedBox3d(a);
-    boxes[t].extend(b), boxes[t].extend(c);
-    impl_->normals[t] = area_normal(a, b, c);
-  }
-  impl_->tree.init(ids.begin(), ids.end(), boxes.begin(), boxes.end());
-  impl_->boxes = std::move(boxes);
+OriginalIndex::OriginalIndex(const MeshView& o) : impl_(new Impl(o)) {
+  impl_->normals.resize(size_t(o.num_faces));
+  for (int64_t t = 0; t < o.num_faces; ++t)
+    impl_->normals[t] =
+        area_normal(o.vertex(o.faces[3 * t]), o.vertex(o.faces[3 * t + 1]), o.vertex(o.faces[3 * t + 2]));
 }
 OriginalIndex::~OriginalIndex() = default;
 
@@ -159,7 +169,7 @@ class Untangler {
   Untangler(const ForwardMap& m, const InverseMap& inverse, const OriginalIndex& index, int levels,
             std::vector<double>& V, const std::vector<int32_t>& F, std::vector<int32_t>& vf, std::vector<double>& vb,
             std::vector<int32_t>& home, const std::vector<char>& on_crease, const Progress& progress)
-      : m_(m), inverse_(inverse), tree_(index.impl().tree), boxes_(index.impl().boxes), normals_(index.impl().normals),
+      : m_(m), inverse_(inverse), original_tree_(index.impl().triangles), normals_(index.impl().normals),
         step_(1.0 / double(1 << levels)), V_(V), F_(F), vf_(vf), vb_(vb), home_(home), on_crease_(on_crease),
         progress_(progress), J_(&V), JF_(&F) {
     at_ = vertex_faces(F.data(), int64_t(F.size() / 3), int64_t(V.size() / 3));
@@ -291,7 +301,7 @@ class Untangler {
       if (home_[F_[3 * g + k]] >= 0) bound2 = std::min(bound2, distance2_to(home_[F_[3 * g + k]], centre));
     if (!(bound2 < INFINITY)) return false;  // no corner on the surface: nothing to judge by
     Nearest q;
-    nearest(tree_, boxes_, m_.original, centre, bound2 * (1 + 1e-9) + 1e-300, q);
+    nearest(original_tree_, m_.original, centre, bound2 * (1 + 1e-9) + 1e-300, q);
     if (q.count == 0) return true;
     if (distance2) *distance2 = q.best;
     for (int i = 0; i < q.count; ++i)  // any tie against it folds it
@@ -396,8 +406,9 @@ class Untangler {
           place(v, c, was, judged);
           if (smallest_angle_in(region) < floor) continue;
           double e2 = 0;
-          for (int32_t f : region)
-            if ((e2 = std::max({e2, hosted2(f), sample_error2(f, best2)})) >= best2) break;
+          for (int32_t f : region)  // the hosted vertices first: they need no search
+            if ((e2 = std::max(e2, hosted2(f))) >= best2 || (e2 = std::max(e2, sample_error2(f, best2))) >= best2)
+              break;
           if (e2 >= best2) continue;
           const int k = folds_in(region, now);
           if (k < 0 || k > now) continue;
@@ -436,7 +447,7 @@ class Untangler {
       for (int k = 0; k < 3; ++k)
         if (home_[t[k]] >= 0) bound2 = std::min(bound2, distance2_to(home_[t[k]], x));
       Nearest q;
-      nearest(tree_, boxes_, m_.original, x, bound2 * (1 + 1e-9) + 1e-300, q);
+      nearest(original_tree_, m_.original, x, bound2 * (1 + 1e-9) + 1e-300, q);
       if (q.count > 0) worst = std::max(worst, q.best);
       if (worst >= stop2) return worst;
     }
@@ -454,14 +465,7 @@ class Untangler {
     const MeshView& o = m_.original;
     const int64_t nf = int64_t(F_.size() / 3);
     const MeshView remesh{V_.data(), int64_t(V_.size() / 3), F_.data(), nf};
-    std::vector<int32_t> ids(static_cast<size_t>(nf));
-    std::vector<Eigen::AlignedBox3d> boxes(ids.size());
-    for (int32_t f = 0; f < int32_t(nf); ++f) {
-      ids[f] = f;
-      boxes[f] = Eigen::AlignedBox3d(position(F_[3 * f]));
-      boxes[f].extend(position(F_[3 * f + 1])), boxes[f].extend(position(F_[3 * f + 2]));
-    }
-    const Tree tree(ids.begin(), ids.end(), boxes.begin(), boxes.end());
+    const TriangleTree index(F_.data(), nf, [&](int32_t v) { return position(v); });
     const bool lattice = nf == m_.base.num_faces * lattice_n() * lattice_n();
     std::vector<int32_t> host(size_t(o.num_vertices), -1);
     for_chunks(o.num_vertices, 16, inverse_.threads(), progress_, kStage,
@@ -478,20 +482,14 @@ class Untangler {
                      Eigen::Vector3d w;
                      bound2 = closest_on_triangle(o.vertex(v), position(F_[3 * f]), position(F_[3 * f + 1]),
                                                   position(F_[3 * f + 2]), w) * (1 + 2 * kTie) + 1e-300;
+                     if (!(bound2 <= INFINITY)) bound2 = INFINITY;  // a face not placed (NaN) bounds nothing
                    }
                    Nearest q;
-                   nearest(tree, boxes, remesh, o.vertex(v), bound2, q);
+                   nearest(index, remesh, o.vertex(v), bound2, q);
                    if (q.count > 0) host[v] = *std::min_element(q.faces, q.faces + q.count);  // ties: the first face
                  }
                });
-    hosted_.start.assign(size_t(nf) + 1, 0);
-    for (int32_t f : host)
-      if (f >= 0) ++hosted_.start[size_t(f) + 1];
-    for (int64_t f = 0; f < nf; ++f) hosted_.start[size_t(f) + 1] += hosted_.start[size_t(f)];
-    hosted_.around.resize(size_t(hosted_.start.back()));
-    std::vector<int64_t> fill(hosted_.start.begin(), hosted_.start.end() - 1);
-    for (int32_t v = 0; v < int32_t(host.size()); ++v)
-      if (host[v] >= 0) hosted_.around[size_t(fill[size_t(host[v])]++)] = v;
+    hosted_ = group_by(host.data(), int64_t(host.size()), nf);
     hosted_far_.resize(size_t(nf));
     for (int32_t f = 0; f < int32_t(nf); ++f) hosted_far_[f] = hosted2(f);
   }
@@ -861,8 +859,7 @@ class Untangler {
 
   const ForwardMap& m_;
   const InverseMap& inverse_;
-  const Tree& tree_;                   // the original triangles' boxes (OriginalIndex)
-  const std::vector<Eigen::AlignedBox3d>& boxes_;
+  const TriangleTree& original_tree_;  // the original triangles (OriginalIndex)
   const std::vector<Vec3>& normals_;   // the original triangles' area normals
   const double step_;  // one lattice step, in barycentric units
   const std::vector<double>* steps_ = &kSteps;  // the moves tried, in lattice steps

@@ -47,16 +47,22 @@ struct VertexFaces {
   int64_t begin(int32_t v) const { return start[size_t(v)]; }
   int64_t end(int32_t v) const { return start[size_t(v) + 1]; }
 };
-inline VertexFaces vertex_faces(const int32_t* faces, int64_t num_faces, int64_t num_vertices) {
+// Items grouped by a key each: item i / stride is in group keys[i] (a
+// negative key: in none), in item order within a group.
+inline VertexFaces group_by(const int32_t* keys, int64_t count, int64_t num_groups, int stride = 1) {
   VertexFaces out;
-  out.start.assign(size_t(num_vertices) + 1, 0);
-  for (int64_t i = 0; i < 3 * num_faces; ++i) ++out.start[size_t(faces[i]) + 1];
-  for (int64_t v = 0; v < num_vertices; ++v) out.start[size_t(v) + 1] += out.start[size_t(v)];
-  out.around.resize(size_t(3 * num_faces));
+  out.start.assign(size_t(num_groups) + 1, 0);
+  for (int64_t i = 0; i < count; ++i)
+    if (keys[i] >= 0) ++out.start[size_t(keys[i]) + 1];
+  for (int64_t g = 0; g < num_groups; ++g) out.start[size_t(g) + 1] += out.start[size_t(g)];
+  out.around.resize(size_t(out.start.back()));
   std::vector<int64_t> fill(out.start.begin(), out.start.end() - 1);
-  for (int64_t f = 0; f < num_faces; ++f)
-    for (int k = 0; k < 3; ++k) out.around[size_t(fill[size_t(faces[3 * f + k])]++)] = int32_t(f);
+  for (int64_t i = 0; i < count; ++i)
+    if (keys[i] >= 0) out.around[size_t(fill[size_t(keys[i])]++)] = int32_t(i / stride);
   return out;
+}
+inline VertexFaces vertex_faces(const int32_t* faces, int64_t num_faces, int64_t num_vertices) {
+  return group_by(faces, 3 * num_faces, num_vertices, 3);
 }
 
 // The input is not a valid manifold triangle mesh; the message names the defect,
