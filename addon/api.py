@@ -509,7 +509,8 @@ class Remesh:
     kept sharp. levels, smooth, smooth_levels: how it was made. folds: the
     remesh's faces turned against the original surface before mending
     (folded_before) and after (folded_after, after the fit too), the moves
-    kept (vertices_moved), and the moves that brought the plain remesh's
+    kept (vertices_moved), the moves that widened thin faces first
+    (vertices_widened, 0 with widen=False), and the moves that brought the plain remesh's
     farthest faces nearer the original (vertices_fitted, 0 with "limit",
     "refine" or fit=False); with smooth="limit" the faces are the limit's, before
     and after its own mending (which follows that of the remesh on the
@@ -535,7 +536,7 @@ class Remesh:
 
 def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smooth"],
            smooth_levels=DEFAULTS["smooth_levels"], progress=None, untangle=DEFAULTS["untangle"],
-           fit=DEFAULTS["fit"]) -> Remesh:
+           fit=DEFAULTS["fit"], widen=DEFAULTS["widen"]) -> Remesh:
     """k levels of 1:4 splitting of the base domain, every vertex on the original
     surface (smooth="none"); or moved to its Loop limit position (smooth="limit",
     same connectivity); or refined smooth_levels more Loop levels and taken to
@@ -561,12 +562,22 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     ways to where those faces and the original come nearest, folding
     nothing and keeping every angle at least 20 degrees (or what it was).
     False leaves the mended remesh as it is.
+    widen: with untangle, first the faces with an angle under 20 degrees are
+    widened: their vertices move the same ways to where their faces'
+    smallest angle is largest, folding nothing and bringing no face farther
+    from the original than half the remesh's largest distance (or its own).
+    A base face with a very small or very large angle gives all its remesh
+    faces that shape; this spreads them. What is widened is what is returned
+    (with smooth="limit" the limit, with "refine" the control mesh). False
+    leaves the lattice's shapes as they are.
     The counts are in Remesh.folds."""
     _is_map(p, "remesh")
     if not isinstance(untangle, (bool, np.bool_)):
         raise ValueError("untangle must be True or False, got %r" % (untangle,))
     if not isinstance(fit, (bool, np.bool_)):
         raise ValueError("fit must be True or False, got %r" % (fit,))
+    if not isinstance(widen, (bool, np.bool_)):
+        raise ValueError("widen must be True or False, got %r" % (widen,))
     if smooth not in ("none", "limit", "refine"):
         raise ValueError("smooth must be 'none', 'limit' or 'refine', got %r" % (smooth,))
     levels = _whole("levels", levels, 0, DEFAULTS["max_levels"])
@@ -581,7 +592,7 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     refine_levels = smooth_levels if smooth == "refine" else 0
     d = p._inverse_map(progress).remesh(levels, np.ascontiguousarray(p.base_constraint_edges, dtype=np.int32).reshape(-1, 2),
                                         bool(untangle), _progress(progress), smooth != "none", base_corners,
-                                        refine_levels, bool(fit))
+                                        refine_levels, bool(fit), bool(widen))
     V, F = d["vertices"], d["faces"]
     vf, vb = d["vertex_face"], d["vertex_bary"]  # -1 and 0 with refine: new vertices have no parameter point
     creases, corners = d["crease_edges"], d["corner_vertices"]  # the chain ends and base_corners

@@ -64,6 +64,7 @@ void bind_inverse_map(py::module_& m) {
         out["smooth"] = d.smooth;
         out["untangle"] = d.untangle;
         out["fit"] = d.fit;
+        out["widen"] = d.widen;
         return out;
       },
       "The defaults and ranges of remesh() (remesh.h RemeshOptions).");
@@ -225,7 +226,7 @@ void bind_inverse_map(py::module_& m) {
       .def(
           "remesh",
           [](PyInverseMap& self, int levels, IndexArray constraint_edges, bool untangle, py::object progress, bool limit,
-             std::vector<int32_t> extra_corners, int refine_levels, bool fit) {
+             std::vector<int32_t> extra_corners, int refine_levels, bool fit, bool widen) {
             if (levels < 0 || levels > RemeshOptions::kMaxLevels)
               throw py::value_error("remesh: levels must be in 0.." + std::to_string(RemeshOptions::kMaxLevels));
             if (constraint_edges.ndim() != 2 || constraint_edges.shape(1) != 2)
@@ -242,7 +243,7 @@ void bind_inverse_map(py::module_& m) {
                 std::call_once(self.index_once,
                                [&] { self.index = std::make_unique<OriginalIndex>(self.forward.original); });
               r = remesh(self.forward, *self.map, levels, constraint_edges.data(), constraint_edges.shape(0), untangle, pr,
-                         limit, extra_corners, self.index.get(), refine_levels, fit);
+                         limit, extra_corners, self.index.get(), refine_levels, fit, widen);
             });
             py::dict d;
             d["vertices"] = to_numpy(r.vertices, 3);
@@ -263,13 +264,14 @@ void bind_inverse_map(py::module_& m) {
             folds["folded_before"] = r.folds.folded_before;
             folds["folded_after"] = r.folds.folded_after;
             folds["vertices_moved"] = r.folds.vertices_moved;
+            folds["vertices_widened"] = r.folds.vertices_widened;
             folds["vertices_fitted"] = r.folds.vertices_fitted;
             d["folds"] = folds;
             return d;
           },
           py::arg("levels"), py::arg("constraint_edges"), py::arg("untangle") = RemeshOptions{}.untangle,
           py::arg("progress") = py::none(), py::arg("limit") = false, py::arg("extra_corners") = std::vector<int32_t>{},
-          py::arg("refine_levels") = 0, py::arg("fit") = RemeshOptions{}.fit,
+          py::arg("refine_levels") = 0, py::arg("fit") = RemeshOptions{}.fit, py::arg("widen") = RemeshOptions{}.widen,
           "remesh.h remesh(): the lattice on the surface, mended unless untangle is false; with limit, at its Loop "
           "limit (creases, chain ends and extra_corners sharp), refined refine_levels Loop levels first, the limit's "
           "folds mended too.")

@@ -11,7 +11,8 @@ namespace ecmaps {
 
 Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const int32_t* constraint,
               int64_t num_constraint, bool mend, const Progress& progress, bool limit,
-              const std::vector<int32_t>& extra_corners, const OriginalIndex* index, int refine_levels, bool fit) {
+              const std::vector<int32_t>& extra_corners, const OriginalIndex* index, int refine_levels, bool fit,
+              bool widen) {
   constexpr const char* kStage = kRemeshStage;
   if (refine_levels < 0 || refine_levels > RemeshOptions::kMaxSmoothLevels || (refine_levels > 0 && !limit))
     throw std::invalid_argument("remesh: refine_levels must be in 0.." + std::to_string(RemeshOptions::kMaxSmoothLevels) +
@@ -126,7 +127,7 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
     std::vector<char> on_crease(total, 0);
     for (int32_t v : out.crease_edges) on_crease[v] = 1;
     out.folds = untangle(m, inverse, levels, out.vertices, out.faces, out.vertex_face, out.vertex_bary, home, on_crease,
-                         progress, loop.get(), &limit_points, index, fit);
+                         progress, loop.get(), &limit_points, index, fit, widen);
   } else if (loop) {
     limit_points = loop->positions(out.vertices);
   }

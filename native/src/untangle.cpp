@@ -63,6 +63,24 @@ constexpr double kFitSamples[7][3] = {{1 / 3.0, 1 / 3.0, 1 / 3.0}, {0.5, 0.5, 0}
                                       {2 / 3.0, 1 / 6.0, 1 / 6.0}, {1 / 6.0, 2 / 3.0, 1 / 6.0},
                                       {1 / 6.0, 1 / 6.0, 2 / 3.0}};
 constexpr int kMaxStages = 4;
+// The remesh's thin faces widened on the surface before the mending
+// (Untangler::widen_thin_faces): the corners of each face with an angle under
+// kWidenAngle move, in up to kWidenRounds passes, to the trial point (the
+// mending's long moves, kWideSteps) that raises the smallest angle of their
+// faces most, by kWidenGain at least, folding no face and bringing no face's
+// error (fit's) past the larger of its own and kWidenShare of the remesh's
+// largest. A lattice inherits its base face's shape: a base cap or needle
+// (cow's, beside a saddle) makes 64 thin faces at 3 levels; their vertices
+// spread within the base face, and those of its edges off them where no
+// crease holds them. Measured on 2026-12-25 (session 24, 300 base faces, 3
+// levels), faces under 10 degrees: cow 5.17 -> 3.27%, elephant 0.63 ->
+// 0.04%, blobby_3cc 0.53 -> 0.01%; under 10 degrees only, cow 3.6%; more
+// rounds, 3.2%; without the distance bar elephant's Hausdorff distance
+// went 0.50 -> 0.95% (docs/DESIGN.md decision 16).
+constexpr double kWidenAngle = 20 * M_PI / 180;
+constexpr int kWidenRounds = 4;
+constexpr double kWidenGain = 0.5 * M_PI / 180;
+constexpr double kWidenShare = 0.5;
 
 using Tree = Eigen::KdBVH<double, 3, int32_t>;
 
@@ -195,11 +213,12 @@ class Untangler {
     }
   }
 
-  UntangleStats run() {
+  UntangleStats run(bool widen) {
     UntangleStats st;
     const int64_t nf = int64_t(JF_->size() / 3);
     judge_all();
     for (int64_t f = 0; f < nf; ++f) st.folded_before += folded_[f];
+    if (widen) st.vertices_widened = widen_thin_faces();
     // Stages: the short moves (not for the limit), then the long ones, again
     // while a stage moves anything (a pair moved opens single moves).
     steps_ = limit_ ? &kWideSteps : &kSteps;
@@ -336,16 +355,129 @@ class Untangler {
     std::stable_partition(region.begin(), region.end(), [&](int32_t f) { return folded_[f] != 0; });
   }
 
-  double smallest_angle_in(const std::vector<int32_t>& region) const {
+  // The smallest angle of the region's faces (or the first one under `stop`).
+  double smallest_angle_in(const std::vector<int32_t>& region, double stop = -1) const {
     double worst = M_PI;
-    for (int32_t f : region) {
-      const int32_t* t = &(*JF_)[3 * size_t(f)];
-      for (int k = 0; k < 3; ++k) {
-        const Vec3 p = position(t[k]), u = position(t[(k + 1) % 3]) - p, w = position(t[(k + 2) % 3]) - p;
-        worst = std::min(worst, std::atan2(u.cross(w).norm(), u.dot(w)));
-      }
-    }
+    for (int32_t f : region)
+      if ((worst = std::min(worst, smallest_angle_of(f))) < stop) break;
     return worst;
+  }
+  // The angle opposite the shortest edge (one atan2, not three: the
+  // widening ranks every trial by it).
+  double smallest_angle_of(int32_t f) const {
+    const int32_t* t = &(*JF_)[3 * size_t(f)];
+    const Vec3 p[3] = {position(t[0]), position(t[1]), position(t[2])};
+    int k = 0;  // the corner opposite the shortest edge
+    double shortest = INFINITY;
+    for (int i = 0; i < 3; ++i) {
+      const double l = (p[(i + 2) % 3] - p[(i + 1) % 3]).squaredNorm();
+      if (l < shortest) shortest = l, k = i;
+    }
+    const Vec3 u = p[(k + 1) % 3] - p[k], w = p[(k + 2) % 3] - p[k];
+    return std::atan2(u.cross(w).norm(), u.dot(w));
+  }
+
+  // The corners of the faces with an angle under kWidenAngle, each moved
+  // to the trial point that raises the smallest angle of its faces most
+  // (kWidenAngle's comment); a move newly folds no face (it may mend one).
+  // The trials are ranked by their angle, and the best that folds nothing
+  // new is kept, so that the search for folds runs for few of them. Returns
+  // the moves kept.
+  int64_t widen_thin_faces() {
+    int64_t kept = 0;
+    steps_ = &kWideSteps;
+    const int64_t nf = int64_t(F_.size() / 3);
+    // The faces to look at: all of them, then those the last round's moves changed.
+    std::vector<int32_t> look(static_cast<size_t>(nf));
+    for (int32_t f = 0; f < int32_t(nf); ++f) look[size_t(f)] = f;
+    const double tan_angle = std::tan(kWidenAngle);
+    for (int round = 0; round < kWidenRounds; ++round) {
+      std::vector<char> chosen(V_.size() / 3, 0);
+      bool any = false;
+      for (int32_t f : look)
+        if (has_angle_under(f, tan_angle))
+          for (int k = 0; k < 3; ++k) chosen[F_[3 * size_t(f) + k]] = 1, any = true;
+      if (!any) break;
+      look.clear();
+      if (hosted_.start.empty()) host_original_vertices();
+      // A move's faces may come up to a share of the remesh's largest error
+      // (or stay under their own): the Hausdorff distance stays where it was.
+      double worst2 = 0;
+      for (int64_t f = 0; f < nf; ++f) worst2 = std::max({worst2, far_[f], hosted_far_[f]});
+      int64_t moved = 0;
+      for (int32_t v = 0; v < int32_t(chosen.size()); ++v) {
+        if (!chosen[v]) continue;
+        progress_.poll(kStage);
+        const std::vector<Trial> ts = trials(v);
+        if (ts.empty()) continue;
+        std::vector<int32_t> region = faces_moved_by(v);
+        int now = 0;
+        for (int32_t f : region) now += folded_[f];
+        if (now > 0) continue;  // the mending's: a fold's corners moved here were harder to mend after
+        // Its faces, the thinnest first: a trial that leaves one under the
+        // bar is refused at the first face.
+        std::vector<std::pair<double, int32_t>> by_angle;
+        for (int32_t f : region) by_angle.push_back({smallest_angle_of(f), f});
+        std::sort(by_angle.begin(), by_angle.end());
+        for (size_t i = 0; i < region.size(); ++i) region[i] = by_angle[i].second;
+        const double before = by_angle.front().first;
+        const Change was = change_of(v);
+        std::vector<Vec3> judged;
+        for (const auto& [u, share] : moved_by(v)) judged.push_back(position(u));
+        std::vector<std::pair<double, Change>> ranked;  // (-smallest angle, trial)
+        for (const Trial& t : ts) {
+          const Change c = change_to(t);
+          if (c.home < 0) continue;
+          place(v, c, was, judged);
+          const double angle = smallest_angle_in(region, before + kWidenGain);
+          if (angle >= before + kWidenGain) ranked.push_back({-angle, c});
+        }
+        place(v, was, was, judged);
+        if (ranked.empty()) continue;
+        std::stable_sort(ranked.begin(), ranked.end(),
+                         [](const auto& x, const auto& y) { return x.first < y.first; });
+        // The region's own error, found only when a trial comes past the share.
+        double allowed2 = kWidenShare * kWidenShare * worst2;
+        bool own = false;
+        Change best = was;
+        for (const auto& [unused, c] : ranked) {
+          place(v, c, was, judged);
+          if (folds_in(region, 0) != 0) continue;
+          if (!within2(region, allowed2) && !own) {
+            own = true;
+            place(v, was, was, judged);
+            for (int32_t f : region) allowed2 = std::max({allowed2, sample_error2(f, INFINITY), hosted2(f)});
+            place(v, c, was, judged);
+          }
+          if (!within2(region, allowed2)) continue;
+          best = c;
+          break;
+        }
+        place(v, best, was, judged);  // the best, or back exactly as it was
+        if (best.face != was.face || best.w != was.w) {
+          ++moved;
+          changed(region);
+          for (int32_t f : region) hosted_far_[f] = hosted2(f);
+          look.insert(look.end(), region.begin(), region.end());
+        }
+      }
+      kept += moved;
+      if (moved == 0) break;
+      std::sort(look.begin(), look.end());
+      look.erase(std::unique(look.begin(), look.end()), look.end());
+    }
+    return kept;
+  }
+  // Whether judged face f has an angle under atan(tan_angle) (< 90 degrees),
+  // without the angles: at a corner with edges u and w, |u x w| < tan * u.w.
+  bool has_angle_under(int32_t f, double tan_angle) const {
+    const int32_t* t = &(*JF_)[3 * size_t(f)];
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 p = position(t[k]), u = position(t[(k + 1) % 3]) - p, w = position(t[(k + 2) % 3]) - p;
+      const double dot = u.dot(w);
+      if (dot > 0 && u.cross(w).norm() < tan_angle * dot) return true;
+    }
+    return false;
   }
 
  public:
@@ -361,7 +493,7 @@ class Untangler {
   // the moves kept.
   int64_t fit() {
     if (limit_) throw std::logic_error("untangle: the fit is for remeshes on the surface, not a limit");
-    host_original_vertices();
+    if (hosted_.start.empty()) host_original_vertices();  // or hosted as widen_thin_faces began
     int64_t kept = 0;
     steps_ = &kSteps;
     for (int round = 0; round < kFitRounds; ++round) {
@@ -452,6 +584,29 @@ class Untangler {
       if (worst >= stop2) return worst;
     }
     return worst;
+  }
+
+  // Whether every face of the region has its samples and hosted vertices
+  // within sqrt(bound2) of each other and the original: a sample's corners'
+  // original triangles bound its distance, and the search runs only where
+  // they do not settle it.
+  bool within2(const std::vector<int32_t>& region, double bound2) const {
+    for (int32_t f : region) {
+      if (hosted2(f) > bound2) return false;
+      const int32_t* t = &F_[3 * size_t(f)];
+      const Vec3 a = position(t[0]), b = position(t[1]), c = position(t[2]);
+      for (const auto& w : kFitSamples) {
+        const Vec3 x = w[0] * a + w[1] * b + w[2] * c;
+        double near2 = INFINITY;
+        for (int k = 0; k < 3; ++k)
+          if (home_[t[k]] >= 0) near2 = std::min(near2, distance2_to(home_[t[k]], x));
+        if (near2 <= bound2) continue;
+        Nearest q;
+        nearest(original_tree_, m_.original, x, bound2 * (1 + 1e-9) + 1e-300, q);
+        if (q.count == 0) return false;  // nothing within the bound
+      }
+    }
+    return true;
   }
 
   // The original's vertices, each hosted by the remesh face closest to it
@@ -898,7 +1053,7 @@ UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int lev
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
                        const Progress& progress, const LoopLimit* limit, std::vector<double>* limit_positions,
-                       const OriginalIndex* index, bool fit) {
+                       const OriginalIndex* index, bool fit, bool widen) {
   if (limit && !limit_positions) throw std::invalid_argument("untangle: a limit needs limit_positions");
   if (faces.empty() || map.original.num_faces == 0) {
     if (limit) *limit_positions = limit->positions(vertices);
@@ -908,7 +1063,9 @@ UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int lev
   if (!index) index = (own = std::make_unique<OriginalIndex>(map.original)).get();
   // One search tree and one set of rings for both passes.
   Untangler u(map, inverse, *index, levels, vertices, faces, vertex_face, vertex_bary, home, on_crease, progress);
-  UntangleStats plain = u.run();
+  // What is widened: what the user gets, or with refinement the control mesh
+  // (the refined limit's faces are not the remesh's).
+  UntangleStats plain = u.run(widen && (!limit || limit->levels() > 0));
   if (!limit) {
     if (fit) {
       plain.vertices_fitted = u.fit();
@@ -917,8 +1074,9 @@ UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int lev
     return plain;
   }
   u.judge_limit(*limit, *limit_positions);
-  UntangleStats st = u.run();
+  UntangleStats st = u.run(widen && limit->levels() == 0);
   st.vertices_moved += plain.vertices_moved;
+  st.vertices_widened += plain.vertices_widened;
   return st;
 }
 

@@ -110,7 +110,7 @@ def test_the_mended_remesh_is_the_lattice_moved_on_the_surface(elephant):
     p = elephant
     levels = 3
     lattice = ecmaps.remesh(p, levels=levels, untangle=False)
-    r = ecmaps.remesh(p, levels=levels, fit=False)  # the mending alone (the fit: test_fit_is_nearer_the_surface)
+    r = ecmaps.remesh(p, levels=levels, fit=False, widen=False)  # the mending alone (the fit: test_fit_is_nearer_the_surface)
     assert lattice.folds is None
     assert np.array_equal(r.faces, lattice.faces)
     w = in_faces_of(p, r, lattice)
@@ -204,6 +204,8 @@ def test_untangle_must_be_a_bool(elephant):
         ecmaps.remesh(elephant, levels=1, untangle="no")
     with pytest.raises(ValueError, match="fit must be True or False"):
         ecmaps.remesh(elephant, levels=1, fit=1)
+    with pytest.raises(ValueError, match="widen must be True or False"):
+        ecmaps.remesh(elephant, levels=1, widen=1)
 
 
 def test_loop_limit_folds_are_mended_too(cow):
@@ -291,6 +293,14 @@ def farthest_from_surface(V, F, RV, RF, per_face=6, seed=7):
     return farthest_to(P, np.sqrt(((corner - P[:, None, :]) ** 2).sum(2).min(1)), V, F)
 
 
+def farthest_vertex(V, R):
+    """The largest distance from the vertices V to the remesh R, exact (any
+    remesh vertex bounds a vertex's distance to the remesh). numpy only."""
+    reach = np.concatenate([np.sqrt(((c[:, None, :] - R.vertices[None]) ** 2).sum(2).min(1))
+                            for c in np.array_split(V, max(1, len(V) // 256))])
+    return farthest_to(V, reach, R.vertices, R.faces)
+
+
 def farthest_to(P, reach, V, F):
     """The largest distance from the points P to the triangle mesh (V, F),
     given for each point a distance within which a point of the mesh lies:
@@ -327,8 +337,8 @@ def test_fit_is_nearer_the_surface():
     p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
     diag = np.linalg.norm(V.max(0) - V.min(0))
     lattice = ecmaps.remesh(p, levels=3, untangle=False)
-    unfitted = ecmaps.remesh(p, levels=3, fit=False)
-    r = ecmaps.remesh(p, levels=3)
+    unfitted = ecmaps.remesh(p, levels=3, fit=False, widen=False)
+    r = ecmaps.remesh(p, levels=3, widen=False)
     # No folds to mend here: the mended remesh is the lattice, the fit alone moves.
     assert unfitted.folds["vertices_moved"] == r.folds["vertices_moved"] == 0
     assert np.array_equal(unfitted.vertices, lattice.vertices)
@@ -361,16 +371,9 @@ def test_fit_brings_the_original_nearer():
     V, F = load_shared("knot1")
     p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
     diag = np.linalg.norm(V.max(0) - V.min(0))
-    unfitted = ecmaps.remesh(p, levels=3, fit=False)
-    r = ecmaps.remesh(p, levels=3)
-
-    def farthest_vertex(R):
-        # Any remesh vertex bounds a vertex's distance to the remesh.
-        reach = np.concatenate([np.sqrt(((c[:, None, :] - R.vertices[None]) ** 2).sum(2).min(1))
-                                for c in np.array_split(V, max(1, len(V) // 256))])
-        return farthest_to(V, reach, R.vertices, R.faces) / diag
-
-    before, after = farthest_vertex(unfitted), farthest_vertex(r)
+    unfitted = ecmaps.remesh(p, levels=3, fit=False, widen=False)
+    r = ecmaps.remesh(p, levels=3, widen=False)
+    before, after = farthest_vertex(V, unfitted) / diag, farthest_vertex(V, r) / diag
     assert after < 0.93 * before, (before, after)
     # And the remesh's own distance to the original is no larger for it on
     # knot1 (measured, not a guarantee: a move may let a face's samples come
@@ -401,3 +404,32 @@ def smallest_angles(V, F):
         u, w = V[F[:, (k + 1) % 3]] - V[F[:, k]], V[F[:, (k + 2) % 3]] - V[F[:, k]]
         out.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1), (u * w).sum(1))))
     return np.min(out, axis=0)
+
+
+@pytest.mark.parametrize("smooth", ["none", "limit"])
+def test_widen_thin_faces(cow, smooth):
+    # Cow's 300-face base has caps and needles beside a saddle (angles of
+    # 140-165 degrees, or under 10), and a lattice takes its base face's
+    # shape: 5.2% of its remesh faces had an angle under 10 degrees at 3
+    # levels (3.3% widened; Loop limit 4.1%, 3.3%). Widened, fewer are thin,
+    # none of them newly folds (the test's own judge), the vertices stay on
+    # the surface at their parameter points, and the remesh comes no
+    # farther from the original.
+    p = cow
+    V, F = p.vertices, p.faces
+    plain = ecmaps.remesh(p, levels=3, smooth=smooth, widen=False)
+    r = ecmaps.remesh(p, levels=3, smooth=smooth)
+    assert r.folds["vertices_widened"] > 0 and plain.folds["vertices_widened"] == 0
+    thin, thin_before = (smallest_angles(x.vertices, x.faces) < 10 for x in (r, plain))
+    assert thin.sum() < 0.8 * thin_before.sum(), (thin.sum(), thin_before.sum())
+    on = smooth == "none"
+    assert folds(V, F, r.vertices, r.faces, on_surface=on).sum() <= folds(V, F, plain.vertices, plain.faces,
+                                                                           on_surface=on).sum()
+    if on:
+        assert np.abs(p.to_surface(r.vertex_face, r.vertex_bary) - r.vertices).max() < 1e-9
+        # Both ways (the original's vertices to it, its samples to the
+        # original): a face may come as far as half the largest distance
+        # (untangle.h), so the samples alone may come farther.
+        far, far_before = (max(farthest_vertex(V, x), farthest_from_surface(V, F, x.vertices, x.faces))
+                           for x in (r, plain))
+        assert far <= far_before * (1 + 1e-9), (far, far_before)

@@ -27,6 +27,7 @@ struct RemeshOptions {
   int smooth_levels = 1;        // extra Loop levels of smooth="refine"
   bool untangle = true;         // mend folds by moving vertices in the parameter domain (untangle.h)
   bool fit = kFitByDefault;     // then, plain remeshes: the faces farthest from the original brought nearer (untangle.h)
+  bool widen = kWidenByDefault; // with untangle, first: thin faces widened on the surface (untangle.h)
 };
 
 struct Remesh {
@@ -63,10 +64,11 @@ struct Remesh {
 // refine_levels out of 0..kMaxSmoothLevels, or without limit: invalid_argument. index: the original's
 // search tree for the mending, if the caller keeps one (untangle.h
 // OriginalIndex). fit: with untangle and no limit, the mended remesh is
-// fitted nearer the original (untangle.h).
+// fitted nearer the original (untangle.h); widen: with untangle, thin faces
+// are first widened (untangle.h).
 Remesh remesh(const ForwardMap& map, const InverseMap& inverse, int levels, const int32_t* base_constraint_edges,
               int64_t num_constraint_edges, bool untangle = RemeshOptions{}.untangle, const Progress& progress = {},
               bool limit = false, const std::vector<int32_t>& extra_corners = {}, const OriginalIndex* index = nullptr,
-              int refine_levels = 0, bool fit = RemeshOptions{}.fit);
+              int refine_levels = 0, bool fit = RemeshOptions{}.fit, bool widen = RemeshOptions{}.widen);
 
 }  // namespace ecmaps

@@ -29,6 +29,13 @@
 //            are left, all of it again with moves up to 1.25 lattice steps
 //            (the Loop limit takes those from the start), again while that
 //            moves anything
+//   widen    first, the corners of faces with an angle under 20 degrees,
+//            moved the same ways to where their faces' smallest angle is
+//            largest, when no face newly folds and no face comes farther
+//            from the original than half the remesh's largest distance (or
+//            its own): a lattice inherits its base face's shape, and a base
+//            cap or needle made 64 thin faces (the remesh on the surface;
+//            with smooth="limit" the limit; with "refine" the control mesh)
 //   fit      then (plain remeshes: no limit) the corners of the faces
 //            farthest from the original (their samples' distance to it, or
 //            the distance to them of the original vertices nearest them),
@@ -55,6 +62,9 @@ constexpr const char* kRemeshStage = "remesh";
 // Whether plain remeshes are fitted by default (untangle(): fit; the single
 // source of RemeshOptions::fit).
 constexpr bool kFitByDefault = true;
+// Whether thin faces are widened by default (untangle(): widen; the single
+// source of RemeshOptions::widen).
+constexpr bool kWidenByDefault = true;
 
 // The original triangles as the judge searches them: Eigen's KdBVH of their
 // bounding boxes, and their normals. It depends on the original mesh alone,
@@ -77,6 +87,7 @@ struct UntangleStats {
   int64_t folded_before = 0;   // faces folded as the lattice gave them
   int64_t folded_after = 0;    // faces still folded
   int64_t vertices_moved = 0;  // moves kept
+  int64_t vertices_widened = 0; // moves kept that widen the smallest angle of thin faces (before the mending)
   int64_t vertices_fitted = 0; // moves kept that bring the remesh nearer the original (plain remeshes)
 };
 
@@ -99,11 +110,12 @@ struct UntangleStats {
 // refined limit's points. The counts are then the limit's, the moves both
 // passes'. fit (plain remeshes only; no effect with a limit): the fit
 // stage after the mending; folded_after counts the folds left after it.
+// widen: thin faces widened before the mending.
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
                        std::vector<double>& vertex_bary, std::vector<int32_t>& home, const std::vector<char>& on_crease,
                        const Progress& progress = {}, const LoopLimit* limit = nullptr,
                        std::vector<double>* limit_positions = nullptr, const OriginalIndex* index = nullptr,
-                       bool fit = kFitByDefault);
+                       bool fit = kFitByDefault, bool widen = kWidenByDefault);
 
 }  // namespace ecmaps
