@@ -379,10 +379,10 @@ class Untangler {
 
   // The corners of the faces with an angle under kWidenAngle, each moved
   // to the trial point that raises the smallest angle of its faces most
-  // (kWidenAngle's comment); a move newly folds no face (it may mend one).
-  // The trials are ranked by their angle, and the best that folds nothing
-  // new is kept, so that the search for folds runs for few of them. Returns
-  // the moves kept.
+  // (kWidenAngle's comment). The trials are ranked by their angle, and the
+  // best that folds no face and keeps its faces' error under the bar is
+  // kept, so that the searches run for few of them. A corner of a folded
+  // face is left to the mending. Returns the moves kept.
   int64_t widen_thin_faces() {
     int64_t kept = 0;
     steps_ = &kWideSteps;
@@ -574,37 +574,34 @@ class Untangler {
     const Vec3 a = position(t[0]), b = position(t[1]), c = position(t[2]);
     double worst = 0;
     for (const auto& w : kFitSamples) {
-      const Vec3 x = w[0] * a + w[1] * b + w[2] * c;
-      double bound2 = INFINITY;  // the corners' original triangles bound the search
-      for (int k = 0; k < 3; ++k)
-        if (home_[t[k]] >= 0) bound2 = std::min(bound2, distance2_to(home_[t[k]], x));
-      Nearest q;
-      nearest(original_tree_, m_.original, x, bound2 * (1 + 1e-9) + 1e-300, q);
-      if (q.count > 0) worst = std::max(worst, q.best);
+      worst = std::max(worst, sample_distance2(w[0] * a + w[1] * b + w[2] * c, t, 0));
       if (worst >= stop2) return worst;
     }
     return worst;
   }
+  // The squared distance from point x of remesh face t to the original. Its
+  // corners' original triangles bound it and the search; where they come
+  // within `enough2`, that bound is returned without the search.
+  double sample_distance2(const Vec3& x, const int32_t* t, double enough2) const {
+    double bound2 = INFINITY;
+    for (int k = 0; k < 3; ++k)
+      if (home_[t[k]] >= 0) bound2 = std::min(bound2, distance2_to(home_[t[k]], x));
+    if (bound2 <= enough2) return bound2;
+    Nearest q;
+    nearest(original_tree_, m_.original, x, bound2 * (1 + 1e-9) + 1e-300, q);
+    return q.count > 0 ? q.best : 0;
+  }
 
   // Whether every face of the region has its samples and hosted vertices
-  // within sqrt(bound2) of each other and the original: a sample's corners'
-  // original triangles bound its distance, and the search runs only where
-  // they do not settle it.
+  // within sqrt(bound2) of the original and of it (the search runs only
+  // where the corners' original triangles do not settle it).
   bool within2(const std::vector<int32_t>& region, double bound2) const {
     for (int32_t f : region) {
       if (hosted2(f) > bound2) return false;
       const int32_t* t = &F_[3 * size_t(f)];
       const Vec3 a = position(t[0]), b = position(t[1]), c = position(t[2]);
-      for (const auto& w : kFitSamples) {
-        const Vec3 x = w[0] * a + w[1] * b + w[2] * c;
-        double near2 = INFINITY;
-        for (int k = 0; k < 3; ++k)
-          if (home_[t[k]] >= 0) near2 = std::min(near2, distance2_to(home_[t[k]], x));
-        if (near2 <= bound2) continue;
-        Nearest q;
-        nearest(original_tree_, m_.original, x, bound2 * (1 + 1e-9) + 1e-300, q);
-        if (q.count == 0) return false;  // nothing within the bound
-      }
+      for (const auto& w : kFitSamples)
+        if (sample_distance2(w[0] * a + w[1] * b + w[2] * c, t, bound2) > bound2) return false;
     }
     return true;
   }
