@@ -39,7 +39,7 @@ constexpr int kMaxRounds = 8;
 // distance to the original (the centroid, the edges' midpoints and the
 // points halfway from the centroid to each corner) and the distance to it of
 // the original vertices it hosts (each original vertex hosted by the remesh
-// face nearest it as the fit begins: an upper bound on its distance to the
+// face nearest it as the widening or the fit begins: an upper bound on its distance to the
 // remesh, the direction samples on the remesh miss). The corners of the faces
 // whose centroid or hosted vertices lie beyond kFitShare of the largest such
 // distance are moved, in up to kFitRounds passes, a move kept when it brings
@@ -55,8 +55,14 @@ constexpr int kMaxRounds = 8;
 // centroids too made knot1 worse, and so did a move kept only when neither
 // term grows; hosting again each round gained only elephant's 0.497 and took
 // 4 times as long on a 1M-face remesh (docs/DESIGN.md decision 16).
-constexpr double kFitShare = 0.75;
-constexpr int kFitRounds = 4;
+// Since session 24 (the same day) 0.6 and 8 rounds, where 0.75 and 4 were:
+// knot1's farthest original vertex 0.199 -> 0.169%, elephant's 0.472 ->
+// 0.434%, the others' the same (exact); knot1's mean smallest angle 45.5 ->
+// 43.5 degrees; 0.5 and 16 rounds gained nothing more (knot1 41.8 degrees).
+// Before the hosting, 0.6 and 8 let blobby_3cc's boundary vertex come
+// farther, which its host's error now bars.
+constexpr double kFitShare = 0.6;
+constexpr int kFitRounds = 8;
 constexpr double kFitGain = 1e-3;
 constexpr double kFitAngle = 20 * M_PI / 180;
 constexpr double kFitSamples[7][3] = {{1 / 3.0, 1 / 3.0, 1 / 3.0}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5},
