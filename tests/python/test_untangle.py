@@ -367,7 +367,9 @@ def test_fit_brings_the_original_nearer():
     # base faces and 3 levels: its farthest original vertex is 0.232% of the
     # diagonal from the mended remesh; fitting by the remesh's samples alone
     # left it at 0.233%, the fit with the original's vertices hosted by
-    # remesh faces brings it to 0.199% (exact distances, numpy).
+    # remesh faces brought it to 0.199%, and to 0.168% since it takes the
+    # faces beyond 0.6 of the largest error in up to 8 rounds (exact
+    # distances, numpy).
     V, F = load_shared("knot1")
     p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
     diag = np.linalg.norm(V.max(0) - V.min(0))
