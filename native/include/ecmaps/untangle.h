@@ -46,8 +46,8 @@
 //            (issue #15 item 4)
 //
 // The faces are the remesh's (subdivision connectivity is kept); only
-// positions and parameter points change, and only where a face was folded
-// or lay farthest from the original.
+// positions and parameter points change, and only where a face was thin,
+// folded or farthest from the original.
 // A point moved off a base edge lies outside the base face of the remesh
 // faces on the edge's other side (api._corner_bary reads it there).
 #pragma once
