@@ -60,6 +60,7 @@ py::dict stats_dict(const ParameterizeStats& s) {
     ld["candidates"] = l.candidates, ld["collapses"] = l.collapses, ld["half_collapses"] = l.half_collapses;
     ld["removals"] = l.removals;
     ld["half_collapse_retries"] = l.half_collapse_retries;
+    ld["reused_refusals"] = l.reused_refusals;
     ld["deferred"] = l.deferred;
     ld["part_collapses"] = l.part_collapses;
     ld["triangulations_rated"] = l.triangulations_rated, ld["greedy_holes"] = l.greedy_holes;

@@ -13,6 +13,7 @@
 #include <functional>
 #include <sstream>
 #include <thread>
+#include <unordered_map>
 
 namespace ecmaps {
 namespace {
@@ -43,7 +44,7 @@ class LevelBuilder {
   };
 
   LevelBuilder(CollapseMesh& mesh, SurfaceMap& map, std::vector<Quadric>& q, const HierarchyOptions& o, double diag)
-      : mesh_(mesh), map_(map), quadrics_(q), options_(o), diag_(diag), locked_(mesh.num_vertices(), 0) {}
+      : mesh_(mesh), map_(map), quadrics_(q), options_(o), diag_(diag), locked_(mesh.num_vertices(), 0), version_(mesh.num_vertices(), 0) {}
 
   // Plans the best collapse of edge (u, v) under the kind rules; false when the
   // rules or the geometry forbid every way of collapsing it.
@@ -197,11 +198,67 @@ class LevelBuilder {
 
   enum class Outcome { Skipped, Collapsed, Refused, Deferred };
 
+  // What a collapse of (a, b) reads: the faces around a and b, their
+  // corners' positions and neighbours, and the points in the faces around
+  // those corners (an original triangle's image is read in the fan of a
+  // vertex all its corners' faces share). Each collapse counts up version_
+  // of the closed 1-ring of its V*, which holds every vertex of every face
+  // it changed or gave points to; versions only grow, so the same versions
+  // of a and b (the same faces) and the same sum over their faces' corners
+  // mean nothing read has changed.
+  struct Region {
+    uint32_t a = 0, b = 0;
+    uint64_t corners = 0;
+    bool operator==(const Region& o) const { return a == o.a && b == o.b && corners == o.corners; }
+  };
+  Region region_of(int32_t a, int32_t b) const {
+    Region r{version_[a], version_[b], 0};
+    for (int32_t end : {a, b})
+      for (int32_t f : mesh_.vertex_faces(end))
+        for (int32_t w : mesh_.face(f)) r.corners += version_[w];
+    return r;
+  }
+  struct RefusedMove {
+    double t = 0;
+    Region region;
+    Refusal why = Refusal::None;
+  };
+
   // One candidate: skipped when an end is locked (R_e); otherwise the
   // collapse, and a full collapse refused for its V* retried at either end.
   // On success Q(V*) = Q(a) + Q(b) and the closed 1-ring of V* is locked.
   Outcome perform_one(const CollapseMove& m, int32_t lock, LevelStats& stats, PartWork* part, int64_t euler) {
     if (locked_[m.a] == lock || locked_[m.b] == lock) return Outcome::Skipped;
+    // A move refused before, with nothing it reads changed since, is refused
+    // again without trying it (the cache is kept on one thread: the
+    // sequential pass, where the refusals of the last levels are).
+    const uint64_t key = uint64_t(uint32_t(m.a)) << 32 | uint32_t(m.b);
+    const RefusedMove* before = nullptr;
+    if (!part && !refused_.empty()) {
+      const auto it = refused_.find(key);
+      if (it != refused_.end() && it->second.t == m.t && it->second.region == region_of(m.a, m.b)) before = &it->second;
+      if (before && !options_.debug_checks) {
+        ++stats.refusals[int(before->why)];
+        ++stats.reused_refusals;
+        return Outcome::Refused;
+      }
+    }
+    Refusal why = Refusal::None;
+    const Outcome out = try_move(m, lock, stats, part, euler, why);
+    if (before) {  // debug_checks: the move was tried again, and must be refused as before
+      if (out != Outcome::Refused || why != before->why)
+        throw std::logic_error("invariant broken: the refusal kept for edge " + std::to_string(m.a) + "-" +
+                               std::to_string(m.b) + " is not what trying it again gives");
+      ++stats.reused_refusals;
+    }
+    // A refused move leaves everything as it was: the region is the one it read.
+    if (out == Outcome::Refused && !part) refused_[key] = {m.t, region_of(m.a, m.b), why};
+    return out;
+  }
+
+  // The collapse of m, or a full collapse refused for its V* retried at either end.
+  Outcome try_move(const CollapseMove& m, int32_t lock, LevelStats& stats, PartWork* part, int64_t euler,
+                   Refusal& why) {
     Refusal r = map_.try_collapse(mesh_, m, options_.min_normal_cos, part);
     if (part && part->deferred) return Outcome::Deferred;
     CollapseMove done = m;
@@ -224,6 +281,7 @@ class LevelBuilder {
     }
     if (r != Refusal::None) {
       ++stats.refusals[int(r)];
+      why = r;
       return Outcome::Refused;
     }
     ++stats.collapses;
@@ -238,9 +296,11 @@ class LevelBuilder {
       }
     }
     // R_e: every edge with an end in the closed 1-ring of V* waits for the next level.
-    locked_[done.a] = lock;
+    // Those are the vertices whose faces, neighbours' positions or points changed.
+    locked_[done.a] = lock, ++version_[done.a];
     for (int32_t f : mesh_.vertex_faces(done.a))
-      for (int32_t w : mesh_.face(f)) locked_[w] = lock;
+      for (int32_t w : mesh_.face(f))
+        if (w != done.a) locked_[w] = lock, ++version_[w];
     if (options_.debug_checks) check_invariants(mesh_, map_, euler);
     return Outcome::Collapsed;
   }
@@ -360,6 +420,8 @@ class LevelBuilder {
   const HierarchyOptions& options_;
   const double diag_;
   std::vector<int32_t> locked_;
+  std::vector<uint32_t> version_;  // per vertex (Region)
+  std::unordered_map<uint64_t, RefusedMove> refused_;  // the last refusal of each move (a, b), by region
   int32_t lock_ = 0;  // this level's lock (R_e), its target and the Euler characteristic to keep
   int64_t target_ = 0, euler_ = 0;
 };

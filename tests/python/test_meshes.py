@@ -105,6 +105,22 @@ def test_deterministic(shared_meshes, name):
         assert getattr(a, field).tobytes() == getattr(b, field).tobytes(), field
 
 
+@pytest.mark.parametrize("name", ["cow", "knot1"])
+def test_refusals_kept_between_levels_are_what_trying_again_gives(shared_meshes, name):
+    """A move refused at one level is not tried again while nothing it reads has
+    changed (hierarchy.cpp, Region). With debug_checks each such move is tried
+    anyway and must be refused for the same reason (the core throws otherwise),
+    and the base and map must be those of the run that skipped them. At 1%
+    these meshes stall on their floors, refusing the same edges level after level."""
+    V, F = shared_meshes[name]
+    fast = ecmaps.parameterize(V, F, ratio=0.01)
+    checked = ecmaps.parameterize(V, F, ratio=0.01, debug_checks=True)
+    reused = [sum(l["reused_refusals"] for l in p.stats["levels"]) for p in (fast, checked)]
+    assert reused[0] > 0 and reused[0] == reused[1]
+    for field in ("base_vertices", "base_faces", "vertex_face", "vertex_bary", "base_vertex_origin"):
+        assert getattr(fast, field).tobytes() == getattr(checked, field).tobytes(), field
+
+
 def boundary_turns(V, F):
     """Each boundary vertex and the angle its boundary turns by there (degrees), from F alone."""
     directed = {(int(a), int(b)) for t in F for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}

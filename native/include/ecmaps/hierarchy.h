@@ -65,6 +65,7 @@ struct LevelStats {
   int64_t half_collapse_retries = 0;  // full collapses refused, then done as half-edge collapses
   int64_t part_collapses = 0;  // collapses done in the level's parallel phase (docs/DESIGN.md decision 14)
   int64_t deferred = 0;  // candidates left to the level's sequential pass (between parts, or deferred by one)
+  int64_t reused_refusals = 0;  // of the refusals: moves refused before whose region had not changed, not tried again
   int64_t triangulations_rated = 0;   // vertex removal: hole triangulations scored
   int64_t greedy_holes = 0;           // vertex removal: holes above the valence cap, cut greedily
   std::array<int64_t, int(Refusal::Count)> refusals{};
