@@ -396,12 +396,11 @@ class Untangler {
     // The faces to look at: all of them, then those the last round's moves changed.
     std::vector<int32_t> look(static_cast<size_t>(nf));
     for (int32_t f = 0; f < int32_t(nf); ++f) look[size_t(f)] = f;
-    const double tan_angle = std::tan(kWidenAngle);
     for (int round = 0; round < kWidenRounds; ++round) {
       std::vector<char> chosen(V_.size() / 3, 0);
       bool any = false;
       for (int32_t f : look)
-        if (has_angle_under(f, tan_angle))
+        if (smallest_angle_of(f) < kWidenAngle)
           for (int k = 0; k < 3; ++k) chosen[F_[3 * size_t(f) + k]] = 1, any = true;
       if (!any) break;
       look.clear();
@@ -422,14 +421,9 @@ class Untangler {
         if (now > 0) continue;  // the mending's: a fold's corners moved here were harder to mend after
         // Its faces, the thinnest first: a trial that leaves one under the
         // bar is refused at the first face.
-        std::vector<std::pair<double, int32_t>> by_angle;
-        for (int32_t f : region) by_angle.push_back({smallest_angle_of(f), f});
-        std::sort(by_angle.begin(), by_angle.end());
-        for (size_t i = 0; i < region.size(); ++i) region[i] = by_angle[i].second;
-        const double before = by_angle.front().first;
+        const double before = sort_by(region, [&](int32_t f) { return smallest_angle_of(f); });
         const Change was = change_of(v);
-        std::vector<Vec3> judged;
-        for (const auto& [u, share] : moved_by(v)) judged.push_back(position(u));
+        const std::vector<Vec3> judged = judged_of(v);
         std::vector<std::pair<double, Change>> ranked;  // (-smallest angle, trial)
         for (const Trial& t : ts) {
           const Change c = change_to(t);
@@ -459,11 +453,8 @@ class Untangler {
           best = c;
           break;
         }
-        place(v, best, was, judged);  // the best, or back exactly as it was
-        if (best.face != was.face || best.w != was.w) {
+        if (keep(v, best, was, judged, region)) {
           ++moved;
-          changed(region);
-          for (int32_t f : region) hosted_far_[f] = hosted2(f);
           look.insert(look.end(), region.begin(), region.end());
         }
       }
@@ -474,18 +465,21 @@ class Untangler {
     }
     return kept;
   }
-  // Whether judged face f has an angle under atan(tan_angle) (< 90 degrees),
-  // without the angles: at a corner with edges u and w, |u x w| < tan * u.w.
-  bool has_angle_under(int32_t f, double tan_angle) const {
-    const int32_t* t = &(*JF_)[3 * size_t(f)];
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 p = position(t[k]), u = position(t[(k + 1) % 3]) - p, w = position(t[(k + 2) % 3]) - p;
-      const double dot = u.dot(w);
-      if (dot > 0 && u.cross(w).norm() < tan_angle * dot) return true;
-    }
-    return false;
+  // Sorts the region by key(f), smallest first; returns the smallest key.
+  template <class Key>
+  static double sort_by(std::vector<int32_t>& region, Key key) {
+    std::vector<std::pair<double, int32_t>> keyed;
+    for (int32_t f : region) keyed.push_back({key(f), f});
+    std::sort(keyed.begin(), keyed.end());
+    for (size_t i = 0; i < region.size(); ++i) region[i] = keyed[i].second;
+    return keyed.front().first;
   }
-
+  // Where the judged points moving v moves are now (what place() restores).
+  std::vector<Vec3> judged_of(int32_t v) {
+    std::vector<Vec3> judged;
+    for (const auto& [u, share] : moved_by(v)) judged.push_back(position(u));
+    return judged;
+  }
  public:
   // The remesh brought closer to the original where the two are farthest
   // apart (#15 item 4): the corners of the faces whose centroid or hosted
@@ -525,19 +519,15 @@ class Untangler {
         std::vector<int32_t> region = faces_moved_by(v);
         // Its faces, the farthest first: a trial ends at the first face no
         // nearer than the best.
-        std::vector<std::pair<double, int32_t>> by_error;
-        for (int32_t f : region) by_error.push_back({-std::max(sample_error2(f, INFINITY), hosted2(f)), f});
-        std::sort(by_error.begin(), by_error.end());
-        for (size_t i = 0; i < region.size(); ++i) region[i] = by_error[i].second;
-        const double before2 = -by_error.front().first;
+        const double before2 =
+            -sort_by(region, [&](int32_t f) { return -std::max(sample_error2(f, INFINITY), hosted2(f)); });
         int now = 0;
         for (int32_t f : region) now += folded_[f];
         const double floor = std::min(smallest_angle_in(region), kFitAngle);
         const Change was = change_of(v);
-        const std::vector<Vec3> judged{position(v)};
+        const std::vector<Vec3> judged = judged_of(v);
         double best2 = before2 * (1 - kFitGain) * (1 - kFitGain);
         Change best_c = was;
-        bool found = false;
         for (const Trial& t : ts) {
           const Change c = change_to(t);
           if (c.home < 0) continue;
@@ -550,14 +540,9 @@ class Untangler {
           if (e2 >= best2) continue;
           const int k = folds_in(region, now);
           if (k < 0 || k > now) continue;
-          best2 = e2, best_c = c, found = true;
+          best2 = e2, best_c = c;
         }
-        place(v, best_c, was, judged);  // the best, or back exactly as it was
-        if (found) {
-          ++moved;
-          changed(region);
-          for (int32_t f : region) hosted_far_[f] = hosted2(f);
-        }
+        moved += keep(v, best_c, was, judged, region);  // the best, or back exactly as it was
       }
       kept += moved;
       if (moved == 0) break;
@@ -883,6 +868,18 @@ class Untangler {
     return {Vec3(V_[3 * v], V_[3 * v + 1], V_[3 * v + 2]), vf_[v],
             Eigen::Vector3d(vb_[3 * v], vb_[3 * v + 1], vb_[3 * v + 2]), home_[v]};
   }
+  // v placed at `best`, or back exactly as it was; a move (of the widening
+  // or the fit) judges its faces again, with their hosted vertices' error.
+  // Returns whether v moved.
+  bool keep(int32_t v, const Change& best, const Change& was, const std::vector<Vec3>& judged,
+            const std::vector<int32_t>& region) {
+    place(v, best, was, judged);
+    if (best.face == was.face && best.w == was.w) return false;
+    changed(region);
+    for (int32_t f : region) hosted_far_[f] = hosted2(f);
+    return true;
+  }
+
   // Trial point t on the surface (home -1: the inverse map has no answer).
   Change change_to(const Trial& t) const {
     const SurfacePoint at = inverse_.locate(t.face, t.w);
