@@ -36,16 +36,18 @@ const std::vector<double> kSteps = {0.15, 0.3, 0.5, 0.75};
 const std::vector<double> kWideSteps = {0.15, 0.3, 0.5, 0.75, 1.0, 1.25};
 constexpr int kMaxRounds = 8;
 // The fit (Untangler::fit): a face's error is the larger of its samples'
-// distance to the original (the centroid, the edges' midpoints and the
-// points halfway from the centroid to each corner) and the distance to it of
+// distance to the original (kFitSamples: the centroid, the edges' midpoints,
+// the points halfway from the centroid to each corner and those a sixth of
+// an edge from each corner, where a chord leaving a corner on one flank of a
+// crease passes farthest under it) and the distance to it of
 // the original vertices it hosts (each original vertex hosted by the remesh
 // face nearest it as the widening or the fit begins: an upper bound on its distance to the
 // remesh, the direction samples on the remesh miss). The corners of the faces
 // whose centroid or hosted vertices lie beyond kFitShare of the largest such
 // distance are moved, in up to kFitRounds passes, a move kept when it brings
 // its faces' largest error at least kFitGain nearer and leaves no angle
-// under kFitAngle (or under the smallest already there). The moves are the
-// mending's short ones (kSteps).
+// under the stage's angle (kFitAngles, or under the smallest already there).
+// The moves are the mending's short ones (kSteps).
 // Measured on 2026-12-25 (session 23, 300 base faces, 3 levels), the
 // original's vertices' farthest distance to the remesh (exact), % of the
 // diagonal, unfitted / samples only / with the hosted vertices: fandisk
@@ -61,13 +63,28 @@ constexpr int kMaxRounds = 8;
 // 43.5 degrees; 0.5 and 16 rounds gained nothing more (knot1 41.8 degrees).
 // Before the hosting, 0.6 and 8 let blobby_3cc's boundary vertex come
 // farther, which its host's error now bars.
+// Since session 25 (2026-12-25) in stages: every round at 20 degrees, then
+// at 15 and at 10 where they still gain (a face that follows a crease is
+// thinner than the lattice's), with the six samples near the corners, up to
+// 16 rounds a stage. Dense two-way distances (% of the diagonal), before ->
+// after: fandisk 0.171 -> 0.118, elephant 0.469 -> 0.447, knot1 0.218 ->
+// 0.199, mesh_with_border 0.034 -> 0.023, blobby_3cc 0.223 -> 0.160, cow
+// 1.344 as before; faces under 10 degrees the same, under 15 degrees up by
+// 12-63 on five meshes of 19,200, mean smallest angles within 0.4 degrees.
+// One stage straight at 15 or 12 degrees took elephant 0.469 -> 0.581
+// (greedy: the early moves decide); the stages alone (7 samples) gave
+// fandisk 0.170 and mesh_with_border 0.025; the barycentric grid of sixths
+// (25 samples) kept fewer moves (mesh_with_border 0.032), and edge points
+// at quarters instead of sixths fandisk 0.160.
 constexpr double kFitShare = 0.6;
-constexpr int kFitRounds = 8;
+constexpr int kFitRounds = 16;
 constexpr double kFitGain = 1e-3;
-constexpr double kFitAngle = 20 * M_PI / 180;
-constexpr double kFitSamples[7][3] = {{1 / 3.0, 1 / 3.0, 1 / 3.0}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5},
-                                      {2 / 3.0, 1 / 6.0, 1 / 6.0}, {1 / 6.0, 2 / 3.0, 1 / 6.0},
-                                      {1 / 6.0, 1 / 6.0, 2 / 3.0}};
+constexpr double kFitAngles[] = {20 * M_PI / 180, 15 * M_PI / 180, 10 * M_PI / 180};
+constexpr double kFitSamples[13][3] = {{1 / 3.0, 1 / 3.0, 1 / 3.0}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5},
+                                       {2 / 3.0, 1 / 6.0, 1 / 6.0}, {1 / 6.0, 2 / 3.0, 1 / 6.0},
+                                       {1 / 6.0, 1 / 6.0, 2 / 3.0},
+                                       {5 / 6.0, 1 / 6.0, 0}, {1 / 6.0, 5 / 6.0, 0}, {0, 5 / 6.0, 1 / 6.0},
+                                       {0, 1 / 6.0, 5 / 6.0}, {1 / 6.0, 0, 5 / 6.0}, {5 / 6.0, 0, 1 / 6.0}};
 constexpr int kMaxStages = 4;
 // The remesh's thin faces widened on the surface before the mending
 // (Untangler::widen_thin_faces): the corners of each face with an angle under
@@ -486,7 +503,8 @@ class Untangler {
   // vertices lie farthest (kFitShare's comment) are moved, each to the trial
   // point that brings its faces' largest error lowest, when that gains,
   // newly folds no face and leaves no angle under min(its faces' smallest,
-  // kFitAngle). A face across a crease
+  // the stage's angle): all the rounds at 20 degrees first, then lower
+  // (kFitAngles). A face across a crease
   // or a sharp bend of the original cuts it as a chord; a corner moved onto
   // the crease makes two faces that follow it. Base vertices stay, and
   // crease points slide along their base edge, as in the mending. Returns
@@ -496,56 +514,59 @@ class Untangler {
     if (hosted_.start.empty()) host_original_vertices();  // or hosted as widen_thin_faces began
     int64_t kept = 0;
     steps_ = &kSteps;
-    for (int round = 0; round < kFitRounds; ++round) {
-      // Each face's error: its centroid's distance, or a hosted original
-      // vertex's, whichever is larger.
-      std::vector<double> error(far_.size());
-      double worst2 = 0;
-      for (size_t f = 0; f < far_.size(); ++f) worst2 = std::max(worst2, error[f] = std::max(far_[f], hosted_far_[f]));
-      const double reach2 = kFitShare * kFitShare * worst2;
-      std::vector<std::pair<double, int32_t>> chosen;  // (-farthest face, vertex): the farthest first
-      std::vector<double> farthest(V_.size() / 3, -1.0);
-      for (size_t f = 0; f < far_.size(); ++f)
-        if (error[f] > reach2)
-          for (int k = 0; k < 3; ++k) farthest[F_[3 * f + k]] = std::max(farthest[F_[3 * f + k]], error[f]);
-      for (int32_t v = 0; v < int32_t(farthest.size()); ++v)
-        if (farthest[v] >= 0) chosen.push_back({-farthest[v], v});
-      std::sort(chosen.begin(), chosen.end());
-      int64_t moved = 0;
-      for (const auto& [unused, v] : chosen) {
-        progress_.poll(kStage);
-        std::vector<Trial> ts = trials(v);
-        if (ts.empty()) continue;
-        std::vector<int32_t> region = faces_moved_by(v);
-        // Its faces, the farthest first: a trial ends at the first face no
-        // nearer than the best.
-        const double before2 =
-            -sort_by(region, [&](int32_t f) { return -std::max(sample_error2(f, INFINITY), hosted2(f)); });
-        int now = 0;
-        for (int32_t f : region) now += folded_[f];
-        const double floor = std::min(smallest_angle_in(region), kFitAngle);
-        const Change was = change_of(v);
-        const std::vector<Vec3> judged = judged_of(v);
-        double best2 = before2 * (1 - kFitGain) * (1 - kFitGain);
-        Change best_c = was;
-        for (const Trial& t : ts) {
-          const Change c = change_to(t);
-          if (c.home < 0) continue;
-          place(v, c, was, judged);
-          if (smallest_angle_in(region) < floor) continue;
-          double e2 = 0;
-          for (int32_t f : region)  // the hosted vertices first: they need no search
-            if ((e2 = std::max(e2, hosted2(f))) >= best2 || (e2 = std::max(e2, sample_error2(f, best2))) >= best2)
-              break;
-          if (e2 >= best2) continue;
-          const int k = folds_in(region, now);
-          if (k < 0 || k > now) continue;
-          best2 = e2, best_c = c;
+    for (const double stage_angle : kFitAngles) {
+      for (int round = 0; round < kFitRounds; ++round) {
+        // Each face's error: its centroid's distance, or a hosted original
+        // vertex's, whichever is larger.
+        std::vector<double> error(far_.size());
+        double worst2 = 0;
+        for (size_t f = 0; f < far_.size(); ++f)
+          worst2 = std::max(worst2, error[f] = std::max(far_[f], hosted_far_[f]));
+        const double reach2 = kFitShare * kFitShare * worst2;
+        std::vector<std::pair<double, int32_t>> chosen;  // (-farthest face, vertex): the farthest first
+        std::vector<double> farthest(V_.size() / 3, -1.0);
+        for (size_t f = 0; f < far_.size(); ++f)
+          if (error[f] > reach2)
+            for (int k = 0; k < 3; ++k) farthest[F_[3 * f + k]] = std::max(farthest[F_[3 * f + k]], error[f]);
+        for (int32_t v = 0; v < int32_t(farthest.size()); ++v)
+          if (farthest[v] >= 0) chosen.push_back({-farthest[v], v});
+        std::sort(chosen.begin(), chosen.end());
+        int64_t moved = 0;
+        for (const auto& [unused, v] : chosen) {
+          progress_.poll(kStage);
+          std::vector<Trial> ts = trials(v);
+          if (ts.empty()) continue;
+          std::vector<int32_t> region = faces_moved_by(v);
+          // Its faces, the farthest first: a trial ends at the first face no
+          // nearer than the best.
+          const double before2 =
+              -sort_by(region, [&](int32_t f) { return -std::max(sample_error2(f, INFINITY), hosted2(f)); });
+          int now = 0;
+          for (int32_t f : region) now += folded_[f];
+          const double floor = std::min(smallest_angle_in(region), stage_angle);
+          const Change was = change_of(v);
+          const std::vector<Vec3> judged = judged_of(v);
+          double best2 = before2 * (1 - kFitGain) * (1 - kFitGain);
+          Change best_c = was;
+          for (const Trial& t : ts) {
+            const Change c = change_to(t);
+            if (c.home < 0) continue;
+            place(v, c, was, judged);
+            if (smallest_angle_in(region) < floor) continue;
+            double e2 = 0;
+            for (int32_t f : region)  // the hosted vertices first: they need no search
+              if ((e2 = std::max(e2, hosted2(f))) >= best2 || (e2 = std::max(e2, sample_error2(f, best2))) >= best2)
+                break;
+            if (e2 >= best2) continue;
+            const int k = folds_in(region, now);
+            if (k < 0 || k > now) continue;
+            best2 = e2, best_c = c;
+          }
+          moved += keep(v, best_c, was, judged, region);  // the best, or back exactly as it was
         }
-        moved += keep(v, best_c, was, judged, region);  // the best, or back exactly as it was
+        kept += moved;
+        if (moved == 0) break;
       }
-      kept += moved;
-      if (moved == 0) break;
     }
     return kept;
   }

@@ -332,7 +332,11 @@ def test_fit_is_nearer_the_surface():
     # mesh_with_border at 300 base faces and 3 levels: its even lattice
     # crosses the patch's one sharp crease (26 degrees) at an angle, and its
     # faces there cut under it, 0.059-0.069% of the diagonal away by
-    # Blender's judge (docs/BENCHMARKS.md) before the fit, 0.029% after.
+    # Blender's judge (docs/BENCHMARKS.md) before the fit, 0.029% after the
+    # fit of one stage (no angle under 20 degrees). With the stages down to
+    # 10 degrees and the samples near the corners, this judge's farthest
+    # point is 0.019% of the diagonal (0.031% with the one stage) and the
+    # farthest original vertex 0.012% (0.030%).
     V, F = load_shared("mesh_with_border")
     p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
     diag = np.linalg.norm(V.max(0) - V.min(0))
@@ -346,11 +350,13 @@ def test_fit_is_nearer_the_surface():
     after = farthest_from_surface(V, F, r.vertices, r.faces) / diag
     assert before > 5e-4, "the test needs a remesh far from the crease"
     assert r.folds["vertices_fitted"] > 0 and unfitted.folds["vertices_fitted"] == 0
-    assert after < 0.6 * before and after < 4e-4, (before, after)
-    # No angle under 20 degrees, or under the lattice's smallest, where the fit moved.
+    assert after < 0.4 * before and after < 2.5e-4, (before, after)
+    assert farthest_vertex(V, r) / diag < 2e-4
+    # No angle under the last stage's 10 degrees, or under the lattice's
+    # smallest, where the fit moved.
     moved = np.abs(r.vertices - lattice.vertices).max(axis=1) > 0
     touched = moved[r.faces].any(axis=1)
-    floor = min(smallest_angles(lattice.vertices, lattice.faces).min(), 20.0)
+    floor = min(smallest_angles(lattice.vertices, lattice.faces).min(), 10.0)
     assert smallest_angles(r.vertices, r.faces)[touched].min() >= floor - 1e-9
     # Nothing folds, on the surface at the parameter points, the same faces.
     assert not folds(V, F, r.vertices, r.faces).any()
@@ -369,7 +375,8 @@ def test_fit_brings_the_original_nearer():
     # left it at 0.233%, the fit with the original's vertices hosted by
     # remesh faces brought it to 0.199%, and to 0.168% since it takes the
     # faces beyond 0.6 of the largest error in up to 8 rounds (exact
-    # distances, numpy).
+    # distances, numpy); 0.171% since its stages go down to 10 degrees
+    # (here, unwidened; widened as by default, 0.170 against 0.169%).
     V, F = load_shared("knot1")
     p = ecmaps.parameterize(V, F, target_faces=BASE_FACES)
     diag = np.linalg.norm(V.max(0) - V.min(0))
