@@ -315,8 +315,8 @@ def _as_mesh_arrays(V, F):
         out = np.flatnonzero(((wide < 0) | (wide >= len(V))).any(axis=1))
         if len(out):
             first = ", ".join(str(i) for i in out[:5]) + (", ..." if len(out) > 5 else "")
-            raise InvalidMeshError("out-of-range index: %d faces refer to missing vertices (first: %s)"
-                                   % (len(out), first))
+            raise InvalidMeshError("out-of-range index: %d %s to missing vertices (first: %s)"
+                                   % (len(out), "face refers" if len(out) == 1 else "faces refer", first))
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int32).reshape(-1, 3)
     return V, F

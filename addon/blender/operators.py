@@ -542,6 +542,20 @@ def _record(context, p, name):
         "min_angle_mean": round(s["base_quality"]["min_angle_mean"], 1), "warnings": s["warnings"]})
 
 
+def _base_built(op, context, src, st, p, tris, stale_base=None):
+    """The base object of a map built now, its stats recorded and the build said (also when a
+    remesh, Multires or patches built it: a stale base rebuilt went unsaid, found by a user).
+    Counted in triangles: the mesh was triangulated on the way in, and Blender's own face
+    count (quads, n-gons) is said beside it."""
+    name = _make_base(context, src, st, p, tris)
+    _record(context, p, src.name)
+    polygons = "" if src.num_polygons == len(p.faces) else " (%d faces)" % src.num_polygons
+    again = " (built again: %s had changed since %s was built)" % (src.name, stale_base) if stale_base else ""
+    op.report({"INFO"}, "EC-MAPS: %s: %d triangles%s -> %d base triangles%s"
+              % (src.name, len(p.faces), polygons, len(p.base_faces), again))
+    return name
+
+
 def _gone(name):
     return bpy.data.objects.get(name) is None
 
@@ -614,13 +628,9 @@ class ECMAPS_OT_build_base_domain(_LongRunning, bpy.types.Operator):
         if _gone(src.name):
             self.report({"WARNING"}, "EC-MAPS: %s is gone; nothing created" % src.name)
             return []
-        name = _make_base(context, src, st, p, tris)
-        _record(context, p, src.name)
         for w in p.stats["warnings"]:
             self.report({"WARNING"}, "EC-MAPS: " + w)
-        self.report({"INFO"}, "EC-MAPS: %s: %d faces -> %d base faces" % (src.name, len(p.faces),
-                                                                          len(p.base_faces)))
-        return [name]
+        return [_base_built(self, context, src, st, p, tris)]
 
 
 class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
@@ -698,8 +708,7 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
             return []
         made = []
         if tris is not None:  # no base yet (or a stale one, on request): built now, with its map
-            made.append(_make_base(context, src, st, p, tris))
-            _record(context, p, src.name)
+            made.append(_base_built(self, context, src, st, p, tris, base))
         me = mesh_bridge.build_mesh(name + ".remesh", r.vertices, r.faces)
         corner_uv, attributes, weights, offsets, left = carried
         if src is not None:
@@ -723,8 +732,9 @@ class ECMAPS_OT_remesh(_LongRunning, bpy.types.Operator):
                         % (name, ", ".join(left), " (Loop refine's new vertices have no points of the original)"
                            if r.smooth == "refine" and refined else ""))
         f = r.folds or {}
-        mended = ("; %d faces that turned against the surface mended, %d left"
-                  % (f["folded_before"] - f["folded_after"], f["folded_after"]) if f.get("folded_before") else "")
+        fixed = f.get("folded_before", 0) - f.get("folded_after", 0)
+        mended = ("; %d %s that turned against the surface mended, %d left"
+                  % (fixed, "face" if fixed == 1 else "faces", f["folded_after"]) if f.get("folded_before") else "")
         self.report({"INFO"}, "EC-MAPS: %s: remesh with %d faces over %d base faces%s" % (name, len(r.faces),
                                                                                          len(p.base_faces), mended))
         return made
@@ -804,8 +814,7 @@ original surface through the map and whose lower levels are its smooth coarser v
             return []
         made = []
         if tris is not None:  # no base yet (or a stale one, on request): built now, with its map
-            made.append(_make_base(context, src, st, p, tris))
-            _record(context, p, src.name)
+            made.append(_base_built(self, context, src, st, p, tris, base))
         me = mesh_bridge.build_mesh(name + ".multires", p.base_vertices, p.base_faces)
         if src is not None:
             mesh_bridge.give_look(me, src, face_tris)
@@ -891,8 +900,8 @@ class ECMAPS_OT_show_patches(_LongRunning, bpy.types.Operator):
             self.report({"WARNING"}, "EC-MAPS: %s is gone; nothing created" % name)
             return []
         made = []
-        if tris is not None:
-            made.append(_make_base(context, src, st, p, tris))
+        if tris is not None:  # no base yet (or a stale one, on request): built now, with its map
+            made.append(_base_built(self, context, src, st, p, tris, base))
         # The mesh the map is of (the mended copy when Repair is on).
         me = mesh_bridge.build_mesh(name + ".patches", p.vertices, p.faces)
         rng = np.random.default_rng(7)

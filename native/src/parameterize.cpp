@@ -47,6 +47,9 @@ class StageClock {
 constexpr int kFoldRounds = 2;
 constexpr int kFoldWatchRings = 2;
 
+// "1 face", "2 faces": the counts in the warnings.
+std::string faces_text(int64_t n) { return std::to_string(n) + (n == 1 ? " face" : " faces"); }
+
 // Adds to `watched` the faces within `rings` vertex rings of the faces given.
 void watch_around(const MeshView& mesh, const std::vector<int32_t>& faces, int rings, std::vector<uint8_t>& watched) {
   std::vector<uint8_t> near_vertex(mesh.num_vertices, 0);
@@ -311,7 +314,7 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
     // elsewhere the collapse rules' and the map's checks are the floor.
     char ratio[32];
     std::snprintf(ratio, sizeof ratio, "%g", options.ratio);
-    const std::string asked = "target of " + std::to_string(st.target_faces) + " faces" +
+    const std::string asked = "target of " + faces_text(st.target_faces) +
                               (options.target_faces >= 0 ? std::string()
                                                          : " (ratio " + std::string(ratio) + " of " +
                                                                std::to_string(mesh.num_faces) + ")");
@@ -320,14 +323,15 @@ Parameterization parameterize(const MeshView& mesh, const ParameterizeOptions& o
                                                               : t.boundary_loops == 1   ? 1
                                                                                         : -1;
     if (st.base_faces == fewest)
-      st.warnings.push_back(asked + " not reached: " + std::to_string(st.base_faces) + " faces are the fewest a " +
-                            (fewest == 4 ? "closed surface of genus 0" : "disc") + " can have");
+      st.warnings.push_back(asked + " not reached: " + faces_text(st.base_faces) +
+                            (fewest == 4 ? " are the fewest a closed surface of genus 0" : " is the fewest a disc") +
+                            " can have");
     else
-      st.warnings.push_back(asked + " not reached: at " + std::to_string(st.base_faces) +
-                            " faces the collapse rules (topology, features) and the map's checks refuse every "
+      st.warnings.push_back(asked + " not reached: at " + faces_text(st.base_faces) +
+                            " the collapse rules (topology, features) and the map's checks refuse every "
                             "remaining collapse");
   } else if (st.target_faces >= mesh.num_faces) {
-    st.warnings.push_back("target of " + std::to_string(st.target_faces) + " faces is not below the input's " +
+    st.warnings.push_back("target of " + faces_text(st.target_faces) + " is not below the input's " +
                           std::to_string(mesh.num_faces) + ": nothing was collapsed, the base is the input mesh");
   }
   clock.lap("output");

@@ -13,11 +13,26 @@ namespace {
 
 constexpr size_t kShownIndices = 5;
 
+// What is wrong with the elements, for one of them and for several.
+struct What {
+  const char* one;
+  const char* many;
+};
+
+constexpr What kMissingVertices{"face refers to missing vertices", "faces refer to missing vertices"};
+constexpr What kNonFinite{"vertex has non-finite coordinates", "vertices have non-finite coordinates"};
+constexpr What kDegenerate{"face has a repeated vertex or zero area", "faces have a repeated vertex or zero area"};
+constexpr What kDuplicate{"face repeats another face's vertices", "faces repeat another face's vertices"};
+constexpr What kNonManifoldEdge{"edge is shared by more than two faces", "edges are shared by more than two faces"};
+constexpr What kMisoriented{"edge is traversed in the same direction by both its faces",
+                            "edges are traversed in the same direction by both faces"};
+constexpr What kNonManifoldVertex{"vertex joins separate fans of faces", "vertices join separate fans of faces"};
+
 // Formats "defect: N <what> (first: a, b, c)" on one line.
 template <typename T, typename Fmt>
-[[noreturn]] void fail(const char* defect, const char* what, const std::vector<T>& items, Fmt fmt) {
+[[noreturn]] void fail(const char* defect, What what, const std::vector<T>& items, Fmt fmt) {
   std::ostringstream s;
-  s << defect << ": " << items.size() << " " << what << " (first: ";
+  s << defect << ": " << items.size() << " " << (items.size() == 1 ? what.one : what.many) << " (first: ";
   for (size_t i = 0; i < std::min(items.size(), kShownIndices); ++i) {
     if (i) s << ", ";
     fmt(s, items[i]);
@@ -30,7 +45,7 @@ template <typename T, typename Fmt>
 // A defect found: thrown as the one-line message, or (all != nullptr) kept
 // with every offending element, and the list emptied for the next check.
 template <typename T, typename Fmt>
-void found(std::vector<Defect>* all, const char* defect, const char* what, const char* elements, std::vector<T>& items,
+void found(std::vector<Defect>* all, const char* defect, What what, const char* elements, std::vector<T>& items,
            Fmt fmt) {
   if (items.empty()) return;
   if (!all) fail(defect, what, items, fmt);
@@ -81,10 +96,10 @@ ValidationReport check_elements(const MeshView& m, const Progress& progress, std
       }
   }
   if (!bad.empty() && all) {  // the indices cannot be followed: nothing more to check
-    found(all, "out-of-range index", "faces refer to missing vertices", "faces", bad, fmt_index);
+    found(all, "out-of-range index", kMissingVertices, "faces", bad, fmt_index);
     return report;
   }
-  found(all, "out-of-range index", "faces refer to missing vertices", "faces", bad, fmt_index);
+  found(all, "out-of-range index", kMissingVertices, "faces", bad, fmt_index);
 
   std::vector<char> referenced(m.num_vertices, 0);
   for (int64_t i = 0; i < 3 * m.num_faces; ++i) referenced[m.faces[i]] = 1;
@@ -102,7 +117,7 @@ ValidationReport check_elements(const MeshView& m, const Progress& progress, std
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  found(all, "NaN/Inf coordinate", "vertices have non-finite coordinates", "vertices", bad, fmt_index);
+  found(all, "NaN/Inf coordinate", kNonFinite, "vertices", bad, fmt_index);
   report.bbox_diagonal = (hi - lo).norm();
   if (!std::isfinite(report.bbox_diagonal))
     throw InvalidMeshError("coordinate overflow: the bounding box diagonal is not finite");
@@ -137,7 +152,7 @@ ValidationReport validate(const MeshView& m, const Progress& progress, std::vect
     if (!a.allFinite() || !b.allFinite() || !c.allFinite()) continue;  // NaN/Inf is its own defect
     if (zero_area(a, b, c)) bad.push_back(f);
   }
-  found(all, "degenerate face", "faces have a repeated vertex or zero area", "faces", bad, fmt_index);
+  found(all, "degenerate face", kDegenerate, "faces", bad, fmt_index);
 
   std::vector<std::pair<Face, int64_t>> sorted_faces(m.num_faces);
   for (int64_t f = 0; f < m.num_faces; ++f) {
@@ -150,7 +165,7 @@ ValidationReport validate(const MeshView& m, const Progress& progress, std::vect
   for (size_t i = 1; i < sorted_faces.size(); ++i)
     if (sorted_faces[i].first == sorted_faces[i - 1].first) bad.push_back(sorted_faces[i].second);
   std::sort(bad.begin(), bad.end());
-  found(all, "duplicate face", "faces repeat another face's vertices", "faces", bad, fmt_index);
+  found(all, "duplicate face", kDuplicate, "faces", bad, fmt_index);
 
   std::vector<HalfEdge> half(3 * m.num_faces);
   for (int64_t f = 0; f < m.num_faces; ++f) {
@@ -174,8 +189,8 @@ ValidationReport validate(const MeshView& m, const Progress& progress, std::vect
       ++report.boundary_edges;
     i = j;
   }
-  found(all, "non-manifold edge", "edges are shared by more than two faces", "edges", nonmanifold, fmt_edge);
-  found(all, "inconsistent orientation", "edges are traversed in the same direction by both faces", "edges",
+  found(all, "non-manifold edge", kNonManifoldEdge, "edges", nonmanifold, fmt_edge);
+  found(all, "inconsistent orientation", kMisoriented, "edges",
         misoriented, fmt_edge);
 
   // Non-manifold vertex: the faces around a vertex form more than one fan.
@@ -219,7 +234,7 @@ ValidationReport validate(const MeshView& m, const Progress& progress, std::vect
     }
     if (walked != n) bad.push_back(v);
   }
-  found(all, "non-manifold vertex", "vertices join separate fans of faces", "vertices", bad, fmt_index);
+  found(all, "non-manifold vertex", kNonManifoldVertex, "vertices", bad, fmt_index);
   return report;
 }
 

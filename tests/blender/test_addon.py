@@ -706,9 +706,27 @@ def test_a_changed_source_is_said_and_rebuilt_only_on_request():
     assert _faces(name + ".remesh") == 4 * nb
     s = bpy.context.scene.ecmaps
     s.use_ratio, s.target_faces = False, 200
-    assert bpy.ops.ecmaps.remesh(levels=1, rebuild=True) == {"FINISHED"}
+    with _Reports() as said:
+        assert bpy.ops.ecmaps.remesh(levels=1, rebuild=True) == {"FINISHED"}
     assert bpy.data.objects[name + ".base"].data["ecmaps_map"]["id"] != first
     assert _faces(name + ".base") == nb, "a rebuild keeps the base's own settings"
+    # Said as Build Base Domain says it (found by a user: the rebuild went unsaid).
+    quads = len(ob.data.polygons)  # the torus primitive is all quads
+    want = ("EC-MAPS: %s: %d triangles (%d faces) -> %d base triangles (built again: %s had changed since %s.base "
+            "was built)" % (name, 2 * quads, quads, nb, name, name))
+    assert any(want in m for m in said), (want, said)
+
+
+def test_the_build_says_triangles_and_blenders_faces():
+    """Found by a user: "Suzanne: 968 faces -> 36 base faces", where Blender
+    shows 500 faces: the count is of the triangles it was split into."""
+    fresh_scene()
+    bpy.ops.mesh.primitive_monkey_add()
+    ob = bpy.context.active_object
+    with _Reports() as said:
+        assert bpy.ops.ecmaps.build_base_domain(target_faces=100) == {"FINISHED"}
+    want = "EC-MAPS: %s: 968 triangles (500 faces) -> %d base triangles" % (ob.name, _faces(ob.name + ".base"))
+    assert any(m.endswith(want) for m in said), (want, said)
 
 
 def test_maps_held_in_memory_are_bounded_and_released():

@@ -32,13 +32,13 @@ TEST(Validate, Empty) {
 TEST(Validate, OutOfRange) {
   OwnedMesh m = octahedron();
   m.F[7] = 99;
-  EXPECT_NE(error_of(m).find("out-of-range index: 1 faces"), std::string::npos) << error_of(m);
+  EXPECT_NE(error_of(m).find("out-of-range index: 1 face refers to missing vertices"), std::string::npos) << error_of(m);
 }
 
 TEST(Validate, NonFinite) {
   OwnedMesh m = octahedron();
   m.V[7] = NAN;
-  EXPECT_NE(error_of(m).find("NaN/Inf coordinate: 1 vertices"), std::string::npos);
+  EXPECT_NE(error_of(m).find("NaN/Inf coordinate: 1 vertex has non-finite coordinates"), std::string::npos);
   EXPECT_NE(error_of(m).find("(first: 2)"), std::string::npos);
 }
 
@@ -51,14 +51,14 @@ TEST(Validate, Degenerate) {
 TEST(Validate, Duplicate) {
   OwnedMesh m = octahedron();
   m.F.insert(m.F.end(), {4, 2, 0});
-  EXPECT_NE(error_of(m).find("duplicate face: 1 faces"), std::string::npos);
+  EXPECT_NE(error_of(m).find("duplicate face: 1 face repeats another face's vertices"), std::string::npos);
 }
 
 TEST(Validate, NonManifoldEdge) {
   OwnedMesh m = octahedron();
   m.V.insert(m.V.end(), {0.3, 0.3, 3});
   m.F.insert(m.F.end(), {0, 2, 6});
-  EXPECT_NE(error_of(m).find("non-manifold edge: 1 edges"), std::string::npos) << error_of(m);
+  EXPECT_NE(error_of(m).find("non-manifold edge: 1 edge is shared by more than two faces"), std::string::npos) << error_of(m);
 }
 
 TEST(Validate, Orientation) {
@@ -72,7 +72,7 @@ TEST(Validate, NonManifoldVertexOfTwoTetrahedraSharingAVertex) {
   OwnedMesh m = a;
   for (size_t i = 0; i < b.V.size(); ++i) m.V.push_back(b.V[i] + (i % 3 == 0 ? 4.0 : 0.0));
   for (int32_t v : b.F) m.F.push_back(v == 0 ? 0 : v + 4);  // vertex 0 is shared
-  EXPECT_NE(error_of(m).find("non-manifold vertex: 1 vertices join separate fans of faces (first: 0)"),
+  EXPECT_NE(error_of(m).find("non-manifold vertex: 1 vertex joins separate fans of faces (first: 0)"),
             std::string::npos)
       << error_of(m);
 }

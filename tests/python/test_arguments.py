@@ -67,7 +67,7 @@ def test_a_missed_target_says_where_it_stopped_and_no_contradicting_estimate():
     p = ecmaps.parameterize(V, F, target_faces=1)
     assert len(p.base_faces) == 4 and not p.stats["target_reached"]
     (w,) = p.stats["warnings"]
-    assert w == "target of 1 faces not reached: 4 faces are the fewest a closed surface of genus 0 can have", w
+    assert w == "target of 1 face not reached: 4 faces are the fewest a closed surface of genus 0 can have", w
 
 
 def test_a_target_from_a_ratio_says_so():
@@ -79,7 +79,7 @@ def test_a_target_from_a_ratio_says_so():
     V, F = torus()
     p = ecmaps.parameterize(V, F, target_faces=1)
     (w,) = p.stats["warnings"]
-    assert w.startswith("target of 1 faces not reached: at %d faces the collapse rules" % len(p.base_faces)), w
+    assert w.startswith("target of 1 face not reached: at %d faces the collapse rules" % len(p.base_faces)), w
 
 
 @pytest.mark.parametrize("option, bad", [("levels", 2.5), ("levels", "3"), ("levels", -1), ("levels", 99),

@@ -31,7 +31,7 @@ def test_out_of_range_index():
     V, F = octahedron()
     F = F.copy()
     F[3, 1] = 17
-    expect(V, F, "out-of-range index", "1 faces", "first: 3")
+    expect(V, F, "out-of-range index", "1 face refers to missing vertices", "first: 3")
 
 
 def test_negative_and_huge_indices_in_int64():
@@ -39,7 +39,7 @@ def test_negative_and_huge_indices_in_int64():
     F = F.astype(np.int64)
     F[2, 0] = -1
     F[5, 2] = 2**40
-    expect(V, F, "out-of-range index", "2 faces", "first: 2, 5")
+    expect(V, F, "out-of-range index", "2 faces refer to missing vertices", "first: 2, 5")
 
 
 def test_nan_and_inf_coordinates():
@@ -83,7 +83,7 @@ def test_non_manifold_edge():
     V, F = octahedron()
     V = np.vstack([V, [[0.3, 0.3, 3.0]]])
     F = np.vstack([F, [[0, 2, 6]]]).astype(np.int32)  # a third face on edge (0, 2)
-    expect(V, F, "non-manifold edge", "1 edges", "(0, 2)")
+    expect(V, F, "non-manifold edge", "1 edge is shared by more than two faces", "(0, 2)")
 
 
 def test_inconsistent_orientation():
@@ -103,7 +103,7 @@ def test_non_manifold_vertex_two_cones_touching():
     F2 = remap[F1]
     F2[F1 == 1] = 0
     F = np.vstack([F1, F2]).astype(np.int32)
-    expect(V, F, "non-manifold vertex", "1 vertices", "first: 0")
+    expect(V, F, "non-manifold vertex", "1 vertex joins separate fans of faces", "first: 0")
 
 
 def test_bad_shapes_and_dtypes():
