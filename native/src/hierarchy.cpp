@@ -44,7 +44,13 @@ class LevelBuilder {
   };
 
   LevelBuilder(CollapseMesh& mesh, SurfaceMap& map, std::vector<Quadric>& q, const HierarchyOptions& o, double diag)
-      : mesh_(mesh), map_(map), quadrics_(q), options_(o), diag_(diag), locked_(mesh.num_vertices(), 0), version_(mesh.num_vertices(), 0) {}
+      : mesh_(mesh),
+        map_(map),
+        quadrics_(q),
+        options_(o),
+        diag_(diag),
+        locked_(mesh.num_vertices(), 0),
+        version_(mesh.num_vertices(), 0) {}
 
   // Plans the best collapse of edge (u, v) under the kind rules; false when the
   // rules or the geometry forbid every way of collapsing it.

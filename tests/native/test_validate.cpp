@@ -32,7 +32,8 @@ TEST(Validate, Empty) {
 TEST(Validate, OutOfRange) {
   OwnedMesh m = octahedron();
   m.F[7] = 99;
-  EXPECT_NE(error_of(m).find("out-of-range index: 1 face refers to missing vertices"), std::string::npos) << error_of(m);
+  EXPECT_NE(error_of(m).find("out-of-range index: 1 face refers to missing vertices"), std::string::npos)
+      << error_of(m);
 }
 
 TEST(Validate, NonFinite) {
@@ -58,7 +59,8 @@ TEST(Validate, NonManifoldEdge) {
   OwnedMesh m = octahedron();
   m.V.insert(m.V.end(), {0.3, 0.3, 3});
   m.F.insert(m.F.end(), {0, 2, 6});
-  EXPECT_NE(error_of(m).find("non-manifold edge: 1 edge is shared by more than two faces"), std::string::npos) << error_of(m);
+  EXPECT_NE(error_of(m).find("non-manifold edge: 1 edge is shared by more than two faces"), std::string::npos)
+      << error_of(m);
 }
 
 TEST(Validate, Orientation) {
