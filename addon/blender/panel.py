@@ -56,9 +56,14 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
         sub = col.column(align=True)
         sub.active = s.use_seams
         sub.prop(s, "feature_source", text="From")
-        sub.prop(s, "feature_angle", text="Angle")
-        if s.feature_source != "ANGLE":
+        if s.feature_source == "ANGLE":
+            sub.prop(s, "feature_angle", text="Angle")
+        else:
+            # Here the angle only feeds Mark Features: it sits with that button,
+            # apart from From, where it read as the marks' own angle (a GUI review).
             what = dict((k, n) for k, n, _ in props.FEATURE_SOURCES)[s.feature_source]
+            sub.separator()
+            sub.prop(s, "feature_angle", text="Mark beyond")
             op = sub.operator("ecmaps.mark_features", text="Mark Features as " + what)
             op.angle, op.target = s.feature_angle, s.feature_source
 
@@ -81,8 +86,8 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
             box = col.box()
             head, _, rest = s.last_error.partition(":")
             _lines(box, "%s refused: %s" % (s.last_error_object, head), context, icon="ERROR")
-            if rest.strip():
-                _lines(box, rest.strip(), context)
+            if rest.strip():  # indented under the head, every line alike (the first was not)
+                _lines(box, rest.strip(), context, icon="BLANK1")
             box.operator("ecmaps.select_defects")
             box.label(text="or tick Repair to mend a copy")
         base = results.find(name, "base") if name else None
@@ -140,7 +145,7 @@ class VIEW3D_PT_ecmaps(bpy.types.Panel):
             box = layout.box()
             # Whose: the last base built may be another object's (found by a user).
             box.label(text="Last base: %s" % st["source"] if st.get("source") else "Last base")
-            box.label(text="%d -> %d faces" % (st["input_faces"], st["base_faces"]))
+            box.label(text="%d -> %d triangles" % (st["input_faces"], st["base_faces"]))
             box.label(text="%d levels, %.2f s" % (st["levels"], st["seconds"]))
             box.label(text="%d refused collapses" % st["refused"])
             box.label(text="mean min angle %.1f" % st["min_angle_mean"])
