@@ -24,7 +24,7 @@ constexpr What kNonFinite{"vertex has non-finite coordinates", "vertices have no
 constexpr What kDegenerate{"face has a repeated vertex or zero area", "faces have a repeated vertex or zero area"};
 constexpr What kDuplicate{"face repeats another face's vertices", "faces repeat another face's vertices"};
 constexpr What kNonManifoldEdge{"edge is shared by more than two faces", "edges are shared by more than two faces"};
-constexpr What kMisoriented{"edge is traversed in the same direction by both its faces",
+constexpr What kMisoriented{"edge is traversed in the same direction by both faces",
                             "edges are traversed in the same direction by both faces"};
 constexpr What kNonManifoldVertex{"vertex joins separate fans of faces", "vertices join separate fans of faces"};
 
@@ -190,8 +190,7 @@ ValidationReport validate(const MeshView& m, const Progress& progress, std::vect
     i = j;
   }
   found(all, "non-manifold edge", kNonManifoldEdge, "edges", nonmanifold, fmt_edge);
-  found(all, "inconsistent orientation", kMisoriented, "edges",
-        misoriented, fmt_edge);
+  found(all, "inconsistent orientation", kMisoriented, "edges", misoriented, fmt_edge);
 
   // Non-manifold vertex: the faces around a vertex form more than one fan.
   // Each face (v, x, y) links x -> y around v; a manifold vertex has one chain.
