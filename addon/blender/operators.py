@@ -150,6 +150,7 @@ class _LongRunning:
     """Mixin: plan(context) -> jobs {"name", "compute"(progress), "finish"(context, result) -> names}."""
 
     OPTIONS = ()
+    given: props.given()
     CARRIES = False  # whether a run reads the source's attributes and vertex weights (Remesh's do)
 
     @classmethod
@@ -192,7 +193,11 @@ class _LongRunning:
         if "use_ratio" in self.OPTIONS and not set_("use_ratio"):  # a target given is the target meant
             if set_("target_faces") != set_("ratio"):
                 self.use_ratio = set_("ratio")
-        self._given = {name for name in self.OPTIONS if set_(name)}  # by the caller, not from the panel
+        if set_("given"):  # a redo or Repeat Last: what the first run's caller gave, not the stored values
+            self._given = set(self.given.split()) & set(self.OPTIONS)
+        else:
+            self._given = {name for name in self.OPTIONS if set_(name)}  # by the caller, not from the panel
+            self.given = " ".join(sorted(self._given))
         _from_scene(self, context, self.OPTIONS)
         self._notes = []
         jobs = self.plan(context)

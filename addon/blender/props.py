@@ -5,7 +5,7 @@ line cannot drift apart. An option that is off (None in the API) is an
 unticked checkbox here: use_corner_angle."""
 import math
 
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from .. import api
 
@@ -160,6 +160,14 @@ def rebuild():
     return BoolProperty(name="Rebuild stale base", default=False,
                         description="when the source mesh changed since its base was built, build the base again "
                                     "(with the base's own settings) instead of using the one shown")
+
+
+def given():
+    # The options the caller of an operator gave, kept with the run so that a redo (whose stored
+    # properties all count as set) still tells them from the panel's settings; not remembered
+    # between runs (SKIP_SAVE) and never shown (HIDDEN).
+    return StringProperty(name="Given options", default="", options={"HIDDEN", "SKIP_SAVE"},
+                          description="the options the caller gave, kept for a redo (internal)")
 
 
 def hide_source():

@@ -143,6 +143,23 @@ def steps():
     say("undo/redo: alive")
     yield 0.3
 
+    # Found by a user: the redo panel switched to Loop refine warned that it cannot carry UVs over, though
+    # the click asked for none (a redo's stored properties all count as set). The click's own are kept.
+    # Blender prints every report to its log: gui_redo.sh fails on the warning there.
+    with ctx():
+        assert bpy.ops.ecmaps.remesh("INVOKE_DEFAULT") == {"RUNNING_MODAL"}
+    while busy("Torus.remesh"):
+        yield 0.1
+    yield 0.3
+    assert wm.operators[-1].bl_idname == "ECMAPS_OT_remesh", wm.operators[-1].bl_idname
+    wm.operators[-1].properties.smooth = "REFINE"
+    with ctx():
+        assert bpy.ops.ed.undo_redo("EXEC_DEFAULT", True) == {"FINISHED"}
+    refine = 4 * faces("Torus.base") * 4 ** bpy.context.scene.ecmaps.smooth_levels
+    assert faces("Torus.remesh") == refine, (faces("Torus.remesh"), refine)
+    say("redo panel Loop refine, no UV warning:", faces("Torus.remesh"))
+    yield 0.3
+
     # Make Multires by click (the modal job; its Multires is built when the job is done), a redo-panel
     # level change, then Undo (the object goes) and Redo (it comes back with its displacements).
     def top_level(name):

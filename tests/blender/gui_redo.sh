@@ -33,5 +33,9 @@ if grep -E "Traceback|Error: Python|AttributeError|TypeError|ValueError" "$LOG";
   exit 1
 fi
 grep -q "gui redo: PASS" "$LOG" || { echo "gui redo: Blender died or a check failed" >&2; exit 1; }
+if grep "cannot carry" "$LOG"; then  # the redo panel's Loop refine warned of UVs the click never asked for
+  echo "gui redo: a redo warned about an option its click did not give" >&2
+  exit 1
+fi
 grep -q "ecmaps: cancelled" "$LOG" || { echo "gui redo: Esc did not cancel the job" >&2; exit 1; }
 echo "gui redo: ok"

@@ -130,6 +130,11 @@ def test_uv_seams_stay_seams_on_the_remesh():
         activate(ob)
         assert bpy.ops.ecmaps.remesh(levels=1, smooth="REFINE") == {"FINISHED"}
     assert any("not carried over" in m and "the feature marks" in m for m in said), said
+    assert not any("cannot carry UVs" in m for m in said), said  # not asked for: the panel's, greyed
+    with _Reports() as said:  # asked for: said why not
+        activate(ob)
+        assert bpy.ops.ecmaps.remesh(levels=1, smooth="REFINE", transfer_uv=True) == {"FINISHED"}
+    assert any("cannot carry UVs" in m for m in said), said
     activate(ob)
     assert bpy.ops.ecmaps.remesh(levels=2, smooth="NONE") == {"FINISHED"}
     # The seams, the features kept, are seams on the base and the remesh too
