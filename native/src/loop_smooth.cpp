@@ -5,7 +5,9 @@
 #include <opensubdiv/far/topologyDescriptor.h>
 
 #include <algorithm>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <unordered_map>
 
 namespace ecmaps {
@@ -127,6 +129,8 @@ struct LoopLimit::Impl {
   std::unique_ptr<Far::TopologyRefiner> refiner;
   int64_t num_vertices;
   int levels;  // refinement before the limit (0: the limit of the control mesh itself)
+  int fit_steps = 0;
+  std::unique_ptr<Far::TopologyRefiner> control_refiner;  // with fit_steps and levels: the control mesh's limit
   // The control mesh's topology, for influence()'s neighbourhoods.
   std::vector<int32_t> faces;
   VertexFaces faces_at;  // each control vertex's faces
@@ -134,6 +138,10 @@ struct LoopLimit::Impl {
   std::vector<char> corner;                       // per vertex
   LoopOptions options;
   std::vector<int32_t> last_faces;  // the faces of the last level (the control faces when levels is 0)
+  // With fit_steps, a point's shares are read off its neighbours' columns:
+  // each column found once (per kind: the control limit's, the last level's).
+  mutable std::mutex columns_lock;
+  mutable std::unordered_map<int64_t, std::vector<std::pair<int32_t, double>>> columns;
 
   // The control faces touching any of `verts`, and the corners of `fs`, sorted and once each.
   std::vector<int32_t> faces_touching(const std::vector<int32_t>& verts) const {
@@ -153,10 +161,11 @@ struct LoopLimit::Impl {
   }
 };
 
-LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o, int refine_levels)
-    : impl_(new Impl{make_refiner(control, o, refine_levels), control.num_vertices, refine_levels,
-                     std::vector<int32_t>(control.faces, control.faces + 3 * control.num_faces), {}, {}, {}, o, {}}) {
+LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o, int refine_levels, int fit_steps)
+    : impl_(new Impl{make_refiner(control, o, refine_levels), control.num_vertices, refine_levels, fit_steps, nullptr,
+                     std::vector<int32_t>(control.faces, control.faces + 3 * control.num_faces), {}, {}, {}, o, {}, {}, {}}) {
   Impl& m = *impl_;
+  if (fit_steps > 0 && refine_levels > 0) m.control_refiner = make_refiner(control, o, 0);
   m.last_faces = refine_levels == 0 ? m.faces : ecmaps::last_faces(*m.refiner, refine_levels);
   m.creases_at.resize(size_t(m.num_vertices));
   for (size_t e = 0; e < o.creases.size(); ++e)
@@ -167,7 +176,19 @@ LoopLimit::LoopLimit(const MeshView& control, const LoopOptions& o, int refine_l
 }
 LoopLimit::~LoopLimit() = default;
 
-std::vector<double> LoopLimit::positions(const std::vector<double>& control) const {
+std::vector<double> LoopLimit::fitted(const std::vector<double>& points) const {
+  const Impl& m = *impl_;
+  std::vector<double> control = points;
+  const Far::TopologyRefiner& at_control = m.control_refiner ? *m.control_refiner : *m.refiner;
+  for (int step = 0; step < m.fit_steps; ++step) {  // C += S - L C
+    const std::vector<double> limit = flat(refined_points(at_control, points_of(control.data(), m.num_vertices), 0, true));
+    for (size_t i = 0; i < control.size(); ++i) control[i] += points[i] - limit[i];
+  }
+  return control;
+}
+
+std::vector<double> LoopLimit::positions(const std::vector<double>& points) const {
+  const std::vector<double> control = fitted(points);
   return flat(refined_points(*impl_->refiner, points_of(control.data(), impl_->num_vertices), impl_->levels, true));
 }
 
@@ -227,6 +248,45 @@ LocalLimit local_limit(const Impl& m, int32_t v, const std::vector<int32_t>& fir
 
 }  // namespace
 
+// The shares of point v's move in the limit points: the column of the
+// limit's linear map (control_influence, refined_influence), and with
+// fit_steps the columns of the control points that fitting moves with v.
+std::vector<std::pair<int32_t, double>> LoopLimit::influence(int32_t v) const {
+  const Impl& m = *impl_;
+  if (m.fit_steps == 0) return m.levels > 0 ? refined_influence(v) : control_influence(v);
+  // refined: the last level's column, else the control limit's (the same without levels).
+  auto column = [&](int32_t u, bool refined) {
+    refined = refined && m.levels > 0;
+    const int64_t key = 2 * int64_t(u) + refined;
+    {
+      std::lock_guard<std::mutex> hold(m.columns_lock);
+      auto it = m.columns.find(key);
+      if (it != m.columns.end()) return it->second;
+    }
+    std::vector<std::pair<int32_t, double>> c = refined ? refined_influence(u) : control_influence(u);
+    std::lock_guard<std::mutex> hold(m.columns_lock);
+    return m.columns.emplace(key, std::move(c)).first->second;
+  };
+  // The fitted control points C_K = sum_{j <= K} (I - L)^j S: point v moves
+  // them by that sum applied to a unit move of v, and the limit by each
+  // moved control point's column.
+  std::map<int32_t, double> moved{{v, 1.0}}, term{{v, 1.0}};
+  for (int step = 0; step < m.fit_steps; ++step) {
+    std::map<int32_t, double> next = term;
+    for (const auto& [u, x] : term)
+      for (const auto& [w, share] : column(u, false)) next[w] -= x * share;
+    term = std::move(next);
+    for (const auto& [u, x] : term) moved[u] += x;
+  }
+  std::map<int32_t, double> shares;
+  for (const auto& [u, x] : moved)
+    for (const auto& [w, share] : column(u, true)) shares[w] += x * share;
+  std::vector<std::pair<int32_t, double>> out;
+  for (const auto& [w, share] : shares)
+    if (share != 0) out.push_back({w, share});
+  return out;
+}
+
 // A limit point depends on its control point and that point's ring (Loop's
 // limit masks), so v moves the limit points of v and its ring only. Their
 // shares come from OpenSubdiv's Limit of a unit impulse at v on the faces
@@ -234,9 +294,8 @@ LocalLimit local_limit(const Impl& m, int32_t v, const std::vector<int32_t>& fir
 // tags and boundary as in the whole mesh, so its mask is the same (the
 // neighbourhood's own border, two edges out, is nobody's ring that counts).
 // O(ring) instead of a limit of the whole mesh per vertex.
-std::vector<std::pair<int32_t, double>> LoopLimit::influence(int32_t v) const {
+std::vector<std::pair<int32_t, double>> LoopLimit::control_influence(int32_t v) const {
   const Impl& m = *impl_;
-  if (m.levels > 0) return refined_influence(v);
   // v's closed ring (v first), then every face touching it.
   std::vector<int32_t> ring{v};
   for (int32_t f : m.faces_touching({v}))

@@ -120,8 +120,10 @@ Remesh remesh(const ForwardMap& m, const InverseMap& inverse, int levels, const 
     LoopOptions o;
     for (size_t e = 0; e < out.crease_edges.size(); e += 2) o.creases.push_back({out.crease_edges[e], out.crease_edges[e + 1]});
     o.corners = out.corner_vertices;
-    loop = std::make_unique<LoopLimit>(
-        MeshView{out.vertices.data(), total, out.faces.data(), int64_t(out.faces.size() / 3)}, o, refine_levels);
+    // Fitted, the limit passes near the surface points at the control vertices (loop_smooth.h).
+    loop = std::make_unique<LoopLimit>(MeshView{out.vertices.data(), total, out.faces.data(),
+                                                int64_t(out.faces.size() / 3)},
+                                       o, refine_levels, fit ? kLimitFitSteps : 0);
   }
   if (mend) {  // the vertices of the creases stay on them
     std::vector<char> on_crease(total, 0);

@@ -436,18 +436,24 @@ class Untangler {
         int now = 0;
         for (int32_t f : region) now += folded_[f];
         if (now > 0) continue;  // the mending's: a fold's corners moved here were harder to mend after
-        // Its faces, the thinnest first: a trial that leaves one under the
-        // bar is refused at the first face.
-        const double before = sort_by(region, [&](int32_t f) { return smallest_angle_of(f); });
+        // Its own faces (the judged faces at its own point), the thinnest
+        // first: a trial that leaves one under the bar is refused at the
+        // first face. The rest of the region may not get thinner than it
+        // was: with a fitted Loop limit a move reaches two rings out, where
+        // a thin face it hardly moves would hold the region's least angle.
+        std::vector<int32_t> at_v(judged_at_->around.begin() + judged_at_->begin(v),
+                                  judged_at_->around.begin() + judged_at_->end(v));
+        const double before = sort_by(at_v, [&](int32_t f) { return smallest_angle_of(f); });
+        const double least = sort_by(region, [&](int32_t f) { return smallest_angle_of(f); });
         const Change was = change_of(v);
         const std::vector<Vec3> judged = judged_of(v);
-        std::vector<std::pair<double, Change>> ranked;  // (-smallest angle, trial)
+        std::vector<std::pair<double, Change>> ranked;  // (-smallest angle of its own faces, trial)
         for (const Trial& t : ts) {
           const Change c = change_to(t);
           if (c.home < 0) continue;
           place(v, c, was, judged);
-          const double angle = smallest_angle_in(region, before + kWidenGain);
-          if (angle >= before + kWidenGain) ranked.push_back({-angle, c});
+          const double angle = smallest_angle_in(at_v, before + kWidenGain);
+          if (angle >= before + kWidenGain && smallest_angle_in(region, least) >= least) ranked.push_back({-angle, c});
         }
         place(v, was, was, judged);
         if (ranked.empty()) continue;

@@ -17,8 +17,8 @@ namespace {
 
 // Every vertex's shares, as influence() gives them, against the whole mesh's
 // limit of a unit move of that control point along x (the limit is linear).
-void expect_local_shares_are_the_whole_limits(const OwnedMesh& m, const LoopOptions& o, int levels) {
-  const LoopLimit limit(m.view(), o, levels);
+void expect_local_shares_are_the_whole_limits(const OwnedMesh& m, const LoopOptions& o, int levels, int fit_steps) {
+  const LoopLimit limit(m.view(), o, levels, fit_steps);
   ASSERT_EQ(limit.faces().size(), m.F.size() << (2 * levels));
   const std::vector<double> at_rest = limit.positions(m.V);
   int checked = 0;
@@ -43,12 +43,14 @@ void expect_local_shares_are_the_whole_limits(const OwnedMesh& m, const LoopOpti
   EXPECT_GT(checked, 0);
 }
 
-// The same at each refinement: 0 (the limit of the control mesh), 1 and 2.
+// The same at each refinement: 0 (the limit of the control mesh), 1 and 2,
+// of the points themselves and of the control points fitted to them.
 void expect_at_every_refinement(const OwnedMesh& m, const LoopOptions& o) {
-  for (int levels : {0, 1, 2}) {
-    SCOPED_TRACE("refined " + std::to_string(levels) + " levels");
-    expect_local_shares_are_the_whole_limits(m, o, levels);
-  }
+  for (int fit_steps : {0, kLimitFitSteps, 2})
+    for (int levels : {0, 1, 2}) {
+      SCOPED_TRACE("refined " + std::to_string(levels) + " levels, " + std::to_string(fit_steps) + " fit steps");
+      expect_local_shares_are_the_whole_limits(m, o, levels, fit_steps);
+    }
 }
 
 }  // namespace
@@ -88,4 +90,30 @@ TEST(LoopLimit, InfluenceOnIrregularValences) {
   expect_at_every_refinement(flat_fan(5, 6), LoopOptions{});
   expect_at_every_refinement(flat_fan(7, 6), LoopOptions{});
   expect_at_every_refinement(octahedron(), LoopOptions{});    // valence 4 everywhere
+}
+
+// Fitted, the control points are C = S + (S - L S) for the limit L of the
+// control mesh itself (one step), and the limit given, refined or not, is C's.
+TEST(LoopLimit, FittedLimitIsTheLimitOfOneStepBack) {
+  const OwnedMesh m = cylinder(10, 5);
+  LoopOptions o;
+  o.creases.push_back({3, 13});
+  o.corners = {3};
+  const std::vector<double> S = m.V;
+  const std::vector<double> LS = LoopLimit(m.view(), o, 0).positions(S);
+  std::vector<double> C(S.size());
+  for (size_t i = 0; i < S.size(); ++i) C[i] = 2 * S[i] - LS[i];
+  for (int levels : {0, 1}) {
+    const LoopLimit plain(m.view(), o, levels), fitted(m.view(), o, levels, 1);
+    const std::vector<double> got = fitted.fitted(S), want = plain.positions(C), limit = fitted.positions(S);
+    ASSERT_EQ(got.size(), C.size());
+    for (size_t i = 0; i < C.size(); ++i) EXPECT_NEAR(got[i], C[i], 1e-12) << i;
+    ASSERT_EQ(limit.size(), want.size());
+    for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(limit[i], want[i], 1e-12) << "levels " << levels << ", " << i;
+  }
+  // And nearer the points than the limit of the points themselves, at the control vertices.
+  const std::vector<double> again = LoopLimit(m.view(), o, 0, 1).positions(S);
+  double before = 0, after = 0;
+  for (size_t i = 0; i < S.size(); ++i) before += std::abs(LS[i] - S[i]), after += std::abs(again[i] - S[i]);
+  EXPECT_LT(after, 0.5 * before);
 }

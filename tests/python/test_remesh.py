@@ -105,15 +105,25 @@ def test_limit_matches_loops_limit_rule_on_a_closed_regular_patch():
     plain = ecmaps.remesh(p, levels=2)
     limit = ecmaps.remesh(p, levels=2, smooth="limit")
     assert np.array_equal(plain.faces, limit.faces)  # same connectivity
-    # The control points: on the surface at the limit's parameter points (the
-    # lattice's here, the torus has no folds; the plain remesh differs from
-    # them by its fit, which the limit does not take).
-    control = p.to_surface(limit.vertex_face, limit.vertex_bary)
+    # The points the limit stands for: on the surface at the limit's parameter
+    # points (the lattice's here, the torus has no folds; the plain remesh
+    # differs from them by its fit, which the limit does not take).
+    surface = p.to_surface(limit.vertex_face, limit.vertex_bary)
     lattice = ecmaps.remesh(p, levels=2, untangle=False)
-    assert np.abs(control - lattice.vertices).max() < 1e-12
+    assert np.abs(surface - lattice.vertices).max() < 1e-12
+    # The control points are fitted to them, one step back by what the limit
+    # misses: C = S + (S - L S); the limit is C's. fit=False: S's own limit.
+    own = np.array([loop_limit(surface, limit.faces, v) for v in range(len(surface))])
+    control = 2 * surface - own
     for v in range(0, len(control), 7):
         expected = loop_limit(control, limit.faces, v)
         assert np.abs(limit.vertices[v] - expected).max() < 1e-6, v
+    unfitted = ecmaps.remesh(p, levels=2, smooth="limit", fit=False)
+    assert np.abs(unfitted.vertices - own).max() < 1e-6
+    # Fitted, the limit is nearer the surface at its vertices (the torus curves everywhere: 0.33 of
+    # the distance; what is left is mostly the lattice's own unevenness, which the limit smooths).
+    miss, unfitted_miss = (np.linalg.norm(x - surface, axis=1).mean() for x in (limit.vertices, own))
+    assert miss < 0.5 * unfitted_miss, (miss, unfitted_miss)
 
 
 def dihedral_angles(V, F):
@@ -130,18 +140,28 @@ def dihedral_angles(V, F):
     return out
 
 
-def test_loop_smoothing_is_smoother_and_keeps_features_sharp(maps):
-    p = maps["fandisk"]
+@pytest.mark.parametrize("name", ["fandisk", "elephant"])
+def test_loop_smoothing_is_smoother_and_keeps_features_sharp(maps, name):
+    # The Loop limit of the remesh on the surface is smoother than it; the
+    # limit of control points fitted to the surface (the default) keeps part
+    # of that: between the two on a curved scan, and on fandisk's planes and
+    # cylinders (where the lattice's chords are all the bending) as bent as
+    # the plain remesh, within a fifth.
+    p = maps[name]
     plain = ecmaps.remesh(p, levels=2)
     limit = ecmaps.remesh(p, levels=2, smooth="limit")
+    classic = ecmaps.remesh(p, levels=2, smooth="limit", fit=False)
     creases = {tuple(sorted(e)) for e in plain.crease_edges.tolist()}
-    a, b = dihedral_angles(plain.vertices, plain.faces), dihedral_angles(limit.vertices, limit.faces)
-    smooth_a = np.median([d for e, d in a.items() if e not in creases])
-    smooth_b = np.median([d for e, d in b.items() if e not in creases])
-    print("median dihedral away from features: plain %.2f, limit %.2f degrees" % (smooth_a, smooth_b))
-    assert smooth_b < smooth_a
-    sharp = [b[e] for e in creases if e in b]
-    assert np.median(sharp) > 30.0
+    angles = [dihedral_angles(r.vertices, r.faces) for r in (plain, limit, classic)]
+    smooth_a, smooth_b, smooth_c = (np.median([d for e, d in a.items() if e not in creases]) for a in angles)
+    print("median dihedral away from features: plain %.3f, limit %.3f, unfitted limit %.3f degrees"
+          % (smooth_a, smooth_b, smooth_c))
+    assert smooth_c < smooth_a and smooth_c < smooth_b
+    assert smooth_b < smooth_a if name == "elephant" else smooth_b < 1.2 * smooth_a
+    if name == "fandisk":
+        for a in angles[1:]:
+            sharp = [a[e] for e in creases if e in a]
+            assert np.median(sharp) > 30.0
 
 
 def test_refine_adds_loop_levels():

@@ -38,6 +38,12 @@ def closest_distances(P, A, B, C):
     return best
 
 
+def fitted(S, F, creases, corners):
+    """The Loop control points fitted to points S: one step back by what their limit misses."""
+    limit, _ = ecmaps._core.loop_subdivide(S, F, 0, True, creases, corners)
+    return 2 * S - limit
+
+
 def folds(V, F, RV, RF, on_surface=True):
     """Which remesh faces are folded against the original (V, F). The
     candidates for each centroid are the triangles whose bounding ball
@@ -218,9 +224,9 @@ def test_loop_limit_folds_are_mended_too(cow):
     before = folds(p.vertices, p.faces, lattice.vertices, lattice.faces)
     after = folds(p.vertices, p.faces, r.vertices, r.faces)
     assert after.sum() == r.folds["folded_after"] < before.sum() / 2, (after.sum(), before.sum())
-    # The limit of the control points at the vertices' parameter points, on the surface.
+    # The limit of the control points fitted to the vertices' parameter points on the surface.
     corners = np.union1d(r.corner_vertices, p.base_corners).tolist()
-    control = p.to_surface(r.vertex_face, r.vertex_bary)
+    control = fitted(p.to_surface(r.vertex_face, r.vertex_bary), r.faces, r.crease_edges, corners)
     limit, _ = ecmaps._core.loop_subdivide(control, r.faces, 0, True, r.crease_edges, corners)
     diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
     assert np.abs(limit - r.vertices).max() <= 1e-12 * diag
@@ -239,17 +245,23 @@ def test_loop_refine_folds_are_mended_too(cow):
     after = folds(p.vertices, p.faces, r.vertices, r.faces, on_surface=False)
     assert after.sum() == r.folds["folded_after"] < before.sum() / 4, (after.sum(), before.sum())
     assert np.array_equal(r.faces, lattice.faces) and (r.vertex_face == -1).all()
-    # Unmended, the refine is Loop subdivision of the lattice as it was.
+    # Unmended, the refine is Loop subdivision of the lattice as it was, its control points fitted
+    # (fit=False: of the lattice itself).
     plain = ecmaps.remesh(p, levels=1, untangle=False)
     corners = np.union1d(plain.corner_vertices, p.base_corners).tolist()
-    X, Y = ecmaps._core.loop_subdivide(plain.vertices, plain.faces, 1, True, plain.crease_edges, corners)
-    assert np.array_equal(X, lattice.vertices) and np.array_equal(Y, lattice.faces)
-    # Mended, it is the refinement of r.control, a remesh on the surface at its parameter points.
+    diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
+    control = fitted(plain.vertices, plain.faces, plain.crease_edges, corners)
+    X, Y = ecmaps._core.loop_subdivide(control, plain.faces, 1, True, plain.crease_edges, corners)
+    assert np.abs(X - lattice.vertices).max() <= 1e-12 * diag and np.array_equal(Y, lattice.faces)
+    X, _ = ecmaps._core.loop_subdivide(plain.vertices, plain.faces, 1, True, plain.crease_edges, corners)
+    assert np.array_equal(X, ecmaps.remesh(p, levels=1, smooth="refine", untangle=False, fit=False).vertices)
+    # Mended, it is the refinement of r.control's fitted points, r.control a remesh on the surface
+    # at its parameter points.
     c = r.control
     assert np.array_equal(c.faces, plain.faces) and len(c.vertices) == len(plain.vertices)
-    X, Y = ecmaps._core.loop_subdivide(c.vertices, c.faces, 1, True, c.crease_edges, corners)
-    assert np.array_equal(X, r.vertices) and np.array_equal(Y, r.faces)
-    diag = np.linalg.norm(p.vertices.max(0) - p.vertices.min(0))
+    X, Y = ecmaps._core.loop_subdivide(fitted(c.vertices, c.faces, c.crease_edges, corners), c.faces, 1, True,
+                                       c.crease_edges, corners)
+    assert np.abs(X - r.vertices).max() <= 1e-12 * diag and np.array_equal(Y, r.faces)
     assert np.abs(p.to_surface(c.vertex_face, c.vertex_bary) - c.vertices).max() <= 1e-12 * diag
     assert not np.array_equal(c.vertices, plain.vertices)  # it moved
 
