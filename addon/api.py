@@ -516,7 +516,8 @@ class Remesh:
     and after its own mending (which follows that of the remesh on the
     surface; the moves are both's); with "refine", the refined limit's, the
     same way; None with untangle=False. control: with smooth="refine", the
-    remesh on the surface that was refined (as mended for the refined limit),
+    remesh on the surface that was refined (as mended for the refined limit;
+    with fit, its points fitted as above are the refined control points),
     a Remesh with parameter points, whose face f has the refined faces
     f * 4**smooth_levels onwards as its children (None otherwise)."""
 
@@ -561,7 +562,13 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     farthest from them (across its creases and sharp bends), move the same
     ways to where those faces and the original come nearest, folding
     nothing and keeping every angle at least 20 degrees (or what it was).
-    False leaves the mended remesh as it is.
+    False leaves the mended remesh as it is. With smooth="limit" or "refine"
+    fit is the control points': the Loop limit of points on the surface
+    shrinks away from it where it curves, so the control points are taken one
+    step back by what their limit misses (C = S + (S - L S), L the limit of
+    the control mesh), and the limit passes near the surface at them (the
+    lattice's small unevenness is still mostly smoothed); False gives the
+    Loop limit of the points on the surface themselves.
     widen: with untangle, first the faces with an angle under 20 degrees are
     widened: their vertices move the same ways to where their faces'
     smallest angle is largest, folding nothing and bringing no face farther

@@ -26,7 +26,8 @@ struct RemeshOptions {
   const char* smooth = "none";  // "none" (on the surface), "limit" or "refine" (loop_smooth.h)
   int smooth_levels = 1;        // extra Loop levels of smooth="refine"
   bool untangle = true;         // mend folds by moving vertices in the parameter domain (untangle.h)
-  bool fit = kFitByDefault;     // then, plain remeshes: the faces farthest from the original brought nearer (untangle.h)
+  bool fit = kFitByDefault;     // then, plain remeshes: the faces farthest from the original brought nearer (untangle.h);
+                                // Loop limit and refine: control points fitted to the surface (loop_smooth.h)
   bool widen = kWidenByDefault; // with untangle, first: thin faces widened on the surface (untangle.h)
 };
 
@@ -64,7 +65,10 @@ struct Remesh {
 // refine_levels out of 0..kMaxSmoothLevels, or without limit: invalid_argument. index: the original's
 // search tree for the mending, if the caller keeps one (untangle.h
 // OriginalIndex). fit: with untangle and no limit, the mended remesh is
-// fitted nearer the original (untangle.h); widen: with untangle, thin faces
+// fitted nearer the original (untangle.h); with limit, the control points are
+// fitted to the points on the surface (loop_smooth.h kLimitFitSteps: the limit
+// is that of the fitted points, the control_ fields keep the points on the
+// surface); widen: with untangle, thin faces
 // are first widened (untangle.h).
 Remesh remesh(const ForwardMap& map, const InverseMap& inverse, int levels, const int32_t* base_constraint_edges,
               int64_t num_constraint_edges, bool untangle = RemeshOptions{}.untangle, const Progress& progress = {},
