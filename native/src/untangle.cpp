@@ -634,7 +634,9 @@ class Untangler {
   void host_original_vertices() {
     const MeshView& o = m_.original;
     const int64_t nf = int64_t(F_.size() / 3);
-    const MeshView remesh{V_.data(), int64_t(V_.size() / 3), F_.data(), nf};
+    // The judged points (the limit's, once judged), for the tree's boxes and the distances alike
+    // (the distances were the surface points' while the boxes were the limit's).
+    const MeshView remesh{J_->data(), int64_t(J_->size() / 3), F_.data(), nf};
     const TriangleTree index(F_.data(), nf, [&](int32_t v) { return position(v); });
     const bool lattice = nf == m_.base.num_faces * lattice_n() * lattice_n();
     std::vector<int32_t> host(size_t(o.num_vertices), -1);
