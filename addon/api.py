@@ -511,8 +511,8 @@ class Remesh:
     (folded_before) and after (folded_after, after the fit too), the moves
     kept (vertices_moved), the moves that widened thin faces first
     (vertices_widened, 0 with widen=False), and the moves that brought the plain remesh's
-    farthest faces nearer the original (vertices_fitted, with "limit" the
-    limit's faces; 0 with "refine" or fit=False); with smooth="limit" the faces are the limit's, before
+    farthest faces nearer the original (vertices_fitted, 0 with "limit",
+    "refine" or fit=False); with smooth="limit" the faces are the limit's, before
     and after its own mending (which follows that of the remesh on the
     surface; the moves are both's); with "refine", the refined limit's, the
     same way; None with untangle=False. control: with smooth="refine", the
@@ -568,8 +568,7 @@ def remesh(p: Parameterization, levels=DEFAULTS["levels"], smooth=DEFAULTS["smoo
     step back by what their limit misses (C = S + (S - L S), L the limit of
     the control mesh), and the limit passes near the surface at them (the
     lattice's small unevenness is still mostly smoothed); False gives the
-    Loop limit of the points on the surface themselves. With "limit" the
-    limit's faces are then fitted as the plain remesh's are.
+    Loop limit of the points on the surface themselves.
     widen: with untangle, first the faces with an angle under 20 degrees are
     widened: their vertices move the same ways to where their faces'
     smallest angle is largest, folding nothing and bringing no face farther

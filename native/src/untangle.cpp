@@ -513,23 +513,14 @@ class Untangler {
   // (kFitAngles). A face across a crease
   // or a sharp bend of the original cuts it as a chord; a corner moved onto
   // the crease makes two faces that follow it. Base vertices stay, and
-  // crease points slide along their base edge, as in the mending. With a
-  // Loop limit (not refined) the limit's faces are fitted the same way after
-  // its mending: a move there reaches two rings out, so it is judged by its
-  // vertex's own faces, and the rest of its region may come no farther than
-  // the region's farthest (each face's error kept, fit_error2_). A vertex
-  // whose trials found nothing is not tried again in the stage until a face
-  // of its region changes. Returns the moves kept.
+  // crease points slide along their base edge, as in the mending. Returns
+  // the moves kept.
   int64_t fit() {
-    if (limit_ && limit_->levels() > 0) throw std::logic_error("untangle: the fit judges the remesh's faces, not refined ones");
+    if (limit_) throw std::logic_error("untangle: the fit is for remeshes on the surface, not a limit");
     if (hosted_.start.empty()) host_original_vertices();  // or hosted as widen_thin_faces began
     int64_t kept = 0;
     steps_ = &kSteps;
-    fit_error2_.assign(limit_ ? far_.size() : 0, -1.0);  // the limit's: found when first read
     for (const double stage_angle : kFitAngles) {
-      // A vertex that found no move is not tried again in this stage while
-      // no face of its region changed: its trials would come out the same.
-      std::vector<int64_t> failed_at(V_.size() / 3, -1);
       for (int round = 0; round < kFitRounds; ++round) {
         // Each face's error: its centroid's distance, or a hosted original
         // vertex's, whichever is larger.
@@ -552,80 +543,38 @@ class Untangler {
           std::vector<Trial> ts = trials(v);
           if (ts.empty()) continue;
           std::vector<int32_t> region = faces_moved_by(v);
-          if (failed_at[v] >= 0 && std::all_of(region.begin(), region.end(),
-                                               [&](int32_t f) { return changed_at_[f] <= failed_at[v]; }))
-            continue;
-          // Its own faces (at its own judged point), the farthest first: a
-          // trial ends at the first face no nearer than the bar. On the
-          // surface they are the region; a move of a fitted Loop limit's
-          // point reaches two rings out, where the rest of the region may
-          // come no farther than the region's farthest.
-          std::vector<int32_t> at_v(judged_at_->around.begin() + judged_at_->begin(v),
-                                    judged_at_->around.begin() + judged_at_->end(v));
-          auto error2 = [&](int32_t f, double stop2) {  // the hosted vertices first: they need no search
-            const double e2 = hosted2(f);
-            return e2 >= stop2 ? e2 : std::max(e2, sample_error2(f, stop2));
-          };
-          const double before2 = -sort_by(at_v, [&](int32_t f) { return -error2(f, INFINITY); });
-          std::vector<int32_t> rest;
-          double bar2 = before2;
-          if (region.size() > at_v.size()) {
-            for (int32_t f : region)
-              if (std::find(at_v.begin(), at_v.end(), f) == at_v.end()) rest.push_back(f);
-            bar2 = std::max(bar2, -sort_by(rest, [&](int32_t f) { return -fit_error2_of(f); }));  // the farthest first
-          }
+          // Its faces, the farthest first: a trial ends at the first face no
+          // nearer than the best.
+          const double before2 =
+              -sort_by(region, [&](int32_t f) { return -std::max(sample_error2(f, INFINITY), hosted2(f)); });
           int now = 0;
           for (int32_t f : region) now += folded_[f];
           const double floor = std::min(smallest_angle_in(region), stage_angle);
           const Change was = change_of(v);
           const std::vector<Vec3> judged = judged_of(v);
-          const double gain2 = before2 * (1 - kFitGain) * (1 - kFitGain);
-          std::vector<std::pair<double, Change>> ranked;  // (own faces' error, trial), nearest first
+          double best2 = before2 * (1 - kFitGain) * (1 - kFitGain);
+          Change best_c = was;
           for (const Trial& t : ts) {
             const Change c = change_to(t);
             if (c.home < 0) continue;
             place(v, c, was, judged);
             if (smallest_angle_in(region) < floor) continue;
             double e2 = 0;
-            for (int32_t f : at_v)
-              if ((e2 = std::max(e2, error2(f, gain2))) >= gain2) break;
-            if (e2 < gain2) ranked.push_back({e2, c});
-          }
-          std::stable_sort(ranked.begin(), ranked.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-          Change best_c = was;
-          for (const auto& [unused2, c] : ranked) {
-            place(v, c, was, judged);
-            bool near = true;
-            for (int32_t f : rest)
-              if (error2(f, bar2) >= bar2) {
-                near = false;
+            for (int32_t f : region)  // the hosted vertices first: they need no search
+              if ((e2 = std::max(e2, hosted2(f))) >= best2 || (e2 = std::max(e2, sample_error2(f, best2))) >= best2)
                 break;
-              }
-            if (!near) continue;
+            if (e2 >= best2) continue;
             const int k = folds_in(region, now);
             if (k < 0 || k > now) continue;
-            best_c = c;
-            break;
+            best2 = e2, best_c = c;
           }
-          const bool kept_one = keep(v, best_c, was, judged, region);  // the best, or back exactly as it was
-          failed_at[v] = kept_one ? -1 : epoch_;
-          if (kept_one && limit_)
-            for (int32_t f : region) fit_error2_[f] = -1.0;  // found again when next read
-          moved += kept_one;
+          moved += keep(v, best_c, was, judged, region);  // the best, or back exactly as it was
         }
         kept += moved;
         if (moved == 0) break;
       }
     }
     return kept;
-  }
-
-  // The limit's fit: each face's error (sample_error2, hosted2), kept, -1 until read: a limit
-  // move's region reaches two rings out, and each face's error is read again and again.
-  std::vector<double> fit_error2_;
-  double fit_error2_of(int32_t f) {
-    if (fit_error2_[f] < 0) fit_error2_[f] = std::max(hosted2(f), sample_error2(f, INFINITY));
-    return fit_error2_[f];
   }
 
   // The faces judged that are folded now.
@@ -1155,11 +1104,6 @@ UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int lev
   }
   u.judge_limit(*limit, *limit_positions);
   UntangleStats st = u.run(widen && limit->levels() == 0);
-  if (fit && limit->levels() == 0) {  // the limit's faces fitted as the plain remesh's are
-    st.vertices_fitted = u.fit();
-    *limit_positions = limit->positions(vertices);  // as the moves end, not as they summed it
-    st.folded_after = u.folds_left();
-  }
   st.vertices_moved += plain.vertices_moved;
   st.vertices_widened += plain.vertices_widened;
   return st;

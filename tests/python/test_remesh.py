@@ -104,36 +104,26 @@ def test_limit_matches_loops_limit_rule_on_a_closed_regular_patch():
     p = ecmaps.parameterize(V, F, target_faces=200)
     plain = ecmaps.remesh(p, levels=2)
     limit = ecmaps.remesh(p, levels=2, smooth="limit")
-    unfitted = ecmaps.remesh(p, levels=2, smooth="limit", fit=False)
-    assert np.array_equal(plain.faces, limit.faces) and np.array_equal(plain.faces, unfitted.faces)
-    n = len(limit.vertices)
-
-    def limit_of(X):
-        return np.array([loop_limit(X, limit.faces, v) for v in range(n)])
-
-    # fit=False: the limit of the points on the surface at its parameter
-    # points (the lattice's here: the torus has no folds and no thin faces).
-    surface = p.to_surface(unfitted.vertex_face, unfitted.vertex_bary)
+    assert np.array_equal(plain.faces, limit.faces)  # same connectivity
+    # The points the limit stands for: on the surface at the limit's parameter
+    # points (the lattice's here, the torus has no folds; the plain remesh
+    # differs from them by its fit, which the limit does not take).
+    surface = p.to_surface(limit.vertex_face, limit.vertex_bary)
     lattice = ecmaps.remesh(p, levels=2, untangle=False)
     assert np.abs(surface - lattice.vertices).max() < 1e-12
-    own = limit_of(surface)
+    # The control points are fitted to them, one step back by what the limit
+    # misses: C = S + (S - L S); the limit is C's. fit=False: S's own limit.
+    own = np.array([loop_limit(surface, limit.faces, v) for v in range(len(surface))])
+    control = 2 * surface - own
+    for v in range(0, len(control), 7):
+        expected = loop_limit(control, limit.faces, v)
+        assert np.abs(limit.vertices[v] - expected).max() < 1e-6, v
+    unfitted = ecmaps.remesh(p, levels=2, smooth="limit", fit=False)
     assert np.abs(unfitted.vertices - own).max() < 1e-6
-    # Fitted: the control points are one step back by what the limit misses,
-    # C = S + (S - L S), for S on the surface at its parameter points (moved
-    # by the fit of the limit's faces), and the limit is C's.
-    S = p.to_surface(limit.vertex_face, limit.vertex_bary)
-    assert not np.array_equal(S, surface) and limit.folds["vertices_fitted"] > 0
-    control = 2 * S - limit_of(S)
-    for v in range(0, n, 7):
-        assert np.abs(limit.vertices[v] - loop_limit(control, limit.faces, v)).max() < 1e-6, v
-    # Nearer the torus the mesh stands for (R 2, r 0.7; it curves
-    # everywhere): mean distances plain 0.0043 (the mesh's own chords),
-    # fitted limit 0.0045, unfitted 0.0124.
-    def off_torus(X):
-        return np.abs(np.hypot(np.hypot(X[:, 0], X[:, 1]) - 2.0, X[:, 2]) - 0.7).mean()
-
-    assert off_torus(limit.vertices) < 0.5 * off_torus(unfitted.vertices)
-    assert off_torus(limit.vertices) < 1.2 * off_torus(plain.vertices)
+    # Fitted, the limit is nearer the surface at its vertices (the torus curves everywhere: 0.33 of
+    # the distance; what is left is mostly the lattice's own unevenness, which the limit smooths).
+    miss, unfitted_miss = (np.linalg.norm(x - surface, axis=1).mean() for x in (limit.vertices, own))
+    assert miss < 0.5 * unfitted_miss, (miss, unfitted_miss)
 
 
 def dihedral_angles(V, F):

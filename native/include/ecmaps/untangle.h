@@ -108,9 +108,8 @@ struct UntangleStats {
 // limit's (limit->faces(), 4^levels per remesh face, after it), a folded one
 // offering its remesh face's corners for moves, and limit_positions are the
 // refined limit's points. The counts are then the limit's, the moves both
-// passes'. fit: the fit stage after the mending (plain remeshes, and the
-// faces of a limit that is not refined; no effect with refinement);
-// folded_after counts the folds left after it.
+// passes'. fit (plain remeshes only; no effect with a limit): the fit
+// stage after the mending; folded_after counts the folds left after it.
 // widen: thin faces widened before the mending.
 UntangleStats untangle(const ForwardMap& map, const InverseMap& inverse, int levels, std::vector<double>& vertices,
                        const std::vector<int32_t>& faces, std::vector<int32_t>& vertex_face,
